@@ -1,0 +1,41 @@
+"""`step-sim bench TARGET --json FILE`: benchmarks print JSON, never assert timings."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from pathlib import Path
+
+from step_sim.errors import unknown_name
+
+# target -> module exposing ``add_arguments(parser)`` (optional) and ``run(args) -> dict``
+TARGETS = {
+    "packing": "step_sim.packing.bench",
+    "policy": "step_sim.rl.bench",
+    "sim": "step_sim.sim.bench",
+}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="run a benchmark and print JSON")
+    p.add_argument("target", help=f"one of: {', '.join(TARGETS)}")
+    p.add_argument("--json", type=Path, default=None, help="also write the JSON here")
+    p.add_argument("--quick", action="store_true", help="shorter run (smoke test)")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.target not in TARGETS:
+        raise unknown_name("bench target", args.target, TARGETS)
+    module = importlib.import_module(TARGETS[args.target])
+    result = module.run(args)
+    text = json.dumps(result, indent=2, sort_keys=True)
+    print(text)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(text + "\n")
+    sys.stdout.flush()
+    return 0
