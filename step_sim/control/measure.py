@@ -1,0 +1,124 @@
+"""What one executed action measured, and physics-based suction-failure detection.
+
+:class:`MeasuredAction` is exactly the per-action entry of a physics episode record's
+``"sim"`` extras (DESIGN.md, "Episode record"). :class:`GraspMonitor` decides from
+simulated state, never from a coin flip, that a held box was lost: the box slipped
+relative to the cups beyond a threshold, too few cups still touch it, or it no longer
+moves with the tool.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+
+@dataclass
+class MeasuredAction:
+    """Times and outcome of one item-face action executed in physics."""
+
+    item: int
+    """Item id."""
+    reorient_s: float = 0.0
+    """Time beyond a top-face pick of the same placement (s): the timed wrist-reorientation
+    segment, plus the staging regrasp when the face needs one."""
+    transport_s: float = 0.0
+    """Pick-up (suction on) to release of the successful attempt (s)."""
+    retry_s: float = 0.0
+    """First failed attempt's start to the successful attempt's start (s)."""
+    retries: int = 0
+    """Number of failed attempts."""
+    total_s: float = 0.0
+    """Approach start to release (s); return to home excluded."""
+    settle_mm: float = 0.0
+    """Box centre displacement from its planned grid pose after settling (mm)."""
+    tilt_deg: float = 0.0
+    """Angle between the box's settled up-axis and the planned one (deg)."""
+    status: str = "placed"
+    """"placed" or "failed: <reason>"."""
+
+    def to_record(self) -> dict:
+        """The JSON-ready dict for ``record["sim"]["actions"]``."""
+        out = asdict(self)
+        for key in ("reorient_s", "transport_s", "retry_s", "total_s", "settle_mm", "tilt_deg"):
+            out[key] = round(float(out[key]), 4)
+        out["retries"] = int(out["retries"])
+        return out
+
+
+@dataclass(frozen=True)
+class FailureThresholds:
+    """When a held box counts as lost."""
+
+    slip_m: float = 0.01
+    """Box displacement relative to the cups since the grasp (m): 1 cm means the seal
+    has let go of at least one cup lip (cup lips are a few mm wide)."""
+    slip_rad: float = np.deg2rad(5.0)
+    """Box rotation relative to the cups since the grasp (rad)."""
+    min_cups: int = 1
+    """Fewest cups that must still touch the box."""
+    lag_mps: float = 0.15
+    """Box speed relative to the tool above which it no longer moves with it (m/s)."""
+    patience: int = 5
+    """Consecutive physics steps a symptom must persist (filters single-step contact
+    flicker)."""
+
+
+def relative_pose(p_tool, R_tool, p_box, R_box) -> tuple[np.ndarray, np.ndarray]:
+    """Box pose expressed in the tool frame: (position, rotation matrix)."""
+    R_tool = np.asarray(R_tool).reshape(3, 3)
+    R_box = np.asarray(R_box).reshape(3, 3)
+    return R_tool.T @ (np.asarray(p_box) - np.asarray(p_tool)), R_tool.T @ R_box
+
+
+def rotation_angle(R: np.ndarray) -> float:
+    """Angle (rad) of a rotation matrix."""
+    c = (np.trace(np.asarray(R).reshape(3, 3)) - 1.0) / 2.0
+    return float(np.arccos(np.clip(c, -1.0, 1.0)))
+
+
+def tilt_angle(R_planned, R_actual) -> float:
+    """Angle (deg) between the planned and the actual up (z) axis of the box."""
+    z0 = np.asarray(R_planned).reshape(3, 3)[:, 2]
+    z1 = np.asarray(R_actual).reshape(3, 3)[:, 2]
+    return float(np.rad2deg(np.arccos(np.clip(abs(z0 @ z1), -1.0, 1.0))))
+
+
+class GraspMonitor:
+    """Watches a held box step by step; ``update`` returns a failure reason or None."""
+
+    def __init__(self, thresholds: FailureThresholds | None = None):
+        self.th = thresholds or FailureThresholds()
+        self._ref: tuple[np.ndarray, np.ndarray] | None = None
+        self._count: dict[str, int] = {}
+        self.max_slip_m = 0.0
+
+    def start(self, p_tool, R_tool, p_box, R_box) -> None:
+        """Record the box-in-tool pose at the moment the grasp is established."""
+        self._ref = relative_pose(p_tool, R_tool, p_box, R_box)
+        self._count = {}
+        self.max_slip_m = 0.0
+
+    def update(self, p_tool, R_tool, p_box, R_box, n_cups: int, v_tool, v_box) -> str | None:
+        """One physics step of a held box. Returns a reason once a symptom persists."""
+        if self._ref is None:
+            raise RuntimeError("GraspMonitor.update before start")
+        p_rel, R_rel = relative_pose(p_tool, R_tool, p_box, R_box)
+        slip = float(np.linalg.norm(p_rel - self._ref[0]))
+        turn = rotation_angle(self._ref[1].T @ R_rel)
+        lag = float(np.linalg.norm(np.asarray(v_box) - np.asarray(v_tool)))
+        self.max_slip_m = max(self.max_slip_m, slip)
+        symptoms = {
+            f"slip {slip * 1000:.0f} mm": slip > self.th.slip_m,
+            f"slip {np.rad2deg(turn):.0f} deg": turn > self.th.slip_rad,
+            f"{n_cups} cups in contact": n_cups < self.th.min_cups,
+            f"box lags tool by {lag:.2f} m/s": lag > self.th.lag_mps,
+        }
+        for kind, (text, active) in zip(
+            ("slip", "turn", "cups", "lag"), symptoms.items(), strict=False
+        ):
+            self._count[kind] = self._count.get(kind, 0) + 1 if active else 0
+            if self._count[kind] >= self.th.patience:
+                return f"suction lost ({text})"
+        return None
