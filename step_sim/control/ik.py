@@ -1,0 +1,152 @@
+"""Inverse kinematics of the suction site with mink.
+
+Differential IK iterated to convergence: a :class:`mink.FrameTask` on the suction site,
+a light :class:`mink.PostureTask` towards a reference posture (keeps the wrist away from
+flips and picks the elbow-up branch), :class:`mink.ConfigurationLimit` (joint ranges)
+and :class:`mink.VelocityLimit` (datasheet speeds, which also bound the step per
+iteration), solved by daqp. It works on an arm-only model (nv = 6, base at its own
+origin); targets in the cell's world frame are mapped through the arm base pose.
+
+Reachability, joint limits and (optionally) collisions are therefore decided here, by
+kinematics, never by a table: :meth:`IKSolver.solve` reports ``converged = False``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mink
+import mujoco
+import numpy as np
+
+from step_sim.control.trajectory import IRB2600_VMAX
+from step_sim.errors import ModelError, unknown_name
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Outcome of one IK solve."""
+
+    q: np.ndarray
+    """Joint configuration (rad), arm joint order."""
+    pos_err_m: float
+    """Remaining position error of the site (m)."""
+    rot_err_deg: float
+    """Remaining orientation error of the site (deg)."""
+    converged: bool
+    """Both errors within tolerance and the configuration within joint limits."""
+    iterations: int
+    """Iterations used."""
+
+
+def _se3(pos: np.ndarray, R: np.ndarray) -> mink.SE3:
+    return mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(np.asarray(R)), pos)
+
+
+class IKSolver:
+    """Site-pose IK for a serial arm model (all joints of ``model`` are the arm's)."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        site: str,
+        joint_names: Sequence[str],
+        vmax: np.ndarray = IRB2600_VMAX,
+        *,
+        posture: np.ndarray | None = None,
+        base_pos: np.ndarray | None = None,
+        base_R: np.ndarray | None = None,
+        pos_tol: float = 1e-3,
+        rot_tol_deg: float = 1.0,
+        dt: float = 0.05,
+        max_iters: int = 300,
+    ):
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site) < 0:
+            names = [model.site(i).name for i in range(model.nsite)]
+            raise unknown_name("site", site, names)
+        if model.nq != len(joint_names) or model.nv != len(joint_names):
+            raise ModelError(
+                f"IK model must hold only the {len(joint_names)} arm joints; has nq={model.nq}"
+            )
+        self.model = model
+        self.site = site
+        self.joint_names = list(joint_names)
+        self.config = mink.Configuration(model)
+        self.frame = mink.FrameTask(site, "site", position_cost=1.0, orientation_cost=1.0)
+        self.posture_task = mink.PostureTask(model, cost=1e-3)
+        self.posture = np.asarray(posture if posture is not None else np.zeros(model.nq))
+        self.limits = [
+            mink.ConfigurationLimit(model),
+            mink.VelocityLimit(model, dict(zip(joint_names, vmax, strict=True))),
+        ]
+        self.base_pos = np.zeros(3) if base_pos is None else np.asarray(base_pos, float)
+        self.base_R = np.eye(3) if base_R is None else np.asarray(base_R, float).reshape(3, 3)
+        self.pos_tol, self.rot_tol = pos_tol, np.deg2rad(rot_tol_deg)
+        self.dt, self.max_iters = dt, max_iters
+        self._lo = model.jnt_range[:, 0]
+        self._hi = model.jnt_range[:, 1]
+
+    def to_base(self, pos, R) -> tuple[np.ndarray, np.ndarray]:
+        """World pose -> arm base frame."""
+        Rt = self.base_R.T
+        return Rt @ (np.asarray(pos) - self.base_pos), Rt @ np.asarray(R).reshape(3, 3)
+
+    def fk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Site pose in the world frame at configuration q."""
+        self.config.update(np.asarray(q, float))
+        sid = self.model.site(self.site).id
+        p = self.config.data.site_xpos[sid].copy()
+        R = self.config.data.site_xmat[sid].reshape(3, 3).copy()
+        return self.base_pos + self.base_R @ p, self.base_R @ R
+
+    def fk_pos(self, q: np.ndarray) -> np.ndarray:
+        """Site position (world) at q, for trajectory tool limits."""
+        return self.fk(q)[0]
+
+    def _errors(self, pos, R) -> tuple[float, float]:
+        sid = self.model.site(self.site).id
+        p = self.config.data.site_xpos[sid]
+        Rc = self.config.data.site_xmat[sid].reshape(3, 3)
+        dR = Rc.T @ R
+        ang = float(np.arccos(np.clip((np.trace(dR) - 1.0) / 2.0, -1.0, 1.0)))
+        return float(np.linalg.norm(p - pos)), ang
+
+    def solve(self, pos, R, q_init: np.ndarray | None = None) -> IKResult:
+        """IK for a world-frame site pose (position m, rotation matrix) from ``q_init``."""
+        pos_b, R_b = self.to_base(pos, R)
+        q0 = self.posture if q_init is None else np.asarray(q_init, float)
+        self.config.update(np.clip(q0, self._lo, self._hi))
+        self.frame.set_target(_se3(pos_b, R_b))
+        self.posture_task.set_target(self.posture)
+        tasks = [self.frame, self.posture_task]
+        it = 0
+        e_p, e_r = self._errors(pos_b, R_b)
+        while it < self.max_iters and (e_p > self.pos_tol or e_r > self.rot_tol):
+            try:
+                v = mink.solve_ik(
+                    self.config, tasks, self.dt, "daqp", damping=1e-3, limits=self.limits
+                )
+            except mink.NoSolutionFound:
+                break
+            self.config.integrate_inplace(v, self.dt)
+            it += 1
+            e_p, e_r = self._errors(pos_b, R_b)
+        q = self.config.q.copy()
+        within = bool(np.all(q >= self._lo - 1e-6) and np.all(q <= self._hi + 1e-6))
+        ok = within and e_p <= self.pos_tol and e_r <= self.rot_tol
+        return IKResult(q, e_p, float(np.rad2deg(e_r)), ok, it)
+
+    def solve_multi(self, pos, R, seeds: Sequence[np.ndarray]) -> IKResult:
+        """First converged solve over several initial guesses (else the best failure)."""
+        best: IKResult | None = None
+        for q0 in seeds:
+            res = self.solve(pos, R, q0)
+            if res.converged:
+                return res
+            if best is None or res.pos_err_m + 0.01 * res.rot_err_deg < (
+                best.pos_err_m + 0.01 * best.rot_err_deg
+            ):
+                best = res
+        assert best is not None
+        return best
