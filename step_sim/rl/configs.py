@@ -1,0 +1,206 @@
+"""Experiment configs for the STEP learner: one dataclass instance per named experiment.
+
+`ModelConfig` sizes the Transformer-Select network; `TrainConfig` holds the env, the
+recipe (behaviour-cloning warm start + MOPPO) and the bookkeeping. Named configs live in
+:data:`CONFIGS`; the CLI picks one with ``--config NAME`` and patches it with
+``--set key=value`` (dotted ``model.d_model=64`` for the network). Parsing happens only
+in the CLI (:func:`apply_overrides`), never inside training code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+from step_sim.errors import ConfigError, unknown_name
+
+
+@dataclass
+class ModelConfig:
+    """Transformer-Select sizes (paper: d 128, 3 blocks, 80 EMS)."""
+
+    d_model: int = 64
+    """Token width of EMS and item-face embeddings."""
+    n_blocks: int = 2
+    """Stacked Transformer-Select blocks (EMS self-attn, item self-attn, cross-attn, FFN)."""
+    n_heads: int = 4
+    """Attention heads per attention layer."""
+    ffn_mult: int = 2
+    """FFN hidden width as a multiple of d_model."""
+    coord_scale: float = 10.0
+    """Divides EMS / size / position inputs (the bin's largest side) to keep them ~[0, 1]."""
+    time_scale: float = 7.0
+    """Divides the raw time cost input (the cost model's `scale`)."""
+
+
+@dataclass
+class TrainConfig:
+    """One training experiment: env, recipe and bookkeeping."""
+
+    model: ModelConfig = field(default_factory=ModelConfig)
+    """Network sizes."""
+    seed: int = 0
+    """Root seed; every generator (envs, preferences, torch) is spawned from it."""
+    buffer_size: int = 5
+    """Items visible in the buffer (k); the network itself runs any k."""
+    n_ems: int = 30
+    """EMS tokens kept in the observation (paper: 80; 30 is enough on a 10^3 grid and 2.5x cheaper)."""
+    cost_model: str = "assigned"
+    """Cost model name or table path passed to the env."""
+    faces: tuple[str, ...] = ("top", "front", "back", "left", "right")
+    """Allowed grasp faces (baselines restrict them)."""
+    fixed_preference: tuple[float, float] | None = None
+    """If set, every episode uses this w instead of sampling one of the 50 (baselines)."""
+    n_preferences: int = 50
+    """Size of the uniform preference set on the 2-simplex (paper: 50)."""
+    num_envs: int = 32
+    """Parallel environments (split across `workers` processes)."""
+    workers: int = 2
+    """Env worker processes; 0 runs the envs in the training process."""
+    # behaviour-cloning warm start (our deviation from the paper: see docs in train.py)
+    bc_updates: int = 0
+    """Number of DAgger/BC updates before MOPPO (0 = no warm start)."""
+    bc_steps: int = 4
+    """Env steps per env per BC collect."""
+    bc_lr: float = 1e-3
+    """Adam learning rate during behaviour cloning."""
+    bc_beta_decay: float = 0.9
+    """Share of teacher-driven steps decays by this factor per BC update (DAgger mixing)."""
+    bc_epochs: int = 2
+    """Passes over each BC batch."""
+    teacher_horizon: int = 1
+    """Lookahead depth of the teacher (1 = immediate reward + best next-step reward)."""
+    # MOPPO (paper defaults)
+    ppo_updates: int = 0
+    """Number of MOPPO updates (each = one collect + epochs of minibatch SGD)."""
+    rollout_steps: int = 3
+    """Env steps per env per collect; GAE bootstraps from the critic after them (paper: 3)."""
+    batch_size: int = 128
+    """Minibatch size (paper: 128)."""
+    ppo_epochs: int = 2
+    """SGD passes over each collected batch."""
+    lr: float = 3e-5
+    """Adam learning rate for MOPPO (paper: 3e-5)."""
+    gamma: float = 1.0
+    """Discount (paper: 1)."""
+    gae_lambda: float = 0.97
+    """GAE lambda (paper: 0.97)."""
+    clip: float = 0.3
+    """PPO ratio clip epsilon (paper: 0.3)."""
+    value_coef: float = 0.5
+    """Value-loss coefficient c1 (paper: 0.5)."""
+    entropy_coef: float = 0.001
+    """Entropy bonus coefficient c2 (paper: 0.001)."""
+    max_grad_norm: float = 0.5
+    """Gradient clipping norm."""
+    time_value_scale: float = 0.1
+    """Multiplies the time objective inside the value loss only (its return is ~10x the space one)."""
+    # bookkeeping
+    checkpoint_every: int = 20
+    """Write a checkpoint every this many updates (BC and PPO counted together)."""
+    log_every: int = 1
+    """Append a CSV log row every this many updates."""
+
+
+def _paper() -> TrainConfig:
+    return TrainConfig(
+        model=ModelConfig(d_model=128, n_blocks=3, n_heads=4, ffn_mult=2),
+        n_ems=80,
+        num_envs=43,
+        ppo_updates=20000,
+    )
+
+
+def _step_cpu() -> TrainConfig:
+    return TrainConfig(bc_updates=300, ppo_updates=2000, lr=1e-4, checkpoint_every=10)
+
+
+def _tiny() -> TrainConfig:
+    """Seconds-long config used by the tests."""
+    return TrainConfig(
+        model=ModelConfig(d_model=16, n_blocks=1, n_heads=2, ffn_mult=2),
+        n_ems=10,
+        buffer_size=2,
+        num_envs=4,
+        workers=0,
+        ppo_updates=4,
+        batch_size=8,
+        checkpoint_every=2,
+    )
+
+
+def _baseline(faces: tuple[str, ...], w: tuple[float, float], k: int) -> TrainConfig:
+    cfg = _step_cpu()
+    cfg.faces, cfg.fixed_preference, cfg.buffer_size = faces, w, k
+    return cfg
+
+
+# Reorient baselines use three principal faces (top / front / side) x 2 rotations, as in the paper.
+CONFIGS = {
+    "paper": _paper,
+    "step-cpu": _step_cpu,
+    "step-ppo-only": lambda: dataclasses.replace(_step_cpu(), bc_updates=0, ppo_updates=3000),
+    "tiny": _tiny,
+    "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),
+    "reorient-space": lambda: _baseline(("top", "front", "left"), (1.0, 0.0), 5),
+    "reorient-time": lambda: _baseline(("top", "front", "left"), (0.0, 1.0), 1),
+}
+
+
+def get_config(name: str) -> TrainConfig:
+    """A fresh copy of the named config."""
+    if name not in CONFIGS:
+        raise unknown_name("train config", name, CONFIGS)
+    return CONFIGS[name]()
+
+
+def _convert(text: str, current: object, key: str) -> object:
+    try:
+        if isinstance(current, bool):
+            if text.lower() not in ("true", "false", "1", "0"):
+                raise ValueError(text)
+            return text.lower() in ("true", "1")
+        if isinstance(current, int):
+            return int(text)
+        if isinstance(current, float):
+            return float(text)
+        if isinstance(current, tuple) or current is None:
+            if text.lower() in ("none", ""):
+                return None
+            parts = [p for p in text.split(",") if p]
+            try:
+                return tuple(float(p) for p in parts)
+            except ValueError:
+                return tuple(parts)
+        return text
+    except ValueError as exc:
+        raise ConfigError(
+            f"--set {key}={text!r}: cannot convert to {type(current).__name__}"
+        ) from exc
+
+
+def apply_overrides(cfg: TrainConfig, overrides: list[str]) -> TrainConfig:
+    """Apply ``key=value`` strings (``model.<field>`` for the network) to ``cfg`` in place."""
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"--set expects key=value, got {item!r}")
+        key, text = item.split("=", 1)
+        target, name = (cfg.model, key[6:]) if key.startswith("model.") else (cfg, key)
+        names = [f.name for f in dataclasses.fields(target)]
+        if name not in names:
+            raise unknown_name("config key", key, names)
+        setattr(target, name, _convert(text, getattr(target, name), key))
+    return cfg
+
+
+def config_to_dict(cfg: TrainConfig) -> dict:
+    return dataclasses.asdict(cfg)
+
+
+def config_from_dict(data: dict) -> TrainConfig:
+    data = dict(data)
+    model = ModelConfig(**data.pop("model"))
+    for key in ("faces", "fixed_preference"):
+        if isinstance(data.get(key), list):
+            data[key] = tuple(data[key])
+    return TrainConfig(model=model, **data)

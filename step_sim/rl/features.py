@@ -1,0 +1,27 @@
+"""Observation dicts (the packing env's contract) -> batched torch tensors."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+
+OBS_KEYS = ("ems", "ems_mask", "item_faces", "time_costs", "action_mask", "item_mask")
+
+
+def stack_obs(observations: Sequence[dict]) -> dict[str, np.ndarray]:
+    """Stack a list of env observations into arrays with a leading batch axis."""
+    return {k: np.stack([o[k] for o in observations]) for k in OBS_KEYS}
+
+
+def obs_to_tensors(obs: dict[str, np.ndarray], preference: np.ndarray) -> dict[str, torch.Tensor]:
+    """Batched obs (leading batch axis, as from :func:`stack_obs`) + (B, 2) preferences."""
+    out = {k: torch.as_tensor(np.asarray(obs[k], dtype=np.float32)) for k in OBS_KEYS}
+    out["preference"] = torch.as_tensor(np.asarray(preference, dtype=np.float32))
+    return out
+
+
+def single_obs_to_tensors(obs: dict, preference: np.ndarray) -> dict[str, torch.Tensor]:
+    """One observation (no batch axis) -> batch of one."""
+    return obs_to_tensors(stack_obs([obs]), np.asarray(preference, np.float32)[None])

@@ -1,0 +1,109 @@
+"""MOPPO update: PPO clipped objective on the preference-scalarized vector advantage, a
+vector (2-objective) value loss, an entropy bonus; plus the behaviour-cloning loss used
+for the warm start."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from step_sim.rl.networks import StepNet, masked_distribution
+
+
+@dataclass
+class Batch:
+    """Flat training batch (numpy; converted per minibatch)."""
+
+    obs: dict[str, np.ndarray]
+    """Stacked observations, leading axis = sample."""
+    preference: np.ndarray
+    """(S, 2) preference each sample was collected under."""
+    actions: np.ndarray
+    """(S,) taken action (PPO) or teacher action (BC)."""
+    logp: np.ndarray | None = None
+    """(S,) behaviour log-probabilities (PPO)."""
+    advantages: np.ndarray | None = None
+    """(S, 2) vector advantages (PPO)."""
+    returns: np.ndarray | None = None
+    """(S, 2) vector value targets (PPO)."""
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    def tensors(self, idx: np.ndarray) -> dict[str, torch.Tensor]:
+        out = {k: torch.as_tensor(v[idx], dtype=torch.float32) for k, v in self.obs.items()}
+        out["preference"] = torch.as_tensor(self.preference[idx], dtype=torch.float32)
+        return out
+
+
+def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg):
+    """Returns (loss, stats). ``cfg`` is a TrainConfig."""
+    logits, values = net(mb)
+    dist = masked_distribution(logits)
+    logp = dist.log_prob(actions)
+    adv = (adv_vec * mb["preference"]).sum(-1)  # scalarize: w^T A
+    adv = (adv - adv.mean()) / (adv.std() + 1e-8) if len(adv) > 1 else adv
+    ratio = torch.exp(logp - old_logp)
+    clipped = torch.clamp(ratio, 1 - cfg.clip, 1 + cfg.clip)
+    policy_loss = -torch.min(ratio * adv, clipped * adv).mean()
+    scale = torch.tensor([1.0, cfg.time_value_scale])
+    value_loss = (((values - returns) * scale) ** 2).sum(-1).mean()
+    entropy = dist.entropy().mean()
+    loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+    stats = {
+        "policy_loss": float(policy_loss),
+        "value_loss": float(value_loss),
+        "entropy": float(entropy),
+        "clip_frac": float(((ratio - 1).abs() > cfg.clip).float().mean()),
+    }
+    return loss, stats
+
+
+def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> dict:
+    """``cfg.ppo_epochs`` passes of minibatch SGD; returns the mean stats."""
+    stats: list[dict] = []
+    n = len(batch)
+    for _ in range(cfg.ppo_epochs):
+        order = rng.permutation(n)
+        for start in range(0, n, cfg.batch_size):
+            idx = order[start : start + cfg.batch_size]
+            mb = batch.tensors(idx)
+            loss, s = ppo_loss(
+                net,
+                mb,
+                torch.as_tensor(batch.actions[idx]),
+                torch.as_tensor(batch.logp[idx]),
+                torch.as_tensor(batch.advantages[idx]),
+                torch.as_tensor(batch.returns[idx]),
+                cfg,
+            )
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.max_grad_norm)
+            optimizer.step()
+            stats.append(s)
+    return {k: float(np.mean([s[k] for s in stats])) for k in stats[0]}
+
+
+def bc_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> dict:
+    """Cross-entropy towards the teacher's actions (masked logits), ``cfg.bc_epochs`` passes."""
+    losses, accs = [], []
+    n = len(batch)
+    for _ in range(cfg.bc_epochs):
+        order = rng.permutation(n)
+        for start in range(0, n, cfg.batch_size):
+            idx = order[start : start + cfg.batch_size]
+            mb = batch.tensors(idx)
+            target = torch.as_tensor(batch.actions[idx])
+            logits, _ = net(mb)
+            logp = masked_distribution(logits).logits
+            loss = -logp.gather(1, target[:, None]).mean()
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
+            optimizer.step()
+            losses.append(float(loss))
+            accs.append(float((logits.argmax(-1) == target).float().mean()))
+    return {"bc_loss": float(np.mean(losses)), "bc_acc": float(np.mean(accs))}

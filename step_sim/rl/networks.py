@@ -1,0 +1,138 @@
+"""Transformer-Select actor-critic (paper, "Network Architecture").
+
+Inputs (a batch of observations, see :func:`step_sim.rl.features.obs_to_tensors`):
+EMS tokens (B, E, 6), item-face tokens (B, N, 7), their time costs (B, N, 1), padding
+masks for EMS and buffer items, the action mask and the preference w (B, 2).
+
+- MLP embeddings; item and time embeddings are concatenated (d/2 each), so the time cost
+  stays an explicit channel instead of being mixed into geometry before attention.
+- Transformer-Select blocks: EMS self-attention, item-face self-attention, then
+  bidirectional cross-attention (EMS <- items, items <- EMS); every attention layer is
+  followed by a residual + LayerNorm and an FFN + LayerNorm.
+- Actor: EMS and item tokens are each conditioned on the preference embedding; logits =
+  scaled dot product item x EMS averaged over real EMS + a learned per-token bias
+  (a single scalar bias would cancel in the softmax). Masked actions get -inf.
+- Critic: masked-mean pooled EMS and item tokens + preference embedding -> MLP -> 2 values
+  (space, time).
+
+There are no positional encodings over buffer slots, so permuting buffer items permutes
+the logits the same way, and one set of weights serves any buffer size k.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+from step_sim.rl.configs import ModelConfig
+
+
+def mlp(n_in: int, n_hidden: int, n_out: int) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(n_in, n_hidden), nn.ReLU(), nn.Linear(n_hidden, n_out))
+
+
+def _safe_pad(mask: torch.Tensor) -> torch.Tensor:
+    """Key-padding mask (True = ignore) that never hides every key of a row (NaN softmax)."""
+    pad = ~mask
+    empty = pad.all(dim=1)
+    if empty.any():
+        pad = pad.clone()
+        pad[empty, 0] = False
+    return pad
+
+
+class _Attn(nn.Module):
+    """Multi-head attention + residual + LayerNorm, then FFN + residual + LayerNorm."""
+
+    def __init__(self, cfg: ModelConfig):
+        super().__init__()
+        d = cfg.d_model
+        self.attn = nn.MultiheadAttention(d, cfg.n_heads, batch_first=True)
+        self.norm1 = nn.LayerNorm(d)
+        self.ffn = mlp(d, d * cfg.ffn_mult, d)
+        self.norm2 = nn.LayerNorm(d)
+
+    def forward(self, q: torch.Tensor, kv: torch.Tensor, kv_pad: torch.Tensor) -> torch.Tensor:
+        out, _ = self.attn(q, kv, kv, key_padding_mask=kv_pad, need_weights=False)
+        x = self.norm1(q + out)
+        return self.norm2(x + self.ffn(x))
+
+
+class TransformerSelectBlock(nn.Module):
+    def __init__(self, cfg: ModelConfig):
+        super().__init__()
+        self.ems_self = _Attn(cfg)
+        self.item_self = _Attn(cfg)
+        self.ems_from_item = _Attn(cfg)
+        self.item_from_ems = _Attn(cfg)
+
+    def forward(self, ems, items, ems_pad, item_pad):
+        ems = self.ems_self(ems, ems, ems_pad)
+        items = self.item_self(items, items, item_pad)
+        # both directions read the post-self-attention tokens (symmetric update)
+        ems2 = self.ems_from_item(ems, items, item_pad)
+        items2 = self.item_from_ems(items, ems, ems_pad)
+        return ems2, items2
+
+
+def _masked_mean(x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    m = mask.unsqueeze(-1).to(x.dtype)
+    return (x * m).sum(1) / m.sum(1).clamp_min(1.0)
+
+
+class StepNet(nn.Module):
+    """Preference-conditioned Transformer-Select actor-critic."""
+
+    def __init__(self, cfg: ModelConfig):
+        super().__init__()
+        self.cfg = cfg
+        d = cfg.d_model
+        self.ems_embed = mlp(6, d, d)
+        self.item_embed = mlp(7, d, d // 2)
+        self.time_embed = mlp(1, d, d - d // 2)
+        self.blocks = nn.ModuleList(TransformerSelectBlock(cfg) for _ in range(cfg.n_blocks))
+        self.pref_embed = mlp(2, d, d)
+        self.actor_ems = mlp(2 * d, d, d)
+        self.actor_item = mlp(2 * d, d, d)
+        self.actor_bias = nn.Linear(d, 1)
+        self.critic = mlp(3 * d, 2 * d, 2)
+
+    def encode(self, batch: dict[str, torch.Tensor]):
+        ems_mask = batch["ems_mask"] > 0
+        item_mask = batch["item_mask"] > 0
+        ems = self.ems_embed(batch["ems"] / self.cfg.coord_scale)
+        items = torch.cat(
+            [
+                self.item_embed(batch["item_faces"] / self.cfg.coord_scale),
+                self.time_embed(batch["time_costs"] / self.cfg.time_scale),
+            ],
+            dim=-1,
+        )
+        ems_pad, item_pad = _safe_pad(ems_mask), _safe_pad(item_mask)
+        for block in self.blocks:
+            ems, items = block(ems, items, ems_pad, item_pad)
+        return ems, items, ems_mask, item_mask
+
+    def forward(self, batch: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+        """Returns (masked logits (B, N), values (B, 2))."""
+        ems, items, ems_mask, item_mask = self.encode(batch)
+        pref = self.pref_embed(batch["preference"])
+        e = self.actor_ems(torch.cat([ems, pref[:, None].expand_as(ems)], -1))
+        it = self.actor_item(torch.cat([items, pref[:, None].expand_as(items)], -1))
+        scores = it @ e.transpose(1, 2) / math.sqrt(self.cfg.d_model)  # (B, N, E)
+        m = ems_mask[:, None, :].to(scores.dtype)
+        logits = (scores * m).sum(-1) / m.sum(-1).clamp_min(1.0)
+        logits = logits + self.actor_bias(it).squeeze(-1)
+        logits = logits.masked_fill(batch["action_mask"] <= 0, float("-inf"))
+        pooled = torch.cat([_masked_mean(ems, ems_mask), _masked_mean(items, item_mask), pref], -1)
+        return logits, self.critic(pooled)
+
+
+def masked_distribution(logits: torch.Tensor) -> torch.distributions.Categorical:
+    """Categorical over feasible actions; a row with no feasible action gets uniform logits
+    (only happens for terminal padding rows, whose samples are never used)."""
+    dead = torch.isinf(logits).all(-1, keepdim=True)
+    logits = torch.where(dead, torch.zeros_like(logits), logits)
+    return torch.distributions.Categorical(logits=logits)

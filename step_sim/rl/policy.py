@@ -1,0 +1,56 @@
+"""`StepPolicy`: a trained STEP checkpoint behind the shared policy protocol."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from step_sim.rl.checkpoint import load_network
+from step_sim.rl.features import single_obs_to_tensors
+from step_sim.rl.networks import masked_distribution
+
+DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "assets" / "checkpoints" / "step_k5.pt"
+
+
+class StepPolicy:
+    """Preference-conditioned Transformer-Select policy.
+
+    ``greedy=True`` (default) takes the arg-max feasible action; ``greedy=False`` samples
+    from the policy with the generator given to :meth:`reset`. Works for any buffer size:
+    the network reads item-face tokens, not fixed slots.
+    """
+
+    name = "step"
+
+    def __init__(
+        self,
+        checkpoint: str | Path | None = None,
+        device: str = "cpu",
+        greedy: bool = True,
+        **_: object,
+    ):
+        self.checkpoint = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
+        self.net, data = load_network(self.checkpoint)
+        self.device = torch.device(device)
+        self.net.to(self.device)
+        self.config = data["config"]
+        self.greedy = greedy
+        self.rng = np.random.default_rng(0)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+
+    @torch.no_grad()
+    def logits(self, obs: dict, preference: np.ndarray) -> np.ndarray:
+        batch = single_obs_to_tensors(obs, preference)
+        logits, _ = self.net({k: v.to(self.device) for k, v in batch.items()})
+        return logits[0].cpu().numpy()
+
+    def act(self, env, obs: dict, preference: np.ndarray) -> int:
+        logits = self.logits(obs, preference)
+        if self.greedy:
+            return int(np.argmax(logits))
+        probs = masked_distribution(torch.as_tensor(logits)[None]).probs[0].numpy()
+        return int(self.rng.choice(len(probs), p=probs / probs.sum()))

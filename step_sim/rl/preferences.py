@@ -1,0 +1,44 @@
+"""Preference vectors w = (w_space, w_time) on the 2-simplex (paper: 50, uniform)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.errors import ConfigError
+
+
+def preference_set(n: int = 50) -> np.ndarray:
+    """``n`` preferences evenly spaced on the simplex, w_space from 0 to 1, shape (n, 2).
+
+    The paper draws 50 vectors uniformly from the simplex; evenly spaced points are the
+    deterministic version of that (same coverage, no seed needed).
+    """
+    if n < 2:
+        raise ConfigError(f"need at least 2 preferences, got {n}")
+    w = np.linspace(0.0, 1.0, n)
+    return np.stack([w, 1.0 - w], axis=1).astype(np.float32)
+
+
+def parse_preference(text: str) -> np.ndarray:
+    """'a,b' -> array([a, b]); both >= 0 and summing to 1 (within 1e-6)."""
+    try:
+        parts = [float(p) for p in text.split(",")]
+    except ValueError as exc:
+        raise ConfigError(f"preference {text!r} is not 'a,b' with numbers") from exc
+    if len(parts) != 2 or min(parts) < 0 or abs(sum(parts) - 1.0) > 1e-6:
+        raise ConfigError(f"preference {text!r} must be two non-negative weights summing to 1")
+    return np.asarray(parts, np.float32)
+
+
+class PreferenceSampler:
+    """Draws one preference per episode from the fixed set (or always returns ``fixed``)."""
+
+    def __init__(self, rng: np.random.Generator, n: int = 50, fixed=None):
+        self.rng = rng
+        self.prefs = preference_set(n)
+        self.fixed = None if fixed is None else np.asarray(fixed, np.float32)
+
+    def sample(self) -> np.ndarray:
+        if self.fixed is not None:
+            return self.fixed.copy()
+        return self.prefs[self.rng.integers(len(self.prefs))].copy()

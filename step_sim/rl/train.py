@@ -1,0 +1,290 @@
+"""Training loop: behaviour-cloning warm start from the lookahead teacher, then MOPPO.
+
+Deviation from the paper (documented): the paper trains MOPPO from scratch for millions
+of env steps on a GPU. On 2 CPU cores we first clone a cheap lookahead teacher
+(:mod:`step_sim.rl.teacher`) with DAgger-style mixing (the share of teacher-driven steps
+decays by ``bc_beta_decay`` per update; labels are always the teacher's), at each
+episode's sampled preference, then fine-tune with MOPPO at the paper's hyperparameters
+(except lr, see the config). ``bc_updates=0`` is the paper's recipe.
+
+Every update appends a CSV row to ``<out>/log.csv``; every ``checkpoint_every`` updates
+``<out>/last.pt`` (full state, resumable) and ``<out>/policy.pt`` (weights + config only,
+small, for shipping) are written atomically. A resumed run replays exactly: the env
+states, preferences and every RNG are part of the checkpoint.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from step_sim.errors import CheckpointError
+from step_sim.rl.checkpoint import check_model_config, load_checkpoint, save_checkpoint
+from step_sim.rl.configs import TrainConfig, config_from_dict, config_to_dict
+from step_sim.rl.features import obs_to_tensors, stack_obs
+from step_sim.rl.gae import vector_gae
+from step_sim.rl.moppo import Batch, bc_update, ppo_update
+from step_sim.rl.networks import StepNet, masked_distribution
+from step_sim.rl.preferences import PreferenceSampler
+
+LOG_FIELDS = [
+    "update", "phase", "env_steps", "episodes", "util_mean", "time_mean", "num_mean",
+    "util_hi_w", "time_hi_w", "loss_a", "loss_b", "extra", "wall_s", "steps_per_s",
+]  # fmt: skip
+
+
+def env_kwargs(cfg: TrainConfig) -> dict:
+    return {
+        "buffer_size": cfg.buffer_size,
+        "n_ems": cfg.n_ems,
+        "cost_model": cfg.cost_model,
+        "faces": tuple(cfg.faces),
+    }
+
+
+class Trainer:
+    def __init__(self, cfg: TrainConfig, out_dir: str | Path, resume: str | Path | None = None):
+        self.out = Path(out_dir)
+        self.out.mkdir(parents=True, exist_ok=True)
+        data = None
+        if resume is not None:
+            data = load_checkpoint(Path(resume))
+            check_model_config(data, cfg.model, resume)
+        self.cfg = cfg
+        torch.set_num_threads(1)
+        ss = np.random.SeedSequence(cfg.seed)
+        s_env, s_pref, s_sgd, s_mix, s_torch = ss.spawn(5)
+        self.env_rng = np.random.default_rng(s_env)
+        self.pref = PreferenceSampler(
+            np.random.default_rng(s_pref), cfg.n_preferences, cfg.fixed_preference
+        )
+        self.sgd_rng = np.random.default_rng(s_sgd)
+        self.mix_rng = np.random.default_rng(s_mix)
+        torch.manual_seed(int(s_torch.generate_state(1)[0]))
+        self.gen = torch.Generator().manual_seed(int(s_torch.generate_state(2)[1]))
+        self.net = StepNet(cfg.model)
+        self.opt = torch.optim.Adam(self.net.parameters(), lr=cfg.lr)
+        from step_sim.rl.vec_env import VecEnv
+
+        self.vec = VecEnv(env_kwargs(cfg), cfg.num_envs, cfg.workers)
+        self.update = self.env_steps = self.episodes = 0
+        self.wall = 0.0
+        self.ends: deque = deque(maxlen=100)
+        self.prefs = np.stack([self.pref.sample() for _ in range(cfg.num_envs)])
+        self.obs = self.vec.reset(self._seeds(cfg.num_envs))
+        if data is not None:
+            self._restore(data, resume)
+
+    def _seeds(self, n: int) -> np.ndarray:
+        return self.env_rng.integers(0, 2**31 - 1, size=n)
+
+    @property
+    def total_updates(self) -> int:
+        return self.cfg.bc_updates + self.cfg.ppo_updates
+
+    # --- checkpointing -------------------------------------------------------------
+    def state(self) -> dict:
+        return {
+            "config": config_to_dict(self.cfg),
+            "model": self.net.state_dict(),
+            "optimizer": self.opt.state_dict(),
+            "counters": {
+                "update": self.update,
+                "env_steps": self.env_steps,
+                "episodes": self.episodes,
+                "wall": self.wall,
+            },  # fmt: skip
+            "rng": {
+                "env": self.env_rng.bit_generator.state,
+                "pref": self.pref.rng.bit_generator.state,
+                "sgd": self.sgd_rng.bit_generator.state,
+                "mix": self.mix_rng.bit_generator.state,
+                "torch": torch.get_rng_state(),
+                "gen": self.gen.get_state(),
+            },
+            "envs": self.vec.get_state(),
+            "prefs": self.prefs,
+            "ends": list(self.ends),
+        }
+
+    def _restore(self, data: dict, path) -> None:
+        try:
+            self.net.load_state_dict(data["model"])
+            self.opt.load_state_dict(data["optimizer"])
+            c = data["counters"]
+            self.update, self.env_steps = c["update"], c["env_steps"]
+            self.episodes, self.wall = c["episodes"], c["wall"]
+            r = data["rng"]
+            self.env_rng.bit_generator.state = r["env"]
+            self.pref.rng.bit_generator.state = r["pref"]
+            self.sgd_rng.bit_generator.state = r["sgd"]
+            self.mix_rng.bit_generator.state = r["mix"]
+            torch.set_rng_state(r["torch"])
+            self.gen.set_state(r["gen"])
+            self.vec.set_state(data["envs"])
+            self.prefs = data["prefs"]
+            self.ends = deque(data["ends"], maxlen=100)
+        except (KeyError, ValueError, RuntimeError) as exc:
+            raise CheckpointError(
+                f"checkpoint {str(path)!r} does not match this run: {exc}"
+            ) from exc
+        self.obs = self._current_obs()
+        self._truncate_log()
+
+    def _current_obs(self) -> list[dict]:
+        import pickle
+
+        return [o for blob in self.vec.get_state() for o in pickle.loads(blob)[1]]
+
+    def _truncate_log(self) -> None:
+        path = self.out / "log.csv"
+        if not path.exists():
+            return
+        rows = list(csv.DictReader(path.open()))
+        keep = [r for r in rows if int(r["update"]) <= self.update]
+        with path.open("w", newline="") as f:
+            w = csv.DictWriter(f, LOG_FIELDS)
+            w.writeheader()
+            w.writerows(keep)
+
+    def save(self) -> None:
+        state = self.state()
+        save_checkpoint(self.out / "last.pt", state)
+        small = {k: state[k] for k in ("config", "model", "counters")}
+        save_checkpoint(self.out / "policy.pt", small)
+
+    # --- collection ------------------------------------------------------------------
+    def _step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        obs, rewards, dones, ends = self.vec.step(actions, self._seeds(self.cfg.num_envs))
+        self.env_steps += self.cfg.num_envs
+        for e in ends:
+            e.preference = tuple(float(x) for x in self.prefs[e.env_index])
+            self.ends.append(e)
+            self.episodes += 1
+            self.prefs[e.env_index] = self.pref.sample()
+        self.obs = obs
+        return rewards, dones
+
+    def _policy(self, obs: list[dict], prefs: np.ndarray):
+        with torch.no_grad():
+            logits, values = self.net(obs_to_tensors(stack_obs(obs), prefs))
+        dist = masked_distribution(logits)
+        actions = torch.multinomial(dist.probs, 1, generator=self.gen).squeeze(1)
+        return actions.numpy(), dist.log_prob(actions).numpy(), values.numpy()
+
+    def _bc_batch(self) -> Batch:
+        beta = self.cfg.bc_beta_decay**self.update
+        obs_l, prefs_l, act_l = [], [], []
+        for _ in range(self.cfg.bc_steps):
+            teacher = self.vec.teacher(self.prefs, self.cfg.teacher_horizon)
+            student, _, _ = self._policy(self.obs, self.prefs)
+            use_teacher = self.mix_rng.random(self.cfg.num_envs) < beta
+            obs_l += self.obs
+            prefs_l.append(self.prefs.copy())
+            act_l.append(teacher)
+            self._step(np.where(use_teacher, teacher, student))
+        return Batch(stack_obs(obs_l), np.concatenate(prefs_l), np.concatenate(act_l))
+
+    def _ppo_batch(self) -> Batch:
+        T, n = self.cfg.rollout_steps, self.cfg.num_envs
+        obs_l, prefs, acts, logps, vals, rews, dones = [], [], [], [], [], [], []
+        for _ in range(T):
+            a, lp, v = self._policy(self.obs, self.prefs)
+            obs_l += self.obs
+            prefs.append(self.prefs.copy())
+            acts.append(a)
+            logps.append(lp)
+            vals.append(v)
+            r, d = self._step(a)
+            rews.append(r)
+            dones.append(d)
+        _, _, last_v = self._policy(self.obs, self.prefs)
+        adv, ret = vector_gae(
+            np.stack(rews), np.stack(vals), np.stack(dones), last_v,
+            self.cfg.gamma, self.cfg.gae_lambda,
+        )  # fmt: skip
+        return Batch(
+            stack_obs(obs_l), np.concatenate(prefs), np.concatenate(acts),
+            np.concatenate(logps).astype(np.float32),
+            adv.reshape(T * n, 2), ret.reshape(T * n, 2),
+        )  # fmt: skip
+
+    # --- main loop -----------------------------------------------------------------------
+    def train_one(self) -> dict:
+        t0 = time.perf_counter()
+        steps0 = self.env_steps
+        if self.update < self.cfg.bc_updates:
+            phase = "bc"
+            for g in self.opt.param_groups:
+                g["lr"] = self.cfg.bc_lr
+            s = bc_update(self.net, self.opt, self._bc_batch(), self.cfg, self.sgd_rng)
+            la, lb, extra = s["bc_loss"], s["bc_acc"], 0.0
+        else:
+            phase = "ppo"
+            for g in self.opt.param_groups:
+                g["lr"] = self.cfg.lr
+            s = ppo_update(self.net, self.opt, self._ppo_batch(), self.cfg, self.sgd_rng)
+            la, lb, extra = s["policy_loss"], s["value_loss"], s["entropy"]
+        dt = time.perf_counter() - t0
+        self.wall += dt
+        self.update += 1
+        ends = list(self.ends)
+        hi = [e for e in ends if e.preference and e.preference[0] >= 0.8]
+
+        def mean(xs):
+            return float(np.mean(xs)) if xs else float("nan")
+
+        return {
+            "update": self.update, "phase": phase, "env_steps": self.env_steps,
+            "episodes": self.episodes,
+            "util_mean": mean([e.utilization for e in ends]),
+            "time_mean": mean([e.total_time for e in ends]),
+            "num_mean": mean([e.num for e in ends]),
+            "util_hi_w": mean([e.utilization for e in hi]),
+            "time_hi_w": mean([e.total_time for e in hi]),
+            "loss_a": la, "loss_b": lb, "extra": extra, "wall_s": round(self.wall, 2),
+            "steps_per_s": (self.env_steps - steps0) / max(dt, 1e-9),
+        }  # fmt: skip
+
+    def run(self, progress: bool = True, stop_after: int | None = None) -> list[dict]:
+        """Train to ``total_updates`` (or ``stop_after`` more updates); returns the log rows."""
+        from tqdm import tqdm
+
+        path = self.out / "log.csv"
+        new = not path.exists()
+        rows = []
+        end = (
+            self.total_updates
+            if stop_after is None
+            else min(self.total_updates, self.update + stop_after)
+        )
+        bar = tqdm(total=end, initial=self.update, disable=not progress, desc="train")
+        with path.open("a", newline="") as f:
+            writer = csv.DictWriter(f, LOG_FIELDS)
+            if new:
+                writer.writeheader()
+            while self.update < end:
+                row = self.train_one()
+                rows.append(row)
+                if self.update % self.cfg.log_every == 0:
+                    writer.writerow(row)
+                    f.flush()
+                if self.update % self.cfg.checkpoint_every == 0 or self.update == end:
+                    self.save()
+                bar.update(1)
+                bar.set_postfix(phase=row["phase"], util=f"{row['util_mean']:.3f}")
+        bar.close()
+        return rows
+
+    def close(self) -> None:
+        self.vec.close()
+
+
+def resume_config(resume: str | Path) -> TrainConfig:
+    """The config stored in a run directory's checkpoint."""
+    return config_from_dict(load_checkpoint(Path(resume))["config"])

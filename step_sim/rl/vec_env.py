@@ -1,0 +1,178 @@
+"""Packing envs stepped in worker processes (both cores), with auto-reset.
+
+The training process keeps the network; workers hold ``num_envs / workers`` envs each
+and only run numpy (the env and the lookahead teacher). ``workers=0`` steps the envs
+in-process (tests, debugging). Episode seeds come from the caller, so a run is
+reproducible and resumable: :meth:`get_state` / :meth:`set_state` pickle the envs.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import pickle
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class EpisodeEnd:
+    """Summary of a finished episode."""
+
+    env_index: int
+    utilization: float
+    total_time: float
+    num: int
+    preference: tuple[float, float] | None = None
+
+
+class _EnvGroup:
+    """A list of envs with auto-reset; lives in a worker (or in-process)."""
+
+    def __init__(self, env_kwargs: dict, n: int):
+        from step_sim.packing import PackingEnv
+
+        self.envs = [PackingEnv(**env_kwargs) for _ in range(n)]
+        self.obs: list[dict] = [None] * n
+        self.time = [0.0] * n
+        self.num = [0] * n
+
+    def reset(self, seeds):
+        for i, seed in enumerate(seeds):
+            self.obs[i], _ = self.envs[i].reset(seed=int(seed))
+            self.time[i], self.num[i] = 0.0, 0
+        return list(self.obs)
+
+    def step(self, actions, reset_seeds):
+        rewards, dones, ends = [], [], []
+        for i, (a, seed) in enumerate(zip(actions, reset_seeds, strict=True)):
+            obs, r, term, trunc, info = self.envs[i].step(int(a))
+            self.time[i] += float(info["time_cost"])
+            self.num[i] += 1
+            rewards.append(np.asarray(r, np.float32))
+            done = bool(term or trunc or obs["action_mask"].sum() == 0)
+            dones.append(done)
+            if done:
+                ends.append((i, float(info["utilization"]), self.time[i], self.num[i]))
+                obs, _ = self.envs[i].reset(seed=int(seed))
+                self.time[i], self.num[i] = 0.0, 0
+            self.obs[i] = obs
+        return list(self.obs), np.stack(rewards), np.asarray(dones), ends
+
+    def teacher(self, prefs, horizon):
+        from step_sim.rl.teacher import teacher_action
+
+        return [
+            teacher_action(env, obs, w, horizon)
+            for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
+        ]
+
+    def get_state(self):
+        return pickle.dumps((self.envs, self.obs, self.time, self.num))
+
+    def set_state(self, blob):
+        self.envs, self.obs, self.time, self.num = pickle.loads(blob)
+
+
+def _worker(conn, env_kwargs, n):
+    import torch
+
+    torch.set_num_threads(1)
+    group = _EnvGroup(env_kwargs, n)
+    while True:
+        cmd, payload = conn.recv()
+        if cmd == "close":
+            conn.close()
+            return
+        try:
+            conn.send(("ok", getattr(group, cmd)(*payload)))
+        except Exception as exc:  # report to the parent instead of dying silently
+            conn.send(("error", repr(exc)))
+
+
+class VecEnv:
+    """``num_envs`` envs in ``workers`` processes (0 = in-process)."""
+
+    def __init__(self, env_kwargs: dict, num_envs: int, workers: int = 2):
+        self.num_envs = num_envs
+        self.workers = max(0, min(workers, num_envs))
+        if self.workers == 0:
+            self.groups = [_EnvGroup(env_kwargs, num_envs)]
+            self.slices = [slice(0, num_envs)]
+            self.conns = []
+            return
+        bounds = np.linspace(0, num_envs, self.workers + 1).astype(int)
+        self.slices = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+        ctx = mp.get_context("fork")
+        self.conns, self.procs = [], []
+        for s in self.slices:
+            parent, child = ctx.Pipe()
+            p = ctx.Process(target=_worker, args=(child, env_kwargs, s.stop - s.start), daemon=True)
+            p.start()
+            self.conns.append(parent)
+            self.procs.append(p)
+
+    def _call(self, cmd, *per_group_args):
+        if not self.conns:
+            return [getattr(self.groups[0], cmd)(*per_group_args)]
+        for conn, s in zip(self.conns, self.slices, strict=True):
+            conn.send((cmd, tuple(a[s] if a is not None else None for a in per_group_args)))
+        out = []
+        for conn in self.conns:
+            status, value = conn.recv()
+            if status != "ok":
+                raise RuntimeError(f"env worker failed in {cmd}: {value}")
+            out.append(value)
+        return out
+
+    def _call_each(self, cmd, payloads):
+        if not self.conns:
+            return [getattr(self.groups[0], cmd)(*payloads[0])]
+        for conn, p in zip(self.conns, payloads, strict=True):
+            conn.send((cmd, p))
+        out = []
+        for conn in self.conns:
+            status, value = conn.recv()
+            if status != "ok":
+                raise RuntimeError(f"env worker failed in {cmd}: {value}")
+            out.append(value)
+        return out
+
+    def reset(self, seeds: np.ndarray) -> list[dict]:
+        return [o for part in self._call("reset", np.asarray(seeds)) for o in part]
+
+    def step(self, actions: np.ndarray, reset_seeds: np.ndarray):
+        """Returns (obs list, rewards (n, 2), dones (n,), list[EpisodeEnd])."""
+        parts = self._call("step", np.asarray(actions), np.asarray(reset_seeds))
+        obs, rewards, dones, ends = [], [], [], []
+        for s, (o, r, d, e) in zip(self.slices, parts, strict=True):
+            obs += o
+            rewards.append(r)
+            dones.append(d)
+            ends += [EpisodeEnd(s.start + i, u, t, n) for i, u, t, n in e]
+        return obs, np.concatenate(rewards), np.concatenate(dones), ends
+
+    def teacher(self, prefs: np.ndarray, horizon: int = 1) -> np.ndarray:
+        parts = self._call_each(
+            "teacher",
+            [(prefs[s], horizon) for s in self.slices] if self.conns else [(prefs, horizon)],
+        )
+        return np.asarray([a for part in parts for a in part], np.int64)
+
+    def get_state(self) -> list[bytes]:
+        return self._call_each("get_state", [()] * max(1, len(self.conns)))
+
+    def set_state(self, blobs: list[bytes]) -> None:
+        if len(blobs) != max(1, len(self.conns)):
+            raise ValueError(f"state has {len(blobs)} worker groups, this VecEnv {len(self.conns)}")
+        self._call_each("set_state", [(b,) for b in blobs])
+
+    def close(self) -> None:
+        for conn in self.conns:
+            try:
+                conn.send(("close", ()))
+            except (BrokenPipeError, OSError):
+                pass
+        for p in getattr(self, "procs", []):
+            p.join(timeout=5)
+        self.conns = []

@@ -1,0 +1,41 @@
+import pytest
+
+from step_sim.errors import ConfigError, UnknownNameError
+from step_sim.rl.configs import (
+    CONFIGS,
+    apply_overrides,
+    config_from_dict,
+    config_to_dict,
+    get_config,
+)
+
+
+def test_every_config_round_trips():
+    for name in CONFIGS:
+        cfg = get_config(name)
+        assert config_from_dict(config_to_dict(cfg)) == cfg
+
+
+def test_paper_config_matches_paper():
+    cfg = get_config("paper")
+    assert (cfg.model.d_model, cfg.model.n_blocks, cfg.n_ems) == (128, 3, 80)
+    assert (cfg.batch_size, cfg.rollout_steps, cfg.gae_lambda, cfg.gamma) == (128, 3, 0.97, 1.0)
+    assert (cfg.lr, cfg.value_coef, cfg.entropy_coef, cfg.clip) == (3e-5, 0.5, 0.001, 0.3)
+
+
+def test_overrides():
+    cfg = apply_overrides(get_config("tiny"), ["lr=0.01", "model.d_model=32", "faces=top,front"])
+    assert cfg.lr == 0.01 and cfg.model.d_model == 32 and cfg.faces == ("top", "front")
+    cfg = apply_overrides(cfg, ["fixed_preference=0.9,0.1"])
+    assert cfg.fixed_preference == (0.9, 0.1)
+
+
+def test_bad_overrides():
+    with pytest.raises(UnknownNameError, match="allowed"):
+        apply_overrides(get_config("tiny"), ["nope=1"])
+    with pytest.raises(ConfigError):
+        apply_overrides(get_config("tiny"), ["lr=fast"])
+    with pytest.raises(ConfigError):
+        apply_overrides(get_config("tiny"), ["lr"])
+    with pytest.raises(UnknownNameError):
+        get_config("nope")

@@ -1,0 +1,81 @@
+import numpy as np
+import torch
+
+from step_sim.rl.configs import ModelConfig
+from step_sim.rl.features import obs_to_tensors
+from step_sim.rl.networks import StepNet, masked_distribution
+
+CFG = ModelConfig(d_model=16, n_blocks=2, n_heads=2)
+
+
+def _net(seed=0):
+    torch.manual_seed(seed)
+    return StepNet(CFG).eval()
+
+
+def test_shapes_and_masked_logits(obs_batch):
+    obs, prefs = obs_batch
+    logits, values = _net()(obs_to_tensors(obs, prefs))
+    assert logits.shape == obs["action_mask"].shape and values.shape == (len(prefs), 2)
+    masked = obs["action_mask"] == 0
+    assert torch.isinf(logits[torch.as_tensor(masked)]).all()
+    assert torch.isfinite(logits[torch.as_tensor(~masked)]).all()
+    assert torch.isfinite(values).all()
+
+
+def test_masked_action_never_sampled(obs_batch):
+    obs, prefs = obs_batch
+    with torch.no_grad():
+        logits, _ = _net()(obs_to_tensors(obs, prefs))
+    samples = masked_distribution(logits).sample((2000,))  # (2000, B)
+    chosen = np.take_along_axis(obs["action_mask"], samples.numpy().T, axis=1)
+    assert chosen.shape == (len(prefs), 2000) and (chosen == 1).all()
+
+
+def test_permutation_equivariance_over_items(obs_batch):
+    obs, prefs = obs_batch
+    net = _net(1)
+    k = obs["item_mask"].shape[1] // 5
+    perm_items = np.random.default_rng(3).permutation(k)
+    perm = (perm_items[:, None] * 5 + np.arange(5)).ravel()
+    permuted = {
+        key: (v[:, perm] if v.ndim >= 2 and v.shape[1] == 5 * k else v) for key, v in obs.items()
+    }
+    with torch.no_grad():
+        a, va = net(obs_to_tensors(obs, prefs))
+        b, vb = net(obs_to_tensors(permuted, prefs))
+    assert torch.allclose(a[:, perm], b, atol=1e-5)
+    assert torch.allclose(va, vb, atol=1e-5)
+
+
+def test_padding_is_ignored(obs_batch):
+    obs, prefs = obs_batch
+    net = _net(2)
+    noisy = {k: v.copy() for k, v in obs.items()}
+    noisy["ems"][noisy["ems_mask"] == 0] = 7.0  # garbage in padded EMS slots
+    with torch.no_grad():
+        a, va = net(obs_to_tensors(obs, prefs))
+        b, vb = net(obs_to_tensors(noisy, prefs))
+    assert torch.allclose(a, b, atol=1e-5) and torch.allclose(va, vb, atol=1e-5)
+
+
+def test_any_buffer_size_same_weights():
+    from step_sim.rl.features import single_obs_to_tensors
+    from tests.rl.conftest import synthetic_obs
+
+    net = _net()
+    for k in (1, 3, 5, 10):
+        obs = synthetic_obs(np.random.default_rng(k), k=k)
+        logits, _ = net(single_obs_to_tensors(obs, np.array([0.5, 0.5])))
+        assert logits.shape == (1, 5 * k)
+
+
+def test_preference_changes_output(obs_batch):
+    obs, _ = obs_batch
+    net = _net()
+    n = obs["ems"].shape[0]
+    with torch.no_grad():
+        a, _ = net(obs_to_tensors(obs, np.tile([[1.0, 0.0]], (n, 1))))
+        b, _ = net(obs_to_tensors(obs, np.tile([[0.0, 1.0]], (n, 1))))
+    finite = torch.isfinite(a)
+    assert not torch.allclose(a[finite], b[finite])
