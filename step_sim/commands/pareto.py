@@ -1,0 +1,33 @@
+"""`step-sim pareto --checkpoint PATH --buffer K --episodes N --out DIR`: sweep >= 21
+preferences, write pareto.csv, pareto.png and the hypervolume (JSON)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("pareto", help="preference sweep of a STEP checkpoint: front + hypervolume")
+    p.add_argument(
+        "--checkpoint", default=None, help="STEP checkpoint (default: shipped step_k5.pt)"
+    )
+    p.add_argument("--buffer", type=int, default=5, help="buffer size k")
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--points", type=int, default=21, help="preferences on the simplex (>= 2)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--cost-model", default="assigned")
+    p.add_argument("--out", required=True, type=Path)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from step_sim.rl.sweep import pareto_sweep
+
+    result = pareto_sweep(
+        args.checkpoint, args.buffer, args.episodes, args.out,
+        points=args.points, seed=args.seed, cost_model=args.cost_model,
+    )  # fmt: skip
+    print(json.dumps(result, indent=2))
+    return 0

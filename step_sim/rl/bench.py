@@ -1,0 +1,91 @@
+"""`step-sim bench policy`: STEP decisions/s (batch 1 and 64) and training throughput
+with 1 and 2 env worker processes, measured in one run. Prints JSON; asserts nothing."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+
+import numpy as np
+import torch
+
+
+def _env_obs(n: int, buffer_size: int, n_ems: int, seed: int) -> list[dict]:
+    """Real mid-episode observations (random feasible play) for timing the network."""
+    from step_sim.packing import PackingEnv
+
+    rng = np.random.default_rng(seed)
+    env = PackingEnv(buffer_size=buffer_size, n_ems=n_ems)
+    out: list[dict] = []
+    obs, _ = env.reset(seed=seed)
+    while len(out) < n:
+        out.append(obs)
+        a = int(rng.choice(np.flatnonzero(obs["action_mask"])))
+        obs, _, term, trunc, _ = env.step(a)
+        if term or trunc or obs["action_mask"].sum() == 0:
+            obs, _ = env.reset(seed=int(rng.integers(2**31)))
+    return out
+
+
+def _decisions_per_s(net, obs: list[dict], batch: int, seconds: float) -> float:
+    from step_sim.rl.features import obs_to_tensors, stack_obs
+
+    pref = np.tile(np.array([[0.95, 0.05]], np.float32), (batch, 1))
+    chunks = [stack_obs(obs[i : i + batch]) for i in range(0, len(obs) - batch + 1, batch)]
+    n, t0 = 0, time.perf_counter()
+    with torch.no_grad():
+        while time.perf_counter() - t0 < seconds:
+            for c in chunks:
+                net(obs_to_tensors(c, pref)).__len__()
+                n += batch
+    return n / (time.perf_counter() - t0)
+
+
+def _train_throughput(workers: int, updates: int, seed: int) -> dict:
+    from step_sim.rl.configs import get_config
+    from step_sim.rl.train import Trainer
+
+    cfg = get_config("step-cpu")
+    cfg.seed, cfg.workers, cfg.bc_updates, cfg.ppo_updates = seed, workers, 0, updates + 1
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg.checkpoint_every = 10**9
+        tr = Trainer(cfg, tmp)
+        try:
+            tr.train_one()  # warm-up (worker start, first allocations)
+            steps0, t0 = tr.env_steps, time.perf_counter()
+            for _ in range(updates):
+                tr.train_one()
+            dt = time.perf_counter() - t0
+            steps = tr.env_steps - steps0
+        finally:
+            tr.close()
+    return {"workers": workers, "env_steps": steps, "seconds": round(dt, 3),
+            "env_steps_per_s": round(steps / dt, 1)}  # fmt: skip
+
+
+def run(args) -> dict:
+    from step_sim.rl.configs import get_config
+    from step_sim.rl.networks import StepNet
+
+    torch.set_num_threads(1)
+    quick = bool(getattr(args, "quick", False))
+    seed = int(getattr(args, "seed", 0))
+    seconds = 0.5 if quick else 3.0
+    obs = _env_obs(128, 5, 30, seed)
+    result: dict = {"torch_threads": 1, "buffer_size": 5, "preference": [0.95, 0.05]}
+    for name in ("step-cpu", "paper"):
+        cfg = get_config(name)
+        torch.manual_seed(seed)
+        net = StepNet(cfg.model).eval()
+        o = obs if cfg.n_ems == 30 else _env_obs(128, 5, cfg.n_ems, seed)
+        result[name] = {
+            "d_model": cfg.model.d_model, "blocks": cfg.model.n_blocks, "n_ems": cfg.n_ems,
+            "decisions_per_s_batch1": round(_decisions_per_s(net, o, 1, seconds), 1),
+            "decisions_per_s_batch64": round(_decisions_per_s(net, o, 64, seconds), 1),
+        }  # fmt: skip
+    updates = 2 if quick else 8
+    result["training"] = [_train_throughput(w, updates, seed) for w in (1, 2)]
+    result["training_note"] = (
+        "step-cpu config, MOPPO updates (collect 32 envs x 3 steps + 2 epochs SGD)"
+    )
+    return result

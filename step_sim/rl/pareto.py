@@ -1,0 +1,87 @@
+"""Preference sweeps of one checkpoint: Pareto front, hypervolume, CSV and plot.
+
+Hypervolume (2-D) of the points (utilization, total time), maximizing utilization and
+minimizing time, relative to the reference point (util 0.70, time 70) from the issue:
+the area dominated by the points and dominating the reference. Utilization is a fraction
+(0..1), so the unit is "fraction x time units".
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+REF_UTIL = 0.70
+REF_TIME = 70.0
+
+
+def pareto_mask(util: np.ndarray, time: np.ndarray) -> np.ndarray:
+    """True for points no other point dominates (>= util and <= time, one strictly)."""
+    util, time = np.asarray(util, float), np.asarray(time, float)
+    keep = np.ones(len(util), bool)
+    for i in range(len(util)):
+        better = (util >= util[i]) & (time <= time[i]) & ((util > util[i]) | (time < time[i]))
+        keep[i] = not better.any()
+    return keep
+
+
+def hypervolume(util, time, ref_util: float = REF_UTIL, ref_time: float = REF_TIME) -> float:
+    """Area dominated by the points inside the reference box (0 if none beats the reference)."""
+    pts = [(u, t) for u, t in zip(util, time, strict=True) if u > ref_util and t < ref_time]
+    if not pts:
+        return 0.0
+    pts.sort(key=lambda p: -p[0])  # by util, best first
+    area, best_time = 0.0, ref_time
+    for i, (u, t) in enumerate(pts):
+        best_time = min(best_time, t)
+        next_u = pts[i + 1][0] if i + 1 < len(pts) else ref_util
+        area += (u - next_u) * (ref_time - best_time)
+    return float(area)
+
+
+def sweep_preferences(n: int = 21) -> np.ndarray:
+    """``n`` preferences evenly spaced on the simplex (w_space 0..1)."""
+    w = np.linspace(0.0, 1.0, n)
+    return np.stack([w, 1 - w], 1)
+
+
+def write_pareto(rows: list[dict], out_dir: str | Path, title: str = "") -> dict:
+    """Write pareto.csv + pareto.png for sweep rows (w_space, util_mean, time_mean, ...).
+
+    Returns {"hypervolume", "front" (w_space of the non-dominated rows), "points"}.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    util = np.array([r["util_mean"] for r in rows]) / 100.0
+    time = np.array([r["time_mean"] for r in rows])
+    front = pareto_mask(util, time)
+    for r, f in zip(rows, front, strict=True):
+        r["pareto"] = int(f)
+    with (out / "pareto.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    hv = hypervolume(util, time)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.scatter(time, util * 100, c=[r["w_space"] for r in rows], cmap="viridis", s=18)
+    order = np.argsort(time[front])
+    ax.plot(time[front][order], util[front][order] * 100, "r-", lw=1, label="Pareto front")
+    ax.set_xlabel("operational time (cost units)")
+    ax.set_ylabel("space utilization (%)")
+    ax.set_title(f"{title} HV={hv:.3f}")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "pareto.png", dpi=120)
+    plt.close(fig)
+    return {
+        "hypervolume": hv,
+        "front": [r["w_space"] for r in rows if r["pareto"]],
+        "points": len(rows),
+    }

@@ -1,0 +1,50 @@
+"""Checkpoint -> preference sweep -> Pareto files (used by `step-sim pareto` and experiments)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from step_sim.errors import ConfigError
+from step_sim.rl.evaluate import evaluate_network
+from step_sim.rl.pareto import sweep_preferences, write_pareto
+
+
+def sweep_rows(net, env_kwargs: dict, prefs: np.ndarray, episodes: int, seed: int) -> list[dict]:
+    from step_sim.packing.metrics import summarize
+
+    records = evaluate_network(net, env_kwargs, prefs, episodes, seed)
+    rows = []
+    for w, recs in zip(prefs, records, strict=True):
+        row = {"w_space": round(float(w[0]), 4), "w_time": round(float(w[1]), 4)}
+        row.update(summarize(recs))
+        rows.append(row)
+    return rows
+
+
+def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 21, seed: int = 0,
+                 cost_model: str = "assigned", n_ems: int | None = None) -> dict:  # fmt: skip
+    from step_sim.rl.checkpoint import load_network
+    from step_sim.rl.policy import DEFAULT_CHECKPOINT
+
+    if points < 2 or episodes < 1 or buffer < 1:
+        raise ConfigError(
+            f"need points >= 2, episodes >= 1, buffer >= 1; got {points}, {episodes}, {buffer}"
+        )
+    path = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
+    net, data = load_network(path)
+    cfg = data["config"]
+    env_kwargs = {
+        "buffer_size": buffer,
+        "n_ems": n_ems or cfg["n_ems"],
+        "cost_model": cost_model,
+        "faces": tuple(cfg["faces"]),
+    }
+    rows = sweep_rows(net, env_kwargs, sweep_preferences(points), episodes, seed)
+    res = write_pareto(rows, out_dir, title=f"STEP-{buffer}")
+    res.update({"checkpoint": str(path), "buffer": buffer, "episodes": episodes, "seed": seed,
+                "reference": {"util": 0.70, "time": 70.0}})  # fmt: skip
+    Path(out_dir, "hypervolume.json").write_text(json.dumps(res, indent=2) + "\n")
+    return res
