@@ -24,6 +24,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from step_sim.errors import ConfigError
 
@@ -38,12 +39,14 @@ IRB2600_AMAX = np.deg2rad([580.0, 580.0, 580.0, 1440.0, 1440.0, 2000.0])
 
 @dataclass(frozen=True)
 class Segment:
-    """One rest-to-rest joint-space segment with a trapezoidal time scaling of s in [0, 1]."""
+    """One rest-to-rest segment: a C2 joint path q(s), s in [0, 1], and its time scaling.
 
-    q0: np.ndarray
-    """Start configuration (rad)."""
-    dq: np.ndarray
-    """Joint displacement to the end configuration (rad)."""
+    Two points give a straight joint-space line; more points (via points the motion
+    passes without stopping) give a natural cubic spline over chord-length knots.
+    """
+
+    path: CubicSpline
+    """q(s); ``path(s, 1)`` and ``path(s, 2)`` are dq/ds and d2q/ds2."""
     v_s: float
     """Peak path speed ds/dt (1/s)."""
     a_s: float
@@ -53,10 +56,17 @@ class Segment:
     duration: float
     """Total segment duration (s)."""
 
+    @property
+    def q0(self) -> np.ndarray:
+        return self.path(0.0)
+
     def scaling(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(s, s', s'') at times t (s) since the segment start, clipped to [0, duration]."""
         t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
         tr, T, a = self.t_ramp, self.duration, self.a_s
+        if T == 0.0:
+            z = np.zeros_like(t)
+            return np.ones_like(t), z, z
         v_peak = a * tr
         s = np.where(
             t < tr,
@@ -69,9 +79,13 @@ class Segment:
         )
         sd = np.where(t < tr, a * t, np.where(t <= T - tr, v_peak, a * (T - t)))
         sdd = np.where(t < tr, a, np.where(t <= T - tr, 0.0, -a))
-        if T == 0.0:
-            s = np.ones_like(t)
-        return s, sd, sdd
+        return np.clip(s, 0.0, 1.0), sd, sdd
+
+    def state(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, qd, qdd) at times t since the segment start; shapes (len(t), n)."""
+        s, sd, sdd = self.scaling(t)
+        d1, d2 = self.path(s, 1), self.path(s, 2)
+        return self.path(s), sd[:, None] * d1, sdd[:, None] * d1 + (sd**2)[:, None] * d2
 
 
 def _profile(v_s: float, a_s: float) -> tuple[float, float, float, float]:
@@ -83,23 +97,39 @@ def _profile(v_s: float, a_s: float) -> tuple[float, float, float, float]:
     return v_s, a_s, t_ramp, 1.0 / v_s + t_ramp
 
 
+def _path(points: np.ndarray) -> CubicSpline:
+    """Natural cubic spline through ``points`` (m, n) over normalized chord-length knots."""
+    chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    total = chords.sum()
+    if total <= 1e-12:
+        knots = np.linspace(0.0, 1.0, len(points))
+    else:
+        knots = np.concatenate([[0.0], np.cumsum(chords)]) / total
+        knots = np.maximum.accumulate(knots + np.arange(len(knots)) * 1e-12)
+        knots /= knots[-1]
+    return CubicSpline(knots, points, bc_type="natural", axis=0)
+
+
+def _bounds(values: np.ndarray, margin: float) -> np.ndarray:
+    return margin * np.abs(values).max(axis=0)
+
+
 def path_derivative_bounds(
-    fk: Callable[[np.ndarray], np.ndarray], q0: np.ndarray, dq: np.ndarray, samples: int = 17
+    fk: Callable[[np.ndarray], np.ndarray], path: CubicSpline, samples: int = 33
 ) -> tuple[float, float]:
-    """max |dp/ds| and max |d2p/ds2| of the tool position along q0 + s*dq (finite diffs)."""
+    """max |dp/ds| and max |d2p/ds2| of the tool position along q(s) (finite diffs)."""
     s = np.linspace(0.0, 1.0, samples)
-    p = np.array([fk(q0 + si * dq) for si in s])
+    p = np.array([fk(q) for q in path(s)])
     h = s[1] - s[0]
-    d1 = np.gradient(p, h, axis=0)
-    d2 = np.gradient(d1, h, axis=0)
-    # 10 % margin for what the sampling grid misses between samples.
+    d1 = np.gradient(p, h, axis=0, edge_order=2)
+    d2 = np.gradient(d1, h, axis=0, edge_order=2)
     return 1.1 * float(np.linalg.norm(d1, axis=1).max()), 1.1 * float(
         np.linalg.norm(d2, axis=1).max()
     )
 
 
 class JointTrajectory:
-    """A timed joint trajectory through waypoints (rest at each waypoint)."""
+    """A timed joint trajectory: segments that start and end at rest."""
 
     def __init__(self, segments: Sequence[Segment], labels: Sequence[str] | None = None):
         self.segments = list(segments)
@@ -116,32 +146,68 @@ class JointTrajectory:
         return float(
             sum(
                 g.duration
-                for g, lab in zip(self.segments, self.labels, strict=False)
+                for g, lab in zip(self.segments, self.labels, strict=True)
                 if lab == label
             )
         )
 
+    def label_at(self, t: float) -> str:
+        """Label of the segment running at time t."""
+        i = int(
+            np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.segments) - 1)
+        )
+        return self.labels[i]
+
     def sample(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, qd, qdd) at time(s) t; shapes (..., n_joints)."""
         t_arr = np.atleast_1d(np.asarray(t, dtype=float))
-        idx = np.clip(
-            np.searchsorted(self.starts, t_arr, side="right") - 1, 0, len(self.segments) - 1
-        )
+        idx = np.searchsorted(self.starts, t_arr, side="right") - 1
+        idx = np.clip(idx, 0, len(self.segments) - 1)
         n = self.segments[0].q0.shape[0]
         q = np.empty((t_arr.size, n))
         qd = np.empty_like(q)
         qdd = np.empty_like(q)
         for i, seg in enumerate(self.segments):
             m = idx == i
-            if not m.any():
-                continue
-            s, sd, sdd = seg.scaling(t_arr[m] - self.starts[i])
-            q[m] = seg.q0 + s[:, None] * seg.dq
-            qd[m] = sd[:, None] * seg.dq
-            qdd[m] = sdd[:, None] * seg.dq
+            if m.any():
+                q[m], qd[m], qdd[m] = seg.state(t_arr[m] - self.starts[i])
         if np.ndim(t) == 0:
             return q[0], qd[0], qdd[0]
         return q, qd, qdd
+
+
+def _segment(
+    points: np.ndarray,
+    vmax: np.ndarray,
+    amax: np.ndarray,
+    a_tool: float | None,
+    v_tool: float | None,
+    fk: Callable[[np.ndarray], np.ndarray] | None,
+) -> Segment:
+    path = _path(points)
+    if np.abs(points - points[0]).max() <= 1e-12:
+        return Segment(path, 0.0, 0.0, 0.0, 0.0)
+    s = np.linspace(0.0, 1.0, 65)
+    # a straight line is exact; a spline gets 10 % for what the sample grid misses
+    margin = 1.0 if len(points) == 2 else 1.1
+    d1, d2 = _bounds(path(s, 1), margin), _bounds(path(s, 2), margin)
+    moving = d1 > 1e-12
+    # joint speed: d1 * v_s <= vmax ; joint accel: d1 * a_s + d2 * v_s^2 <= amax
+    v_s = float(np.min(vmax[moving] / d1[moving]))
+    v_s = min(v_s, float(np.min(np.sqrt(amax[moving] / np.maximum(d2[moving], 1e-12)) / 2.0**0.5)))
+    a_s = float(np.min((amax[moving] - d2[moving] * v_s**2) / d1[moving]))
+    if fk is not None and (a_tool is not None or v_tool is not None):
+        t1, t2 = path_derivative_bounds(fk, path)
+        if v_tool is not None and t1 > 0:
+            v_s = min(v_s, v_tool / t1)
+        if a_tool is not None:
+            # time-scale by k (v_s * k, a_s * k^2) until the tool bound holds
+            demand = t1 * a_s + t2 * v_s * v_s
+            if demand > a_tool:
+                k2 = a_tool / demand
+                v_s, a_s = v_s * np.sqrt(k2), a_s * k2
+    v_peak, a, t_ramp, T = _profile(v_s, a_s)
+    return Segment(path, v_peak, a, t_ramp, T)
 
 
 def time_parametrize(
@@ -155,13 +221,16 @@ def time_parametrize(
     labels: Sequence[str] | None = None,
     joint_scale: float = 1.0,
 ) -> JointTrajectory:
-    """Time-parametrize the piecewise-linear joint path through ``waypoints``.
+    """Time-parametrize a path through ``waypoints``, at rest at each waypoint.
 
-    ``a_tool``/``v_tool`` (m/s^2, m/s) bound the tool's Cartesian acceleration/speed and
-    need ``fk`` (q -> tool position, m). ``joint_scale`` (0, 1] scales the joint limits.
-    ``labels[i]`` names segment i (waypoint i -> i+1), e.g. "reorient", "transport".
+    A waypoint is a configuration (n,) or an array (m, n) of via points ending at the
+    waypoint: segment i runs from the end of waypoint i-1 through the via points of
+    waypoint i without stopping. ``a_tool``/``v_tool`` (m/s^2, m/s) bound the tool's
+    Cartesian acceleration/speed and need ``fk`` (q -> tool position, m).
+    ``joint_scale`` in (0, 1] scales the joint limits. ``labels[i]`` names segment i
+    (e.g. "reorient", "transport").
     """
-    wps = [np.asarray(w, dtype=float) for w in waypoints]
+    wps = [np.atleast_2d(np.asarray(w, dtype=float)) for w in waypoints]
     if len(wps) < 2:
         raise ConfigError(f"need at least 2 waypoints, got {len(wps)}")
     if not 0.0 < joint_scale <= 1.0:
@@ -173,24 +242,7 @@ def time_parametrize(
     vmax = np.asarray(vmax, dtype=float) * joint_scale
     amax = np.asarray(amax, dtype=float) * joint_scale
     segments = []
-    for q0, q1 in zip(wps[:-1], wps[1:], strict=False):
-        dq = q1 - q0
-        moving = np.abs(dq) > 1e-12
-        if not moving.any():
-            segments.append(Segment(q0, dq, 0.0, 0.0, 0.0, 0.0))
-            continue
-        v_s = float(np.min(vmax[moving] / np.abs(dq[moving])))
-        a_s = float(np.min(amax[moving] / np.abs(dq[moving])))
-        if fk is not None and (a_tool is not None or v_tool is not None):
-            d1, d2 = path_derivative_bounds(fk, q0, dq)
-            if v_tool is not None and d1 > 0:
-                v_s = min(v_s, v_tool / d1)
-            if a_tool is not None:
-                # Time-scale by k (v_s*k, a_s*k^2) until the acceleration bound holds.
-                demand = d1 * a_s + d2 * v_s * v_s
-                if demand > a_tool:
-                    k2 = a_tool / demand
-                    v_s, a_s = v_s * np.sqrt(k2), a_s * k2
-        v_peak, a, t_ramp, T = _profile(v_s, a_s)
-        segments.append(Segment(q0, dq, v_peak, a, t_ramp, T))
+    for prev, nxt in zip(wps[:-1], wps[1:], strict=True):
+        points = np.vstack([prev[-1:], nxt])
+        segments.append(_segment(points, vmax, amax, a_tool, v_tool, fk))
     return JointTrajectory(segments, labels)

@@ -88,3 +88,24 @@ def test_labels_and_errors():
         speed_level(len(SPEED_LADDER))
     assert slower(SPEED_LADDER[-1]) is None
     assert slower(SPEED_LADDER[0]) is SPEED_LADDER[1]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_via_points_smooth_and_within_limits(seed):
+    rng = np.random.default_rng(100 + seed)
+    start = rng.uniform(-1, 1, 6)
+    vias = start + np.cumsum(rng.uniform(-0.4, 0.4, (4, 6)), axis=0)
+    lv = speed_level(1)
+    traj = time_parametrize(
+        [start, vias], a_tool=lv.a_tool, v_tool=lv.v_tool, fk=planar_fk, labels=["move"]
+    )
+    t = np.linspace(0, traj.duration, 6001)
+    q, qd, qdd = traj.sample(t)
+    assert np.all(np.abs(qd) <= IRB2600_VMAX * 1.001)
+    assert np.all(np.abs(qdd) <= IRB2600_AMAX * 1.001)
+    np.testing.assert_allclose(q[-1], vias[-1], atol=1e-9)
+    # passes every via point, without stopping there
+    for v in vias[:-1]:
+        k = np.argmin(np.linalg.norm(q - v, axis=1))
+        assert np.linalg.norm(q[k] - v) < 2e-3
+        assert np.linalg.norm(qd[k]) > 1e-2
