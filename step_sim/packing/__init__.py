@@ -1,1 +1,55 @@
-"""step_sim.packing"""
+"""step_sim.packing: the grid packing core (pure numpy; never imports mujoco or torch).
+
+Public API: faces and the face mapping, items and seeded samplers, the bin state with its
+height map and EMS, placement modules, cost models, the vector-reward gymnasium env
+(registered as ``step_sim/Packing-v0``), and episode records.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+
+from step_sim.packing.bin import BinState
+from step_sim.packing.costs import AssignedCost, CostModel, TableCost, make_cost_model
+from step_sim.packing.env import EnvConfig, PackingEnv, Placement
+from step_sim.packing.faces import FACES, PRINCIPAL_FACES, face_index, placed_size
+from step_sim.packing.items import Item, ItemSampler, check_item_fits, make_item
+from step_sim.packing.placement import (
+    HeuristicPlacement,
+    PlacementModule,
+    Proposal,
+    make_placement,
+)
+from step_sim.packing.records import RECORD_SCHEMA, load_records, validate_record, write_record
+
+ENV_ID = "step_sim/Packing-v0"
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(ENV_ID, entry_point="step_sim.packing.env:PackingEnv")
+
+__all__ = [
+    "ENV_ID",
+    "FACES",
+    "PRINCIPAL_FACES",
+    "RECORD_SCHEMA",
+    "AssignedCost",
+    "BinState",
+    "CostModel",
+    "EnvConfig",
+    "HeuristicPlacement",
+    "Item",
+    "ItemSampler",
+    "PackingEnv",
+    "Placement",
+    "PlacementModule",
+    "Proposal",
+    "TableCost",
+    "check_item_fits",
+    "face_index",
+    "load_records",
+    "make_cost_model",
+    "make_item",
+    "make_placement",
+    "placed_size",
+    "validate_record",
+    "write_record",
+]

@@ -1,0 +1,379 @@
+"""The semi-online packing env: pick an item-face from a k-item buffer, get a 2-D reward.
+
+Registered as ``step_sim/Packing-v0``. Observation (all float32 except int8 masks)::
+
+    ems          (n_ems, 6)  x1,y1,z1,x2,y2,z2 in cells, zero padded, sorted (z, y, x)
+    ems_mask     (n_ems,)    1 where a real EMS
+    item_faces   (5k, 7)     placed size sx,sy,sz (after rotation), proposed FLB x,y,z,
+                             rotated flag; -1 position where nothing fits, zeros if no item
+    time_costs   (5k, 1)     time cost in cost-model units (raw, not divided by scale)
+    action_mask  (5k,)       1 where that item-face fits and the face is allowed
+    item_mask    (5k,)       1 where the buffer slot holds an item
+
+Action ``a = slot * 5 + FACES.index(face)``. Reward ``[volume / bin volume,
+-time_cost / cost_model.scale]`` (a vector, as mo-gymnasium expects; ``reward_space``
+describes it). The buffer keeps arrival order: the picked item leaves, the next item of the
+stream joins at the end; an item that fits nowhere stays. The episode terminates when no
+item-face in the buffer fits; it truncates after ``max_steps`` placements. A masked or out
+of range action raises InvalidActionError. ``action_space.sample()`` without a mask draws
+among the currently valid actions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from step_sim.errors import ConfigError, InvalidActionError, unknown_name
+from step_sim.packing.bin import BinState
+from step_sim.packing.costs import CostModel, make_cost_model
+from step_sim.packing.faces import FACES, N_FACES, placed_size
+from step_sim.packing.items import Item, ItemSampler, check_item_fits
+from step_sim.packing.placement import Proposal, make_placement
+from step_sim.packing.records import RECORD_SCHEMA  # noqa: E402
+
+
+@dataclass
+class EnvConfig:
+    """Configuration of :class:`PackingEnv`."""
+
+    bin_size: tuple[int, int, int] = (10, 10, 10)
+    """Bin (L, W, H) in grid cells."""
+    buffer_size: int = 5
+    """k: how many items are selectable at once."""
+    n_ems: int = 80
+    """EMS rows in the observation (extra EMS are dropped, missing ones zero padded)."""
+    cost_model: str | CostModel = "assigned"
+    """'assigned', 'table:<path>', a '.json' path, or a cost model object."""
+    placement: str = "heuristic"
+    """Placement module name."""
+    item_low: int = 1
+    """Smallest item dim."""
+    item_high: int | None = None
+    """Largest item dim (None: 5, or 6 with variable_share)."""
+    variable_share: float | None = None
+    """Share of 'variable' items for the variability study; None: plain uniform dims."""
+    faces: tuple[str, ...] = FACES
+    """Faces the robot may grasp; the others are always masked."""
+    max_steps: int | None = None
+    """Truncation guard (None: the bin volume, which no episode can exceed)."""
+
+
+@dataclass(frozen=True)
+class Placement:
+    """One executed pick-and-place."""
+
+    item: int
+    face: str
+    rotated: bool
+    position: tuple[int, int, int]
+    size: tuple[int, int, int]
+    time_cost: float
+
+    def to_json(self) -> dict:
+        return {
+            "item": self.item,
+            "face": self.face,
+            "rotated": self.rotated,
+            "position": list(self.position),
+            "size": list(self.size),
+            "time_cost": self.time_cost,
+        }
+
+
+class _MaskedDiscrete(spaces.Discrete):
+    """Discrete whose unmasked ``sample()`` draws among the env's valid actions."""
+
+    def __init__(self, n: int, env: PackingEnv) -> None:
+        super().__init__(n)
+        self._env = env
+
+    def sample(self, mask=None, probability=None):
+        if mask is None and probability is None and self._env._mask is not None:
+            if self._env._mask.any():
+                mask = self._env._mask.astype(np.int8)
+        return super().sample(mask=mask, probability=probability)
+
+    def __deepcopy__(self, memo):
+        return spaces.Discrete(self.n, start=self.start)
+
+
+@dataclass
+class _State:
+    """Everything a step mutates (what snapshot/restore saves)."""
+
+    bin: BinState
+    buffer: list[Item]
+    items: list[Item] = field(default_factory=list)
+    placements: list[Placement] = field(default_factory=list)
+    total_time: float = 0.0
+
+
+class PackingEnv(gymnasium.Env):
+    metadata = {"render_modes": []}
+
+    def __init__(self, config: EnvConfig | None = None, **overrides) -> None:
+        config = config or EnvConfig()
+        names = {f.name for f in dataclasses.fields(EnvConfig)}
+        for key in overrides:
+            if key not in names:
+                raise unknown_name("env option", key, names)
+        self.config = cfg = dataclasses.replace(config, **overrides)
+        cfg.bin_size = tuple(int(s) for s in cfg.bin_size)
+        BinState(cfg.bin_size)  # validates the size
+        if not isinstance(cfg.buffer_size, int | np.integer) or cfg.buffer_size < 1:
+            raise ConfigError(f"buffer_size {cfg.buffer_size!r} must be a positive integer")
+        if cfg.n_ems < 1:
+            raise ConfigError(f"n_ems {cfg.n_ems!r} must be a positive integer")
+        cfg.faces = tuple(cfg.faces)
+        for f in cfg.faces:
+            if f not in FACES:
+                raise unknown_name("face", f, FACES)
+        if not cfg.faces:
+            raise ConfigError(f"faces must name at least one of {FACES}")
+        self.cost_model = make_cost_model(cfg.cost_model)
+        self.placement = make_placement(cfg.placement)
+        ItemSampler(cfg.item_low, cfg.item_high, cfg.variable_share, bin_size=cfg.bin_size)
+        self.max_steps = cfg.max_steps or int(np.prod(cfg.bin_size))
+        self.k = int(cfg.buffer_size)
+        self.n_actions = self.k * N_FACES
+        self._allowed = np.array([f in cfg.faces for f in FACES] * self.k, dtype=bool)
+        L, W, H = cfg.bin_size
+        big = float(max(L, W, H))
+        n = self.n_actions
+        self.observation_space = spaces.Dict(
+            {
+                "ems": spaces.Box(0.0, big, (cfg.n_ems, 6), np.float32),
+                "ems_mask": spaces.Box(0, 1, (cfg.n_ems,), np.int8),
+                "item_faces": spaces.Box(-1.0, big, (n, 7), np.float32),
+                "time_costs": spaces.Box(0.0, np.finfo(np.float32).max, (n, 1), np.float32),
+                "action_mask": spaces.Box(0, 1, (n,), np.int8),
+                "item_mask": spaces.Box(0, 1, (n,), np.int8),
+            }
+        )
+        self._mask: np.ndarray | None = None
+        self.action_space = _MaskedDiscrete(n, self)
+        self.reward_space = spaces.Box(
+            np.array([0.0, -np.inf], np.float32), np.array([1.0, 0.0], np.float32), (2,), np.float32
+        )
+        self.seed_value: int | None = None
+        self._state: _State | None = None
+        self._sampler: ItemSampler | None = None
+        self._props: list[Proposal | None] = []
+        self._costs = np.zeros(n)
+
+    # ---- public state ----------------------------------------------------------------
+    @property
+    def bin(self) -> BinState:
+        return self._state.bin
+
+    @property
+    def buffer(self) -> list[Item]:
+        return self._state.buffer
+
+    @property
+    def placements(self) -> list[Placement]:
+        return self._state.placements
+
+    @property
+    def total_time(self) -> float:
+        return self._state.total_time
+
+    @property
+    def sampler(self) -> ItemSampler:
+        return self._sampler
+
+    def proposal(self, action: int) -> Proposal | None:
+        """The placement the module proposes for an action (None if it does not fit)."""
+        return self._props[action]
+
+    def time_cost(self, action: int) -> float:
+        return float(self._costs[action])
+
+    @property
+    def action_mask(self) -> np.ndarray:
+        return self._mask.copy()
+
+    # ---- gymnasium API -----------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is None:  # derive one from the env's generator, so the record can name it
+            seed = int(self.np_random.integers(2**31 - 1))
+        self.seed_value = int(seed)
+        cfg = self.config
+        (item_rng,) = np.random.SeedSequence(self.seed_value).spawn(1)
+        self._sampler = ItemSampler(
+            cfg.item_low,
+            cfg.item_high,
+            cfg.variable_share,
+            rng=np.random.default_rng(item_rng),
+            bin_size=cfg.bin_size,
+        )
+        self._state = _State(bin=BinState(cfg.bin_size), buffer=[])
+        for _ in range(self.k):
+            self._draw()
+        self._refresh()
+        return self._obs(), {"utilization": 0.0}
+
+    def step(self, action):
+        if self._state is None:
+            raise InvalidActionError("call reset() before step()")
+        a = self._check_action(action)
+        st = self._state
+        slot, fi = divmod(a, N_FACES)
+        item, face, prop = st.buffer[slot], FACES[fi], self._props[a]
+        cost = float(self._costs[a])
+        st.bin.place(prop.size, prop.position)
+        pl = Placement(item.id, face, prop.rotated, prop.position, prop.size, cost)
+        st.placements.append(pl)
+        st.total_time += cost
+        del st.buffer[slot]
+        self._draw()
+        self._refresh()
+        sx, sy, sz = prop.size
+        reward = np.array(
+            [sx * sy * sz / st.bin.volume, -cost / self.cost_model.scale], dtype=np.float32
+        )
+        terminated = not bool(self._mask.any())
+        truncated = (not terminated) and len(st.placements) >= self.max_steps
+        info = {"placement": pl, "utilization": st.bin.utilization, "time_cost": cost}
+        return self._obs(), reward, terminated, truncated, info
+
+    # ---- search support ------------------------------------------------------------------
+    def snapshot(self) -> tuple:
+        st = self._state
+        return (
+            st.bin.copy(),
+            list(st.buffer),
+            len(st.items),
+            len(st.placements),
+            st.total_time,
+            self._sampler.rng.bit_generator.state,
+            self._sampler._next_id,
+            self._props,
+            self._costs,
+            self._mask,
+        )
+
+    def restore(self, snap: tuple) -> None:
+        b, buf, n_items, n_pl, total, rng_state, next_id, props, costs, mask = snap
+        st = self._state
+        st.bin = b.copy()
+        st.buffer = list(buf)
+        del st.items[n_items:]
+        del st.placements[n_pl:]
+        st.total_time = total
+        self._sampler.rng.bit_generator.state = rng_state
+        self._sampler._next_id = next_id
+        self._props, self._costs, self._mask = props, costs, mask
+
+    # ---- records -------------------------------------------------------------------------
+    def record(self, policy: str, preference) -> dict:
+        """The ``step-sim.episode/1`` record of the episode so far."""
+        st, cfg = self._state, self.config
+        return {
+            "schema": RECORD_SCHEMA,
+            "bin_size": list(cfg.bin_size),
+            "buffer_size": self.k,
+            "seed": self.seed_value,
+            "policy": str(policy),
+            "preference": [float(p) for p in np.asarray(preference, dtype=float).ravel()],
+            "cost_model": self.cost_model.describe(),
+            "items": [it.to_json() for it in st.items],
+            "placements": [p.to_json() for p in st.placements],
+            "utilization": st.bin.utilization,
+            "total_time": st.total_time,
+            "env": {
+                "n_ems": cfg.n_ems,
+                "placement": cfg.placement,
+                "faces": list(cfg.faces),
+                "item_low": cfg.item_low,
+                "item_high": self._sampler.high,
+                "variable_share": cfg.variable_share,
+            },
+        }
+
+    # ---- internals -----------------------------------------------------------------------
+    def _draw(self) -> None:
+        item = self._sampler.next()
+        check_item_fits(item.dims, self.config.bin_size, self.config.faces)
+        self._state.items.append(item)
+        self._state.buffer.append(item)
+
+    def _check_action(self, action) -> int:
+        try:
+            a = int(action)
+        except (TypeError, ValueError):
+            raise InvalidActionError(f"action {action!r} is not an integer") from None
+        if a != action or not 0 <= a < self.n_actions:
+            raise InvalidActionError(f"action {action!r} out of range 0..{self.n_actions - 1}")
+        if not self._mask[a]:
+            slot, fi = divmod(a, N_FACES)
+            if slot >= len(self._state.buffer):
+                why = f"buffer slot {slot} is empty"
+            elif FACES[fi] not in self.config.faces:
+                why = f"face {FACES[fi]!r} is not allowed (allowed: {', '.join(self.config.faces)})"
+            else:
+                it = self._state.buffer[slot]
+                why = f"item {it.id} {it.dims} does not fit by face {FACES[fi]!r}"
+            valid = np.flatnonzero(self._mask).tolist()
+            raise InvalidActionError(f"action {a} is masked: {why}; valid actions: {valid}")
+        return a
+
+    def _refresh(self) -> None:
+        """Proposals, time costs and mask for every item-face (one proposal per distinct size)."""
+        st = self._state
+        n = self.n_actions
+        props: list[Proposal | None] = [None] * n
+        costs = np.zeros(n)
+        cache: dict[tuple[int, int, int], Proposal | None] = {}
+        dmax = max(max(it.dims) for it in st.buffer)
+        st.bin.footprint_stats(dmax, dmax)  # one build serves every size below
+        for slot, item in enumerate(st.buffer):
+            for fi, face in enumerate(FACES):
+                a = slot * N_FACES + fi
+                if not self._allowed[a]:
+                    continue
+                size = placed_size(item.dims, face)
+                if size not in cache:
+                    cache[size] = self.placement.propose(st.bin, size)
+                p = props[a] = cache[size]
+                costs[a] = self.cost_model.time_cost(
+                    item, face, p.rotated if p else False, p.position if p else None
+                )
+        self._props, self._costs = props, costs
+        self._mask = np.array([p is not None for p in props], dtype=bool)
+
+    def _obs(self) -> dict:
+        st, cfg, n = self._state, self.config, self.n_actions
+        ems = np.zeros((cfg.n_ems, 6), np.float32)
+        e = st.bin.ems(cfg.n_ems)
+        ems[: len(e)] = e
+        ems_mask = np.zeros(cfg.n_ems, np.int8)
+        ems_mask[: len(e)] = 1
+        faces = np.zeros((n, 7), np.float32)
+        item_mask = np.zeros(n, np.int8)
+        for slot, item in enumerate(st.buffer):
+            for fi, face in enumerate(FACES):
+                a = slot * N_FACES + fi
+                item_mask[a] = 1
+                p = self._props[a]
+                if p is None:
+                    faces[a, :3] = placed_size(item.dims, face)
+                    faces[a, 3:6] = -1.0
+                else:
+                    faces[a, :3] = p.size
+                    faces[a, 3:6] = p.position
+                    faces[a, 6] = float(p.rotated)
+        return {
+            "ems": ems,
+            "ems_mask": ems_mask,
+            "item_faces": faces,
+            "time_costs": self._costs.astype(np.float32)[:, None],
+            "action_mask": self._mask.astype(np.int8),
+            "item_mask": item_mask,
+        }

@@ -1,0 +1,167 @@
+"""Episode records (schema ``step-sim.episode/1``): write, load, and re-check from JSON alone.
+
+:func:`validate_record` replays a record on a fresh grid and raises RecordError naming the
+first problem: missing/mistyped keys, unknown faces, a placement whose size does not match
+its item's dims through the face mapping, an item that was not in the buffer window, a
+position out of bounds, overlapping, floating or unsupported, an item placed twice, or
+``utilization`` / ``total_time`` that do not match the placements (assigned costs are
+recomputed from the surfaces; other cost models are summed from the placements).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from step_sim.errors import InvalidActionError, RecordError
+from step_sim.packing.bin import BinState
+from step_sim.packing.costs import AssignedCost
+from step_sim.packing.faces import FACES, placed_size
+from step_sim.packing.items import Item
+
+RECORD_SCHEMA = "step-sim.episode/1"
+_KEYS = {
+    "bin_size": list,
+    "buffer_size": int,
+    "seed": int,
+    "policy": str,
+    "preference": list,
+    "cost_model": dict,
+    "items": list,
+    "placements": list,
+    "utilization": (int, float),
+    "total_time": (int, float),
+}
+_TOL = 1e-6
+
+
+def _fail(i: int | None, msg: str):
+    where = "" if i is None else f"placement {i}: "
+    raise RecordError(f"invalid episode record: {where}{msg}")
+
+
+def _check_item(j: int, it) -> Item:
+    if not isinstance(it, dict) or not {"id", "dims", "surfaces"} <= set(it):
+        _fail(None, f"items[{j}] must have 'id', 'dims', 'surfaces'")
+    dims = it["dims"]
+    if (
+        not isinstance(dims, list)
+        or len(dims) != 3
+        or any(not isinstance(d, int) or isinstance(d, bool) or d <= 0 for d in dims)
+    ):
+        _fail(None, f"items[{j}] dims {dims!r} must be three positive integers")
+    surf = it["surfaces"]
+    if (
+        not isinstance(surf, dict)
+        or set(surf) != set(FACES)
+        or any(v not in (0, 1, 2) for v in surf.values())
+    ):
+        _fail(None, f"items[{j}] surfaces {surf!r} must map each of {FACES} to 0, 1 or 2")
+    return Item(int(it["id"]), tuple(dims), dict(surf))
+
+
+def validate_record(rec: dict) -> None:
+    """Raise RecordError if ``rec`` is not a consistent ``step-sim.episode/1`` record."""
+    if not isinstance(rec, dict):
+        _fail(None, f"expected a JSON object, got {type(rec).__name__}")
+    if rec.get("schema") != RECORD_SCHEMA:
+        _fail(None, f"schema must be {RECORD_SCHEMA!r}, got {rec.get('schema')!r}")
+    for key, typ in _KEYS.items():
+        if key not in rec:
+            _fail(None, f"missing key {key!r}")
+        if not isinstance(rec[key], typ) or isinstance(rec[key], bool):
+            _fail(None, f"key {key!r} has type {type(rec[key]).__name__}")
+    try:
+        bin_ = BinState(tuple(rec["bin_size"]))
+    except Exception as exc:
+        _fail(None, f"bin_size {rec['bin_size']!r}: {exc}")
+    k = rec["buffer_size"]
+    if k < 1:
+        _fail(None, f"buffer_size {k} must be >= 1")
+    if len(rec["preference"]) != 2:
+        _fail(None, f"preference {rec['preference']!r} must be [w_space, w_time]")
+    items = [_check_item(j, it) for j, it in enumerate(rec["items"])]
+    if [it.id for it in items] != list(range(len(items))):
+        _fail(None, "item ids must be 0, 1, 2, ... in stream order")
+    if len(items) > k + len(rec["placements"]):
+        _fail(
+            None,
+            f"{len(items)} items entered, but a {k}-buffer with "
+            f"{len(rec['placements'])} placements admits at most {k + len(rec['placements'])}",
+        )
+    recompute = rec["cost_model"].get("name") == "assigned"
+    cost_model = AssignedCost()
+    placed: set[int] = set()
+    total = 0.0
+    for i, p in enumerate(rec["placements"]):
+        if not isinstance(p, dict) or not {
+            "item",
+            "face",
+            "rotated",
+            "position",
+            "size",
+            "time_cost",
+        } <= set(p):
+            _fail(i, "needs 'item', 'face', 'rotated', 'position', 'size', 'time_cost'")
+        iid, face = p["item"], p["face"]
+        if face not in FACES:
+            _fail(i, f"unknown face {face!r}; allowed: {', '.join(FACES)}")
+        if not isinstance(iid, int) or not 0 <= iid < len(items):
+            _fail(i, f"item {iid!r} is not in 'items'")
+        if iid in placed:
+            _fail(i, f"item {iid} is placed twice")
+        # the buffer holds the first k not-yet-placed items of the stream
+        window = [it.id for it in items if it.id not in placed][:k]
+        if iid not in window:
+            _fail(i, f"item {iid} was not in the buffer window {window}")
+        want = placed_size(items[iid].dims, face, bool(p["rotated"]))
+        if list(want) != list(p["size"]):
+            _fail(
+                i,
+                f"size {p['size']} does not match item dims {list(items[iid].dims)} by face "
+                f"{face!r} (rotated={p['rotated']}): expected {list(want)}",
+            )
+        try:
+            bin_.place(want, tuple(p["position"]))
+        except (InvalidActionError, TypeError, ValueError) as exc:
+            _fail(i, str(exc))
+        if not isinstance(p["time_cost"], int | float) or not math.isfinite(p["time_cost"]):
+            _fail(i, f"time_cost {p['time_cost']!r} must be a finite number")
+        if recompute:
+            c = cost_model.time_cost(items[iid], face)
+            if abs(c - p["time_cost"]) > _TOL:
+                _fail(i, f"time_cost {p['time_cost']} but assigned cost is {c}")
+        total += float(p["time_cost"])
+        placed.add(iid)
+    if abs(bin_.utilization - rec["utilization"]) > _TOL:
+        _fail(None, f"utilization {rec['utilization']} but placements give {bin_.utilization}")
+    if abs(total - rec["total_time"]) > 1e-6 * max(1.0, abs(total)):
+        _fail(None, f"total_time {rec['total_time']} but placements sum to {total}")
+
+
+def load_records(path: str | Path) -> list[dict]:
+    """Records from a JSON file holding one record or ``{"episodes": [...]}``."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise RecordError(f"record file {str(p)!r} does not exist") from None
+    except json.JSONDecodeError as exc:
+        raise RecordError(f"record file {str(p)!r} is not valid JSON: {exc}") from None
+    if isinstance(data, dict) and "episodes" in data:
+        eps = data["episodes"]
+        if not isinstance(eps, list):
+            raise RecordError(f"{str(p)!r}: 'episodes' must be a list")
+        return eps
+    if isinstance(data, dict):
+        return [data]
+    raise RecordError(f"{str(p)!r}: expected a record or {{'episodes': [...]}}")
+
+
+def write_record(path: str | Path, rec: dict | list[dict]) -> None:
+    """Write one record, or several as ``{"episodes": [...]}``."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    data = {"episodes": rec} if isinstance(rec, list) else rec
+    p.write_text(json.dumps(data, indent=1) + "\n")

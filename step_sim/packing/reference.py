@@ -1,0 +1,73 @@
+"""Naive reference implementations: brute force, no vectorization, no caching.
+
+They define the intended behaviour in the plainest code, serve as test oracles for the
+fast paths (:mod:`step_sim.packing.ems`, :class:`~step_sim.packing.placement.HeuristicPlacement`)
+and as the baseline of ``step-sim bench packing``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.packing.bin import BinState
+from step_sim.packing.placement import Proposal
+from step_sim.packing.support import is_stable
+
+
+def naive_ems(heightmap: np.ndarray, height: int) -> np.ndarray:
+    """Every box over the height map that is empty and cannot grow in any direction."""
+    h = np.asarray(heightmap)
+    L, W = h.shape
+
+    def empty(x1, y1, z1, x2, y2) -> bool:
+        if x1 < 0 or y1 < 0 or z1 < 0 or x2 > L or y2 > W:
+            return False
+        return int(h[x1:x2, y1:y2].max()) <= z1
+
+    out = []
+    for z1 in range(height):
+        for x1 in range(L):
+            for x2 in range(x1 + 1, L + 1):
+                for y1 in range(W):
+                    for y2 in range(y1 + 1, W + 1):
+                        if not empty(x1, y1, z1, x2, y2):
+                            continue
+                        grows = (
+                            empty(x1 - 1, y1, z1, x2, y2)
+                            or empty(x1, y1, z1, x2 + 1, y2)
+                            or empty(x1, y1 - 1, z1, x2, y2)
+                            or empty(x1, y1, z1, x2, y2 + 1)
+                            or empty(x1, y1, z1 - 1, x2, y2)
+                        )
+                        if not grows:
+                            out.append((x1, y1, z1, x2, y2, height))
+    out.sort(key=lambda e: (e[2], e[1], e[0], e[3], e[4]))
+    return np.array(out, dtype=np.int32).reshape(-1, 6)
+
+
+def naive_best(bin: BinState, size) -> tuple[tuple[int, ...], tuple[int, int, int]] | None:
+    """(score, position) of the heuristic's best position for one orientation."""
+    sx, sy, sz = size
+    L, W, H = bin.size
+    h = bin.heightmap
+    best = None
+    for x in range(L - sx + 1):
+        for y in range(W - sy + 1):
+            win = h[x : x + sx, y : y + sy]
+            z = int(win.max())
+            if z + sz > H or not is_stable(h, size, (x, y, z)):
+                continue
+            key = (z, sx * sy - int(np.count_nonzero(win == z)), x, y)
+            if best is None or key < best[0]:
+                best = (key, (x, y, z))
+    return best
+
+
+def naive_propose(bin: BinState, size) -> Proposal | None:
+    """The heuristic placement computed by brute force over positions."""
+    sx, sy, sz = size
+    a = naive_best(bin, (sx, sy, sz))
+    b = naive_best(bin, (sy, sx, sz)) if sx != sy else None
+    if b is not None and (a is None or b[0] < a[0]):
+        return Proposal(position=b[1], rotated=True, size=(sy, sx, sz))
+    return None if a is None else Proposal(position=a[1], rotated=False, size=(sx, sy, sz))
