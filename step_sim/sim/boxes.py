@@ -1,0 +1,179 @@
+"""Carton boxes for packing items: size, mass, per-face surface categories and face frames.
+
+Item frame (DESIGN.md): l along local x, w along local y, h along local z; the top face
+is +z, front -y, back +y, left -x, right +x. On the conveyor the box is yawed so that its
+front face (-y) looks toward the robot base.
+
+Each box is one free body with ONE collision box geom (so contacts are cheap) and thin
+visual decals per face that show the surface category: plain cardboard (0 smooth), a
+glossy tape/plastic strip (1 taped), or a white label (2 labeled). Which face a contact
+touches is recovered from the contact normal in the box frame (`face_from_normal`).
+
+MuJoCo cannot add bodies at run time, so the task builds the MJCF for a known item list
+(the episode's item stream is seeded and drawn up front); unused boxes are parked asleep
+in a staging row out of the work area and moved in by the task.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from dm_control import composer, mjcf
+
+from step_sim.errors import ConfigError, unknown_name
+
+FACES = ("top", "front", "back", "left", "right")
+"""Graspable faces in the packing core's action order (the bottom is never grasped)."""
+FACE_NORMALS = {
+    "top": np.array([0.0, 0.0, 1.0]),
+    "front": np.array([0.0, -1.0, 0.0]),
+    "back": np.array([0.0, 1.0, 0.0]),
+    "left": np.array([-1.0, 0.0, 0.0]),
+    "right": np.array([1.0, 0.0, 0.0]),
+    "bottom": np.array([0.0, 0.0, -1.0]),
+}
+"""Outward face normals in the item frame."""
+
+CARTON_DENSITY = 200.0
+"""Box mass density (kg/m^3). The parcel carriers' dimensional-weight divisor of 139 in^3/lb
+(UPS/FedEx domestic rates) equals 199 kg/m^3: the density above which a parcel is billed by
+actual weight, i.e. a typical upper bound for cartons with contents. 40 cm cube -> 12.4 kg,
+below the IRB 2600's 20 kg payload."""
+CLEARANCE_M = 0.004
+"""Box edge = dims * cell_m - CLEARANCE_M, so neighbouring boxes on the grid leave 4 mm gaps."""
+BOX_FRICTION = 0.5
+"""Corrugated board on board/steel, static mu ~0.4-0.6 (packaging handbooks); 0.5 used."""
+
+CATEGORY_COLOURS = {
+    0: (0.72, 0.56, 0.36, 1.0),
+    1: (0.85, 0.75, 0.55, 0.75),
+    2: (0.97, 0.97, 0.95, 1.0),
+}
+"""Decal colours: cardboard brown (smooth), glossy translucent tape/plastic, white label."""
+
+
+@dataclass(frozen=True)
+class BoxSpec:
+    """Physical description of one packing item."""
+
+    item_id: int
+    """Item id from the packing stream."""
+    dims: tuple[int, int, int]
+    """(l, w, h) in grid cells."""
+    surfaces: dict[str, int] = field(default_factory=lambda: dict.fromkeys(FACES, 0))
+    """Face name -> surface category (0 smooth, 1 taped/plastic, 2 labeled)."""
+    cell_m: float = 0.08
+    """Grid cell edge (m)."""
+
+    def __post_init__(self) -> None:
+        if len(self.dims) != 3 or any(int(d) < 1 for d in self.dims):
+            raise ConfigError(f"box dims must be three positive cell counts, got {self.dims}")
+        for face, cat in self.surfaces.items():
+            if face not in FACES:
+                raise unknown_name("face", face, FACES)
+            if cat not in (0, 1, 2):
+                raise ConfigError(f"surface category of {face!r} must be 0, 1 or 2, got {cat}")
+
+    @property
+    def size_m(self) -> np.ndarray:
+        """Edge lengths (l, w, h) in metres, clearance included."""
+        return np.asarray(self.dims, float) * self.cell_m - CLEARANCE_M
+
+    @property
+    def mass(self) -> float:
+        """Mass (kg) from CARTON_DENSITY."""
+        return float(np.prod(self.size_m) * CARTON_DENSITY)
+
+    def category(self, face: str) -> int:
+        """Surface category of a face (the bottom counts as smooth cardboard)."""
+        if face == "bottom":
+            return 0
+        if face not in FACES:
+            raise unknown_name("face", face, FACES)
+        return int(self.surfaces.get(face, 0))
+
+    @classmethod
+    def from_item(cls, item: object, cell_m: float = 0.08) -> BoxSpec:
+        """Build from a packing-core ``Item`` (duck-typed: ``id``, ``dims``, ``surfaces``)."""
+        return cls(int(item.id), tuple(int(d) for d in item.dims), dict(item.surfaces), cell_m)
+
+
+def face_from_normal(normal_local: np.ndarray) -> str:
+    """Face whose outward normal is closest to a direction given in the box frame."""
+    names = list(FACE_NORMALS)
+    dots = [float(FACE_NORMALS[n] @ normal_local) for n in names]
+    return names[int(np.argmax(dots))]
+
+
+class Box(composer.Entity):
+    """A carton with a free joint (added by the arena), one collision geom and face decals."""
+
+    def _build(self, spec: BoxSpec, name: str | None = None) -> None:
+        self.spec = spec
+        self._mjcf_root = mjcf.RootElement(model=name or f"box{spec.item_id}")
+        half = spec.size_m / 2
+        body = self._mjcf_root.worldbody
+        self.geom = body.add(
+            "geom",
+            name="collision",
+            type="box",
+            size=half,
+            mass=spec.mass,
+            friction=(BOX_FRICTION, 0.005, 0.0001),
+            rgba=CATEGORY_COLOURS[0],
+            contype=1,
+            conaffinity=1,
+            group=0,
+        )
+        self._add_decals(body, half)
+        self.center_site = body.add("site", name="center", size=[0.005], group=5)
+
+    def _add_decals(self, body: mjcf.Element, half: np.ndarray) -> None:
+        """Thin visual plates just outside each non-smooth face (tape strip or label)."""
+        t = 0.0008
+        for face in FACES:
+            cat = self.spec.category(face)
+            if cat == 0:
+                continue
+            n = FACE_NORMALS[face]
+            axis = int(np.argmax(np.abs(n)))
+            tangential = [a for a in range(3) if a != axis]
+            size = np.empty(3)
+            size[axis] = t
+            if cat == 1:  # tape strip along the face's first tangential axis, 1/3 wide
+                size[tangential[0]] = half[tangential[0]]
+                size[tangential[1]] = half[tangential[1]] / 3
+            else:  # label covering 60 % of each side
+                size[tangential] = 0.6 * half[tangential]
+            pos = n * (half[axis] + t)
+            body.add(
+                "geom",
+                name=f"decal_{face}",
+                type="box",
+                size=size,
+                pos=pos,
+                rgba=CATEGORY_COLOURS[cat],
+                contype=0,
+                conaffinity=0,
+                density=0,
+                group=1,
+            )
+
+    @property
+    def mjcf_model(self) -> mjcf.RootElement:
+        return self._mjcf_root
+
+    def face_pose(self, physics, face: str) -> tuple[np.ndarray, np.ndarray]:
+        """World position of the face centre and its outward unit normal."""
+        if face not in FACE_NORMALS:
+            raise unknown_name("face", face, FACE_NORMALS)
+        pos, quat = self.get_pose(physics)
+        rot = np.empty(9)
+        import mujoco  # local: keep the module light for docs
+
+        mujoco.mju_quat2Mat(rot, np.asarray(quat, float))
+        rot = rot.reshape(3, 3)
+        n_local = FACE_NORMALS[face]
+        centre = np.asarray(pos) + rot @ (n_local * self.spec.size_m / 2)
+        return centre, rot @ n_local

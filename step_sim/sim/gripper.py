@@ -1,0 +1,150 @@
+"""Six-cup vacuum gripper: per-cup adhesion whose strength follows the face's seal quality.
+
+Geometry is in assets/suction_gripper/suction_gripper.xml (2 x 3 cups, pitch 70 x 80 mm,
+lip diameter 40 mm, lip plane = ``suction_site`` 110 mm from the flange, +z out of the
+cups). Each cup is a MuJoCo ``adhesion`` actuator on its lip body with gain dp * A =
+75.4 N. The actuator only acts through contacts, so a cup that is off the face (small
+faces, off-centre grasps) adds nothing: fewer cups, weaker grip.
+
+Seal model: before every physics step `update_seal` looks at each cup's contacts with
+boxes, recovers which face the cup touches from the contact normal, and sets the cup's
+ctrl = vacuum command * SealModel.efficiency[category]. Detachment is then pure physics:
+when inertial + gravity loads exceed what the adhesion (normal) and the friction it
+creates (shear) can hold, the box slides or peels off. No random draws anywhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from dm_control import composer, mjcf
+
+from step_sim.errors import ConfigError
+from step_sim.sim.boxes import face_from_normal
+
+GRIPPER_XML = (
+    Path(__file__).resolve().parents[2] / "assets" / "suction_gripper" / "suction_gripper.xml"
+)
+N_CUPS = 6
+CUP_RADIUS_M = 0.020
+"""Cup lip radius (m)."""
+CUP_PITCH_M = (0.070, 0.080)
+"""Cup centre spacing along the plate's x and y (m)."""
+CUP_POSITIONS = np.array([[x, y] for y in (-0.04, 0.04) for x in (-0.07, 0.0, 0.07)])
+"""Cup centres in the suction_site frame (x, y), cup0..cup5."""
+CUP_FORCE_N = 75.4
+"""Ideal holding force per cup, dp * A = 60 kPa * pi * 0.02^2 (see the MJCF header)."""
+TOOL_LENGTH_M = 0.110
+"""Flange to cup lip plane (m)."""
+
+
+@dataclass(frozen=True)
+class SealModel:
+    """Fraction of the ideal cup force a seal achieves on each surface category."""
+
+    smooth: float = 1.0
+    """Category 0, plain cardboard: the vacuum seals (small leaks through board are
+    covered by the ejector)."""
+    taped: float = 0.35
+    """Category 1, tape / plastic film: the film lifts and wrinkles under the lip and leaks."""
+    labeled: float = 0.2
+    """Category 2, paper label: the label peels off the board and breaks the seal."""
+
+    def __post_init__(self) -> None:
+        for name in ("smooth", "taped", "labeled"):
+            v = getattr(self, name)
+            if not 0.0 <= v <= 1.0:
+                raise ConfigError(f"seal efficiency {name}={v} outside [0, 1]")
+
+    def efficiency(self, category: int) -> float:
+        return (self.smooth, self.taped, self.labeled)[category]
+
+
+class SuctionGripper(composer.Entity):
+    """Plate with six adhesion cups; vacuum on/off and per-cup contact sensing."""
+
+    def _build(self, name: str = "suction_gripper", seal: SealModel | None = None) -> None:
+        self._mjcf_root = mjcf.from_path(str(GRIPPER_XML))
+        self._mjcf_root.model = name
+        self.seal = seal or SealModel()
+        self.tool_site = self._mjcf_root.find("site", "suction_site")
+        self.cup_bodies = [self._mjcf_root.find("body", f"cup{i}") for i in range(N_CUPS)]
+        self.cup_geoms = [self._mjcf_root.find("geom", f"cup{i}_lip") for i in range(N_CUPS)]
+        self.cup_sites = [self._mjcf_root.find("site", f"cup{i}_site") for i in range(N_CUPS)]
+        self.vacuum_actuators = [
+            self._mjcf_root.find("actuator", f"cup{i}_vacuum") for i in range(N_CUPS)
+        ]
+        self.camera = self._mjcf_root.find("camera", "gripper")
+        self._vacuum = 0.0
+        self._box_geoms: dict[int, object] = {}
+
+    @property
+    def mjcf_model(self) -> mjcf.RootElement:
+        return self._mjcf_root
+
+    # ---- vacuum -------------------------------------------------------------------
+    def set_vacuum(self, physics, on: bool) -> None:
+        """Switch the vacuum; takes effect at the next `update_seal` (every physics step)."""
+        self._vacuum = 1.0 if on else 0.0
+        self.update_seal(physics)
+
+    @property
+    def vacuum(self) -> bool:
+        return self._vacuum > 0
+
+    def register_boxes(self, physics, boxes) -> None:
+        """Map geom ids of the given Box entities so contacts can be attributed to faces."""
+        self._box_geoms = {int(physics.bind(b.geom).element_id): b for b in boxes}
+        self._cup_ids = np.array([physics.bind(g).element_id for g in self.cup_geoms])
+
+    # ---- contacts -----------------------------------------------------------------
+    def cup_contacts(self, physics) -> list[tuple[object, str] | None]:
+        """Per cup: (Box, face) it touches (within the 4 mm vacuum gap) or None."""
+        out: list[tuple[object, str] | None] = [None] * N_CUPS
+        ncon = physics.data.ncon
+        if ncon == 0 or not self._box_geoms:
+            return out
+        con = physics.data.contact
+        g1, g2 = con.geom1[:ncon], con.geom2[:ncon]
+        for i, cup in enumerate(self._cup_ids):
+            hits = np.flatnonzero((g1 == cup) | (g2 == cup))
+            for h in hits:
+                other = int(g2[h] if g1[h] == cup else g1[h])
+                box = self._box_geoms.get(other)
+                if box is None:
+                    continue
+                # contact normal points geom1 -> geom2; outward from the box face
+                n = np.array(con.frame[h, :3])
+                if g1[h] == cup:
+                    n = -n
+                xmat = physics.bind(box.geom).xmat.reshape(3, 3)
+                out[i] = (box, face_from_normal(xmat.T @ n))
+                break
+        return out
+
+    def cup_contact_mask(self, physics) -> np.ndarray:
+        """(6,) bool: cup i touches a box face."""
+        return np.array([c is not None for c in self.cup_contacts(physics)])
+
+    def update_seal(self, physics) -> None:
+        """Set each cup's adhesion ctrl from the vacuum command and the touched face."""
+        ctrl = np.full(N_CUPS, self._vacuum)
+        if self._vacuum > 0:
+            for i, hit in enumerate(self.cup_contacts(physics)):
+                if hit is not None:
+                    box, face = hit
+                    ctrl[i] = self._vacuum * self.seal.efficiency(box.spec.category(face))
+        physics.bind(self.vacuum_actuators).ctrl = ctrl
+
+    def adhesion_forces(self, physics) -> np.ndarray:
+        """(6,) adhesion force (N) each cup actuator applies this step."""
+        return np.array(physics.bind(self.vacuum_actuators).force, float)
+
+
+def tool_transform() -> np.ndarray:
+    """Flange -> suction_site transform (4x4) for numpy kinematics."""
+    t = np.eye(4)
+    t[2, 3] = TOOL_LENGTH_M
+    return t
