@@ -12,7 +12,7 @@ import torch
 
 def _env_obs(n: int, buffer_size: int, n_ems: int, seed: int) -> list[dict]:
     """Real mid-episode observations (random feasible play) for timing the network."""
-    from step_sim.packing import PackingEnv
+    from step_sim.packing.env import PackingEnv
 
     rng = np.random.default_rng(seed)
     env = PackingEnv(buffer_size=buffer_size, n_ems=n_ems)
@@ -36,7 +36,7 @@ def _decisions_per_s(net, obs: list[dict], batch: int, seconds: float) -> float:
     with torch.no_grad():
         while time.perf_counter() - t0 < seconds:
             for c in chunks:
-                net(obs_to_tensors(c, pref)).__len__()
+                net(obs_to_tensors(c, pref))
                 n += batch
     return n / (time.perf_counter() - t0)
 

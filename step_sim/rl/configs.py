@@ -77,6 +77,8 @@ class TrainConfig:
     """Env steps per env per collect; GAE bootstraps from the critic after them (paper: 3)."""
     batch_size: int = 128
     """Minibatch size (paper: 128)."""
+    critic_warmup: int = 0
+    """First MOPPO updates that train only the critic (after BC the critic is untrained)."""
     ppo_epochs: int = 2
     """SGD passes over each collected batch."""
     lr: float = 3e-5
@@ -112,7 +114,9 @@ def _paper() -> TrainConfig:
 
 
 def _step_cpu() -> TrainConfig:
-    return TrainConfig(bc_updates=300, ppo_updates=2000, lr=1e-4, checkpoint_every=10)
+    return TrainConfig(
+        bc_updates=600, ppo_updates=2000, lr=3e-5, critic_warmup=100, checkpoint_every=10
+    )
 
 
 def _tiny() -> TrainConfig:

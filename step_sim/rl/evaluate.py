@@ -27,7 +27,7 @@ def evaluate_network(
     policy_name: str = "step",
 ) -> list[list[dict]]:
     """Greedy episodes of ``net`` for each preference; returns records[pref][episode]."""
-    from step_sim.packing import PackingEnv
+    from step_sim.packing.env import PackingEnv
 
     preferences = np.asarray(preferences, np.float32).reshape(-1, 2)
     seeds = episode_seeds(seed, episodes)

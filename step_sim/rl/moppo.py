@@ -38,8 +38,8 @@ class Batch:
         return out
 
 
-def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg):
-    """Returns (loss, stats). ``cfg`` is a TrainConfig."""
+def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg, policy=True):
+    """Returns (loss, stats). ``cfg`` is a TrainConfig; ``policy=False`` trains the critic only."""
     logits, values = net(mb)
     dist = masked_distribution(logits)
     logp = dist.log_prob(actions)
@@ -51,17 +51,19 @@ def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg):
     scale = torch.tensor([1.0, cfg.time_value_scale])
     value_loss = (((values - returns) * scale) ** 2).sum(-1).mean()
     entropy = dist.entropy().mean()
-    loss = policy_loss + cfg.value_coef * value_loss - cfg.entropy_coef * entropy
+    loss = cfg.value_coef * value_loss
+    if policy:
+        loss = loss + policy_loss - cfg.entropy_coef * entropy
     stats = {
-        "policy_loss": float(policy_loss),
-        "value_loss": float(value_loss),
-        "entropy": float(entropy),
+        "policy_loss": float(policy_loss.detach()),
+        "value_loss": float(value_loss.detach()),
+        "entropy": float(entropy.detach()),
         "clip_frac": float(((ratio - 1).abs() > cfg.clip).float().mean()),
     }
     return loss, stats
 
 
-def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> dict:
+def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator, policy=True) -> dict:
     """``cfg.ppo_epochs`` passes of minibatch SGD; returns the mean stats."""
     stats: list[dict] = []
     n = len(batch)
@@ -78,6 +80,7 @@ def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> d
                 torch.as_tensor(batch.advantages[idx]),
                 torch.as_tensor(batch.returns[idx]),
                 cfg,
+                policy,
             )
             optimizer.zero_grad()
             loss.backward()
@@ -104,6 +107,6 @@ def bc_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> di
             loss.backward()
             torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
             optimizer.step()
-            losses.append(float(loss))
+            losses.append(float(loss.detach()))
             accs.append(float((logits.argmax(-1) == target).float().mean()))
     return {"bc_loss": float(np.mean(losses)), "bc_acc": float(np.mean(accs))}

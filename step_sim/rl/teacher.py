@@ -4,11 +4,12 @@ For each feasible item-face action the teacher steps a snapshot of the env and s
 
     w_space * (dv + future_space) + w_time * (r_time + future_time)
 
-where dv is the placed volume share, r_time = -time_cost / scale, and the "future" terms
+where dv is the placed volume share minus penalties for the empty cells trapped under
+the item (WASTE_WEIGHT x their volume share) and for its top height (HEIGHT_PENALTY x
+top / H), r_time = -time_cost / scale, and the "future" terms
 are the best scalarized immediate reward among the actions feasible *after* the step
 (read off the next observation, no further env steps; 0 if the episode would end, which
-is what makes the teacher avoid dead ends). A small penalty on the placed item's top
-height prefers flat, low fills. The teacher sees the next arriving item (privileged
+is what makes the teacher avoid dead ends). The teacher sees the next arriving item (privileged
 information); that is fine for a teacher, the student only sees its own observation.
 ``horizon`` > 1 repeats the search greedily along the teacher's own best path.
 """
@@ -17,16 +18,28 @@ from __future__ import annotations
 
 import numpy as np
 
-HEIGHT_PENALTY = 0.01
-"""Per-unit-of-relative-top-height penalty (in space-reward units); tuned on 20 episodes."""
+WASTE_WEIGHT = 3.0
+"""Trapped empty volume counts this many times its volume share against the space reward."""
+HEIGHT_PENALTY = 0.02
+"""Penalty per unit of relative top height (z + sz) / H, in space-reward units.
+
+Both weights were picked among (1, 0), (2, 0.01), (3, 0.02) on 10 episodes per
+preference w_space in {0.99, 0.97, 0.95} at k = 5 (mean util 0.890 / 0.897 / 0.905)."""
 
 
-def _immediate(obs: dict, w: np.ndarray, bin_volume: float, scale: float) -> np.ndarray:
-    """Scalarized immediate reward of every item-face in ``obs`` (-inf where masked)."""
+def _immediate(env, obs: dict, w: np.ndarray, bin_volume: float, scale: float) -> np.ndarray:
+    """Scalarized immediate score of every item-face in ``obs`` (-inf where masked)."""
     faces = obs["item_faces"]
-    vol = np.prod(faces[:, :3], axis=1) / bin_volume
-    top = (faces[:, 5] + faces[:, 2]) / 10.0
-    score = w[0] * (vol - HEIGHT_PENALTY * top) - w[1] * obs["time_costs"][:, 0] / scale
+    h = env.bin.heightmap
+    height = float(env.bin.size[2])
+    valid = np.flatnonzero(obs["action_mask"] > 0)
+    space = np.zeros(len(faces))
+    for a in valid:
+        sx, sy, sz, x, y, z = (int(v) for v in faces[a, :6])
+        waste = float((z - h[x : x + sx, y : y + sy]).sum())
+        space[a] = (sx * sy * sz - WASTE_WEIGHT * waste) / bin_volume
+        space[a] -= HEIGHT_PENALTY * (z + sz) / height
+    score = w[0] * space - w[1] * obs["time_costs"][:, 0] / scale
     return np.where(obs["action_mask"] > 0, score, -np.inf)
 
 
@@ -35,18 +48,17 @@ def teacher_scores(env, obs: dict, w: np.ndarray, horizon: int = 1) -> np.ndarra
     w = np.asarray(w, np.float64)
     bin_volume = float(np.prod(env.bin.size))
     scale = float(env.cost_model.scale)
-    base = _immediate(obs, w, bin_volume, scale)
+    base = _immediate(env, obs, w, bin_volume, scale)
     scores = np.full(len(base), -np.inf)
     snap = env.snapshot()
     for a in np.flatnonzero(obs["action_mask"] > 0):
         next_obs, _, term, trunc, _ = env.step(int(a))
         future = 0.0
         if not (term or trunc) and next_obs["action_mask"].sum() > 0:
-            nxt = _immediate(next_obs, w, bin_volume, scale)
             if horizon > 1:
                 future = float(np.max(teacher_scores(env, next_obs, w, horizon - 1)))
             else:
-                future = float(np.max(nxt))
+                future = float(np.max(_immediate(env, next_obs, w, bin_volume, scale)))
         scores[a] = base[a] + future
         env.restore(snap)
     return scores

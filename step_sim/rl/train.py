@@ -228,7 +228,10 @@ class Trainer:
             phase = "ppo"
             for g in self.opt.param_groups:
                 g["lr"] = self.cfg.lr
-            s = ppo_update(self.net, self.opt, self._ppo_batch(), self.cfg, self.sgd_rng)
+            warm = self.update - self.cfg.bc_updates < self.cfg.critic_warmup
+            s = ppo_update(
+                self.net, self.opt, self._ppo_batch(), self.cfg, self.sgd_rng, policy=not warm
+            )
             la, lb, extra = s["policy_loss"], s["value_loss"], s["entropy"]
         dt = time.perf_counter() - t0
         self.wall += dt
@@ -276,6 +279,10 @@ class Trainer:
                     f.flush()
                 if self.update % self.cfg.checkpoint_every == 0 or self.update == end:
                     self.save()
+                if self.update == self.cfg.bc_updates:  # keep the warm start for the ablation
+                    state = self.state()
+                    small = {k: state[k] for k in ("config", "model", "counters")}
+                    save_checkpoint(self.out / "bc_policy.pt", small)
                 bar.update(1)
                 bar.set_postfix(phase=row["phase"], util=f"{row['util_mean']:.3f}")
         bar.close()

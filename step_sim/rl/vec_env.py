@@ -30,7 +30,7 @@ class _EnvGroup:
     """A list of envs with auto-reset; lives in a worker (or in-process)."""
 
     def __init__(self, env_kwargs: dict, n: int):
-        from step_sim.packing import PackingEnv
+        from step_sim.packing.env import PackingEnv
 
         self.envs = [PackingEnv(**env_kwargs) for _ in range(n)]
         self.obs: list[dict] = [None] * n
