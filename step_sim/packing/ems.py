@@ -17,13 +17,36 @@ import numpy as np
 
 
 def compute_ems(heightmap: np.ndarray, height: int) -> np.ndarray:
-    """All EMS as an (n, 6) int32 array x1,y1,z1,x2,y2,z2, sorted by (z1, y1, x1, x2, y2)."""
+    """All EMS as an (n, 6) int32 array x1,y1,z1,x2,y2,z2, sorted by (z1, y1, x1, x2, y2).
+
+    A level's EMS depend only on which cells are below, at, or above it, so they are
+    memoized by that 3-valued pattern: a placement changes few levels, and only those are
+    recomputed.
+    """
     h = np.asarray(heightmap)
-    L, W = h.shape
     levels = np.unique(h)
-    levels = levels[levels < height]
-    if levels.size == 0:
+    levels = levels[levels < height].tolist()
+    if not levels:
         return np.zeros((0, 6), dtype=np.int32)
+    keys = [(z, height, h.shape, np.clip(h, z - 1, z + 1).tobytes()) for z in levels]
+    missing = [z for z, k in zip(levels, keys, strict=True) if k not in _LEVEL_CACHE]
+    if missing:
+        fresh = _levels_ems(h, np.array(missing, dtype=h.dtype), height)
+        if len(_LEVEL_CACHE) + len(missing) > _LEVEL_CACHE_MAX:
+            _LEVEL_CACHE.clear()
+        for z in missing:
+            _LEVEL_CACHE[keys[levels.index(z)]] = fresh[fresh[:, 2] == z]
+    # levels ascend and each level's block is sorted (y1, x1, x2, y2): concatenation is sorted
+    return np.concatenate([_LEVEL_CACHE[k] for k in keys])
+
+
+_LEVEL_CACHE: dict[tuple, np.ndarray] = {}
+_LEVEL_CACHE_MAX = 1 << 15
+
+
+def _levels_ems(h: np.ndarray, levels: np.ndarray, height: int) -> np.ndarray:
+    """EMS of the given levels, by brute vectorization (see module docstring)."""
+    L, W = h.shape
     nl = levels.size
     lv = levels[:, None, None]
     blocked = (h[None] > lv).astype(np.int32)  # (nl, L, W)

@@ -142,6 +142,8 @@ class PackingEnv(gymnasium.Env):
         self.k = int(cfg.buffer_size)
         self.n_actions = self.k * N_FACES
         self._allowed = np.array([f in cfg.faces for f in FACES] * self.k, dtype=bool)
+        propose_many = getattr(self.placement, "propose_many", None)
+        self._propose = propose_many or (lambda b, ss: [self.placement.propose(b, x) for x in ss])
         L, W, H = cfg.bin_size
         big = float(max(L, W, H))
         n = self.n_actions
@@ -257,10 +259,12 @@ class PackingEnv(gymnasium.Env):
             self._props,
             self._costs,
             self._mask,
+            self._faces_obs,
+            self._item_mask,
         )
 
     def restore(self, snap: tuple) -> None:
-        b, buf, n_items, n_pl, total, rng_state, next_id, props, costs, mask = snap
+        b, buf, n_items, n_pl, total, rng_state, next_id, props, costs, mask, fobs, imask = snap
         st = self._state
         st.bin = b.copy()
         st.buffer = list(buf)
@@ -270,6 +274,7 @@ class PackingEnv(gymnasium.Env):
         self._sampler.rng.bit_generator.state = rng_state
         self._sampler._next_id = next_id
         self._props, self._costs, self._mask = props, costs, mask
+        self._faces_obs, self._item_mask = fobs, imask
 
     # ---- records -------------------------------------------------------------------------
     def record(self, policy: str, preference) -> dict:
@@ -325,55 +330,55 @@ class PackingEnv(gymnasium.Env):
         return a
 
     def _refresh(self) -> None:
-        """Proposals, time costs and mask for every item-face (one proposal per distinct size)."""
+        """Proposals, costs, mask and the item-face rows (one proposal per distinct size)."""
         st = self._state
         n = self.n_actions
-        props: list[Proposal | None] = [None] * n
-        costs = np.zeros(n)
-        cache: dict[tuple[int, int, int], Proposal | None] = {}
-        dmax = max(max(it.dims) for it in st.buffer)
-        st.bin.footprint_stats(dmax, dmax)  # one build serves every size below
+        uidx = np.full(n, -1, dtype=np.int64)
+        sizes: list[tuple[int, int, int]] = []
+        index: dict[tuple[int, int, int], int] = {}
         for slot, item in enumerate(st.buffer):
             for fi, face in enumerate(FACES):
-                a = slot * N_FACES + fi
-                if not self._allowed[a]:
-                    continue
                 size = placed_size(item.dims, face)
-                if size not in cache:
-                    cache[size] = self.placement.propose(st.bin, size)
-                p = props[a] = cache[size]
-                costs[a] = self.cost_model.time_cost(
-                    item, face, p.rotated if p else False, p.position if p else None
-                )
-        self._props, self._costs = props, costs
-        self._mask = np.array([p is not None for p in props], dtype=bool)
+                u = index.get(size)
+                if u is None:
+                    u = index[size] = len(sizes)
+                    sizes.append(size)
+                uidx[slot * N_FACES + fi] = u
+        found = self._propose(st.bin, sizes)
+        # per distinct size: a row sx,sy,sz,x,y,z,rotated (unrotated size and -1 if none fits)
+        rows = np.empty((len(sizes) + 1, 7), np.float32)
+        rows[-1] = 0.0  # uidx -1 (empty slot) picks this zero row
+        for u, (size, p) in enumerate(zip(sizes, found, strict=True)):
+            rows[u] = (*size, -1, -1, -1, 0) if p is None else (*p.size, *p.position, p.rotated)
+        present = uidx >= 0
+        mask = present & self._allowed & (rows[uidx, 3] >= 0)
+        props: list[Proposal | None] = [
+            found[u] if m else None for u, m in zip(uidx.tolist(), mask.tolist(), strict=True)
+        ]
+        costs = np.zeros(n)
+        cm = self.cost_model
+        for a in np.flatnonzero(present).tolist():
+            p = props[a]
+            slot, fi = divmod(a, N_FACES)
+            costs[a] = cm.time_cost(
+                st.buffer[slot], FACES[fi], p.rotated if p else False, p.position if p else None
+            )
+        self._props, self._costs, self._mask = props, costs, mask
+        self._faces_obs = rows[uidx]
+        self._item_mask = present.astype(np.int8)
 
     def _obs(self) -> dict:
-        st, cfg, n = self._state, self.config, self.n_actions
+        cfg = self.config
         ems = np.zeros((cfg.n_ems, 6), np.float32)
-        e = st.bin.ems(cfg.n_ems)
+        e = self._state.bin.ems(cfg.n_ems)
         ems[: len(e)] = e
         ems_mask = np.zeros(cfg.n_ems, np.int8)
         ems_mask[: len(e)] = 1
-        faces = np.zeros((n, 7), np.float32)
-        item_mask = np.zeros(n, np.int8)
-        for slot, item in enumerate(st.buffer):
-            for fi, face in enumerate(FACES):
-                a = slot * N_FACES + fi
-                item_mask[a] = 1
-                p = self._props[a]
-                if p is None:
-                    faces[a, :3] = placed_size(item.dims, face)
-                    faces[a, 3:6] = -1.0
-                else:
-                    faces[a, :3] = p.size
-                    faces[a, 3:6] = p.position
-                    faces[a, 6] = float(p.rotated)
         return {
             "ems": ems,
             "ems_mask": ems_mask,
-            "item_faces": faces,
+            "item_faces": self._faces_obs.copy(),
             "time_costs": self._costs.astype(np.float32)[:, None],
             "action_mask": self._mask.astype(np.int8),
-            "item_mask": item_mask,
+            "item_mask": self._item_mask.copy(),
         }

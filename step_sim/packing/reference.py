@@ -57,7 +57,7 @@ def naive_best(bin: BinState, size) -> tuple[tuple[int, ...], tuple[int, int, in
             z = int(win.max())
             if z + sz > H or not is_stable(h, size, (x, y, z)):
                 continue
-            key = (z, sx * sy - int(np.count_nonzero(win == z)), x, y)
+            key = (z, x, y)
             if best is None or key < best[0]:
                 best = (key, (x, y, z))
     return best

@@ -58,10 +58,23 @@ def centre_supported(window: np.ndarray, z: int, size_xy: tuple[int, int]) -> bo
     """Hull part of the rule: is the footprint centre over the supporting cells' hull?
 
     ``window`` is the (sx, sy) height-map block under the footprint (local coordinates).
+    Results are memoized by the pattern of supporting cells, which recurs from step to step.
     """
-    ii, jj = np.nonzero(window == z)
-    pts = [(2 * int(i) + 1, 2 * int(j) + 1) for i, j in zip(ii, jj, strict=True)]
-    return point_in_hull(pts, (size_xy[0], size_xy[1]))
+    pattern = window == z
+    key = (size_xy[0], size_xy[1], pattern.tobytes())
+    hit = _HULL_CACHE.get(key)
+    if hit is None:
+        ii, jj = np.nonzero(pattern)
+        pts = [(2 * int(i) + 1, 2 * int(j) + 1) for i, j in zip(ii, jj, strict=True)]
+        hit = point_in_hull(pts, (size_xy[0], size_xy[1]))
+        if len(_HULL_CACHE) >= _HULL_CACHE_MAX:
+            _HULL_CACHE.clear()
+        _HULL_CACHE[key] = hit
+    return hit
+
+
+_HULL_CACHE: dict[tuple[int, int, bytes], bool] = {}
+_HULL_CACHE_MAX = 1 << 16
 
 
 def is_stable(heightmap: np.ndarray, size, position) -> bool:
