@@ -2,6 +2,7 @@
 
 import csv
 
+import numpy as np
 import pytest
 import torch
 
@@ -62,3 +63,43 @@ def test_subprocess_workers_match_inprocess(tmp_path):
     b.close()
     for k, v in a.net.state_dict().items():
         assert torch.equal(v, b.net.state_dict()[k]), k
+
+
+def _random_per_item_time(kw, episodes, seed):
+    from step_sim.packing.env import PackingEnv
+    from step_sim.rl.evaluate import episode_seeds
+
+    env, rng, out = PackingEnv(**kw), np.random.default_rng(seed), []
+    for s in episode_seeds(seed, episodes):
+        obs, _ = env.reset(seed=s)
+        n = t = 0
+        while obs["action_mask"].any():
+            obs, _, term, trunc, info = env.step(
+                int(rng.choice(np.flatnonzero(obs["action_mask"])))
+            )
+            n, t = n + 1, t + info["time_cost"]
+            if term or trunc:
+                break
+        out.append(t / max(n, 1))
+    return float(np.mean(out))
+
+
+def test_tiny_ppo_beats_random_on_time_only(tmp_path):
+    """Trivial setting: w = (0, 1), the time cost is in the observation; PPO must learn to
+    pick cheap item-faces (per-item time well below a uniformly random policy's)."""
+    from step_sim.rl.evaluate import evaluate_network
+    from step_sim.rl.train import env_kwargs
+
+    cfg = apply_overrides(
+        get_config("tiny"),
+        ["ppo_updates=40", "lr=0.003", "fixed_preference=0,1", "num_envs=8",
+         "rollout_steps=4", "batch_size=32", "entropy_coef=0.0"],
+    )  # fmt: skip
+    tr = Trainer(cfg, tmp_path)
+    tr.run(progress=False)
+    tr.close()
+    kw = env_kwargs(cfg)
+    recs = evaluate_network(tr.net.eval(), kw, np.array([[0.0, 1.0]]), 10, seed=123)[0]
+    trained = float(np.mean([r["total_time"] / max(1, len(r["placements"])) for r in recs]))
+    random = _random_per_item_time(kw, 10, 123)
+    assert trained < 0.8 * random, (trained, random)

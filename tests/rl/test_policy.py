@@ -1,0 +1,71 @@
+import numpy as np
+import pytest
+import torch
+
+from step_sim.errors import CheckpointError
+from step_sim.rl.checkpoint import save_checkpoint
+from step_sim.rl.configs import config_to_dict, get_config
+from step_sim.rl.networks import StepNet
+
+pytest.importorskip("step_sim.packing.env")
+
+
+@pytest.fixture
+def ckpt(tmp_path):
+    cfg = get_config("tiny")
+    torch.manual_seed(0)
+    return save_checkpoint(
+        tmp_path / "p.pt", {"config": config_to_dict(cfg), "model": StepNet(cfg.model).state_dict()}
+    )
+
+
+@pytest.mark.parametrize("k", [1, 3, 5])
+def test_registry_policy_plays_valid_episodes(ckpt, k):
+    from step_sim.packing.env import PackingEnv
+    from step_sim.policies import make_policy
+
+    pol = make_policy("step", checkpoint=ckpt, buffer_size=k, simulations=3)
+    pol.reset(np.random.default_rng(0))
+    env = PackingEnv(buffer_size=k, n_ems=20)
+    obs, _ = env.reset(seed=k)
+    for _ in range(200):
+        a = pol.act(env, obs, np.array([0.95, 0.05]))
+        assert obs["action_mask"][a] == 1
+        obs, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            break
+    assert term or trunc
+    assert env.record("step", [0.95, 0.05])["utilization"] > 0
+
+
+def test_sampling_mode_respects_mask(ckpt):
+    from step_sim.packing.env import PackingEnv
+    from step_sim.rl.policy import StepPolicy
+
+    pol = StepPolicy(checkpoint=ckpt, greedy=False)
+    pol.reset(np.random.default_rng(1))
+    env = PackingEnv(buffer_size=5, n_ems=20)
+    obs, _ = env.reset(seed=0)
+    for _ in range(50):
+        assert obs["action_mask"][pol.act(env, obs, np.array([0.5, 0.5]))] == 1
+
+
+def test_missing_checkpoint():
+    from step_sim.rl.policy import StepPolicy
+
+    with pytest.raises(CheckpointError):
+        StepPolicy(checkpoint="/nonexistent/x.pt")
+
+
+def test_teacher_prefers_cheap_faces_when_time_only():
+    from step_sim.packing.env import PackingEnv
+    from step_sim.rl.teacher import teacher_scores
+
+    env = PackingEnv(buffer_size=5, n_ems=30)
+    obs, _ = env.reset(seed=3)
+    scores = teacher_scores(env, obs, np.array([0.0, 1.0]))
+    assert np.isinf(scores[obs["action_mask"] == 0]).all()
+    a = int(np.argmax(scores))
+    feasible = obs["time_costs"][obs["action_mask"] == 1, 0]
+    assert obs["time_costs"][a, 0] <= np.sort(feasible)[1]  # cheapest or tied/next by lookahead
+    obs2, *_ = env.step(a)  # the snapshot/restore loop left the env unchanged
