@@ -1,0 +1,41 @@
+"""Independent checks for packing tests: a voxel grid and an LP point-in-hull test."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog
+
+
+def in_hull_lp(points: np.ndarray, p: np.ndarray) -> bool:
+    """p is a convex combination of points (feasibility LP; independent of support.py)."""
+    n = len(points)
+    if n == 0:
+        return False
+    a_eq = np.vstack([points.T, np.ones(n)])
+    b_eq = np.append(p, 1.0)
+    res = linprog(np.zeros(n), A_eq=a_eq, b_eq=b_eq, bounds=[(0, None)] * n, method="highs")
+    return res.status == 0
+
+
+class Voxels:
+    """Occupancy of a bin as voxels, filled by placements, checking each one."""
+
+    def __init__(self, size) -> None:
+        self.size = tuple(size)
+        self.occ = np.zeros(self.size, dtype=bool)
+
+    def add(self, size, position) -> None:
+        sx, sy, sz = size
+        x, y, z = position
+        L, W, H = self.size
+        assert 0 <= x and 0 <= y and 0 <= z and x + sx <= L and y + sy <= W and z + sz <= H
+        column = self.occ[x : x + sx, y : y + sy, z:]
+        assert not column.any(), "overlap, or something above blocks the top-down path"
+        if z > 0:
+            below = self.occ[x : x + sx, y : y + sy, z - 1]
+            n = int(below.sum())
+            if not 2 * n > sx * sy:
+                ii, jj = np.nonzero(below)
+                pts = np.stack([x + ii + 0.5, y + jj + 0.5], axis=1)
+                assert in_hull_lp(pts, np.array([x + sx / 2, y + sy / 2])), "unsupported"
+        self.occ[x : x + sx, y : y + sy, z : z + sz] = True

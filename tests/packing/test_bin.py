@@ -1,0 +1,124 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from step_sim.errors import ConfigError, InvalidActionError
+from step_sim.packing import BinState, HeuristicPlacement
+from step_sim.packing.ems import compute_ems
+from step_sim.packing.reference import naive_ems, naive_propose
+from step_sim.packing.support import is_stable, point_in_hull
+
+from .helpers import Voxels, in_hull_lp
+
+sizes = st.tuples(st.integers(1, 4), st.integers(1, 4), st.integers(1, 4))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    bin_size=st.tuples(st.integers(3, 7), st.integers(3, 7), st.integers(3, 8)),
+    stream=st.lists(sizes, min_size=1, max_size=40),
+)
+def test_random_streams_keep_every_invariant(bin_size, stream):
+    b = BinState(bin_size)
+    vox = Voxels(bin_size)
+    hp = HeuristicPlacement()
+    volume = 0
+    for size in stream:
+        p = hp.propose(b, size)
+        q = naive_propose(b, size)
+        assert p == q  # fast path equals brute force (position, rotation, size)
+        if p is None:
+            continue
+        assert sorted(p.size) == sorted(size)
+        assert b.can_place(p.size, p.position)
+        vox.add(p.size, p.position)  # in bounds, no overlap, support (independent check)
+        b.place(p.size, p.position)
+        volume += size[0] * size[1] * size[2]
+        assert b.utilization == pytest.approx(volume / np.prod(bin_size))
+        assert b.utilization == pytest.approx(vox.occ.sum() / vox.occ.size)
+        e = b.ems(max_n=10_000)
+        assert np.array_equal(e, naive_ems(b.heightmap, bin_size[2]))
+        for x1, y1, z1, x2, y2, z2 in e:  # empty against the voxels
+            assert not vox.occ[x1:x2, y1:y2, z1:z2].any()
+
+
+def test_empty_bin_has_one_ems_and_sorting():
+    b = BinState((4, 3, 5))
+    assert b.ems().tolist() == [[0, 0, 0, 4, 3, 5]]
+    b.place((2, 3, 1), (0, 0, 0))
+    e = b.ems()
+    assert e.tolist() == [[2, 0, 0, 4, 3, 5], [0, 0, 1, 4, 3, 5]]
+    keys = [(r[2], r[1], r[0]) for r in e.tolist()]
+    assert keys == sorted(keys)
+
+
+def test_ems_cap():
+    rng = np.random.default_rng(0)
+    h = rng.integers(0, 6, size=(8, 8))
+    full = compute_ems(h, 10)
+    assert len(full) > 5
+    b = BinState((8, 8, 10))
+    b.heightmap[:] = h
+    b.version = -1  # hand-edited height map: invalidate the cache
+    assert np.array_equal(b.ems(max_n=5), full[:5])
+
+
+def test_place_rejects_with_reason():
+    b = BinState((4, 4, 4))
+    b.place((2, 2, 2), (0, 0, 0))
+    with pytest.raises(InvalidActionError, match="leaves the bin"):
+        b.place((3, 1, 1), (2, 0, 0))
+    with pytest.raises(InvalidActionError, match="overlaps"):
+        b.place((1, 1, 1), (1, 1, 1))
+    with pytest.raises(InvalidActionError, match="floats"):
+        b.place((1, 1, 1), (3, 3, 1))
+    with pytest.raises(InvalidActionError, match="support"):
+        b.place((2, 4, 1), (1, 0, 2))  # 2 of 8 cells at z=2, centre (2, 2) off their hull
+    assert b.can_place((2, 2, 1), (0, 0, 2))
+
+
+def test_support_rule_cases():
+    h = np.zeros((4, 4), dtype=np.int32)
+    h[0, 0] = h[3, 3] = 2
+    # two supporting cells on the diagonal: footprint centre (2, 2) is on the segment
+    assert is_stable(h, (4, 4, 1), (0, 0, 2))
+    h[3, 3] = 0
+    h[0, 3] = 2  # two cells on one edge: centre off the segment
+    assert not is_stable(h, (4, 4, 1), (0, 0, 2))
+    h[:] = 0
+    h[1:3, 1:3] = 1  # 4 of 16 cells, centre inside their square
+    assert is_stable(h, (4, 4, 1), (0, 0, 1))
+    h[:] = 0
+    h[:3, :] = 1  # 12 of 16 cells: more than half
+    assert is_stable(h, (4, 4, 1), (0, 0, 1))
+    h[:] = 0
+    h[:2, :] = 1  # exactly half, and the centre x = 2 lies beyond the hull (x <= 1.5)
+    assert not is_stable(h, (4, 4, 1), (0, 0, 1))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), max_size=8),
+    st.tuples(st.integers(0, 6), st.integers(0, 6)),
+)
+def test_point_in_hull_matches_lp(points, p):
+    ours = point_in_hull(points, p)
+    lp = in_hull_lp(np.array(points, dtype=float).reshape(-1, 2), np.array(p, dtype=float))
+    assert ours == lp
+
+
+def test_copy_is_independent():
+    b = BinState((4, 4, 4))
+    b.place((1, 1, 1), (0, 0, 0))
+    c = b.copy()
+    c.place((1, 1, 1), (1, 0, 0))
+    assert b.heightmap[1, 0] == 0 and c.heightmap[1, 0] == 1
+    assert b.ems().tolist() != c.ems().tolist()
+    assert b.utilization == 1 / 64 and c.utilization == 2 / 64
+
+
+@pytest.mark.parametrize("size", [(0, 1, 1), (1, 2), (2.5, 1, 1)])
+def test_bad_bin_size(size):
+    with pytest.raises(ConfigError, match="bin size"):
+        BinState(size)
