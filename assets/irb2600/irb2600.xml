@@ -21,7 +21,8 @@
     Armature models reflected motor inertia behind the gearboxes; gravcomp="1" models the
     controller's gravity feed-forward (a real IRB controller compensates the arm's own weight,
     so the position servos only see payload and inertial loads).
-    Position-servo gains were tuned in tests/sim/test_arm.py to track time-parametrized
+    Position servos (kp) plus velocity actuators (kv, fed the planned joint velocity) form a
+    PD with feed-forward; gains were tuned in tests/sim/test_arm.py to track time-parametrized
     trajectories; force limits are plausible motor-torque bounds, not ABB numbers.
 
   Menagerie conventions: the scene file includes this file; `visual` / `collision` default
@@ -49,11 +50,13 @@
       </default>
       <default class="big_joint">
         <joint armature="3.0" damping="20"/>
-        <position kp="120000" kv="8000"/>
+        <position kp="120000"/>
+        <velocity kv="8000"/>
       </default>
       <default class="wrist_joint">
         <joint armature="0.4" damping="2"/>
-        <position kp="8000" kv="250"/>
+        <position kp="8000"/>
+        <velocity kv="250"/>
       </default>
     </default>
   </default>
@@ -124,10 +127,18 @@
     <position class="wrist_joint" name="joint4" joint="joint4_joint" ctrlrange="-6.9813170 6.9813170" forcerange="-800 800"/>
     <position class="wrist_joint" name="joint5" joint="joint5_joint" ctrlrange="-2.0943951 2.0943951" forcerange="-800 800"/>
     <position class="wrist_joint" name="joint6" joint="joint6_joint" ctrlrange="-6.9813170 6.9813170" forcerange="-400 400"/>
+    <!-- velocity feed-forward / damping: force = kv * (ctrl - qdot); ctrl = planned joint velocity
+         (0 gives plain PD damping). ctrlrange = datasheet axis speeds. -->
+    <velocity class="big_joint" name="joint1_vel" joint="joint1_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-6000 6000"/>
+    <velocity class="big_joint" name="joint2_vel" joint="joint2_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-8000 8000"/>
+    <velocity class="big_joint" name="joint3_vel" joint="joint3_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-5000 5000"/>
+    <velocity class="wrist_joint" name="joint4_vel" joint="joint4_joint" ctrlrange="-6.2831853 6.2831853" forcerange="-800 800"/>
+    <velocity class="wrist_joint" name="joint5_vel" joint="joint5_joint" ctrlrange="-6.2831853 6.2831853" forcerange="-800 800"/>
+    <velocity class="wrist_joint" name="joint6_vel" joint="joint6_joint" ctrlrange="-8.7266463 8.7266463" forcerange="-400 400"/>
   </actuator>
 
   <keyframe>
     <!-- tool down: arm upright, wrist pitched +90 deg so the flange faces -z -->
-    <key name="home" qpos="0 0 0 0 1.5707963 0" ctrl="0 0 0 0 1.5707963 0"/>
+    <key name="home" qpos="0 0 0 0 1.5707963 0" ctrl="0 0 0 0 1.5707963 0 0 0 0 0 0 0"/>
   </keyframe>
 </mujoco>

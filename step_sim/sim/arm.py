@@ -26,6 +26,9 @@ class Arm(composer.Entity):
         self._mjcf_root.model = name
         self.joints = [self._mjcf_root.find("joint", n) for n in kin.JOINT_NAMES]
         self.actuators = [self._mjcf_root.find("actuator", f"joint{i}") for i in range(1, 7)]
+        self.velocity_actuators = [
+            self._mjcf_root.find("actuator", f"joint{i}_vel") for i in range(1, 7)
+        ]
         self.flange_site = self._mjcf_root.find("site", "attachment_site")
         home = self._mjcf_root.find("key", "home")
         self.home_qpos = np.array(home.qpos, float)
@@ -50,6 +53,7 @@ class Arm(composer.Entity):
         physics.bind(self.joints).qvel = 0.0
         if ctrl:
             physics.bind(self.actuators).ctrl = qpos
+            physics.bind(self.velocity_actuators).ctrl = 0.0
 
     def joint_positions(self, physics) -> np.ndarray:
         return np.array(physics.bind(self.joints).qpos, float)

@@ -55,7 +55,8 @@ def test_home_keyframe_within_limits_and_tool_down(model: mujoco.MjModel) -> Non
     key = model.key("home")
     rng = model.jnt_range
     assert np.all(key.qpos >= rng[:, 0]) and np.all(key.qpos <= rng[:, 1])
-    np.testing.assert_allclose(key.ctrl, key.qpos)
+    np.testing.assert_allclose(key.ctrl[:6], key.qpos)
+    np.testing.assert_allclose(key.ctrl[6:], 0)
     assert kin.fk(key.qpos)[2, 2] == pytest.approx(-1.0)  # flange +z points down
 
 

@@ -1,0 +1,83 @@
+"""Task registry: `step_sim.sim.load(name, seed, **kw)` -> a composer Environment."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from dm_control import composer
+
+from step_sim.errors import ConfigError, unknown_name
+from step_sim.sim.boxes import FACES, BoxSpec
+from step_sim.sim.gripper import SealModel
+from step_sim.sim.layout import DEFAULT_LAYOUT, CellLayout
+from step_sim.sim.task import PackingTask
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """A registered cell configuration."""
+
+    buffer_size: int
+    """Conveyor pick slots k (the packing buffer)."""
+    n_boxes: int = 40
+    """Boxes built into the model when no item list is given (a stream of 30-60)."""
+    item_low: int = 1
+    """Smallest box edge in cells when items are drawn here."""
+    item_high: int = 5
+    """Largest box edge in cells (5 x 8 cm = 40 cm, the paper's 10-45 cm range)."""
+
+
+TASKS: dict[str, TaskConfig] = {
+    "pack_buffer3": TaskConfig(buffer_size=3),
+    "pack_buffer5": TaskConfig(buffer_size=5),
+    "pack_buffer1": TaskConfig(buffer_size=1, n_boxes=4),
+}
+
+
+def draw_items(seed: int, n: int, low: int = 1, high: int = 5) -> list:
+    """Seeded item stream from the packing core's ItemSampler (imported lazily)."""
+    from step_sim.packing import ItemSampler
+
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    sampler = ItemSampler(low=low, high=high, rng=rng)
+    return [sampler.next() for _ in range(n)]
+
+
+def load(
+    name: str,
+    seed: int = 0,
+    items: Sequence | None = None,
+    n_boxes: int | None = None,
+    seal: SealModel | None = None,
+    layout: CellLayout = DEFAULT_LAYOUT,
+    specs: Sequence[BoxSpec] | None = None,
+) -> composer.Environment:
+    """Build a registered cell. `items`: packing-core Items (or `specs`: BoxSpecs) to
+    build boxes for, in stream order; default: draw `n_boxes` from the seeded stream."""
+    if name not in TASKS:
+        raise unknown_name("task", name, TASKS)
+    cfg = TASKS[name]
+    if specs is None:
+        if items is None:
+            n = cfg.n_boxes if n_boxes is None else int(n_boxes)
+            if n < 1:
+                raise ConfigError(f"n_boxes must be >= 1, got {n}")
+            items = draw_items(seed, n, cfg.item_low, cfg.item_high)
+        specs = [BoxSpec.from_item(it, layout.cell_m) for it in items]
+    for s in specs:
+        missing = [f for f in FACES if f not in s.surfaces]
+        if missing:
+            raise ConfigError(f"item {s.item_id} has no surface category for faces {missing}")
+    task = PackingTask(list(specs), cfg.buffer_size, layout, seal, name=name)
+    return composer.Environment(
+        task,
+        random_state=int(seed),
+        strip_singleton_obs_buffer_dim=True,
+        recompile_mjcf_every_episode=False,
+    )
+
+
+def registered() -> tuple[str, ...]:
+    return tuple(TASKS)
