@@ -50,13 +50,9 @@
       </default>
       <default class="big_joint">
         <joint armature="3.0" damping="20"/>
-        <position kp="120000"/>
-        <velocity kv="8000"/>
       </default>
       <default class="wrist_joint">
         <joint armature="0.4" damping="2"/>
-        <position kp="8000"/>
-        <velocity kv="250"/>
       </default>
     </default>
   </default>
@@ -120,21 +116,23 @@
   </worldbody>
 
   <actuator>
+    <!-- gains sit on each element: all actuator shortcuts in one default class share a single
+         <general> default, so a <velocity> default would overwrite the <position> one. -->
     <!-- forcerange: plausible motor-torque bounds (estimates, see header) -->
-    <position class="big_joint" name="joint1" joint="joint1_joint" ctrlrange="-3.1415927 3.1415927" forcerange="-6000 6000"/>
-    <position class="big_joint" name="joint2" joint="joint2_joint" ctrlrange="-1.6580628 2.7052603" forcerange="-8000 8000"/>
-    <position class="big_joint" name="joint3" joint="joint3_joint" ctrlrange="-3.1415927 1.3089969" forcerange="-5000 5000"/>
-    <position class="wrist_joint" name="joint4" joint="joint4_joint" ctrlrange="-6.9813170 6.9813170" forcerange="-800 800"/>
-    <position class="wrist_joint" name="joint5" joint="joint5_joint" ctrlrange="-2.0943951 2.0943951" forcerange="-800 800"/>
-    <position class="wrist_joint" name="joint6" joint="joint6_joint" ctrlrange="-6.9813170 6.9813170" forcerange="-400 400"/>
+    <position class="big_joint" kp="120000" name="joint1" joint="joint1_joint" ctrlrange="-3.1415927 3.1415927" forcerange="-6000 6000"/>
+    <position class="big_joint" kp="120000" name="joint2" joint="joint2_joint" ctrlrange="-1.6580628 2.7052603" forcerange="-8000 8000"/>
+    <position class="big_joint" kp="120000" name="joint3" joint="joint3_joint" ctrlrange="-3.1415927 1.3089969" forcerange="-5000 5000"/>
+    <position class="wrist_joint" kp="8000" name="joint4" joint="joint4_joint" ctrlrange="-6.9813170 6.9813170" forcerange="-800 800"/>
+    <position class="wrist_joint" kp="8000" name="joint5" joint="joint5_joint" ctrlrange="-2.0943951 2.0943951" forcerange="-800 800"/>
+    <position class="wrist_joint" kp="8000" name="joint6" joint="joint6_joint" ctrlrange="-6.9813170 6.9813170" forcerange="-400 400"/>
     <!-- velocity feed-forward / damping: force = kv * (ctrl - qdot); ctrl = planned joint velocity
          (0 gives plain PD damping). ctrlrange = datasheet axis speeds. -->
-    <velocity class="big_joint" name="joint1_vel" joint="joint1_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-6000 6000"/>
-    <velocity class="big_joint" name="joint2_vel" joint="joint2_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-8000 8000"/>
-    <velocity class="big_joint" name="joint3_vel" joint="joint3_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-5000 5000"/>
-    <velocity class="wrist_joint" name="joint4_vel" joint="joint4_joint" ctrlrange="-6.2831853 6.2831853" forcerange="-800 800"/>
-    <velocity class="wrist_joint" name="joint5_vel" joint="joint5_joint" ctrlrange="-6.2831853 6.2831853" forcerange="-800 800"/>
-    <velocity class="wrist_joint" name="joint6_vel" joint="joint6_joint" ctrlrange="-8.7266463 8.7266463" forcerange="-400 400"/>
+    <velocity class="big_joint" kv="8000" name="joint1_vel" joint="joint1_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-6000 6000"/>
+    <velocity class="big_joint" kv="8000" name="joint2_vel" joint="joint2_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-8000 8000"/>
+    <velocity class="big_joint" kv="8000" name="joint3_vel" joint="joint3_joint" ctrlrange="-3.0543262 3.0543262" forcerange="-5000 5000"/>
+    <velocity class="wrist_joint" kv="250" name="joint4_vel" joint="joint4_joint" ctrlrange="-6.2831853 6.2831853" forcerange="-800 800"/>
+    <velocity class="wrist_joint" kv="250" name="joint5_vel" joint="joint5_joint" ctrlrange="-6.2831853 6.2831853" forcerange="-800 800"/>
+    <velocity class="wrist_joint" kv="250" name="joint6_vel" joint="joint6_joint" ctrlrange="-8.7266463 8.7266463" forcerange="-400 400"/>
   </actuator>
 
   <keyframe>
