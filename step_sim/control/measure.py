@@ -51,9 +51,11 @@ class MeasuredAction:
 class FailureThresholds:
     """When a held box counts as lost."""
 
-    slip_m: float = 0.01
-    """Box displacement relative to the cups since the grasp (m): 1 cm means the seal
-    has let go of at least one cup lip (cup lips are a few mm wide)."""
+    slip_m: float = 0.025
+    """Box displacement relative to the cups since the grasp (m). 25 mm is more than a
+    cup lip radius (20 mm): the cups' sealed rings have left their spots on the face.
+    (Held boxes creep slowly in the soft MuJoCo contacts, ~1-3 mm/s; a tighter
+    threshold flags that creep as a loss.)"""
     slip_rad: float = np.deg2rad(5.0)
     """Box rotation relative to the cups since the grasp (rad)."""
     min_cups: int = 1
@@ -101,7 +103,11 @@ class GraspMonitor:
         self.max_slip_m = 0.0
 
     def update(self, p_tool, R_tool, p_box, R_box, n_cups: int, v_tool, v_box) -> str | None:
-        """One physics step of a held box. Returns a reason once a symptom persists."""
+        """One physics step of a held box. Returns a reason once a symptom persists.
+
+        ``v_tool`` is the velocity a rigidly held box centre would have (tool linear
+        velocity plus the tool's angular velocity crossed with the lever arm).
+        """
         if self._ref is None:
             raise RuntimeError("GraspMonitor.update before start")
         p_rel, R_rel = relative_pose(p_tool, R_tool, p_box, R_box)

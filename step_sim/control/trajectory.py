@@ -99,6 +99,15 @@ def _profile(v_s: float, a_s: float) -> tuple[float, float, float, float]:
 
 def _path(points: np.ndarray) -> CubicSpline:
     """Natural cubic spline through ``points`` (m, n) over normalized chord-length knots."""
+    # drop repeated points (zero-length chords would make the spline's derivatives blow up)
+    keep = [0] + [
+        i for i in range(1, len(points)) if np.abs(points[i] - points[i - 1]).max() > 1e-6
+    ]
+    if len(keep) < 2:
+        keep = [0, len(points) - 1]
+    elif keep[-1] != len(points) - 1:
+        keep[-1] = len(points) - 1
+    points = points[keep]
     chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
     total = chords.sum()
     if total <= 1e-12:

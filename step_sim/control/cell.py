@@ -1,0 +1,76 @@
+"""What the executor needs from a simulated cell (implemented by adapters).
+
+The executor only talks to this protocol, so the same motion code runs on the full
+``sim.PackingTask`` (see :mod:`step_sim.control.task_cell`) and on small test scenes.
+All poses are world-frame (position m, 3x3 rotation matrix); velocities m/s.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Protocol
+
+import numpy as np
+
+from step_sim.control.ik import IKSolver
+
+
+class Cell(Protocol):
+    """Control-rate access to a physics cell with one arm and a suction gripper."""
+
+    control_dt: float
+    """Seconds of simulated time per :meth:`step`."""
+    ik: IKSolver
+    """IK of the suction site, with this cell's arm base pose."""
+    on_step: Callable[[], None] | None
+    """Called after every control step (video capture); may be None."""
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        ...
+
+    def arm_q(self) -> np.ndarray:
+        """Measured arm joint positions (rad)."""
+        ...
+
+    def step(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> None:
+        """Command the servos to ``q_ref`` (and velocity feed-forward ``qd_ref``, default
+        zero) and advance one control step."""
+        ...
+
+    def set_vacuum(self, on: bool) -> None:
+        """Vacuum command of all cups."""
+        ...
+
+    def cup_contacts(self, box: int) -> int:
+        """Number of cups touching ``box``."""
+        ...
+
+    def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Suction-site pose."""
+        ...
+
+    def tool_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """Suction-site linear and angular velocity (world frame)."""
+        ...
+
+    def box_pose(self, box: int) -> tuple[np.ndarray, np.ndarray]:
+        """Centre pose of ``box``."""
+        ...
+
+    def box_velocity(self, box: int) -> np.ndarray:
+        """Centre linear velocity of ``box``."""
+        ...
+
+    def box_half_extents(self, box: int) -> np.ndarray:
+        """Half sizes of ``box`` along its own x, y, z (m)."""
+        ...
+
+    def arm_collides(self, q: np.ndarray, box: int | None) -> bool:
+        """Whether the arm at ``q`` would touch anything but ``box`` (kinematic check)."""
+        ...
+
+    def staging_pose(self) -> tuple[np.ndarray, float]:
+        """Centre of the staging table's top surface and its yaw (rad)."""
+        ...

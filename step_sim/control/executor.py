@@ -1,0 +1,330 @@
+"""Execute one packing action (item, face, rotation, bin pose) with the arm in physics.
+
+Sequence per attempt: approach (unloaded, fastest level) -> pre-grasp standoff along the
+face normal -> grasp (straight in, vacuum on) -> lift -> reorient (side faces: the wrist
+turns the box about its centre until the grasped face is on top) -> transport (rise above
+the bin walls and placed boxes, cross, stop above the target) -> place (descend) ->
+release -> retreat. Loaded segments run at the attempt's speed level.
+
+A face that cannot be grasped where the box stands (IK fails, a joint limit, or the arm
+would hit the conveyor) is re-grasped through the staging table: the box is picked by a
+face that works, set down turned so the wanted face is reachable, and picked again; the
+time is measured and added to ``reorient_s``. A suction loss (GraspMonitor) switches the
+vacuum off, lets the box come to rest where physics puts it, and re-picks it from there
+at the next slower speed level, up to ``retry_limit`` failures.
+
+Time accounting (DESIGN.md): ``total_s`` approach start -> release; ``transport_s`` grasp
+established -> release of the successful attempt; ``reorient_s`` = the timed wrist
+reorientation segment (+ the staging detour); ``retry_s`` first failed attempt's start ->
+the successful attempt's start. The retreat and the settle wait are not counted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from step_sim.control.cell import Cell
+from step_sim.control.grasp import (
+    FACE_NORMALS,
+    grasp_pose,
+    place_rotation,
+    rot_z,
+    tool_pose_for_box,
+)
+from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
+from step_sim.control.motion import Mover, Pose, interpolate_poses
+from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower
+
+UP = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class ExecutorConfig:
+    """Geometry and timing of the pick-and-place routine."""
+
+    standoff_m: float = 0.08
+    """Pre-grasp distance from the face along its normal (m)."""
+    press_m: float = 0.003
+    """How far past the face plane the cup lips are driven (bellows compliance, m)."""
+    lift_m: float = 0.10
+    """Straight lift after the grasp (m)."""
+    clearance_m: float = 0.05
+    """Box bottom above walls / placed boxes while crossing (m)."""
+    drop_m: float = 0.004
+    """Box bottom above its target at release (m)."""
+    vacuum_s: float = 0.15
+    """Dwell for the vacuum to build before lifting (ejector cups evacuate in ~0.1-0.3 s)."""
+    release_s: float = 0.1
+    """Dwell after vacuum off before retreating (s)."""
+    settle_max_s: float = 1.0
+    """Longest wait for a released box to come to rest (s)."""
+    retry_limit: int = 3
+    """Failed attempts after which the action is reported failed."""
+    via_step_m: float = 0.04
+    """Spacing of via poses on straight tool moves (m)."""
+    tipped_deg: float = 15.0
+    """Settled tilt beyond which a box counts as tipped."""
+    fallen_mm: float = 50.0
+    """Settled displacement beyond which a box counts as fallen / misplaced."""
+
+
+@dataclass(frozen=True)
+class PlaceTarget:
+    """Where the box must end."""
+
+    pos: np.ndarray
+    """World position of the box centre when placed."""
+    R: np.ndarray
+    """World orientation of the box when placed (box frame -> world)."""
+    clear_z: float
+    """World z the box bottom must clear while crossing (bin walls, placed boxes)."""
+
+
+def target_rotation(bin_R: np.ndarray, face: str, rotated: bool) -> np.ndarray:
+    """World box orientation for a placement: grasped face up, packing size mapping."""
+    return np.asarray(bin_R) @ place_rotation(face, rotated)
+
+
+def _line(a: np.ndarray, b: np.ndarray, R: np.ndarray, step: float) -> list[Pose]:
+    n = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+    return [(a + (b - a) * k / n, R) for k in range(1, n + 1)]
+
+
+class Executor:
+    """Runs actions on a cell; one instance per cell."""
+
+    def __init__(self, cell: Cell, config: ExecutorConfig | None = None):
+        self.cell = cell
+        self.cfg = config or ExecutorConfig()
+        self.mover = Mover(cell)
+
+    # ---------------------------------------------------------------- planning
+    def _pick_plan(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray):
+        """Joint plan (approach, grasp, lift, reorient, transport, place) or None."""
+        cfg, cell = self.cfg, self.cell
+        p_b, R_b = cell.box_pose(box)
+        he = cell.box_half_extents(box)
+        n_world = R_b @ FACE_NORMALS[face]
+        if n_world @ UP < -0.5:  # the face lies on the support: not graspable from here
+            return None
+        for flip in (False, True):
+            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip)
+            z = g_R[:, 2]
+            pre = g_p - z * cfg.standoff_m
+            press = g_p + z * cfg.press_m
+            # predicted box in tool once grasped (the measured one replaces it later)
+            rel = relative_pose(press, g_R, p_b, R_b)
+            loaded = self._loaded_poses(p_b, R_b, rel, dest, face)
+            if loaded is None:
+                continue
+            approach = [
+                [(pre + UP * 0.15, g_R), (pre, g_R)] if abs(n_world @ UP) < 0.5 else [(pre, g_R)]
+            ]
+            grasp = [_line(pre, press, g_R, cfg.via_step_m / 2)]
+            first = self.mover.plan(approach + grasp, q0, box, free_first=True)
+            if first is None:
+                continue
+            rest = self.mover.plan(loaded[0], first[-1][-1], box)
+            if rest is None:
+                continue
+            return first, rest, loaded[1], g_R
+        return None
+
+    def _loaded_poses(self, p_b, R_b, rel, dest: PlaceTarget, face: str):
+        """Tool waypoints of the loaded part: lift, [reorient], transport, place."""
+        cfg = self.cfg
+        rel_p, rel_R = rel
+
+        def tool(p, R):
+            return tool_pose_for_box(p, R, rel_p, rel_R)
+
+        c_lift = p_b + UP * cfg.lift_m
+        wps, labels = [], []
+        wps.append([tool(p, R_b) for p, _ in _line(p_b, c_lift, R_b, cfg.via_step_m)])
+        labels.append("lift")
+        R_now = R_b
+        if face != "top":
+            steps = interpolate_poses((c_lift, R_b), (c_lift, dest.R), 8)
+            wps.append([tool(p, R) for p, R in steps])
+            labels.append("reorient")
+            R_now = dest.R
+        half_up = self._half_height(dest.R)
+        z_tr = max(c_lift[2], dest.clear_z + cfg.clearance_m + half_up)
+        above = np.array([dest.pos[0], dest.pos[1], z_tr])
+        rise = np.array([c_lift[0], c_lift[1], z_tr])
+        cross = interpolate_poses((rise, R_now), (above, dest.R), 10)
+        wps.append([tool(rise, R_now)] + [tool(p, R) for p, R in cross])
+        labels.append("transport")
+        final = dest.pos + UP * cfg.drop_m
+        wps.append([tool(p, dest.R) for p, _ in _line(above, final, dest.R, cfg.via_step_m)])
+        labels.append("place")
+        return wps, labels
+
+    def _half_height(self, R: np.ndarray) -> float:
+        return float(np.abs(R[2]) @ self._he)
+
+    # --------------------------------------------------------------- execution
+    def execute(
+        self, box: int, item: int, face: str, dest: PlaceTarget, start_level: int = 0
+    ) -> MeasuredAction:
+        """Pick ``box`` by ``face`` and place it at ``dest``; never raises for a lost box."""
+        cell = self.cell
+        self._he = cell.box_half_extents(box)
+        self.failures: list[str] = []
+        """Reasons of this action's failed attempts (diagnostics)."""
+        out = MeasuredAction(item=item)
+        t_start = cell.time
+        level: SpeedLevel | None = SPEED_LADDER[start_level]
+        first_fail: float | None = None
+        reason = ""
+        while True:
+            t_attempt = cell.time
+            res = self._attempt(box, face, dest, level)
+            if res["ok"]:
+                out.retries = 0 if first_fail is None else out.retries
+                out.retry_s = 0.0 if first_fail is None else t_attempt - first_fail
+                out.transport_s = res["transport_s"]
+                out.reorient_s = res["reorient_s"]
+                out.total_s = res["t_release"] - t_start
+                self._retreat()
+                settle_mm, tilt = self._settle(box, dest)
+                out.settle_mm, out.tilt_deg = settle_mm, tilt
+                if tilt > self.cfg.tipped_deg:
+                    out.status = f"placed: tipped {tilt:.0f} deg"
+                elif settle_mm > self.cfg.fallen_mm:
+                    out.status = f"placed: off target by {settle_mm:.0f} mm"
+                return out
+            reason = res["reason"]
+            self.failures.append(reason)
+            out.retries += 1
+            if first_fail is None:
+                first_fail = t_attempt
+            nxt = slower(level) if level is not None else None
+            if res.get("fatal") or out.retries > self.cfg.retry_limit:
+                break
+            level = nxt or level
+        out.total_s = cell.time - t_start
+        out.retry_s = cell.time - (first_fail or t_start)
+        out.status = f"failed: {reason}"
+        p, R = cell.box_pose(box)
+        out.settle_mm = float(np.linalg.norm(p - dest.pos) * 1000)
+        out.tilt_deg = tilt_angle(dest.R, R)
+        self._retreat()
+        return out
+
+    def _attempt(self, box: int, face: str, dest: PlaceTarget, level: SpeedLevel) -> dict:
+        cell, cfg, mv = self.cell, self.cfg, self.mover
+        staging_s = 0.0
+        q0 = cell.arm_q()
+        plan = self._pick_plan(box, face, dest, q0)
+        if plan is None:
+            t0 = cell.time
+            staged = self._stage(box, face, level)
+            if staged is not None:
+                return staged  # a failure while staging
+            staging_s = cell.time - t0
+            plan = self._pick_plan(box, face, dest, cell.arm_q())
+            if plan is None:
+                return {
+                    "ok": False,
+                    "fatal": True,
+                    "reason": f"face {face} not graspable, even after staging",
+                }
+        first, _, labels, _ = plan
+        traj = mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None)
+        mv.run(traj)
+        cell.set_vacuum(True)
+        mv.hold(cfg.vacuum_s)
+        if cell.cup_contacts(box) == 0:
+            cell.set_vacuum(False)
+            return {"ok": False, "reason": "no cup sealed on the face"}
+        t_grasp = cell.time
+        # re-plan the loaded part with the box-in-tool transform physics actually gives
+        p_t, R_t = cell.tool_pose()
+        p_b, R_b = cell.box_pose(box)
+        rel = relative_pose(p_t, R_t, p_b, R_b)
+        loaded = self._loaded_poses(p_b, R_b, rel, dest, face)
+        rest = mv.plan(loaded[0], cell.arm_q(), box) if loaded else None
+        if rest is None:
+            cell.set_vacuum(False)
+            return {"ok": False, "fatal": True, "reason": "no path from the grasp to the bin"}
+        monitor = GraspMonitor()
+        monitor.start(p_t, R_t, p_b, R_b)
+        traj = mv.trajectory(cell.arm_q(), rest, loaded[1], level)
+        res = mv.run(traj, monitor, box)
+        if not res.ok:
+            cell.set_vacuum(False)
+            mv.hold(0.8)  # the box comes to rest where physics puts it
+            return {"ok": False, "reason": f"{res.reason} at level {level.index}"}
+        cell.set_vacuum(False)
+        mv.hold(cfg.release_s)
+        t_rel = cell.time
+        return {
+            "ok": True,
+            "t_release": t_rel,
+            "transport_s": t_rel - t_grasp,
+            "reorient_s": res.by_label.get("reorient", 0.0) + staging_s,
+        }
+
+    def _stage(self, box: int, face: str, level: SpeedLevel) -> dict | None:
+        """Move the box to the staging table so ``face`` becomes graspable; None = done."""
+        cell = self.cell
+        p_s, yaw_s = cell.staging_pose()
+        p_b, R_b = cell.box_pose(box)
+        # pick by the face that points up now, set it down turned about the vertical
+        up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
+        for turn in (np.pi, np.pi / 2, -np.pi / 2):
+            R_new = rot_z(turn) @ R_b
+            z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he)
+            dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, p_s[2])
+            plan = self._pick_plan(box, up_face, dest, cell.arm_q())
+            if plan is None:
+                continue
+            res = self._run_plan(box, plan, dest, level)
+            if not res["ok"]:
+                return res
+            self._retreat()
+            self.mover.hold(0.3)
+            return None
+        return {
+            "ok": False,
+            "fatal": True,
+            "reason": f"face {face} not graspable and no staging turn works",
+        }
+
+    def _run_plan(self, box: int, plan, dest: PlaceTarget, level: SpeedLevel) -> dict:
+        """Execute an already checked pick plan (used for the staging detour)."""
+        cell, mv = self.cell, self.mover
+        first, rest, labels, _ = plan
+        mv.run(mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None))
+        cell.set_vacuum(True)
+        mv.hold(self.cfg.vacuum_s)
+        if cell.cup_contacts(box) == 0:
+            cell.set_vacuum(False)
+            return {"ok": False, "reason": "no cup sealed while staging"}
+        monitor = GraspMonitor()
+        monitor.start(*cell.tool_pose(), *cell.box_pose(box))
+        res = mv.run(mv.trajectory(cell.arm_q(), rest, labels, level), monitor, box)
+        cell.set_vacuum(False)
+        mv.hold(self.cfg.release_s if res.ok else 0.8)
+        return {"ok": res.ok, "reason": f"{res.reason} while staging"}
+
+    def _retreat(self) -> None:
+        p, R = self.cell.tool_pose()
+        back = p - R[:, 2] * 0.05 + UP * 0.10
+        plan = self.mover.plan([[(back, R)]], self.cell.arm_q(), free_first=True)
+        if plan is not None:
+            self.mover.run(self.mover.trajectory(self.cell.arm_q(), plan, ["retreat"], None))
+
+    def _settle(self, box: int, dest: PlaceTarget) -> tuple[float, float]:
+        """Wait for the released box to stop; displacement (mm) and tilt (deg) from plan."""
+        dt, t = self.cell.control_dt, 0.0
+        while t < self.cfg.settle_max_s:
+            self.mover.hold(dt * 5)
+            t += dt * 5
+            if np.linalg.norm(self.cell.box_velocity(box)) < 0.005:
+                break
+        p, R = self.cell.box_pose(box)
+        return float(np.linalg.norm(p - dest.pos) * 1000), tilt_angle(dest.R, R)

@@ -1,0 +1,179 @@
+"""Cartesian waypoints -> IK chain -> timed joint trajectory -> servo tracking in physics.
+
+A *move* is a list of waypoints, each a list of via poses ending at that waypoint (the
+arm rests at every waypoint and passes via poses without stopping). IK is solved along
+the chain from the current configuration, so consecutive solutions stay on one branch;
+a pose that does not converge, a branch jump, or an arm collision makes the plan fail
+(that is how reach, joint limits and conveyor collisions are decided).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from step_sim.control.cell import Cell
+from step_sim.control.measure import GraspMonitor
+from step_sim.control.speed import SPEED_LADDER, SpeedLevel
+from step_sim.control.trajectory import (
+    IRB2600_AMAX,
+    IRB2600_VMAX,
+    JointTrajectory,
+    time_parametrize,
+)
+
+Pose = tuple[np.ndarray, np.ndarray]
+
+
+@dataclass
+class MoveOutcome:
+    """Result of running one trajectory in physics."""
+
+    ok: bool
+    """False when the grasp monitor reported a loss."""
+    reason: str | None = None
+    """Failure reason."""
+    duration: float = 0.0
+    """Simulated seconds spent (trajectory plus final settle)."""
+    by_label: dict[str, float] = field(default_factory=dict)
+    """Simulated seconds per segment label."""
+
+
+def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
+    """n poses from a (exclusive) to b (inclusive): linear position, geodesic rotation."""
+    Ra, Rb = np.asarray(a[1]), np.asarray(b[1])
+    dR = Ra.T @ Rb
+    angle = float(np.arccos(np.clip((np.trace(dR) - 1) / 2, -1.0, 1.0)))
+    if angle > 1e-9:
+        w = np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
+        if np.linalg.norm(w) < 1e-9:  # 180 deg: axis from the symmetric part
+            vals, vecs = np.linalg.eigh((dR + dR.T) / 2)
+            axis = vecs[:, np.argmax(vals)]
+        else:
+            axis = w / np.linalg.norm(w)
+    out = []
+    for k in range(1, n + 1):
+        f = k / n
+        if angle > 1e-9:
+            K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+            th = f * angle
+            Rf = Ra @ (np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K)
+        else:
+            Rf = Ra
+        out.append(((1 - f) * np.asarray(a[0]) + f * np.asarray(b[0]), Rf))
+    return out
+
+
+class Mover:
+    """Plans and runs moves on a :class:`Cell`."""
+
+    def __init__(self, cell: Cell, max_joint_jump: float = 0.8, tolerance: float = 2e-3):
+        self.cell = cell
+        self.max_joint_jump = max_joint_jump
+        """Largest joint change (rad) allowed between consecutive via poses (branch flip)."""
+        self.tolerance = tolerance
+        """Joint tracking error (rad) that ends the settle after a trajectory."""
+
+    def plan(
+        self,
+        waypoints: Sequence[Sequence[Pose]],
+        q_start: np.ndarray,
+        box: int | None = None,
+        free_first: bool = False,
+    ) -> list[np.ndarray] | None:
+        """Joint waypoints (each an (m, 6) array of via configurations), or None.
+
+        ``free_first``: the first pose may be far from ``q_start`` (a free joint move,
+        e.g. the approach from home); every later pose must follow continuously.
+        """
+        q = np.asarray(q_start, float)
+        out = []
+        first = free_first
+        for wp in waypoints:
+            vias = []
+            for pos, R in wp:
+                res = self.cell.ik.solve(pos, R, q)
+                jump = np.abs(res.q - q).max()
+                if not res.converged or (jump > self.max_joint_jump and not first):
+                    return None
+                first = False
+                if self.cell.arm_collides(res.q, box):
+                    return None
+                q = res.q
+                vias.append(q)
+            out.append(np.array(vias))
+        return out
+
+    def trajectory(
+        self,
+        q_start: np.ndarray,
+        joint_wps: list[np.ndarray],
+        labels: list[str],
+        level: SpeedLevel | None,
+    ) -> JointTrajectory:
+        """Timed trajectory; ``level`` None = unloaded (joint limits and level-0 tool limits)."""
+        lv = level or SPEED_LADDER[0]
+        return time_parametrize(
+            [np.asarray(q_start)] + joint_wps,
+            IRB2600_VMAX,
+            IRB2600_AMAX,
+            a_tool=lv.a_tool,
+            v_tool=lv.v_tool,
+            fk=self.cell.ik.fk_pos,
+            labels=labels,
+            joint_scale=lv.joint_scale,
+        )
+
+    def run(
+        self,
+        traj: JointTrajectory,
+        monitor: GraspMonitor | None = None,
+        box: int | None = None,
+        settle_max: float = 0.4,
+    ) -> MoveOutcome:
+        """Track ``traj`` with the servos; stops early if the monitor reports a loss."""
+        cell = self.cell
+        dt = cell.control_dt
+        t0 = cell.time
+        n = int(np.ceil(traj.duration / dt))
+        by_label: dict[str, float] = {}
+        q_end = traj.sample(traj.duration)[0]
+        for k in range(1, n + 1):
+            t = min(k * dt, traj.duration)
+            q_ref, qd_ref, _ = traj.sample(t)
+            cell.step(q_ref, qd_ref)
+            lab = traj.label_at(t - 0.5 * dt)
+            by_label[lab] = by_label.get(lab, 0.0) + dt
+            reason = self._check(monitor, box)
+            if reason:
+                return MoveOutcome(False, reason, cell.time - t0, by_label)
+        # let the servos catch up before the next waypoint (counted as time, too)
+        t_hold = 0.0
+        while t_hold < settle_max and np.abs(cell.arm_q() - q_end).max() > self.tolerance:
+            cell.step(q_end)
+            t_hold += dt
+            reason = self._check(monitor, box)
+            if reason:
+                return MoveOutcome(False, reason, cell.time - t0, by_label)
+        last = traj.labels[-1] if traj.labels else ""
+        by_label[last] = by_label.get(last, 0.0) + t_hold
+        return MoveOutcome(True, None, cell.time - t0, by_label)
+
+    def hold(self, seconds: float, q: np.ndarray | None = None) -> None:
+        """Hold a configuration (default: the current one) for ``seconds``."""
+        q = self.cell.arm_q() if q is None else q
+        for _ in range(int(round(seconds / self.cell.control_dt))):
+            self.cell.step(q)
+
+    def _check(self, monitor: GraspMonitor | None, box: int | None) -> str | None:
+        if monitor is None or box is None:
+            return None
+        c = self.cell
+        p_t, R_t = c.tool_pose()
+        p_b, R_b = c.box_pose(box)
+        v_t, w_t = c.tool_velocity()
+        # velocity the box centre would have if it were rigidly held
+        v_rigid = v_t + np.cross(w_t, p_b - p_t)
+        return monitor.update(p_t, R_t, p_b, R_b, c.cup_contacts(box), v_rigid, c.box_velocity(box))

@@ -1,0 +1,158 @@
+"""The :class:`~step_sim.control.cell.Cell` protocol on a dm_control physics of the cell.
+
+Works with the sim layer's composer entities (``sim.arm.Arm``, ``sim.gripper.SuctionGripper``,
+``sim.boxes.Box``), whether they sit in the full ``PackingTask`` or in a small test scene.
+Hot paths use raw MuJoCo ids (``physics.bind`` is resolved once); the gripper's
+``update_seal`` runs before every physics step, as the seal model requires.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from step_sim.control.arm_model import SUCTION_SITE, home_q, ik_arm_model
+from step_sim.control.ik import IKSolver
+
+ARM_JOINTS = tuple(f"joint{i}_joint" for i in range(1, 7))
+
+
+class PhysicsCell:
+    """Control-rate access to arm, gripper and boxes in one ``mjcf.Physics``."""
+
+    def __init__(
+        self,
+        physics,
+        arm,
+        gripper,
+        boxes: Sequence,
+        staging: tuple[np.ndarray, float] | None = None,
+        substeps: int = 2,
+        extra_step: Callable[[object], None] | None = None,
+    ):
+        self.physics = physics
+        self.m = physics.model.ptr
+        self.d = physics.data.ptr
+        self.arm, self.gripper, self.boxes = arm, gripper, list(boxes)
+        self.substeps = substeps
+        self.control_dt = substeps * float(self.m.opt.timestep)
+        self.extra_step = extra_step
+        self.on_step: Callable[[], None] | None = None
+        self._qadr = np.array([self.m.jnt_qposadr[physics.bind(j).element_id] for j in arm.joints])
+        self._vadr = np.array([self.m.jnt_dofadr[physics.bind(j).element_id] for j in arm.joints])
+        self._act = np.array([physics.bind(a).element_id for a in arm.actuators])
+        # optional velocity feed-forward actuators (ctrl = planned joint velocity)
+        vel = getattr(arm, "velocity_actuators", None) or []
+        self._vel_act = np.array([physics.bind(a).element_id for a in vel if a is not None], int)
+        self._site = int(physics.bind(gripper.tool_site).element_id)
+        self._box_body = [int(physics.bind(b.geom).element_id) for b in self.boxes]
+        self._box_body = [int(self.m.geom_bodyid[g]) for g in self._box_body]
+        self._box_geom = [int(physics.bind(b.geom).element_id) for b in self.boxes]
+        gripper.register_boxes(physics, self.boxes)
+        base = int(self.m.body_rootid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]])
+        self._robot_bodies = {
+            b for b in range(self.m.nbody) if self.m.body_rootid[b] == base and b != base
+        }
+        # the arm's base link: first body of the arm's subtree (does not move)
+        root_body = int(
+            self.m.body_parentid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]]
+        )
+        self._robot_bodies.discard(root_body)
+        self._scratch = mujoco.MjData(self.m)
+        model = ik_arm_model()
+        mujoco.mj_kinematics(self.m, self.d)
+        self.ik = IKSolver(
+            model,
+            SUCTION_SITE,
+            ARM_JOINTS,
+            arm.velocity_limits,
+            posture=home_q(model),
+            base_pos=self.d.xpos[root_body].copy(),
+            base_R=self.d.xmat[root_body].reshape(3, 3).copy(),
+        )
+        self._staging = staging
+
+    # ---- time and arm -------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.d.time)
+
+    def arm_q(self) -> np.ndarray:
+        return self.d.qpos[self._qadr].copy()
+
+    def step(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> None:
+        self.d.ctrl[self._act] = q_ref
+        if self._vel_act.size:
+            self.d.ctrl[self._vel_act] = 0.0 if qd_ref is None else qd_ref
+        for _ in range(self.substeps):
+            if self.gripper.vacuum:
+                self.gripper.update_seal(self.physics)
+            if self.extra_step is not None:
+                self.extra_step(self.physics)
+            mujoco.mj_step(self.m, self.d)
+        if not np.all(np.isfinite(self.d.qpos)):
+            from step_sim.errors import SimulationError
+
+            raise SimulationError(f"physics diverged at t={self.time:.3f} s (NaN state)")
+        if self.on_step is not None:
+            self.on_step()
+
+    # ---- gripper ------------------------------------------------------------------
+    def set_vacuum(self, on: bool) -> None:
+        self.gripper.set_vacuum(self.physics, on)
+
+    def cup_contacts(self, box: int) -> int:
+        target = self.boxes[box]
+        return sum(
+            1 for c in self.gripper.cup_contacts(self.physics) if c is not None and c[0] is target
+        )
+
+    def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.d.site_xpos[self._site].copy(), self.d.site_xmat[self._site].reshape(
+            3, 3
+        ).copy()
+
+    def tool_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        v = np.zeros(6)
+        mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self._site, v, 0)
+        return v[3:], v[:3]
+
+    # ---- boxes --------------------------------------------------------------------
+    def box_pose(self, box: int) -> tuple[np.ndarray, np.ndarray]:
+        b = self._box_body[box]
+        return self.d.xpos[b].copy(), self.d.xmat[b].reshape(3, 3).copy()
+
+    def box_velocity(self, box: int) -> np.ndarray:
+        v = np.zeros(6)
+        mujoco.mj_objectVelocity(
+            self.m, self.d, mujoco.mjtObj.mjOBJ_BODY, self._box_body[box], v, 0
+        )
+        return v[3:]
+
+    def box_half_extents(self, box: int) -> np.ndarray:
+        return self.m.geom_size[self._box_geom[box]].copy()
+
+    def arm_collides(self, q: np.ndarray, box: int | None) -> bool:
+        s = self._scratch
+        s.qpos[:] = self.d.qpos
+        s.qpos[self._qadr] = q
+        mujoco.mj_kinematics(self.m, s)
+        mujoco.mj_collision(self.m, s)
+        ignore = self._box_geom[box] if box is not None else -1
+        for i in range(s.ncon):
+            c = s.contact[i]
+            if c.dist > -0.002 or ignore in (c.geom1, c.geom2):
+                continue
+            b1, b2 = self.m.geom_bodyid[c.geom1], self.m.geom_bodyid[c.geom2]
+            if (b1 in self._robot_bodies) != (b2 in self._robot_bodies):
+                return True
+        return False
+
+    def staging_pose(self) -> tuple[np.ndarray, float]:
+        if self._staging is None:
+            from step_sim.errors import ConfigError
+
+            raise ConfigError("this cell has no staging table")
+        return np.asarray(self._staging[0], float), float(self._staging[1])
