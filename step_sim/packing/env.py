@@ -224,7 +224,20 @@ class PackingEnv(gymnasium.Env):
     def step(self, action):
         if self._state is None:
             raise InvalidActionError("call reset() before step()")
-        a = self._check_action(action)
+        pl, reward, terminated, truncated = self._apply(self._check_action(action))
+        info = {
+            "placement": pl,
+            "utilization": self._state.bin.utilization,
+            "time_cost": pl.time_cost,
+        }
+        return self._obs(), reward, terminated, truncated, info
+
+    def step_fast(self, action: int) -> tuple[np.ndarray, bool]:
+        """:meth:`step` without building the observation (for search): (reward, done)."""
+        _, reward, terminated, truncated = self._apply(self._check_action(action))
+        return reward, terminated or truncated
+
+    def _apply(self, a: int):
         st = self._state
         slot, fi = divmod(a, N_FACES)
         item, face, prop = st.buffer[slot], FACES[fi], self._props[a]
@@ -242,8 +255,7 @@ class PackingEnv(gymnasium.Env):
         )
         terminated = not bool(self._mask.any())
         truncated = (not terminated) and len(st.placements) >= self.max_steps
-        info = {"placement": pl, "utilization": st.bin.utilization, "time_cost": cost}
-        return self._obs(), reward, terminated, truncated, info
+        return pl, reward, terminated, truncated
 
     # ---- search support ------------------------------------------------------------------
     def snapshot(self) -> tuple:

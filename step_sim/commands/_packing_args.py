@@ -1,0 +1,95 @@
+"""Arguments and helpers shared by the ``episode`` and ``evaluate`` commands."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from step_sim.errors import ConfigError
+
+
+def preference(text: str) -> list[float]:
+    """Parse ``a,b`` into a preference [w_space, w_time] (non-negative, not both zero)."""
+    try:
+        w = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"preference {text!r} must be two numbers 'a,b'") from None
+    if len(w) != 2 or min(w) < 0 or sum(w) <= 0:
+        raise argparse.ArgumentTypeError(
+            f"preference {text!r} must be two non-negative numbers 'a,b', not both zero"
+        )
+    return w
+
+
+def add_policy_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--policy", default="reorient-space", help="policy name (see step_sim.policies)")
+    p.add_argument("--buffer", type=int, default=5, help="buffer size k")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--preference",
+        type=preference,
+        default=[0.5, 0.5],
+        metavar="A,B",
+        help="[w_space, w_time] (default 0.5,0.5)",
+    )
+    p.add_argument(
+        "--cost-model",
+        default="assigned",
+        metavar="assigned|PATH",
+        help="'assigned' or a step-sim.costs/1 JSON table",
+    )
+    p.add_argument("--checkpoint", default=None, help="checkpoint for learned policies")
+    p.add_argument("--simulations", type=int, default=None, help="MCTS simulations per step")
+    p.add_argument(
+        "--variable-share",
+        type=float,
+        default=None,
+        help="share of variable items (variability study, dims 1..6)",
+    )
+
+
+def build(args: argparse.Namespace):
+    """(env, policy) for the parsed arguments; the env uses the policy's faces."""
+    from step_sim.packing import FACES, PackingEnv
+    from step_sim.policies import make_policy
+
+    if args.buffer < 1:
+        raise ConfigError(f"--buffer {args.buffer} must be >= 1")
+    kwargs = {"buffer_size": args.buffer}
+    if args.checkpoint is not None:
+        kwargs["checkpoint"] = args.checkpoint
+    if args.simulations is not None:
+        kwargs["simulations"] = args.simulations
+    policy = make_policy(args.policy, **kwargs)
+    cost = args.cost_model
+    if cost != "assigned" and not cost.startswith("table:"):
+        cost = f"table:{cost}"
+    env = PackingEnv(
+        buffer_size=args.buffer,
+        cost_model=cost,
+        faces=tuple(getattr(policy, "faces", FACES)),
+        variable_share=args.variable_share,
+    )
+    return env, policy
+
+
+def episode_seeds(seed: int, n: int) -> list[tuple[int, np.random.Generator]]:
+    """(env seed, policy generator) per episode, children of SeedSequence(seed)."""
+    out = []
+    for child in np.random.SeedSequence(seed).spawn(n):
+        env_child, pol_child = child.spawn(2)
+        out.append((int(env_child.generate_state(1)[0] >> 1), np.random.default_rng(pol_child)))
+    return out
+
+
+def run_episode(env, policy, env_seed: int, rng: np.random.Generator, pref) -> dict:
+    """Play one episode and return its record."""
+    obs, _ = env.reset(seed=env_seed)
+    policy.reset(rng)
+    w = np.asarray(pref, dtype=float)
+    done = False
+    while not done:
+        obs, _, term, trunc, _ = env.step(policy.act(env, obs, w))
+        done = term or trunc
+    return env.record(getattr(policy, "name", str(policy)), w)

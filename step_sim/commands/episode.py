@@ -1,0 +1,54 @@
+"""`step-sim episode`: play one episode, write its record JSON and a PNG of the packed bin.
+
+With ``--sim`` the episode runs in the MuJoCo cell through ``step_sim.bridge``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+
+from step_sim.commands._packing_args import add_policy_args, build, episode_seeds, run_episode
+from step_sim.errors import ConfigError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("episode", help="play one episode; write record JSON + PNG")
+    add_policy_args(p)
+    p.add_argument("--out", type=Path, default=Path("out/episode"), help="output folder")
+    p.add_argument("--sim", action="store_true", help="execute in the physics cell")
+    p.add_argument("--task", default=None, help="physics task name (with --sim)")
+    p.add_argument("--video", type=Path, default=None, help="MP4 of the physics run (with --sim)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.sim:
+        try:
+            bridge = importlib.import_module("step_sim.bridge")
+        except ModuleNotFoundError as exc:
+            if exc.name != "step_sim.bridge":
+                raise
+            raise ConfigError(
+                "--sim needs step_sim.bridge (the physics bridge), which is not built yet"
+            ) from None
+        return int(bridge.run_physics_episode(args) or 0)
+    if args.task is not None or args.video is not None:
+        raise ConfigError("--task and --video need --sim")
+    from step_sim.packing import write_record
+    from step_sim.packing.render import render_record_png
+
+    env, policy = build(args)
+    ((env_seed, rng),) = episode_seeds(args.seed, 1)
+    rec = run_episode(env, policy, env_seed, rng, args.preference)
+    rec["seed_root"] = args.seed
+    stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
+    write_record(args.out / f"{stem}.json", rec)
+    png = render_record_png(rec, args.out / f"{stem}.png")
+    print(
+        f"{args.policy} k={args.buffer} seed={args.seed}: {len(rec['placements'])} items, "
+        f"util {100 * rec['utilization']:.2f}%, time {rec['total_time']:.2f}"
+    )
+    print(f"wrote {args.out / (stem + '.json')} and {png}")
+    return 0

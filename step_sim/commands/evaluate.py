@@ -1,0 +1,62 @@
+"""`step-sim evaluate`: N seeded episodes of a policy, printed as a paper-style table row."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from step_sim.commands._packing_args import add_policy_args, build, episode_seeds, run_episode
+from step_sim.errors import ConfigError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("evaluate", help="evaluate a policy over seeded episodes")
+    add_policy_args(p)
+    p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--records", type=Path, default=None, help="write all records to this folder")
+    p.add_argument("--json", type=Path, default=None, help="write the summary JSON here")
+    p.add_argument("--name", default=None, help="row label (default: policy-k)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from step_sim.packing import write_record
+    from step_sim.packing.metrics import TABLE_HEADER, summarize, table_row
+
+    if args.episodes < 1:
+        raise ConfigError(f"--episodes {args.episodes} must be >= 1")
+    env, policy = build(args)
+    records = []
+    for env_seed, rng in tqdm(
+        episode_seeds(args.seed, args.episodes),
+        desc=f"{args.policy} k={args.buffer}",
+        unit="ep",
+        file=sys.stderr,
+    ):
+        records.append(run_episode(env, policy, env_seed, rng, args.preference))
+    summary = summarize(records)
+    name = args.name or f"{args.policy}-{args.buffer}"
+    summary.update(
+        name=name,
+        policy=args.policy,
+        buffer=args.buffer,
+        seed=args.seed,
+        preference=list(args.preference),
+        cost_model=env.cost_model.describe(),
+    )
+    if args.simulations is not None:
+        summary["simulations"] = args.simulations
+    print(TABLE_HEADER)
+    print(table_row(name, summary))
+    if args.records is not None:
+        path = args.records / f"{args.policy}-k{args.buffer}-s{args.seed}.json"
+        write_record(path, records)
+        print(f"wrote {len(records)} records to {path}")
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(summary, indent=2) + "\n")
+    return 0
