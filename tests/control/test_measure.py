@@ -26,7 +26,7 @@ def test_monitor_quiet_while_box_follows_tool():
 @pytest.mark.parametrize(
     "box_offset, cups, v_box, word",
     [
-        ([0.02, 0, 0], 6, [0, 0, 0], "mm"),
+        ([0.03, 0, 0], 6, [0, 0, 0], "mm"),
         ([0, 0, 0], 0, [0, 0, 0], "cups"),
         ([0, 0, 0], 6, [0, 0, -0.5], "lags"),
     ],
