@@ -66,6 +66,7 @@ class MCTSPolicy:
         real_rng = env.sampler.rng
         env.sampler.rng = self.rng  # simulations never see the real stream
         lo, hi = math.inf, -math.inf
+        self._lo, self._span = 0.0, 1.0
         try:
             for _ in range(self.simulations):
                 env.restore(snap)
@@ -112,7 +113,7 @@ class MCTSPolicy:
 
     def _select(self, node: _Node) -> tuple[int, _Node]:
         log_n = math.log(max(node.n, 1))
-        lo, span = getattr(self, "_lo", 0.0), getattr(self, "_span", 1.0)
+        lo, span = self._lo, self._span
 
         def ucb(item):
             ch = item[1]
