@@ -146,7 +146,7 @@ class Executor:
         labels.append("lift")
         R_now = R_b
         if face != "top":
-            steps = interpolate_poses((c_lift, R_b), (c_lift, dest.R), 8)
+            steps = interpolate_poses((c_lift, R_b), (c_lift, dest.R), 12)
             wps.append([tool(p, R) for p, R in steps])
             labels.append("reorient")
             R_now = dest.R
@@ -154,13 +154,34 @@ class Executor:
         z_tr = max(c_lift[2], dest.clear_z + cfg.clearance_m + half_up)
         above = np.array([dest.pos[0], dest.pos[1], z_tr])
         rise = np.array([c_lift[0], c_lift[1], z_tr])
-        cross = interpolate_poses((rise, R_now), (above, dest.R), 10)
+        cross = self._arc(rise, R_now, above, dest.R)
         wps.append([tool(rise, R_now)] + [tool(p, R) for p, R in cross])
         labels.append("transport")
         final = dest.pos + UP * cfg.drop_m
         wps.append([tool(p, dest.R) for p, _ in _line(above, final, dest.R, cfg.via_step_m)])
         labels.append("place")
         return wps, labels
+
+    def _arc(self, a: np.ndarray, Ra, b: np.ndarray, Rb) -> list[Pose]:
+        """Box-centre path from a to b swinging about the robot's base axis (cylindrical
+        interpolation of radius, angle and height), as an arm moves naturally; a straight
+        line between conveyor and bin would pass over the base."""
+        base = self.cell.ik.base_pos
+        da, db = a[:2] - base[:2], b[:2] - base[:2]
+        ra, rb = np.linalg.norm(da), np.linalg.norm(db)
+        pa, pb = np.arctan2(da[1], da[0]), np.arctan2(db[1], db[0])
+        dphi = (pb - pa + np.pi) % (2 * np.pi) - np.pi
+        n = max(4, int(np.ceil(abs(dphi) / np.deg2rad(10.0))))
+        rots = interpolate_poses((a, Ra), (b, Rb), n)
+        out = []
+        for k in range(1, n + 1):
+            f = k / n
+            r, phi = (1 - f) * ra + f * rb, pa + f * dphi
+            p = np.array(
+                [base[0] + r * np.cos(phi), base[1] + r * np.sin(phi), (1 - f) * a[2] + f * b[2]]
+            )
+            out.append((p, rots[k - 1][1]))
+        return out
 
     def _half_height(self, R: np.ndarray) -> float:
         return float(np.abs(R[2]) @ self._he)

@@ -60,9 +60,9 @@ class FailureThresholds:
     """Box rotation relative to the cups since the grasp (rad)."""
     min_cups: int = 1
     """Fewest cups that must still touch the box."""
-    lag_mps: float = 0.15
+    lag_mps: float = 0.3
     """Box speed relative to the tool above which it no longer moves with it (m/s)."""
-    patience: int = 5
+    patience: int = 10
     """Consecutive physics steps a symptom must persist (filters single-step contact
     flicker)."""
 

@@ -69,7 +69,7 @@ def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
 class Mover:
     """Plans and runs moves on a :class:`Cell`."""
 
-    def __init__(self, cell: Cell, max_joint_jump: float = 0.8, tolerance: float = 2e-3):
+    def __init__(self, cell: Cell, max_joint_jump: float = 1.0, tolerance: float = 2e-3):
         self.cell = cell
         self.max_joint_jump = max_joint_jump
         """Largest joint change (rad) allowed between consecutive via poses (branch flip)."""
@@ -91,19 +91,42 @@ class Mover:
         q = np.asarray(q_start, float)
         out = []
         first = free_first
+        self.last_failure = ""
         for wp in waypoints:
             vias = []
             for pos, R in wp:
                 res = self.cell.ik.solve(pos, R, q)
+                if first and not res.converged:
+                    res = self.cell.ik.solve_multi(pos, R, self._seeds(q, pos))
                 jump = np.abs(res.q - q).max()
-                if not res.converged or (jump > self.max_joint_jump and not first):
+                if not res.converged:
+                    self.last_failure = f"IK: {res.pos_err_m * 1000:.0f} mm / {res.rot_err_deg:.0f} deg off at {np.round(pos, 2).tolist()}"
+                    return None
+                if jump > self.max_joint_jump and not first:
+                    self.last_failure = f"branch jump {jump:.2f} rad at {np.round(pos, 2).tolist()}"
                     return None
                 first = False
                 if self.cell.arm_collides(res.q, box):
+                    self.last_failure = f"arm collision at {np.round(pos, 2).tolist()}"
                     return None
                 q = res.q
                 vias.append(q)
             out.append(np.array(vias))
+        return out
+
+    def _seeds(self, q: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
+        """Initial guesses for a free move: the current posture and the reference posture,
+        each with the base joint turned toward the target."""
+        base = self.cell.ik.base_pos
+        az = float(np.arctan2(pos[1] - base[1], pos[0] - base[0]))
+        out = []
+        for ref in (q, self.cell.ik.posture):
+            for wrist in (0.0, np.pi):
+                s = np.array(ref, float)
+                s[0] = az
+                s[3] += wrist
+                s[5] -= wrist
+                out.append(s)
         return out
 
     def trajectory(

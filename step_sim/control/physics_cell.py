@@ -30,7 +30,7 @@ class PhysicsCell:
         boxes: Sequence,
         staging: tuple[np.ndarray, float] | None = None,
         substeps: int = 2,
-        extra_step: Callable[[object], None] | None = None,
+        step_fn: Callable[[int], None] | None = None,
     ):
         self.physics = physics
         self.m = physics.model.ptr
@@ -38,7 +38,9 @@ class PhysicsCell:
         self.arm, self.gripper, self.boxes = arm, gripper, list(boxes)
         self.substeps = substeps
         self.control_dt = substeps * float(self.m.opt.timestep)
-        self.extra_step = extra_step
+        self.step_fn = step_fn
+        """Advances n physics steps (the task's own ``step``, which refreshes the seal and
+        runs the belt); None = refresh the seal and ``mj_step`` here."""
         self.on_step: Callable[[], None] | None = None
         self._qadr = np.array([self.m.jnt_qposadr[physics.bind(j).element_id] for j in arm.joints])
         self._vadr = np.array([self.m.jnt_dofadr[physics.bind(j).element_id] for j in arm.joints])
@@ -86,12 +88,12 @@ class PhysicsCell:
         self.d.ctrl[self._act] = q_ref
         if self._vel_act.size:
             self.d.ctrl[self._vel_act] = 0.0 if qd_ref is None else qd_ref
-        for _ in range(self.substeps):
-            if self.gripper.vacuum:
+        if self.step_fn is not None:
+            self.step_fn(self.substeps)
+        else:
+            for _ in range(self.substeps):
                 self.gripper.update_seal(self.physics)
-            if self.extra_step is not None:
-                self.extra_step(self.physics)
-            mujoco.mj_step(self.m, self.d)
+                mujoco.mj_step(self.m, self.d)
         if not np.all(np.isfinite(self.d.qpos)):
             from step_sim.errors import SimulationError
 
@@ -156,3 +158,17 @@ class PhysicsCell:
 
             raise ConfigError("this cell has no staging table")
         return np.asarray(self._staging[0], float), float(self._staging[1])
+
+
+def task_cell(env, substeps: int = 1) -> PhysicsCell:
+    """A :class:`PhysicsCell` on a ``step_sim.sim.load(...)`` environment (after reset)."""
+    task, physics = env.task, env.physics
+    return PhysicsCell(
+        physics,
+        task.arm,
+        task.gripper,
+        task.boxes,
+        staging=(np.asarray(task.staging_top_center, float), 0.0),
+        substeps=substeps,
+        step_fn=lambda n: task.step(physics, n),
+    )
