@@ -3,8 +3,9 @@
 Geometry is in assets/suction_gripper/suction_gripper.xml (2 x 3 cups, pitch 70 x 80 mm,
 lip diameter 40 mm, lip plane = ``suction_site`` 110 mm from the flange, +z out of the
 cups). Each cup is a MuJoCo ``adhesion`` actuator on its lip body with gain dp * A =
-75.4 N. The actuator only acts through contacts, so a cup that is off the face (small
-faces, off-centre grasps) adds nothing: fewer cups, weaker grip.
+75.4 N. The actuator only acts through contacts, and a cup whose centre is not over the
+face leaks (LIP_EDGE_TOLERANCE_M), so cups off the face (small faces, off-centre grasps)
+add nothing: fewer cups, weaker grip. A one-cell (76 mm) face gets the two middle cups.
 
 Seal model: before every physics step `update_seal` looks at each cup's contacts with
 boxes, recovers which face the cup touches from the contact normal, and sets the cup's
@@ -22,7 +23,7 @@ import numpy as np
 from dm_control import composer, mjcf
 
 from step_sim.errors import ConfigError
-from step_sim.sim.boxes import face_from_normal
+from step_sim.sim.boxes import FACE_NORMALS, face_from_normal
 
 GRIPPER_XML = (
     Path(__file__).resolve().parents[2] / "assets" / "suction_gripper" / "suction_gripper.xml"
@@ -38,6 +39,9 @@ CUP_FORCE_N = 75.4
 """Ideal holding force per cup, dp * A = 60 kPa * pi * 0.02^2 (see the MJCF header)."""
 TOOL_LENGTH_M = 0.110
 """Flange to cup lip plane (m)."""
+LIP_EDGE_TOLERANCE_M = 0.004
+"""A cup seals only if its centre lies on the face, or at most this far past an edge (the
+bellows lip is compliant); otherwise over half the lip hangs off the face and it leaks."""
 
 
 @dataclass(frozen=True)
@@ -101,7 +105,8 @@ class SuctionGripper(composer.Entity):
 
     # ---- contacts -----------------------------------------------------------------
     def cup_contacts(self, physics) -> list[tuple[object, str] | None]:
-        """Per cup: (Box, face) it touches (within the 4 mm vacuum gap) or None."""
+        """Per cup: (Box, face) it seals on -- touching (within the 4 mm vacuum gap) with its
+        centre over the face (LIP_EDGE_TOLERANCE_M) -- or None."""
         out: list[tuple[object, str] | None] = [None] * N_CUPS
         ncon = physics.data.ncon
         if ncon == 0 or not self._box_geoms:
@@ -119,9 +124,16 @@ class SuctionGripper(composer.Entity):
                 n = np.array(con.frame[h, :3])
                 if g1[h] == cup:
                     n = -n
-                xmat = physics.bind(box.geom).xmat.reshape(3, 3)
-                out[i] = (box, face_from_normal(xmat.T @ n))
-                break
+                bound = physics.bind(box.geom)
+                xmat = bound.xmat.reshape(3, 3)
+                face = face_from_normal(xmat.T @ n)
+                centre = xmat.T @ (physics.bind(self.cup_sites[i]).xpos - bound.xpos)
+                axis = int(np.argmax(np.abs(FACE_NORMALS[face])))
+                tang = [a for a in range(3) if a != axis]
+                half = box.spec.size_m / 2
+                if np.all(np.abs(centre[tang]) <= half[tang] + LIP_EDGE_TOLERANCE_M):
+                    out[i] = (box, face)
+                    break
         return out
 
     def cup_contact_mask(self, physics) -> np.ndarray:
@@ -130,10 +142,10 @@ class SuctionGripper(composer.Entity):
 
     def update_seal(self, physics) -> None:
         """Set each cup's adhesion ctrl from the vacuum command and the touched face."""
-        ctrl = np.full(N_CUPS, self._vacuum)
+        ctrl = np.zeros(N_CUPS)
         if self._vacuum > 0:
             for i, hit in enumerate(self.cup_contacts(physics)):
-                if hit is not None:
+                if hit is not None:  # a leaking cup (off the face, or on nothing) pulls nothing
                     box, face = hit
                     ctrl[i] = self._vacuum * self.seal.efficiency(box.spec.category(face))
         physics.bind(self.vacuum_actuators).ctrl = ctrl
