@@ -35,6 +35,14 @@ def space_score(env, action: int) -> tuple:
     return (p.key, -(sx * sy), sz, action)
 
 
+def _space_order(env, valid: np.ndarray) -> np.ndarray:
+    """``valid`` sorted by :func:`space_score`, vectorized."""
+    rows = env._rows[valid]
+    keys = env._keys[valid]
+    area = rows[:, 0] * rows[:, 1]
+    return valid[np.lexsort((valid, rows[:, 2], -area, keys))]
+
+
 def _valid(obs: dict, faces: tuple[str, ...]) -> np.ndarray:
     mask = np.asarray(obs["action_mask"]).astype(bool)
     allowed = np.array([f in faces for f in FACES] * (len(mask) // N_FACES), dtype=bool)
@@ -73,12 +81,8 @@ class _ScorePolicy:
     def reset(self, rng: np.random.Generator) -> None:
         pass
 
-    def score(self, env, action: int) -> tuple:
-        return space_score(env, action)
-
     def act(self, env, obs: dict, preference=None) -> int:
-        valid = _valid(obs, self.faces)
-        return int(min(valid, key=lambda a: self.score(env, int(a))))
+        return int(_space_order(env, _valid(obs, self.faces))[0])
 
 
 class TopFaceSpacePolicy(_ScorePolicy):
@@ -95,5 +99,7 @@ class ReorientTimePolicy(_ScorePolicy):
     name = "reorient-time"
     faces = FACES
 
-    def score(self, env, action: int) -> tuple:
-        return (env.time_cost(action), *space_score(env, action))
+    def act(self, env, obs: dict, preference=None) -> int:
+        valid = _space_order(env, _valid(obs, self.faces))
+        costs = env._costs[valid]
+        return int(valid[np.flatnonzero(costs == costs.min())[0]])

@@ -116,11 +116,16 @@ class BinState:
         return M, C
 
     # ---- mutation ------------------------------------------------------------------
-    def place(self, size, position) -> None:
-        """Place an item; raises InvalidActionError (saying why) if infeasible."""
-        why = self._why_not(size, position)
-        if why is not None:
-            raise InvalidActionError(f"cannot place: {why}")
+    def place(self, size, position, check: bool = True) -> None:
+        """Place an item; raises InvalidActionError (saying why) if infeasible.
+
+        ``check=False`` skips the feasibility test, for callers whose positions are
+        feasible by construction (the env with the built-in placement module).
+        """
+        if check:
+            why = self._why_not(size, position)
+            if why is not None:
+                raise InvalidActionError(f"cannot place: {why}")
         sx, sy, sz = (int(s) for s in size)
         x, y, z = (int(p) for p in position)
         self.heightmap[x : x + sx, y : y + sy] = z + sz

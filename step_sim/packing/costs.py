@@ -53,6 +53,7 @@ class AssignedCost:
 
     name = "assigned"
     scale = 7.0
+    position_dependent = False
 
     def time_cost(self, item: Item, face: str, rotated: bool = False, position=None) -> float:
         if face not in ASSIGNED_REORIENT:
@@ -105,6 +106,7 @@ class TableCost:
                     "cost table 'size_class' needs 'edges' (n) and 'add' (n + 1) lists"
                 )
         self.distance = data.get("distance")
+        self.position_dependent = self.distance is not None
         if self.distance is not None and (
             len(self.distance.get("origin", ())) != 2 or "per_cell" not in self.distance
         ):

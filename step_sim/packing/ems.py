@@ -15,11 +15,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from step_sim.packing._kernels import HAVE_NUMBA, ems_kernel
+
 
 def compute_ems(heightmap: np.ndarray, height: int) -> np.ndarray:
     """All EMS as an (n, 6) int32 array x1,y1,z1,x2,y2,z2, sorted by (z1, y1, x1, x2, y2).
 
-    A level's EMS depend only on which cells are below, at, or above it, so they are
+    Uses the compiled kernel when numba is installed, else :func:`compute_ems_numpy`.
+    """
+    if HAVE_NUMBA:
+        return ems_kernel(np.ascontiguousarray(heightmap, dtype=np.int32), int(height))
+    return compute_ems_numpy(heightmap, height)
+
+
+def compute_ems_numpy(heightmap: np.ndarray, height: int) -> np.ndarray:
+    """:func:`compute_ems` in numpy. A level's EMS depend only on which cells are below, at, or above it, so they are
     memoized by that 3-valued pattern: a placement changes few levels, and only those are
     recomputed.
     """

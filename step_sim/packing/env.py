@@ -33,8 +33,10 @@ from step_sim.packing.bin import BinState
 from step_sim.packing.costs import CostModel, make_cost_model
 from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits
-from step_sim.packing.placement import Proposal, make_placement
+from step_sim.packing.placement import HeuristicPlacement, Proposal, make_placement
 from step_sim.packing.records import RECORD_SCHEMA  # noqa: E402
+
+_NONE = np.iinfo(np.int64).max
 
 
 @dataclass
@@ -142,8 +144,12 @@ class PackingEnv(gymnasium.Env):
         self.k = int(cfg.buffer_size)
         self.n_actions = self.k * N_FACES
         self._allowed = np.array([f in cfg.faces for f in FACES] * self.k, dtype=bool)
-        propose_many = getattr(self.placement, "propose_many", None)
-        self._propose = propose_many or (lambda b, ss: [self.placement.propose(b, x) for x in ss])
+        fast = getattr(self.placement, "propose_array", None)
+        self._propose = fast or self._propose_generic
+        # the built-in module's proposals are feasible by construction (property-tested)
+        self._trusted = isinstance(self.placement, HeuristicPlacement)
+        self._cost_by_position = getattr(self.cost_model, "position_dependent", True)
+        self._info: dict[tuple[int, int, int], list[tuple[int, int, int]]] = {}
         L, W, H = cfg.bin_size
         big = float(max(L, W, H))
         n = self.n_actions
@@ -165,7 +171,8 @@ class PackingEnv(gymnasium.Env):
         self.seed_value: int | None = None
         self._state: _State | None = None
         self._sampler: ItemSampler | None = None
-        self._props: list[Proposal | None] = []
+        self._rows = np.zeros((n, 7), np.float32)
+        self._keys = np.full(n, _NONE, np.int64)
         self._costs = np.zeros(n)
 
     # ---- public state ----------------------------------------------------------------
@@ -190,8 +197,26 @@ class PackingEnv(gymnasium.Env):
         return self._sampler
 
     def proposal(self, action: int) -> Proposal | None:
-        """The placement the module proposes for an action (None if it does not fit)."""
-        return self._props[action]
+        """The placement the module proposes for an action (None if masked)."""
+        if not self._mask[action]:
+            return None
+        r = self._rows[action]
+        return Proposal(
+            position=(int(r[3]), int(r[4]), int(r[5])),
+            rotated=bool(r[6]),
+            size=(int(r[0]), int(r[1]), int(r[2])),
+            key=int(self._keys[action]),
+        )
+
+    @property
+    def proposal_keys(self) -> np.ndarray:
+        """Per action, the placement module's score of its proposal (int64 max if masked)."""
+        return self._keys.copy()
+
+    def swap_sampler(self, sampler: ItemSampler) -> ItemSampler:
+        """Replace the item stream (search uses a private one); returns the old sampler."""
+        old, self._sampler = self._sampler, sampler
+        return old
 
     def time_cost(self, action: int) -> float:
         return float(self._costs[action])
@@ -240,18 +265,21 @@ class PackingEnv(gymnasium.Env):
     def _apply(self, a: int):
         st = self._state
         slot, fi = divmod(a, N_FACES)
-        item, face, prop = st.buffer[slot], FACES[fi], self._props[a]
+        item, face = st.buffer[slot], FACES[fi]
+        r = self._rows[a]
+        size = (int(r[0]), int(r[1]), int(r[2]))
+        pos = (int(r[3]), int(r[4]), int(r[5]))
         cost = float(self._costs[a])
-        st.bin.place(prop.size, prop.position)
-        pl = Placement(item.id, face, prop.rotated, prop.position, prop.size, cost)
+        st.bin.place(size, pos, check=not self._trusted)
+        pl = Placement(item.id, face, bool(r[6]), pos, size, cost)
         st.placements.append(pl)
         st.total_time += cost
         del st.buffer[slot]
         self._draw()
         self._refresh()
-        sx, sy, sz = prop.size
         reward = np.array(
-            [sx * sy * sz / st.bin.volume, -cost / self.cost_model.scale], dtype=np.float32
+            [size[0] * size[1] * size[2] / st.bin.volume, -cost / self.cost_model.scale],
+            dtype=np.float32,
         )
         terminated = not bool(self._mask.any())
         truncated = (not terminated) and len(st.placements) >= self.max_steps
@@ -259,6 +287,7 @@ class PackingEnv(gymnasium.Env):
 
     # ---- search support ------------------------------------------------------------------
     def snapshot(self) -> tuple:
+        """Cheap copy of the episode state; :meth:`restore` returns to it (reusable)."""
         st = self._state
         return (
             st.bin.copy(),
@@ -266,27 +295,30 @@ class PackingEnv(gymnasium.Env):
             len(st.items),
             len(st.placements),
             st.total_time,
-            self._sampler.rng.bit_generator.state,
-            self._sampler._next_id,
-            self._props,
-            self._costs,
+            self._sampler.copy(),
+            self._rows,
+            self._keys,
             self._mask,
-            self._faces_obs,
+            self._costs,
             self._item_mask,
         )
 
     def restore(self, snap: tuple) -> None:
-        b, buf, n_items, n_pl, total, rng_state, next_id, props, costs, mask, fobs, imask = snap
+        b, buf, n_items, n_pl, total, sampler, rows, keys, mask, costs, imask = snap
         st = self._state
         st.bin = b.copy()
         st.buffer = list(buf)
         del st.items[n_items:]
         del st.placements[n_pl:]
         st.total_time = total
-        self._sampler.rng.bit_generator.state = rng_state
-        self._sampler._next_id = next_id
-        self._props, self._costs, self._mask = props, costs, mask
-        self._faces_obs, self._item_mask = fobs, imask
+        self._sampler = sampler.copy()
+        self._rows, self._keys, self._mask, self._costs, self._item_mask = (
+            rows,
+            keys,
+            mask,
+            costs,
+            imask,
+        )
 
     # ---- records -------------------------------------------------------------------------
     def record(self, policy: str, preference) -> dict:
@@ -317,7 +349,10 @@ class PackingEnv(gymnasium.Env):
     # ---- internals -----------------------------------------------------------------------
     def _draw(self) -> None:
         item = self._sampler.next()
-        check_item_fits(item.dims, self.config.bin_size, self.config.faces)
+        info = self._info.get(item.dims)
+        if info is None:
+            check_item_fits(item.dims, self.config.bin_size, self.config.faces)
+            info = self._info[item.dims] = [placed_size(item.dims, f) for f in FACES]
         self._state.items.append(item)
         self._state.buffer.append(item)
 
@@ -342,42 +377,59 @@ class PackingEnv(gymnasium.Env):
         return a
 
     def _refresh(self) -> None:
-        """Proposals, costs, mask and the item-face rows (one proposal per distinct size)."""
+        """Proposals, costs and mask for every item-face (one proposal per distinct size)."""
         st = self._state
         n = self.n_actions
         uidx = np.full(n, -1, dtype=np.int64)
         sizes: list[tuple[int, int, int]] = []
         index: dict[tuple[int, int, int], int] = {}
-        for slot, item in enumerate(st.buffer):
-            for fi, face in enumerate(FACES):
-                size = placed_size(item.dims, face)
+        a = 0
+        for item in st.buffer:
+            for size in self._info[item.dims]:
                 u = index.get(size)
                 if u is None:
                     u = index[size] = len(sizes)
                     sizes.append(size)
-                uidx[slot * N_FACES + fi] = u
-        found = self._propose(st.bin, sizes)
-        # per distinct size: a row sx,sy,sz,x,y,z,rotated (unrotated size and -1 if none fits)
-        rows = np.empty((len(sizes) + 1, 7), np.float32)
-        rows[-1] = 0.0  # uidx -1 (empty slot) picks this zero row
-        for u, (size, p) in enumerate(zip(sizes, found, strict=True)):
-            rows[u] = (*size, -1, -1, -1, 0) if p is None else (*p.size, *p.position, p.rotated)
+                uidx[a] = u
+                a += 1
+        rows_u, keys_u = self._propose(st.bin, sizes)
+        # one zero row / NONE key for empty slots (uidx -1)
+        rows_u = np.vstack([rows_u, np.zeros((1, 7), np.int64)])
+        keys_u = np.append(keys_u, _NONE)
+        rows = rows_u[uidx].astype(np.float32)
+        keys = keys_u[uidx]
         present = uidx >= 0
-        mask = present & self._allowed & (rows[uidx, 3] >= 0)
-        props: list[Proposal | None] = [
-            found[u] if m else None for u, m in zip(uidx.tolist(), mask.tolist(), strict=True)
-        ]
+        mask = present & self._allowed & (keys != _NONE)
+        keys[~mask] = _NONE
         costs = np.zeros(n)
         cm = self.cost_model
-        for a in np.flatnonzero(present).tolist():
-            p = props[a]
-            slot, fi = divmod(a, N_FACES)
-            costs[a] = cm.time_cost(
-                st.buffer[slot], FACES[fi], p.rotated if p else False, p.position if p else None
-            )
-        self._props, self._costs, self._mask = props, costs, mask
-        self._faces_obs = rows[uidx]
+        if self._cost_by_position:
+            for a in np.flatnonzero(present).tolist():
+                slot, fi = divmod(a, N_FACES)
+                r = rows[a]
+                pos = (int(r[3]), int(r[4]), int(r[5])) if r[3] >= 0 else None
+                costs[a] = cm.time_cost(st.buffer[slot], FACES[fi], bool(r[6]), pos)
+        else:
+            a = 0
+            for item in st.buffer:
+                for face in FACES:
+                    costs[a] = cm.time_cost(item, face, False, None)
+                    a += 1
+        self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs
         self._item_mask = present.astype(np.int8)
+
+    def _propose_generic(self, bin: BinState, sizes):
+        """Rows/keys from a placement module that only has ``propose``."""
+        rows = np.zeros((len(sizes), 7), np.int64)
+        keys = np.full(len(sizes), _NONE, np.int64)
+        for u, size in enumerate(sizes):
+            p = self.placement.propose(bin, size)
+            if p is None:
+                rows[u] = (*size, -1, -1, -1, 0)
+            else:
+                rows[u] = (*p.size, *p.position, p.rotated)
+                keys[u] = p.key if p.key else u
+        return rows, keys
 
     def _obs(self) -> dict:
         cfg = self.config
@@ -389,7 +441,7 @@ class PackingEnv(gymnasium.Env):
         return {
             "ems": ems,
             "ems_mask": ems_mask,
-            "item_faces": self._faces_obs.copy(),
+            "item_faces": self._rows.copy(),
             "time_costs": self._costs.astype(np.float32)[:, None],
             "action_mask": self._mask.astype(np.int8),
             "item_mask": self._item_mask.copy(),

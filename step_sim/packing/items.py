@@ -14,6 +14,7 @@ Samplers:
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,6 +79,9 @@ def make_item(id: int, dims, surfaces: dict[str, int] | None = None, bin_size=No
 class ItemSampler:
     """Seeded, reproducible item stream; ``next()`` yields ids 0, 1, 2, ... in order."""
 
+    BLOCK = 64
+    """Items drawn per generator call; the stream depends on it, so it is fixed."""
+
     def __init__(
         self,
         low: int = 1,
@@ -110,26 +114,55 @@ class ItemSampler:
         self.variable_share = None if variable_share is None else float(variable_share)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self._next_id = 0
+        self._block: tuple[list, list] | None = None
+        self._pos = 0
 
-    def _dims(self) -> tuple[int, int, int]:
-        draw = lambda: self.rng.integers(self.low, self.high + 1, size=3)  # noqa: E731
+    def _draw_block(self) -> None:
+        """Draw the next ``BLOCK`` items' dims and surfaces at once (numpy calls are costly)."""
+        n = self.BLOCK
+        lo, hi = self.low, self.high + 1
         if self.variable_share is None:
-            d = draw()
+            dims = self.rng.integers(lo, hi, size=(n, 3))
         else:
-            variable = self.rng.random() < self.variable_share
-            while True:  # rejection: each class keeps the uniform distribution over its dims
-                d = draw()
-                spread = int(d.max() - d.min())
-                if (spread >= 3) if variable else (spread <= 2):
-                    break
-        return (int(d[0]), int(d[1]), int(d[2]))
+            variable = self.rng.random(n) < self.variable_share
+            dims = np.empty((n, 3), dtype=np.int64)
+            for want, rows in (
+                (True, np.flatnonzero(variable)),
+                (False, np.flatnonzero(~variable)),
+            ):
+                got = np.empty((0, 3), dtype=np.int64)
+                while len(got) < len(rows):  # rejection keeps each class uniform over its dims
+                    d = self.rng.integers(lo, hi, size=(2 * len(rows) + 8, 3))
+                    spread = d.max(axis=1) - d.min(axis=1)
+                    got = np.concatenate([got, d[(spread >= 3) if want else (spread <= 2)]])
+                dims[rows] = got[: len(rows)]
+        cats = self.rng.integers(0, len(SURFACE_CATEGORIES), size=(n, len(FACES)))
+        self._block = (dims.tolist(), cats.tolist())
+        self._pos = 0
 
     def next(self) -> Item:
-        dims = self._dims()
-        cats = self.rng.integers(0, len(SURFACE_CATEGORIES), size=len(FACES))
-        item = Item(self._next_id, dims, {f: int(c) for f, c in zip(FACES, cats, strict=True)})
+        if self._block is None or self._pos == self.BLOCK:
+            self._draw_block()
+        dims, cats = self._block
+        d, c = dims[self._pos], cats[self._pos]
+        self._pos += 1
+        item = Item(self._next_id, (d[0], d[1], d[2]), dict(zip(FACES, c, strict=True)))
         self._next_id += 1
         return item
+
+    def copy(self, rng: np.random.Generator | None = None) -> ItemSampler:
+        """Independent copy at the same point of the stream (or continuing with ``rng``).
+
+        With ``rng`` the copy forgets the items already drawn into its block, so nothing
+        of the real stream's future leaks into it (used by search).
+        """
+        new = ItemSampler.__new__(ItemSampler)
+        new.__dict__.update(self.__dict__)
+        if rng is None:
+            new.rng = copy.deepcopy(self.rng)
+        else:
+            new.rng, new._block, new._pos = rng, None, 0
+        return new
 
     __next__ = next
 

@@ -63,18 +63,18 @@ class MCTSPolicy:
             return int(valid[0])
         root = _Node(list(valid))
         snap = env.snapshot()
-        real_rng = env.sampler.rng
-        env.sampler.rng = self.rng  # simulations never see the real stream
+        # simulations draw future items from a private stream, never the real one
+        private = env.sampler.copy(rng=self.rng)
         lo, hi = math.inf, -math.inf
         self._lo, self._span = 0.0, 1.0
         try:
             for _ in range(self.simulations):
                 env.restore(snap)
+                env.swap_sampler(private)
                 ret = self._simulate(env, root, w)
                 lo, hi = min(lo, ret), max(hi, ret)
                 self._lo, self._span = lo, max(hi - lo, 1e-9)
         finally:
-            env.sampler.rng = real_rng
             env.restore(snap)
         best = max(root.children.items(), key=lambda kv: (kv[1].n, kv[1].total / kv[1].n))
         return int(best[0])

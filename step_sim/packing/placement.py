@@ -25,6 +25,7 @@ from typing import Protocol
 import numpy as np
 
 from step_sim.errors import unknown_name
+from step_sim.packing._kernels import HAVE_NUMBA, place_kernel
 from step_sim.packing.bin import BinState
 from step_sim.packing.support import centre_supported
 
@@ -58,35 +59,81 @@ class HeuristicPlacement:
 
     name = "heuristic"
 
+    def __init__(self, use_kernel: bool = True) -> None:
+        self.use_kernel = use_kernel
+        """Use the numba kernel when installed (False: the numpy scan, for testing)."""
+
     def propose(self, bin: BinState, size: tuple[int, int, int]) -> Proposal | None:
         return self.propose_many(bin, [tuple(size)])[0]
 
     def propose_many(
         self, bin: BinState, sizes: list[tuple[int, int, int]]
     ) -> list[Proposal | None]:
-        """:meth:`propose` for several sizes, vectorized."""
-        if not sizes:
-            return []
-        L, W, H = bin.size
+        """:meth:`propose` for several sizes."""
+        rows, keys = self.propose_array(bin, sizes)
+        return [
+            None
+            if k == _NONE
+            else Proposal(
+                position=(int(r[3]), int(r[4]), int(r[5])),
+                rotated=bool(r[6]),
+                size=(int(r[0]), int(r[1]), int(r[2])),
+                key=int(k),
+            )
+            for r, k in zip(rows, keys, strict=True)
+        ]
+
+    def propose_array(self, bin: BinState, sizes) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorized proposals: rows ``sx,sy,sz,x,y,z,rotated`` (int64) and scores.
+
+        A size that fits nowhere gets its unrotated size, position -1 and score int64 max.
+        Uses the compiled kernel when numba is installed.
+        """
         s = np.asarray(sizes, dtype=np.int64).reshape(-1, 3)
         n = len(s)
-        # rows 0..n-1 unrotated, n..2n-1 rotated
+        rows = np.empty((n, 7), dtype=np.int64)
+        if n == 0:
+            return rows, np.empty(0, dtype=np.int64)
+        # footprint rows 0..n-1 unrotated, n..2n-1 rotated
         fx = np.concatenate([s[:, 0], s[:, 1]])
         fy = np.concatenate([s[:, 1], s[:, 0]])
         fz = np.concatenate([s[:, 2], s[:, 2]])
+        if HAVE_NUMBA and self.use_kernel:
+            h = np.ascontiguousarray(bin.heightmap, dtype=np.int32)
+            best, bx, by, bz = place_kernel(h, bin.size[2], fx, fy, fz)
+        else:
+            best, bx, by, bz = self._scan_numpy(bin, fx, fy, fz)
+        rot = best[n:] < best[:n]  # ties keep the unrotated orientation
+        r = np.where(rot, np.arange(n) + n, np.arange(n))
+        keys = best[r]
+        rows[:, 0], rows[:, 1], rows[:, 2] = fx[r], fy[r], fz[r]
+        rows[:, 3], rows[:, 4], rows[:, 5] = bx[r], by[r], bz[r]
+        rows[:, 6] = rot
+        none = keys == _NONE
+        if none.any():
+            rows[none, :3] = s[none]
+            rows[none, 3:6] = -1
+            rows[none, 6] = 0
+        return rows, keys
+
+    @staticmethod
+    def _scan_numpy(bin: BinState, fx, fy, fz):
+        """(key, x, y, z) of the best stable position per footprint row, in numpy."""
+        L, W, H = bin.size
+        n2 = len(fx)
         inside = (fx <= L) & (fy <= W) & (fz <= H)
         M, C = bin.footprint_stats(int(fx[inside].max(initial=1)), int(fy[inside].max(initial=1)))
         ax = np.minimum(fx, M.shape[0]) - 1
         ay = np.minimum(fy, M.shape[1]) - 1
-        z = M[ax, ay].reshape(2 * n, L * W)
-        c = C[ax, ay].reshape(2 * n, L * W)
+        z = M[ax, ay].reshape(n2, L * W)
+        c = C[ax, ay].reshape(n2, L * W)
         area = (fx * fy)[:, None]
         ok = (z + fz[:, None] <= H) & inside[:, None]
         sure = ok & ((z == 0) | (2 * c > area))
         key = z.astype(np.int64) * (L * W) + np.arange(L * W)
         ks = np.where(sure, key, _NONE)
         arg = ks.argmin(axis=1)
-        best = ks[np.arange(2 * n), arg]
+        best = ks[np.arange(n2), arg]
         maybe = ok & ~sure & (key < best[:, None])
         if maybe.any():
             h = bin.heightmap
@@ -98,22 +145,9 @@ class HeuristicPlacement:
                     if centre_supported(h[x : x + sx, y : y + sy], int(z[r, j]), (sx, sy)):
                         best[r], arg[r] = key[r, j], j
                         break
-        out: list[Proposal | None] = []
-        for i in range(n):
-            r = n + i if best[n + i] < best[i] else i
-            if best[r] == _NONE:
-                out.append(None)
-                continue
-            x, y = divmod(int(arg[r]), W)
-            out.append(
-                Proposal(
-                    position=(x, y, int(z[r, arg[r]])),
-                    rotated=r >= n,
-                    size=(int(fx[r]), int(fy[r]), int(fz[r])),
-                    key=int(best[r]),
-                )
-            )
-        return out
+        rows = np.arange(n2)
+        bx, by = np.divmod(arg, W)
+        return best, bx, by, z[rows, arg]
 
 
 PLACEMENTS = {"heuristic": HeuristicPlacement}

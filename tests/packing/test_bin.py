@@ -122,3 +122,24 @@ def test_copy_is_independent():
 def test_bad_bin_size(size):
     with pytest.raises(ConfigError, match="bin size"):
         BinState(size)
+
+
+def test_numpy_and_compiled_paths_agree():
+    """The numba kernels (when installed) and the numpy fallbacks give identical results."""
+    from step_sim.packing._kernels import HAVE_NUMBA
+    from step_sim.packing.ems import compute_ems_numpy
+
+    if not HAVE_NUMBA:
+        pytest.skip("numba not installed: only the numpy path exists")
+    rng = np.random.default_rng(0)
+    fast, slow = HeuristicPlacement(), HeuristicPlacement(use_kernel=False)
+    for _ in range(20):
+        b = BinState((7, 6, 9))
+        for _ in range(40):
+            sizes = [tuple(int(v) for v in rng.integers(1, 5, 3)) for _ in range(5)]
+            got = fast.propose_many(b, sizes)
+            assert got == slow.propose_many(b, sizes)
+            assert np.array_equal(b.ems(1000), compute_ems_numpy(b.heightmap, 9))
+            if got[0] is None:
+                break
+            b.place(got[0].size, got[0].position)
