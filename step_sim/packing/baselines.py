@@ -58,6 +58,7 @@ class RandomPolicy:
     """Uniform over the valid item-faces."""
 
     name = "random"
+    faces = FACES
 
     def __init__(self, **_: object) -> None:
         self.rng = np.random.default_rng(0)
