@@ -242,3 +242,33 @@ def place_kernel(h, height, fx, fy, fz):
                     bx[r], by[r], bz[r] = x, y, z
         keys[r] = best
     return keys, bx, by, bz
+
+
+@njit(cache=True)
+def propose_rows_kernel(h, height, sizes):
+    """Per size: the better rotation's row sx,sy,sz,x,y,z,rotated and its key.
+
+    Returns (U + 1) rows: the last is a zero row with key NONE (for empty buffer slots).
+    A size that fits nowhere keeps its unrotated size, position -1 and key NONE.
+    """
+    u = sizes.shape[0]
+    fx = np.empty(2 * u, dtype=np.int64)
+    fy = np.empty(2 * u, dtype=np.int64)
+    fz = np.empty(2 * u, dtype=np.int64)
+    for i in range(u):
+        fx[i], fy[i], fz[i] = sizes[i, 0], sizes[i, 1], sizes[i, 2]
+        fx[u + i], fy[u + i], fz[u + i] = sizes[i, 1], sizes[i, 0], sizes[i, 2]
+    best, bx, by, bz = place_kernel(h, height, fx, fy, fz)
+    rows = np.zeros((u + 1, 7), dtype=np.int64)
+    keys = np.full(u + 1, NONE, dtype=np.int64)
+    for i in range(u):
+        r = u + i if best[u + i] < best[i] else i
+        if best[r] == NONE:
+            rows[i, 0], rows[i, 1], rows[i, 2] = sizes[i, 0], sizes[i, 1], sizes[i, 2]
+            rows[i, 3] = rows[i, 4] = rows[i, 5] = -1
+        else:
+            rows[i, 0], rows[i, 1], rows[i, 2] = fx[r], fy[r], fz[r]
+            rows[i, 3], rows[i, 4], rows[i, 5] = bx[r], by[r], bz[r]
+            rows[i, 6] = 1 if r >= u else 0
+            keys[i] = best[r]
+    return rows, keys

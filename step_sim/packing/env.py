@@ -150,6 +150,7 @@ class PackingEnv(gymnasium.Env):
         self._trusted = isinstance(self.placement, HeuristicPlacement)
         self._cost_by_position = getattr(self.cost_model, "position_dependent", True)
         self._info: dict[tuple[int, int, int], list[tuple[int, int, int]]] = {}
+        self._item_costs: dict[tuple, list[float]] = {}
         L, W, H = cfg.bin_size
         big = float(max(L, W, H))
         n = self.n_actions
@@ -393,7 +394,7 @@ class PackingEnv(gymnasium.Env):
                 uidx[a] = u
                 a += 1
         rows_u, keys_u = self._propose(st.bin, sizes)
-        # one zero row / NONE key for empty slots (uidx -1)
+        # a zero row / NONE key last, picked by empty slots (uidx -1)
         rows_u = np.vstack([rows_u, np.zeros((1, 7), np.int64)])
         keys_u = np.append(keys_u, _NONE)
         rows = rows_u[uidx].astype(np.float32)
@@ -401,22 +402,29 @@ class PackingEnv(gymnasium.Env):
         present = uidx >= 0
         mask = present & self._allowed & (keys != _NONE)
         keys[~mask] = _NONE
-        costs = np.zeros(n)
         cm = self.cost_model
         if self._cost_by_position:
+            costs = np.zeros(n)
             for a in np.flatnonzero(present).tolist():
                 slot, fi = divmod(a, N_FACES)
                 r = rows[a]
                 pos = (int(r[3]), int(r[4]), int(r[5])) if r[3] >= 0 else None
                 costs[a] = cm.time_cost(st.buffer[slot], FACES[fi], bool(r[6]), pos)
-        else:
-            a = 0
+        else:  # position-free costs: per item, computed once when it arrives
+            per_item = []
             for item in st.buffer:
-                for face in FACES:
-                    costs[a] = cm.time_cost(item, face, False, None)
-                    a += 1
+                key = (item.dims, *item.surfaces.values())  # all but the id: search
+                c = self._item_costs.get(key)  # streams reuse ids for other items
+                if c is None:
+                    c = self._item_costs[key] = [cm.time_cost(item, f, False, None) for f in FACES]
+                per_item.extend(c)
+            costs = np.zeros(n)
+            costs[: len(per_item)] = per_item
         self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs
         self._item_mask = present.astype(np.int8)
+
+    def _ems_rows(self, n: int) -> np.ndarray:
+        return self._state.bin.ems(n)
 
     def _propose_generic(self, bin: BinState, sizes):
         """Rows/keys from a placement module that only has ``propose``."""
@@ -434,7 +442,7 @@ class PackingEnv(gymnasium.Env):
     def _obs(self) -> dict:
         cfg = self.config
         ems = np.zeros((cfg.n_ems, 6), np.float32)
-        e = self._state.bin.ems(cfg.n_ems)
+        e = self._ems_rows(cfg.n_ems)
         ems[: len(e)] = e
         ems_mask = np.zeros(cfg.n_ems, np.int8)
         ems_mask[: len(e)] = 1

@@ -25,7 +25,7 @@ from typing import Protocol
 import numpy as np
 
 from step_sim.errors import unknown_name
-from step_sim.packing._kernels import HAVE_NUMBA, place_kernel
+from step_sim.packing._kernels import HAVE_NUMBA, propose_rows_kernel
 from step_sim.packing.bin import BinState
 from step_sim.packing.support import centre_supported
 
@@ -94,15 +94,15 @@ class HeuristicPlacement:
         rows = np.empty((n, 7), dtype=np.int64)
         if n == 0:
             return rows, np.empty(0, dtype=np.int64)
+        if HAVE_NUMBA and self.use_kernel:
+            h = np.ascontiguousarray(bin.heightmap, dtype=np.int32)
+            rows, keys = propose_rows_kernel(h, bin.size[2], s)
+            return rows[:n], keys[:n]
         # footprint rows 0..n-1 unrotated, n..2n-1 rotated
         fx = np.concatenate([s[:, 0], s[:, 1]])
         fy = np.concatenate([s[:, 1], s[:, 0]])
         fz = np.concatenate([s[:, 2], s[:, 2]])
-        if HAVE_NUMBA and self.use_kernel:
-            h = np.ascontiguousarray(bin.heightmap, dtype=np.int32)
-            best, bx, by, bz = place_kernel(h, bin.size[2], fx, fy, fz)
-        else:
-            best, bx, by, bz = self._scan_numpy(bin, fx, fy, fz)
+        best, bx, by, bz = self._scan_numpy(bin, fx, fy, fz)
         rot = best[n:] < best[:n]  # ties keep the unrotated orientation
         r = np.where(rot, np.arange(n) + n, np.arange(n))
         keys = best[r]

@@ -10,8 +10,13 @@ from __future__ import annotations
 import numpy as np
 
 from step_sim.packing.bin import BinState
+from step_sim.packing.ems import _levels_ems
+from step_sim.packing.env import PackingEnv
+from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.placement import Proposal
 from step_sim.packing.support import is_stable
+
+_NONE = np.iinfo(np.int64).max
 
 
 def naive_ems(heightmap: np.ndarray, height: int) -> np.ndarray:
@@ -71,3 +76,50 @@ def naive_propose(bin: BinState, size) -> Proposal | None:
     if b is not None and (a is None or b[0] < a[0]):
         return Proposal(position=b[1], rotated=True, size=(sy, sx, sz))
     return None if a is None else Proposal(position=a[1], rotated=False, size=(sx, sy, sz))
+
+
+class NaiveEnv(PackingEnv):
+    """The env with the naive paths, for ``step-sim bench packing``'s reference.
+
+    Every item-face and both rotations get a brute-force position scan (no dedupe of
+    equal sizes, no cached footprint statistics, no compiled kernel), and the EMS are
+    recomputed from scratch over all levels each step (no memo, numpy). Same results.
+    """
+
+    def _refresh(self) -> None:
+        st = self._state
+        n = self.n_actions
+        rows = np.zeros((n, 7), np.float32)
+        keys = np.full(n, _NONE, np.int64)
+        costs = np.zeros(n)
+        present = np.zeros(n, dtype=bool)
+        L, W, _ = st.bin.size
+        for slot, item in enumerate(st.buffer):
+            for fi, face in enumerate(FACES):
+                a = slot * N_FACES + fi
+                present[a] = True
+                size = placed_size(item.dims, face)
+                p = naive_propose(st.bin, size)
+                if p is None:
+                    rows[a] = (*size, -1, -1, -1, 0)
+                    pos = None
+                else:
+                    rows[a] = (*p.size, *p.position, p.rotated)
+                    x, y, z = p.position
+                    keys[a] = z * L * W + x * W + y
+                    pos = p.position
+                costs[a] = self.cost_model.time_cost(item, face, p.rotated if p else False, pos)
+        mask = present & self._allowed & (keys != _NONE)
+        keys[~mask] = _NONE
+        self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs
+        self._item_mask = present.astype(np.int8)
+
+    def _ems_rows(self, n: int) -> np.ndarray:
+        h = self._state.bin.heightmap
+        height = self._state.bin.size[2]
+        levels = np.unique(h)
+        levels = levels[levels < height]
+        if levels.size == 0:
+            return np.zeros((0, 6), np.int32)
+        e = _levels_ems(h, levels, height)
+        return e[:n]

@@ -1,0 +1,108 @@
+"""`step-sim bench packing`: env decisions per second, against a naive reference.
+
+A decision is one ``policy.act`` plus one ``env.step`` returning the full observation
+(EMS, and placement proposals for all 5k item-faces x 2 rotations). Measured for the
+random and reorient-space policies at buffers 1, 3, 5, on one core (single-threaded),
+for: the env as shipped; the naive reference (:class:`~step_sim.packing.reference.NaiveEnv`:
+brute-force position scans per item-face, EMS recomputed from scratch each step); and,
+when numba is installed, the numpy fallback path. Same seeds for all, so all do the same
+work (the paths give identical results, see tests). Prints JSON; tests never assert it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import platform
+import time
+
+import numpy as np
+
+from step_sim.packing import ems as ems_mod
+from step_sim.packing import placement as placement_mod
+from step_sim.packing._kernels import HAVE_NUMBA
+from step_sim.packing.baselines import RandomPolicy, ReorientSpacePolicy
+from step_sim.packing.env import PackingEnv
+from step_sim.packing.reference import NaiveEnv
+
+POLICIES = {"random": RandomPolicy, "reorient-space": ReorientSpacePolicy}
+BUFFERS = (1, 3, 5)
+TARGET = 5000.0
+
+
+def _measure(env_cls, policy_cls, k: int, seed: int, decisions: int) -> dict:
+    env = env_cls(buffer_size=k)
+    policy = policy_cls()
+    seeds = np.random.SeedSequence(seed).spawn(10_000)
+    n, ep, elapsed = 0, 0, 0.0
+    while n < decisions:
+        child = seeds[ep]
+        obs, _ = env.reset(seed=int(child.generate_state(1)[0] >> 1))
+        policy.reset(np.random.default_rng(child))
+        done = False
+        t0 = time.perf_counter()
+        while not done and n < decisions:
+            obs, _, term, trunc, _ = env.step(policy.act(env, obs, None))
+            done = term or trunc
+            n += 1
+        elapsed += time.perf_counter() - t0
+        ep += 1
+    return {
+        "decisions": n,
+        "episodes": ep,
+        "seconds": round(elapsed, 4),
+        "per_s": round(n / elapsed, 1),
+    }
+
+
+@contextlib.contextmanager
+def _numpy_path():
+    """Temporarily run the numpy fallbacks instead of the numba kernels."""
+    saved = ems_mod.HAVE_NUMBA, placement_mod.HAVE_NUMBA
+    ems_mod.HAVE_NUMBA = placement_mod.HAVE_NUMBA = False
+    try:
+        yield
+    finally:
+        ems_mod.HAVE_NUMBA, placement_mod.HAVE_NUMBA = saved
+
+
+def run(args) -> dict:
+    quick = bool(getattr(args, "quick", False))
+    seed = int(getattr(args, "seed", 0))
+    n_fast, n_naive = (300, 30) if quick else (5000, 300)
+    # warm up: load/compile the kernels outside the timed region
+    _measure(PackingEnv, RandomPolicy, 5, seed + 1, 50)
+    out: dict = {
+        "bench": "packing",
+        "quick": quick,
+        "seed": seed,
+        "numba": HAVE_NUMBA,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "loadavg_1m_before": round(os.getloadavg()[0], 2),
+        "target_decisions_per_s_buffer5": TARGET,
+        "what": "policy.act + env.step with full observation, one core",
+        "reference": "NaiveEnv: brute-force scan per item-face and rotation, EMS recomputed "
+        "from scratch each step, no caching",
+        "results": {},
+    }
+    for name, pol in POLICIES.items():
+        rows = {}
+        for k in BUFFERS:
+            fast = _measure(PackingEnv, pol, k, seed, n_fast)
+            naive = _measure(NaiveEnv, pol, k, seed, n_naive)
+            row = {
+                "env": fast,
+                "naive": naive,
+                "speedup_vs_naive": round(fast["per_s"] / naive["per_s"], 1),
+            }
+            if HAVE_NUMBA:
+                with _numpy_path():
+                    row["numpy_fallback"] = _measure(PackingEnv, pol, k, seed, n_fast // 5)
+            rows[str(k)] = row
+        out["results"][name] = rows
+    b5 = [out["results"][p]["5"]["env"]["per_s"] for p in POLICIES]
+    out["buffer5_decisions_per_s_min"] = min(b5)
+    out["meets_target"] = min(b5) >= TARGET
+    out["loadavg_1m_after"] = round(os.getloadavg()[0], 2)
+    return out
