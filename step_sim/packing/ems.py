@@ -40,10 +40,11 @@ def compute_ems_numpy(heightmap: np.ndarray, height: int) -> np.ndarray:
         return np.zeros((0, 6), dtype=np.int32)
     keys = [(z, height, h.shape, np.clip(h, z - 1, z + 1).tobytes()) for z in levels]
     missing = [z for z, k in zip(levels, keys, strict=True) if k not in _LEVEL_CACHE]
+    if len(_LEVEL_CACHE) + len(missing) > _LEVEL_CACHE_MAX:
+        _LEVEL_CACHE.clear()  # bounded memory; then every level of this call is missing
+        missing = list(levels)
     if missing:
         fresh = _levels_ems(h, np.array(missing, dtype=h.dtype), height)
-        if len(_LEVEL_CACHE) + len(missing) > _LEVEL_CACHE_MAX:
-            _LEVEL_CACHE.clear()
         for z in missing:
             _LEVEL_CACHE[keys[levels.index(z)]] = fresh[fresh[:, 2] == z]
     # levels ascend and each level's block is sorted (y1, x1, x2, y2): concatenation is sorted

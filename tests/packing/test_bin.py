@@ -143,3 +143,16 @@ def test_numpy_and_compiled_paths_agree():
             if got[0] is None:
                 break
             b.place(got[0].size, got[0].position)
+
+
+def test_numpy_ems_memo_survives_being_cleared(monkeypatch):
+    """Regression: clearing the full level memo mid-call lost levels of that call."""
+    from step_sim.packing import ems
+
+    monkeypatch.setattr(ems, "_LEVEL_CACHE_MAX", 3)
+    monkeypatch.setattr(ems, "_LEVEL_CACHE", {})
+    rng = np.random.default_rng(5)
+    h = rng.integers(0, 6, size=(5, 4))
+    for _ in range(30):  # small edits: most levels hit the memo, a few are new
+        h[rng.integers(5), rng.integers(4)] = rng.integers(0, 6)
+        assert np.array_equal(ems.compute_ems_numpy(h, 7), naive_ems(h, 7))
