@@ -57,7 +57,7 @@
       <geom class="collision" type="cylinder" size="0.05 0.015" pos="0 0 0.015" mass="0.3"/>
       <geom class="collision" type="box" size="0.105 0.065 0.008" pos="0 0 0.038" mass="1.9"/>
       <site name="suction_site" pos="0 0 0.110" size="0.008" rgba="0 1 0 0.5" group="5"/>
-      <camera name="gripper" pos="0.16 0 -0.02" xyaxes="0 -1 0 -0.4 0 0.92" fovy="70"/>
+      <camera name="gripper" pos="0.13 0 0.04" xyaxes="0 1 0 0.95 0 0.3" fovy="75"/>
       <body name="cup0" pos="-0.07 -0.04 0">
         <geom class="visual" type="cylinder" size="0.012 0.026" pos="0 0 0.072" material="cup_blue"/>
         <geom class="visual" type="cylinder" size="0.020 0.006" pos="0 0 0.104" material="rubber"/>

@@ -92,6 +92,7 @@ class SuctionGripper(composer.Entity):
     def set_vacuum(self, physics, on: bool) -> None:
         """Switch the vacuum; takes effect at the next `update_seal` (every physics step)."""
         self._vacuum = 1.0 if on else 0.0
+        self._ctrl_dirty = True
         self.update_seal(physics)
 
     @property
@@ -102,32 +103,32 @@ class SuctionGripper(composer.Entity):
         """Map geom ids of the given Box entities so contacts can be attributed to faces."""
         self._box_geoms = {int(physics.bind(b.geom).element_id): b for b in boxes}
         self._cup_ids = np.array([physics.bind(g).element_id for g in self.cup_geoms])
+        self._cup_site_ids = np.array([physics.bind(s).element_id for s in self.cup_sites])
+        self._act_ids = np.array([physics.bind(a).element_id for a in self.vacuum_actuators])
+        self._ctrl_dirty = True
 
     # ---- contacts -----------------------------------------------------------------
     def cup_contacts(self, physics) -> list[tuple[object, str] | None]:
         """Per cup: (Box, face) it seals on -- touching (within the 4 mm vacuum gap) with its
         centre over the face (LIP_EDGE_TOLERANCE_M) -- or None."""
         out: list[tuple[object, str] | None] = [None] * N_CUPS
-        ncon = physics.data.ncon
+        d = physics.data.ptr
+        ncon = d.ncon
         if ncon == 0 or not self._box_geoms:
             return out
-        con = physics.data.contact
+        con = d.contact
         g1, g2 = con.geom1[:ncon], con.geom2[:ncon]
         for i, cup in enumerate(self._cup_ids):
-            hits = np.flatnonzero((g1 == cup) | (g2 == cup))
-            for h in hits:
+            for h in np.flatnonzero((g1 == cup) | (g2 == cup)):
                 other = int(g2[h] if g1[h] == cup else g1[h])
                 box = self._box_geoms.get(other)
                 if box is None:
                     continue
-                # contact normal points geom1 -> geom2; outward from the box face
-                n = np.array(con.frame[h, :3])
-                if g1[h] == cup:
-                    n = -n
-                bound = physics.bind(box.geom)
-                xmat = bound.xmat.reshape(3, 3)
+                # contact normal points geom1 -> geom2; make it outward from the box face
+                n = con.frame[h, :3] if g2[h] == cup else -con.frame[h, :3]
+                xmat = d.geom_xmat[other].reshape(3, 3)
                 face = face_from_normal(xmat.T @ n)
-                centre = xmat.T @ (physics.bind(self.cup_sites[i]).xpos - bound.xpos)
+                centre = xmat.T @ (d.site_xpos[self._cup_site_ids[i]] - d.geom_xpos[other])
                 axis = int(np.argmax(np.abs(FACE_NORMALS[face])))
                 tang = [a for a in range(3) if a != axis]
                 half = box.spec.size_m / 2
@@ -137,18 +138,22 @@ class SuctionGripper(composer.Entity):
         return out
 
     def cup_contact_mask(self, physics) -> np.ndarray:
-        """(6,) bool: cup i touches a box face."""
+        """(6,) bool: cup i seals on a box face."""
         return np.array([c is not None for c in self.cup_contacts(physics)])
 
     def update_seal(self, physics) -> None:
         """Set each cup's adhesion ctrl from the vacuum command and the touched face."""
-        ctrl = np.zeros(N_CUPS)
-        if self._vacuum > 0:
-            for i, hit in enumerate(self.cup_contacts(physics)):
-                if hit is not None:  # a leaking cup (off the face, or on nothing) pulls nothing
-                    box, face = hit
-                    ctrl[i] = self._vacuum * self.seal.efficiency(box.spec.category(face))
-        physics.bind(self.vacuum_actuators).ctrl = ctrl
+        ctrl = physics.data.ptr.ctrl
+        if self._vacuum == 0:
+            if self._ctrl_dirty:
+                ctrl[self._act_ids] = 0.0
+                self._ctrl_dirty = False
+            return
+        for i, hit in enumerate(self.cup_contacts(physics)):
+            # a leaking cup (off the face, or on nothing) pulls nothing
+            eff = 0.0 if hit is None else self.seal.efficiency(hit[0].spec.category(hit[1]))
+            ctrl[self._act_ids[i]] = self._vacuum * eff
+        self._ctrl_dirty = True
 
     def adhesion_forces(self, physics) -> np.ndarray:
         """(6,) adhesion force (N) each cup actuator applies this step."""

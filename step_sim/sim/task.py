@@ -26,8 +26,10 @@ from step_sim.sim.conveyor import BOX_QUAT, Conveyor, size_in_world
 from step_sim.sim.gripper import SealModel, SuctionGripper
 from step_sim.sim.layout import DEFAULT_LAYOUT, CellLayout
 
-PARK_ORIGIN = np.array([-3.5, 2.0, 0.6])
-"""First parking spot (world, m): behind the conveyor, outside every camera's work view."""
+_BAD_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS)]
+PARK_ORIGIN = np.array([-3.5, 2.0, 25.0])
+"""First parking spot (world, m): 25 m up behind the cell, outside every camera view
+(parked boxes sleep from the start, so they hang there until fed)."""
 BELT_RUN_S = 1.0
 """After a feed the belt runs this long (s): FEED_GAP at belt speed takes 0.08 s, the rest
 lets boxes settle on their stops; then the belt stops so the buffer can fall asleep."""
@@ -105,6 +107,7 @@ class PackingTask(composer.Task):
         for j in physics.bind(self._box_joints).element_id:
             tree = model.body_treeid[model.jnt_bodyid[j]]
             model.tree_sleep_policy[tree] = mujoco.mjtSleepPolicy.mjSLEEP_INIT
+        self._belt_id = int(physics.bind(self.conveyor.belt).element_id)
         self.gripper.register_boxes(physics, self.boxes)
 
     def initialize_episode(self, physics, random_state) -> None:
@@ -123,28 +126,36 @@ class PackingTask(composer.Task):
 
     def _belt_control(self, physics) -> None:
         """Run the belt for BELT_RUN_S after a feed, then stop it so boxes can sleep."""
-        running = physics.data.time < self._belt_until
-        speed = -self.layout.belt_speed if running else 0.0
-        belt = physics.bind(self.conveyor.belt)
-        if belt.surfacevel[1] != speed:
-            belt.surfacevel[1] = speed
+        speed = -self.layout.belt_speed if physics.data.time < self._belt_until else 0.0
+        vel = physics.model.geom_surfacevel[self._belt_id]
+        if vel[1] != speed:
+            vel[1] = speed
 
     def get_reward(self, physics) -> float:
         return 0.0
 
     # ---- stepping ------------------------------------------------------------------
     def step(self, physics, n: int = 1) -> None:
-        """Advance n physics steps, refreshing the suction seal before each."""
+        """Advance n physics steps, refreshing the suction seal and belt before each.
+
+        Same stepping as dm_control's ``physics.step()`` (mj_step2 then mj_step1, so
+        positions, contacts and sites are current when it returns) without its
+        per-call overhead; a NaN state or a new bad-qacc/qpos warning raises."""
+        m, d = physics.model.ptr, physics.data.ptr
+        bad_qacc, bad_qpos = d.warning[_BAD_WARNINGS[0]], d.warning[_BAD_WARNINGS[1]]
+        before = bad_qacc.number + bad_qpos.number
         for _ in range(n):
             self.gripper.update_seal(physics)
             self._belt_control(physics)
-            physics.step()
-        if not np.all(np.isfinite(physics.data.qpos)):
-            raise SimulationError(f"physics diverged (NaN state) at t={physics.data.time:.3f} s")
-        warn = physics.data.warning
-        for kind in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS):
-            if warn[int(kind)].number:
-                raise SimulationError(f"MuJoCo warning {kind.name} at t={physics.data.time:.3f} s")
+            mujoco.mj_step2(m, d)
+            mujoco.mj_step1(m, d)
+        # MuJoCo flags NaN/inf accelerations and positions itself (and then resets the
+        # state), so a new warning of either kind is the divergence signal
+        if bad_qacc.number + bad_qpos.number > before:
+            warn = physics.data.warning.number
+            raise SimulationError(
+                f"physics diverged (NaN/bad qacc) at t={d.time:.3f} s; warnings {warn.tolist()}"
+            )
 
     # ---- boxes ---------------------------------------------------------------------
     def park_position(self, i: int) -> np.ndarray:

@@ -1,0 +1,70 @@
+"""Headless rendering (EGL by default) and mp4 writing; the episode runner's video API.
+
+Cameras by short name: ``overview`` (whole cell), ``bin_top`` (top-down on the bin),
+``gripper`` (on the plate, looking along the approach direction).
+Usage::
+
+    with VideoWriter("out.mp4", fps=20) as video:
+        for ...:
+            task.step(physics, n)
+            video.add(render_frame(physics, "overview", 640, 480))
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from step_sim.errors import ConfigError, unknown_name
+
+CAMERAS = ("overview", "bin_top", "gripper")
+
+
+def camera_id(physics, camera: str) -> int:
+    """Model camera id of a short camera name (entity prefixes are ignored)."""
+    if camera not in CAMERAS:
+        raise unknown_name("camera", camera, CAMERAS)
+    for i in range(physics.model.ncam):
+        full = physics.model.id2name(i, "camera")
+        if full == camera or full.endswith("/" + camera):
+            return i
+    raise unknown_name(
+        "camera", camera, [physics.model.id2name(i, "camera") for i in range(physics.model.ncam)]
+    )
+
+
+def render_frame(
+    physics, camera: str = "overview", width: int = 640, height: int = 480
+) -> np.ndarray:
+    """(height, width, 3) uint8 RGB image from a named camera."""
+    if width <= 0 or height <= 0:
+        raise ConfigError(f"image size must be positive, got {width}x{height}")
+    return physics.render(height=height, width=width, camera_id=camera_id(physics, camera))
+
+
+class VideoWriter:
+    """mp4 (H.264 via imageio-ffmpeg) writer; frames are (H, W, 3) uint8."""
+
+    def __init__(self, path: str | Path, fps: float = 20.0) -> None:
+        import imageio.v2 as imageio  # lazy: only the render paths need ffmpeg
+
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.frames = 0
+        self._writer = imageio.get_writer(
+            str(self.path), fps=fps, codec="libx264", quality=7, macro_block_size=8
+        )
+
+    def add(self, frame: np.ndarray) -> None:
+        self._writer.append_data(np.asarray(frame, np.uint8))
+        self.frames += 1
+
+    def close(self) -> None:
+        self._writer.close()
+
+    def __enter__(self) -> VideoWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

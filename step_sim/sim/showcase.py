@@ -1,0 +1,81 @@
+"""A scripted pick-and-place for `step-sim render`: shows the cell working end to end.
+
+Not the motion layer (step_sim.control does timed, limit-respecting trajectories); this
+moves through a few IK waypoints with smoothstep joint interpolation: above slot 0,
+down onto the box top, vacuum on, lift, over the bin, down to a free spot, release, home.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from step_sim.sim.reach import solve_down
+
+
+def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5, 0)) -> bool:
+    """Run the showcase on the box in slot 0; `on_step` is called after every physics step.
+    Returns True if the box ended in the bin."""
+    i = task.slots[0]
+    if i is None:
+        return False
+    box = task.boxes[i]
+    pos, _ = box.get_pose(physics)
+    h = box.spec.size_m[2]
+    top = pos + [0, 0, h / 2]
+    place = (
+        task.bin.cell_to_world(*target_cell)
+        + np.r_[box.spec.size_m[1] / 2, box.spec.size_m[0] / 2, h]
+    )
+    acts = physics.bind(task.arm.actuators)
+    vel = physics.bind(task.arm.velocity_actuators)
+    q = task.arm.joint_positions(physics)
+
+    def joint_move(q1, seconds) -> None:
+        nonlocal q
+        q0, n = q.copy(), int(seconds / physics.model.opt.timestep)
+        for k in range(n):
+            s = (k + 1) / n
+            acts.ctrl = q0 + (q1 - q0) * (3 * s**2 - 2 * s**3)
+            vel.ctrl = (q1 - q0) * (6 * s - 6 * s**2) / seconds  # velocity feed-forward
+            task.step(physics, 1)
+            on_step()
+        vel.ctrl = 0.0
+        q = np.array(q1, float)
+
+    def go(p_world, seconds, seed=None) -> None:
+        q1, ok = solve_down(np.asarray(p_world, float), task.layout, seed)
+        joint_move(q1, seconds)
+
+    def travel(p_world, seconds) -> None:
+        """Far moves: up to the home arm shape, swing axis 1, then down (clears the furniture)."""
+        q1, ok = solve_down(np.asarray(p_world, float), task.layout)
+        up = task.arm.home_qpos.copy()
+        up[0], up[5] = q[0], q[5]
+        joint_move(up, seconds * 0.3)
+        swung = up.copy()
+        swung[0], swung[5] = q1[0], q1[5]
+        joint_move(swung, seconds * 0.4)
+        joint_move(q1, seconds * 0.3)
+
+    def wait(seconds) -> None:
+        for _ in range(int(seconds / physics.model.opt.timestep)):
+            task.step(physics, 1)
+            on_step()
+
+    travel(top + [0, 0, 0.15], 3.0)
+    go(top + [0, 0, 0.002], 0.8, q)
+    task.gripper.set_vacuum(physics, True)
+    wait(0.2)
+    go(top + [0, 0, 0.45], 1.0, q)
+    travel(place + [0, 0, 0.5], 3.0)
+    go(place + [0, 0, 0.01], 1.2, q)
+    task.gripper.set_vacuum(physics, False)
+    wait(0.3)
+    go(place + [0, 0, 0.4], 0.8, q)
+    task.advance(physics, 0)
+    wait(0.5)
+    lo = task.bin.origin
+    p = box.get_pose(physics)[0]
+    return bool(np.all(p[:2] > lo[:2]) and np.all(p[:2] < lo[:2] + task.bin.inner[:2]))

@@ -1,0 +1,89 @@
+"""Headless rendering, named cameras, mp4 writing and the render CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from step_sim import sim
+from step_sim.errors import UnknownNameError
+from step_sim.sim.boxes import FACES, BoxSpec
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = sim.load(
+        "pack_buffer3", specs=[BoxSpec(i, (2, 3, 2), dict.fromkeys(FACES, i % 3)) for i in range(4)]
+    )
+    e.reset()
+    return e
+
+
+def _render_or_skip(physics, camera, w=160, h=120):
+    from step_sim.sim.render import render_frame
+
+    try:
+        return render_frame(physics, camera, w, h)
+    except Exception as exc:  # pragma: no cover - depends on the host's GL stack
+        if "EGL" in str(exc) or "GL" in type(exc).__name__:
+            pytest.skip(f"no headless GL here: {exc}")
+        raise
+
+
+@pytest.mark.parametrize("camera", ["overview", "bin_top", "gripper"])
+def test_named_cameras_render(env, camera: str) -> None:
+    img = _render_or_skip(env.physics, camera)
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8
+    assert img.std() > 5  # not a blank frame
+
+
+def test_unknown_camera_lists_cameras(env) -> None:
+    from step_sim.sim.render import render_frame
+
+    with pytest.raises(UnknownNameError, match="overview"):
+        render_frame(env.physics, "side", 64, 48)
+
+
+def test_render_cli_writes_mp4(tmp_path, capsys, env) -> None:
+    _render_or_skip(env.physics, "overview")
+    from step_sim.cli import main
+
+    out = tmp_path / "cell.mp4"
+    rc = main(
+        [
+            "render",
+            "--task",
+            "pack_buffer1",
+            "--seconds",
+            "0.3",
+            "--fps",
+            "10",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--boxes",
+            "2",
+            "--out",
+            str(out),
+        ]
+    )
+    assert rc == 0 and out.stat().st_size > 1000
+    info = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert info["frames"] == 4  # t = 0, 0.1, 0.2, 0.3 s
+
+    import imageio.v2 as imageio
+
+    frames = [f for f in imageio.get_reader(str(out))]  # list() trips on nframes=inf
+    assert len(frames) == 4 and frames[0].shape == (120, 160, 3)
+
+
+def test_render_cli_rejects_bad_task(tmp_path, capsys) -> None:
+    from step_sim.cli import main
+
+    assert (
+        main(["render", "--task", "nope", "--seconds", "1", "--out", str(tmp_path / "x.mp4")]) == 2
+    )
+    assert "pack_buffer3" in capsys.readouterr().err
