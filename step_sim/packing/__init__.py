@@ -3,6 +3,19 @@
 Public API: faces and the face mapping, items and seeded samplers, the bin state with its
 height map and EMS, placement modules, cost models, the vector-reward gymnasium env
 (registered as ``step_sim/Packing-v0``), and episode records.
+
+Beyond the shared API contract (docs/design.md), deliberately:
+* ``Proposal`` has a fourth field ``key`` (the placement module's score, lower is better;
+  excluded from equality). Placement modules may add ``propose_array`` (vectorized); the
+  env falls back to ``propose`` per distinct size otherwise.
+* ``PackingEnv`` also has ``step_fast(a) -> (reward, done)`` (no observation, for search),
+  ``proposal(a)``, ``proposal_keys``, ``time_cost(a)``, ``action_mask``, ``placements``,
+  ``total_time``, ``sampler``/``swap_sampler``; ``action_space.sample()`` draws among the
+  valid actions. Snapshots are reusable (restore any number of times).
+* Policies carry ``faces`` (the faces they grasp); run them in an env with
+  ``EnvConfig.faces = policy.faces`` so episodes end when none of *their* faces fits.
+* numba is optional: compiled kernels for EMS and the placement scan when installed,
+  identical numpy fallbacks otherwise (``STEP_SIM_NO_NUMBA=1`` forces the fallback).
 """
 
 from __future__ import annotations

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Reproduces experiments/results/baselines.md: every baseline at buffers 1, 3, 5,
+# seed 0, preference 0.5,0.5 (only MCTS uses it), assigned costs.
+# MCTS_EPISODES may lower the MCTS episode count (the heuristics always run 100).
+set -euo pipefail
+OUT=experiments/results/baselines
+EPISODES=${EPISODES:-100}
+MCTS_EPISODES=${MCTS_EPISODES:-$EPISODES}
+run() {  # policy buffer episodes label
+  .venv/bin/step-sim evaluate --policy "$1" --buffer "$2" --episodes "$3" --seed 0 \
+    --preference 0.5,0.5 --records "$OUT/records" --json "$OUT/$1-$2.json" --name "$4" \
+    > "$OUT/$1-$2.txt" 2> "$OUT/$1-$2.log"
+}
+for K in 1 3 5; do
+  run random "$K" "$EPISODES" "Random-$K"
+  run top-face-space "$K" "$EPISODES" "TopFaceSpace-$K"
+  run reorient-space "$K" "$EPISODES" "ReorientSpace-$K"
+  run reorient-time "$K" "$EPISODES" "ReorientTime-$K"
+done
+for K in 1 3 5; do
+  run mcts "$K" "$MCTS_EPISODES" "MCTS-$K"
+done
