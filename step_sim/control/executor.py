@@ -62,6 +62,8 @@ class ExecutorConfig:
     """Longest wait for a released box to come to rest (s)."""
     retry_limit: int = 3
     """Failed attempts after which the action is reported failed."""
+    reorient_radii: tuple[float, ...] = (1.0, 1.2, 0.85)
+    """Distances from the base axis (m) at which side-face reorientations are tried."""
     via_step_m: float = 0.04
     """Spacing of via poses on straight tool moves (m)."""
     tipped_deg: float = 15.0
@@ -92,6 +94,11 @@ def _line(a: np.ndarray, b: np.ndarray, R: np.ndarray, step: float) -> list[Pose
     return [(a + (b - a) * k / n, R) for k in range(1, n + 1)]
 
 
+def _tool_line(a: np.ndarray, b: np.ndarray, R_box: np.ndarray, rel, step: float) -> list[Pose]:
+    """Tool poses that move the box centre straight from a to b at orientation R_box."""
+    return [tool_pose_for_box(p, R_box, rel[0], rel[1]) for p, _ in _line(a, b, R_box, step)]
+
+
 class Executor:
     """Runs actions on a cell; one instance per cell."""
 
@@ -116,9 +123,6 @@ class Executor:
             press = g_p + z * cfg.press_m
             # predicted box in tool once grasped (the measured one replaces it later)
             rel = relative_pose(press, g_R, p_b, R_b)
-            loaded = self._loaded_poses(p_b, R_b, rel, dest, face)
-            if loaded is None:
-                continue
             approach = [
                 [(pre + UP * 0.15, g_R), (pre, g_R)] if abs(n_world @ UP) < 0.5 else [(pre, g_R)]
             ]
@@ -126,13 +130,19 @@ class Executor:
             first = self.mover.plan(approach + grasp, q0, box, free_first=True)
             if first is None:
                 continue
-            rest = self.mover.plan(loaded[0], first[-1][-1], box)
-            if rest is None:
-                continue
-            return first, rest, loaded[1], g_R
+            for radius in self.cfg.reorient_radii:
+                loaded = self._loaded_poses(p_b, R_b, rel, dest, face, radius)
+                rest = self.mover.plan(loaded[0], first[-1][-1], box)
+                if rest is not None:
+                    self._radius = radius
+                    return first, rest, loaded[1], g_R
+                if face == "top":
+                    break
         return None
 
-    def _loaded_poses(self, p_b, R_b, rel, dest: PlaceTarget, face: str):
+    def _loaded_poses(
+        self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0
+    ):
         """Tool waypoints of the loaded part: lift, [reorient], transport, place."""
         cfg = self.cfg
         rel_p, rel_R = rel
@@ -144,21 +154,31 @@ class Executor:
         wps, labels = [], []
         wps.append([tool(p, R_b) for p, _ in _line(p_b, c_lift, R_b, cfg.via_step_m)])
         labels.append("lift")
-        R_now = R_b
-        if face != "top":
-            steps = interpolate_poses((c_lift, R_b), (c_lift, dest.R), 12)
-            wps.append([tool(p, R) for p, R in steps])
-            labels.append("reorient")
-            R_now = dest.R
         half_up = self._half_height(dest.R)
         z_tr = max(c_lift[2], dest.clear_z + cfg.clearance_m + half_up)
         above = np.array([dest.pos[0], dest.pos[1], z_tr])
-        rise = np.array([c_lift[0], c_lift[1], z_tr])
+        R_now = R_b
+        start = c_lift
+        if face != "top":
+            # turn the box face-up while carrying it up and out to a comfortable radius
+            # (the wrist cannot turn a big box right next to the base)
+            base = self.cell.ik.base_pos
+            d = c_lift[:2] - base[:2]
+            r = np.linalg.norm(d)
+            c_re = c_lift.copy()
+            c_re[:2] = base[:2] + d / max(r, 1e-9) * max(r, reorient_radius)
+            c_re[2] = max(c_lift[2], z_tr)
+            steps = interpolate_poses((c_lift, R_b), (c_re, dest.R), 12)
+            wps.append([tool(p, R) for p, R in steps])
+            labels.append("reorient")
+            R_now, start = dest.R, c_re
+        rise = np.array([start[0], start[1], z_tr])
         cross = self._arc(rise, R_now, above, dest.R)
         wps.append([tool(rise, R_now)] + [tool(p, R) for p, R in cross])
         labels.append("transport")
+        self._transit_z = z_tr
         final = dest.pos + UP * cfg.drop_m
-        wps.append([tool(p, dest.R) for p, _ in _line(above, final, dest.R, cfg.via_step_m)])
+        wps.append(_tool_line(above, final, dest.R, rel, cfg.via_step_m))
         labels.append("place")
         return wps, labels
 
@@ -266,15 +286,26 @@ class Executor:
         p_t, R_t = cell.tool_pose()
         p_b, R_b = cell.box_pose(box)
         rel = relative_pose(p_t, R_t, p_b, R_b)
-        loaded = self._loaded_poses(p_b, R_b, rel, dest, face)
-        rest = mv.plan(loaded[0], cell.arm_q(), box) if loaded else None
+        loaded = self._loaded_poses(p_b, R_b, rel, dest, face, self._radius)
+        rest = mv.plan(loaded[0], cell.arm_q(), box)
         if rest is None:
             cell.set_vacuum(False)
             return {"ok": False, "fatal": True, "reason": "no path from the grasp to the bin"}
         monitor = GraspMonitor()
         monitor.start(p_t, R_t, p_b, R_b)
-        traj = mv.trajectory(cell.arm_q(), rest, loaded[1], level)
+        # carry to above the target, then re-measure the box in the cups and correct the
+        # descent for what it shifted on the way (a camera check in a real cell)
+        traj = mv.trajectory(cell.arm_q(), rest[:-1], loaded[1][:-1], level)
         res = mv.run(traj, monitor, box)
+        if res.ok:
+            rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
+            above = dest.pos + UP * (self._transit_z - dest.pos[2])
+            place = [_tool_line(above, dest.pos + UP * cfg.drop_m, dest.R, rel, cfg.via_step_m)]
+            fix = mv.plan(place, cell.arm_q(), box) or rest[-1:]
+            res2 = mv.run(mv.trajectory(cell.arm_q(), fix, ["place"], level), monitor, box)
+            res.ok, res.reason = res2.ok, res2.reason
+            for k, v in res2.by_label.items():
+                res.by_label[k] = res.by_label.get(k, 0.0) + v
         if not res.ok:
             cell.set_vacuum(False)
             mv.hold(0.8)  # the box comes to rest where physics puts it

@@ -59,6 +59,8 @@ class IKSolver:
         base_R: np.ndarray | None = None,
         pos_tol: float = 1e-3,
         rot_tol_deg: float = 1.0,
+        refine_pos: float | None = None,
+        refine_rot_deg: float | None = None,
         dt: float = 0.05,
         max_iters: int = 300,
     ):
@@ -83,6 +85,10 @@ class IKSolver:
         self.base_pos = np.zeros(3) if base_pos is None else np.asarray(base_pos, float)
         self.base_R = np.eye(3) if base_R is None else np.asarray(base_R, float).reshape(3, 3)
         self.pos_tol, self.rot_tol = pos_tol, np.deg2rad(rot_tol_deg)
+        # iterate on towards these (tighter) errors while it still helps; acceptance
+        # stays pos_tol / rot_tol
+        self.refine_pos = pos_tol if refine_pos is None else refine_pos
+        self.refine_rot = self.rot_tol if refine_rot_deg is None else np.deg2rad(refine_rot_deg)
         self.dt, self.max_iters = dt, max_iters
         self._lo = model.jnt_range[:, 0]
         self._hi = model.jnt_range[:, 1]
@@ -112,17 +118,31 @@ class IKSolver:
         ang = float(np.arccos(np.clip((np.trace(dR) - 1.0) / 2.0, -1.0, 1.0)))
         return float(np.linalg.norm(p - pos)), ang
 
-    def solve(self, pos, R, q_init: np.ndarray | None = None) -> IKResult:
-        """IK for a world-frame site pose (position m, rotation matrix) from ``q_init``."""
+    def solve(
+        self, pos, R, q_init: np.ndarray | None = None, posture: np.ndarray | None = None
+    ) -> IKResult:
+        """IK for a world-frame site pose (position m, rotation matrix) from ``q_init``.
+
+        ``posture`` overrides the reference posture; passing the previous configuration
+        of a path keeps redundant directions (the wrist near joint 5 = 0) from drifting.
+        """
         pos_b, R_b = self.to_base(pos, R)
         q0 = self.posture if q_init is None else np.asarray(q_init, float)
         self.config.update(np.clip(q0, self._lo, self._hi))
         self.frame.set_target(_se3(pos_b, R_b))
-        self.posture_task.set_target(self.posture)
+        self.posture_task.set_target(self.posture if posture is None else np.asarray(posture))
+        # following a path: a weaker pull (it only has to fix the redundant directions)
+        self.posture_task.set_cost(1e-3 if posture is None else 1e-4)
         tasks = [self.frame, self.posture_task]
         it = 0
         e_p, e_r = self._errors(pos_b, R_b)
-        while it < self.max_iters and (e_p > self.pos_tol or e_r > self.rot_tol):
+        best = np.inf
+        while it < self.max_iters and (e_p > self.refine_pos or e_r > self.refine_rot):
+            if e_p <= self.pos_tol and e_r <= self.rot_tol:
+                score = e_p + 0.1 * e_r
+                if score > 0.9 * best:
+                    break  # accepted and no longer improving (e.g. near a singularity)
+                best = score
             try:
                 v = mink.solve_ik(
                     self.config, tasks, self.dt, "daqp", damping=1e-3, limits=self.limits

@@ -51,11 +51,11 @@ class MeasuredAction:
 class FailureThresholds:
     """When a held box counts as lost."""
 
-    slip_m: float = 0.025
-    """Box displacement relative to the cups since the grasp (m). 25 mm is more than a
-    cup lip radius (20 mm): the cups' sealed rings have left their spots on the face.
-    (Held boxes creep slowly in the soft MuJoCo contacts, ~1-3 mm/s; a tighter
-    threshold flags that creep as a loss.)"""
+    slip_m: float = 0.06
+    """Box displacement relative to the cups since the grasp (m). 60 mm is most of the
+    80 mm cup-row pitch: a row of cups has left its sealed spots. (Held boxes also creep
+    in MuJoCo's soft contacts while the arm swings, up to ~35 mm/s at the fastest level
+    in this cell; a threshold at the lip radius flagged that creep as losses.)"""
     slip_rad: float = np.deg2rad(5.0)
     """Box rotation relative to the cups since the grasp (rad)."""
     min_cups: int = 1

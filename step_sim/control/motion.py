@@ -95,7 +95,7 @@ class Mover:
         for wp in waypoints:
             vias = []
             for pos, R in wp:
-                res = self.cell.ik.solve(pos, R, q)
+                res = self.cell.ik.solve(pos, R, q, posture=None if first else q)
                 if first and not res.converged:
                     res = self.cell.ik.solve_multi(pos, R, self._seeds(q, pos))
                 jump = np.abs(res.q - q).max()

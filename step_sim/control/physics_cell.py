@@ -73,6 +73,10 @@ class PhysicsCell:
             posture=home_q(model),
             base_pos=self.d.xpos[root_body].copy(),
             base_R=self.d.xmat[root_body].reshape(3, 3).copy(),
+            # tight: consecutive via solutions must not carry mm-level IK noise into the
+            # path's second derivative (the tool acceleration bound uses it)
+            refine_pos=5e-5,
+            refine_rot_deg=0.02,
         )
         self._staging = staging
 
@@ -160,9 +164,26 @@ class PhysicsCell:
         return np.asarray(self._staging[0], float), float(self._staging[1])
 
 
-def task_cell(env, substeps: int = 1) -> PhysicsCell:
+def elliptic_friction(physics, impratio: float = 10.0) -> None:
+    """Elliptic friction cones with a high impratio on the compiled model.
+
+    With MuJoCo's default pyramidal cones a box held by the suction cups creeps across
+    them (measured 0.70 mm/s under its own weight in a side grasp, 25+ mm during fast
+    moves) although every cup is sealed: soft-contact regularization, not physics. With
+    elliptic cones and impratio 10 the creep drops to 0.03 mm/s, so a suction loss is a
+    real detachment. Applied only if the cell model has not set it already.
+    """
+    opt = physics.model.ptr.opt
+    if opt.cone != mujoco.mjtCone.mjCONE_ELLIPTIC:
+        opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        opt.impratio = max(float(opt.impratio), impratio)
+
+
+def task_cell(env, substeps: int = 1, stiff_friction: bool = True) -> PhysicsCell:
     """A :class:`PhysicsCell` on a ``step_sim.sim.load(...)`` environment (after reset)."""
     task, physics = env.task, env.physics
+    if stiff_friction:
+        elliptic_friction(physics)
     return PhysicsCell(
         physics,
         task.arm,

@@ -97,8 +97,13 @@ def _profile(v_s: float, a_s: float) -> tuple[float, float, float, float]:
     return v_s, a_s, t_ramp, 1.0 / v_s + t_ramp
 
 
-def _path(points: np.ndarray) -> CubicSpline:
-    """Natural cubic spline through ``points`` (m, n) over normalized chord-length knots."""
+def _path(points: np.ndarray, fk: Callable[[np.ndarray], np.ndarray] | None = None) -> CubicSpline:
+    """Natural cubic spline through ``points`` (m, n) over normalized chord-length knots.
+
+    With ``fk`` the chords are measured at the tool (plus 5 cm per radian of joint
+    travel, so pure wrist turns still advance s): the tool then moves at a nearly
+    constant speed along s, which lets the tool speed limit be used fully.
+    """
     # drop repeated points (zero-length chords would make the spline's derivatives blow up)
     keep = [0] + [
         i for i in range(1, len(points)) if np.abs(points[i] - points[i - 1]).max() > 1e-6
@@ -109,6 +114,9 @@ def _path(points: np.ndarray) -> CubicSpline:
         keep[-1] = len(points) - 1
     points = points[keep]
     chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    if fk is not None and len(points) > 2:
+        tool = np.array([fk(q) for q in points])
+        chords = np.linalg.norm(np.diff(tool, axis=0), axis=1) + 0.05 * chords
     total = chords.sum()
     if total <= 1e-12:
         knots = np.linspace(0.0, 1.0, len(points))
@@ -193,7 +201,7 @@ def _segment(
     v_tool: float | None,
     fk: Callable[[np.ndarray], np.ndarray] | None,
 ) -> Segment:
-    path = _path(points)
+    path = _path(points, fk)
     if np.abs(points - points[0]).max() <= 1e-12:
         return Segment(path, 0.0, 0.0, 0.0, 0.0)
     s = np.linspace(0.0, 1.0, 65)

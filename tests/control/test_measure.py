@@ -26,9 +26,9 @@ def test_monitor_quiet_while_box_follows_tool():
 @pytest.mark.parametrize(
     "box_offset, cups, v_box, word",
     [
-        ([0.03, 0, 0], 6, [0, 0, 0], "mm"),
+        ([0.07, 0, 0], 6, [0, 0, 0], "mm"),
         ([0, 0, 0], 0, [0, 0, 0], "cups"),
-        ([0, 0, 0], 6, [0, 0, -0.5], "lags"),
+        ([0, 0, 0], 6, [0, 0, -0.6], "lags"),
     ],
 )
 def test_monitor_flags_each_symptom_after_patience(box_offset, cups, v_box, word):
@@ -46,7 +46,8 @@ def test_monitor_flags_rotation_slip_and_tilt():
     mon = GraspMonitor()
     mon.start([0, 0, 1], I3, [0, 0, 0.9], I3)
     out = [
-        mon.update([0, 0, 1], I3, [0, 0, 0.9], rot_x(10), 6, [0, 0, 0], [0, 0, 0]) for _ in range(5)
+        mon.update([0, 0, 1], I3, [0, 0, 0.9], rot_x(10), 6, [0, 0, 0], [0, 0, 0])
+        for _ in range(mon.th.patience)
     ]
     assert "deg" in out[-1]
     assert tilt_angle(I3, rot_x(30)) == pytest.approx(30.0)
