@@ -43,10 +43,16 @@ def _space_order(env, valid: np.ndarray) -> np.ndarray:
     return valid[np.lexsort((valid, rows[:, 2], -area, keys))]
 
 
+_ALLOWED: dict[tuple[tuple[str, ...], int], np.ndarray] = {}
+
+
 def _valid(obs: dict, faces: tuple[str, ...]) -> np.ndarray:
-    mask = np.asarray(obs["action_mask"]).astype(bool)
-    allowed = np.array([f in faces for f in FACES] * (len(mask) // N_FACES), dtype=bool)
-    valid = np.flatnonzero(mask & allowed)
+    mask = np.asarray(obs["action_mask"])
+    allowed = _ALLOWED.get((faces, len(mask)))
+    if allowed is None:
+        allowed = np.array([f in faces for f in FACES] * (len(mask) // N_FACES), dtype=bool)
+        _ALLOWED[(faces, len(mask))] = allowed
+    valid = np.flatnonzero(allowed & (mask != 0))
     if valid.size == 0:
         raise InvalidActionError(
             f"no valid action among faces {faces}: the episode is over or those faces do not fit"
@@ -67,7 +73,8 @@ class RandomPolicy:
         self.rng = rng
 
     def act(self, env, obs: dict, preference=None) -> int:
-        return int(self.rng.choice(_valid(obs, FACES)))
+        valid = _valid(obs, FACES)
+        return int(valid[self.rng.integers(len(valid))])  # same draws as rng.choice(valid)
 
 
 class _ScorePolicy:

@@ -34,24 +34,27 @@ def _measure(env_cls, policy_cls, k: int, seed: int, decisions: int) -> dict:
     env = env_cls(buffer_size=k)
     policy = policy_cls()
     seeds = np.random.SeedSequence(seed).spawn(10_000)
-    n, ep, elapsed = 0, 0, 0.0
+    n, ep, elapsed, cpu = 0, 0, 0.0, 0.0
     while n < decisions:
         child = seeds[ep]
         obs, _ = env.reset(seed=int(child.generate_state(1)[0] >> 1))
         policy.reset(np.random.default_rng(child))
         done = False
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         while not done and n < decisions:
             obs, _, term, trunc, _ = env.step(policy.act(env, obs, None))
             done = term or trunc
             n += 1
         elapsed += time.perf_counter() - t0
+        cpu += time.process_time() - c0
         ep += 1
     return {
         "decisions": n,
         "episodes": ep,
         "seconds": round(elapsed, 4),
         "per_s": round(n / elapsed, 1),
+        # on a shared machine the wall rate understates one core; CPU time does not
+        "per_cpu_s": round(n / max(cpu, 1e-9), 1),
     }
 
 
@@ -102,7 +105,10 @@ def run(args) -> dict:
             rows[str(k)] = row
         out["results"][name] = rows
     b5 = [out["results"][p]["5"]["env"]["per_s"] for p in POLICIES]
+    b5_cpu = [out["results"][p]["5"]["env"]["per_cpu_s"] for p in POLICIES]
     out["buffer5_decisions_per_s_min"] = min(b5)
+    out["buffer5_decisions_per_cpu_s_min"] = min(b5_cpu)
     out["meets_target"] = min(b5) >= TARGET
+    out["meets_target_cpu_time"] = min(b5_cpu) >= TARGET
     out["loadavg_1m_after"] = round(os.getloadavg()[0], 2)
     return out

@@ -34,6 +34,37 @@ HEADER = (
 )
 
 
+NOTES = """## How these were made
+
+```
+bash experiments/results/baselines/run_all.sh          # every row above, seed 0
+.venv/bin/python experiments/results/baselines/make_table.py
+```
+
+Each row is `step-sim evaluate --policy P --buffer K --episodes 100 --seed 0
+--preference 0.5,0.5` with assigned costs (10x10x10 bin, dims 1..5, surfaces uniform);
+all policies see the same 100 item streams (episode seeds are children of seed 0).
+Records (`--records experiments/results/baselines/records`, not committed: 17 MB) pass
+`step-sim validate`. Std columns are population std over episodes; Time is in assigned
+units per episode.
+
+Differences from the paper, so the rows compare like with like only roughly:
+* Placement is our deterministic heuristic (lowest, then deepest-bottom-left position,
+  support rule enforced), not the learned GOPT module; this hurts top-face-only packing
+  most (TopFaceSpace-1 62.8% vs 75.6%) and little with reorientation and a buffer
+  (ReorientSpace-5 90.2% vs 91.3%).
+* The paper's TopFaceSpace / ReorientSpace / ReorientTime are learned selection policies;
+  ours are greedy heuristics over the same action space (see
+  `step_sim/packing/baselines.py` for the space score). ReorientTime's face mix comes out
+  close to the paper's (53/28/17/1.6% vs 59/27/12/1.7%).
+* MCTS: 50 simulations per decision, UCT (c = 1, min-max normalized), random rollouts of
+  at most 10 steps, scalarized by w = (0.5, 0.5), future items drawn from a private
+  stream (the search never sees the real one). The paper's MCTS-5 settings beyond
+  "50 simulations, linear scalarization" are not stated.
+* Random is not in the paper; it is uniform over valid item-faces (all five faces).
+"""
+
+
 def ours() -> list[str]:
     rows = []
     for key, label in POLICIES:
@@ -85,6 +116,7 @@ def main() -> None:
             HEADER,
             *paper,
             "",
+            NOTES,
         ]
     )
     OUT.write_text(text)
