@@ -122,3 +122,52 @@ def test_errors_are_clean(tmp_path, capsys):
     assert "--sim" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["evaluate", "--preference", "1,2,3"])
+
+
+def test_evaluate_with_a_cost_table(tmp_path, capsys):
+    faces = ("top", "front", "back", "left", "right")
+    table = {
+        "schema": "step-sim.costs/1",
+        "units": "s",
+        "faces": {
+            f: {str(c): {"mean": 3.0 + i + c} for c in range(3)} for i, f in enumerate(faces)
+        },
+    }
+    path = tmp_path / "costs.json"
+    path.write_text(json.dumps(table))
+    out = tmp_path / "s.json"
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "reorient-time",
+                "--buffer",
+                "2",
+                "--episodes",
+                "2",
+                "--cost-model",
+                str(path),
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    s = json.loads(out.read_text())
+    assert s["cost_model"]["name"] == "table" and s["cost_model"]["scale"] == 9.0
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "random",
+                "--episodes",
+                "1",
+                "--cost-model",
+                str(tmp_path / "missing.json"),
+            ]
+        )
+        == 2
+    )
+    assert "does not exist" in capsys.readouterr().err

@@ -4,10 +4,15 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from step_sim.errors import ConfigError, InvalidActionError, UnknownNameError
 from step_sim.packing import ENV_ID, FACES, PackingEnv, placed_size, validate_record
 from step_sim.packing.baselines import RandomPolicy
+from step_sim.packing.reference import naive_propose
+
+from .helpers import Voxels
 
 
 def _run(env, seed, policy_seed=0):
@@ -127,3 +132,47 @@ def test_variability_env_and_reset_without_seed():
     env.reset()
     assert env.seed_value is not None
     assert max(max(it.dims) for it in env.buffer) <= 6
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), k=st.integers(1, 4), top_only=st.booleans())
+def test_episodes_keep_invariants_and_end_only_when_nothing_fits(seed, k, top_only):
+    faces = ("top",) if top_only else FACES
+    env = PackingEnv(buffer_size=k, bin_size=(6, 6, 6), faces=faces, item_high=3)
+    obs, _ = env.reset(seed=seed)
+    vox = Voxels((6, 6, 6))
+    pol = RandomPolicy()
+    pol.reset(np.random.default_rng(seed))
+    done = False
+    while not done:
+        a = pol.act(env, obs, None)
+        obs, r, term, trunc, info = env.step(a)
+        p = info["placement"]
+        vox.add(p.size, p.position)
+        assert env.bin.utilization == pytest.approx(vox.occ.mean())
+        done = term or trunc
+    assert term and not trunc
+    for item in env.buffer:  # nothing left fits in any allowed face, by brute force
+        for face in faces:
+            assert naive_propose(env.bin, placed_size(item.dims, face)) is None
+    validate_record(env.record("random", [1, 0]))
+
+
+def test_table_cost_model_in_env(tmp_path):
+    import json
+
+    faces = {f: {str(c): {"mean": 2.0 + c + i} for c in range(3)} for i, f in enumerate(FACES)}
+    path = tmp_path / "costs.json"
+    path.write_text(json.dumps({"schema": "step-sim.costs/1", "units": "s", "faces": faces}))
+    env = PackingEnv(buffer_size=2, cost_model=str(path))
+    assert env.cost_model.name == "table" and env.cost_model.scale == 2.0 + 2 + 4
+    obs, _ = env.reset(seed=0)
+    a = int(np.flatnonzero(obs["action_mask"])[1])
+    slot, fi = divmod(a, 5)
+    want = 2.0 + env.buffer[slot].surfaces[FACES[fi]] + fi
+    assert obs["time_costs"][a, 0] == pytest.approx(want)
+    _, r, *_ = env.step(a)
+    assert r[1] == pytest.approx(-want / 8.0)
+    rec = env.record("x", [0, 1])
+    assert rec["cost_model"]["name"] == "table"
+    validate_record(rec)
