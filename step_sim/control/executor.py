@@ -108,10 +108,14 @@ class Executor:
         self.mover = Mover(cell)
 
     # ---------------------------------------------------------------- planning
-    def _pick_plan(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray):
-        """Joint plan (approach, grasp, lift, reorient, transport, place) or None."""
+    def _pick_plan(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None):
+        """Joint plan (approach, grasp, lift, reorient, transport, place) or None.
+
+        ``pose`` (position, rotation) plans for the box at a predicted pose instead of
+        where it is now (used to choose how to set it down on the staging table).
+        """
         cfg, cell = self.cfg, self.cell
-        p_b, R_b = cell.box_pose(box)
+        p_b, R_b = cell.box_pose(box) if pose is None else pose
         he = cell.box_half_extents(box)
         n_world = R_b @ FACE_NORMALS[face]
         if n_world @ UP < -0.5:  # the face lies on the support: not graspable from here
@@ -262,7 +266,7 @@ class Executor:
         plan = self._pick_plan(box, face, dest, q0)
         if plan is None:
             t0 = cell.time
-            staged = self._stage(box, face, level)
+            staged = self._stage(box, face, level, dest)
             if staged is not None:
                 return staged  # a failure while staging
             staging_s = cell.time - t0
@@ -320,17 +324,24 @@ class Executor:
             "reorient_s": res.by_label.get("reorient", 0.0) + staging_s,
         }
 
-    def _stage(self, box: int, face: str, level: SpeedLevel) -> dict | None:
-        """Move the box to the staging table so ``face`` becomes graspable; None = done."""
+    def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> dict | None:
+        """Move the box to the staging table so ``face`` becomes graspable; None = done.
+
+        The box is picked by the face that points up now and set down turned about the
+        vertical; of the turns, the first is taken whose follow-up pick of ``face`` (to
+        ``final``) plans, so the detour is only made when it leads somewhere.
+        """
         cell = self.cell
-        p_s, yaw_s = cell.staging_pose()
+        p_s, _ = cell.staging_pose()
         p_b, R_b = cell.box_pose(box)
-        # pick by the face that points up now, set it down turned about the vertical
         up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
-        for turn in (np.pi, np.pi / 2, -np.pi / 2):
+        for turn in (0.0, np.pi, np.pi / 2, -np.pi / 2):
             R_new = rot_z(turn) @ R_b
-            z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he)
+            z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he) + 0.002
             dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, p_s[2])
+            after = self._pick_plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, R_new))
+            if after is None:
+                continue
             plan = self._pick_plan(box, up_face, dest, cell.arm_q())
             if plan is None:
                 continue
@@ -343,7 +354,7 @@ class Executor:
         return {
             "ok": False,
             "fatal": True,
-            "reason": f"face {face} not graspable and no staging turn works",
+            "reason": f"face {face} not graspable here and no staging turn makes it graspable",
         }
 
     def _run_plan(self, box: int, plan, dest: PlaceTarget, level: SpeedLevel) -> dict:

@@ -1,0 +1,218 @@
+"""Calibrate the time-cost table from physics: seeded pick-and-place trials in the cell.
+
+Each trial executes one action on the ``pack_buffer1`` cell (one box on the conveyor):
+a box drawn like the packing item stream (dims uniform 1..5 cells), every face of it in
+the tested surface category, picked by the tested face at the tested starting speed
+level and placed at a random free-floor position of the 10 x 10 grid. Trials run over
+faces x categories x starting levels, ``trials`` per combination, in parallel worker
+processes. Results go through :mod:`step_sim.control.cost_table` into the
+``step-sim.costs/1`` table the packing ``table`` cost model reads, plus a markdown report
+beside the paper's real-cell figures.
+"""
+
+from __future__ import annotations
+
+import datetime
+import itertools
+import json
+import multiprocessing as mp
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+from step_sim.errors import ConfigError
+
+FACES = ("top", "front", "back", "left", "right")
+CATEGORIES = (0, 1, 2)
+DEFAULT_LEVELS = (0, 2, 4)
+GRID = (10, 10, 10)
+# Paper, "Real World Experiments": transport 3 s smooth / 6 s taped-plastic / 10 s labeled;
+# reorientation +6 s front, +12 s side; back infeasible, assigned 100 s.
+PAPER_TRANSPORT = {0: 3.0, 1: 6.0, 2: 10.0}
+PAPER_REORIENT = {"top": 0.0, "front": 6.0, "left": 12.0, "right": 12.0}
+PAPER_BACK = 100.0
+
+
+def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
+    """The seeded trial list: one dict per trial (face, category, level, dims, position)."""
+    if trials < 1:
+        raise ConfigError(f"--trials must be >= 1, got {trials}")
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    from step_sim.control.grasp import place_rotation
+
+    out = []
+    for face, cat, level in itertools.product(FACES, CATEGORIES, levels):
+        for _ in range(trials):
+            dims = tuple(int(d) for d in rng.integers(1, 6, size=3))
+            size = np.abs(place_rotation(face)) @ np.array(dims, float)
+            pos = [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
+            out.append(
+                {"face": face, "category": cat, "level": int(level), "dims": dims, "position": pos}
+            )
+    return out
+
+
+_ENVS: dict = {}
+
+
+def _env_for(dims, category: int):
+    from step_sim import sim
+
+    key = (dims, category)
+    if key not in _ENVS:
+        spec = sim.BoxSpec(0, dims, dict.fromkeys(sim.FACES, category))
+        _ENVS[key] = sim.load("pack_buffer1", 0, specs=[spec])
+    return _ENVS[key]
+
+
+def run_trial(trial: dict) -> dict:
+    """Execute one trial in a fresh episode of its cell; returns the trial plus results."""
+    from step_sim.bridge import placement_target
+    from step_sim.control.executor import Executor, PlaceTarget
+    from step_sim.control.grasp import place_rotation
+    from step_sim.control.physics_cell import task_cell
+
+    env = _env_for(tuple(trial["dims"]), int(trial["category"]))
+    env.reset()
+    task = env.task
+    cell = task_cell(env)
+    size = (np.abs(place_rotation(trial["face"])) @ np.array(trial["dims"], float)).astype(int)
+    placement = {
+        "face": trial["face"],
+        "rotated": False,
+        "position": trial["position"],
+        "size": size.tolist(),
+    }
+    centre, R, wall = placement_target(task, placement, trial["dims"])
+    ex = Executor(cell)
+    t0 = time.time()
+    m = ex.execute(0, 0, trial["face"], PlaceTarget(centre, R, wall), start_level=trial["level"])
+    return {
+        **trial,
+        "total_s": m.total_s,
+        "transport_s": m.transport_s,
+        "reorient_s": m.reorient_s,
+        "retry_s": m.retry_s,
+        "retries": m.retries,
+        "placed": m.status.startswith("placed"),
+        "status": m.status,
+        "failures": list(ex.failures),
+        "wall_s": time.time() - t0,
+    }
+
+
+def calibrate(trials: int, seed: int, workers: int = 2, levels=DEFAULT_LEVELS, log=print):
+    """Run all trials (``workers`` processes) -> (table dict, trial results, wall seconds)."""
+    from step_sim.control.cost_table import build_table
+
+    plan = plan_trials(trials, seed, levels)
+    # group equal boxes on one worker so each reuses its compiled cell
+    plan.sort(key=lambda t: (t["dims"], t["category"]))
+    t0 = time.time()
+    results = []
+    ctx = mp.get_context("fork")
+    with ctx.Pool(workers) as pool:
+        for k, res in enumerate(pool.imap(run_trial, plan, chunksize=2), 1):
+            results.append(res)
+            if k % 10 == 0 or k == len(plan):
+                log(f"  {k}/{len(plan)} trials, {time.time() - t0:.0f} s")
+    wall = time.time() - t0
+    source = {
+        "seed": seed,
+        "trials": trials,
+        "levels": list(levels),
+        "n_trials": len(results),
+        "cell_m": 0.08,
+        "task": "pack_buffer1",
+        "wall_s": round(wall, 1),
+        "workers": workers,
+        "commit": _commit(),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }
+    return build_table(results, source), results, wall
+
+
+def _commit() -> str:
+    try:
+        return subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def _paper_total(face: str, cat: int) -> float:
+    if face == "back":
+        return PAPER_BACK
+    return PAPER_REORIENT[face] + PAPER_TRANSPORT[cat]
+
+
+def report_markdown(table: dict, results: list[dict]) -> str:
+    """Markdown report: the calibrated table beside the paper's real-cell figures."""
+    lines = [
+        "# Calibrated time costs vs the paper's real cell",
+        "",
+        f"Source: {json.dumps(table['source'])}",
+        "",
+        "Per face and surface category (0 smooth, 1 taped/plastic, 2 labeled): our mean action "
+        "time at the fastest-on-average starting level (retries included), its parts, and the "
+        "paper's figure (reorientation + transport; back = the 100 s penalty).",
+        "",
+        "| face | cat | level | mean s | std | fail rate | retries | reorient s | transport s |"
+        " placed | paper s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for face in FACES:
+        for cat in CATEGORIES:
+            e = table["faces"][face][str(cat)]
+            sel = [
+                r
+                for r in results
+                if r["face"] == face
+                and r["category"] == cat
+                and r["level"] == int(e["speed_level"])
+            ]
+            ro = np.mean([r["reorient_s"] for r in sel]) if sel else float("nan")
+            tr = np.mean([r["transport_s"] for r in sel if r["placed"]] or [float("nan")])
+            lines.append(
+                f"| {face} | {cat} | {int(e['speed_level'])} | {e['mean']:.2f} | {e['std']:.2f} | "
+                f"{e['fail_rate']:.2f} | {e['retries']:.2f} | {ro:.2f} | {tr:.2f} | "
+                f"{e['placed_rate']:.2f} | {_paper_total(face, cat):.0f} |"
+            )
+    lines += ["", "## First-attempt failure rate by starting level", ""]
+    levels = sorted({r["level"] for r in results})
+    lines.append("| face | cat | " + " | ".join(f"L{lv}" for lv in levels) + " |")
+    lines.append("|---|---|" + "---|" * len(levels))
+    for face in FACES:
+        for cat in CATEGORIES:
+            row = table["faces"][face][str(cat)]["levels"]
+            cells = [
+                f"{row[str(lv)]['fail_rate']:.2f} ({row[str(lv)]['mean']:.1f} s)"
+                if str(lv) in row
+                else "-"
+                for lv in levels
+            ]
+            lines.append(f"| {face} | {cat} | " + " | ".join(cells) + " |")
+    reasons: dict[str, int] = {}
+    for r in results:
+        for f in r["failures"]:
+            key = f.split(" at level")[0].split(" (")[0]
+            reasons[key] = reasons.get(key, 0) + 1
+    lines += ["", "## Failure reasons (all attempts)", ""]
+    lines += [f"- {k}: {v}" for k, v in sorted(reasons.items(), key=lambda kv: -kv[1])]
+    return "\n".join(lines) + "\n"
+
+
+def write_outputs(table: dict, results: list[dict], out: Path) -> tuple[Path, Path, Path]:
+    """Write the table JSON, the trials JSON and the markdown report next to each other."""
+    from step_sim.control.cost_table import write_table
+
+    out = Path(out)
+    write_table(out, table)
+    trials_path = out.with_name(out.stem + "_trials.json")
+    trials_path.write_text(json.dumps(results, indent=1, default=str) + "\n")
+    report = out.with_name(out.stem + "_report.md")
+    report.write_text(report_markdown(table, results))
+    return out, trials_path, report
