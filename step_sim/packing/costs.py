@@ -157,8 +157,10 @@ class TableCost:
 
 def make_cost_model(name_or_path: str) -> CostModel:
     """``"assigned"``, ``"table:<path>"`` or a path ending in ``.json``."""
-    if isinstance(name_or_path, AssignedCost | TableCost):
-        return name_or_path
+    if not isinstance(name_or_path, str):
+        if callable(getattr(name_or_path, "time_cost", None)) and hasattr(name_or_path, "scale"):
+            return name_or_path  # already a cost model object
+        raise ConfigError(f"cost model {name_or_path!r} is neither a name nor a cost model")
     if name_or_path == "assigned":
         return AssignedCost()
     if name_or_path.startswith("table:"):
