@@ -163,11 +163,11 @@ class Mover:
         n = int(np.ceil(traj.duration / dt))
         by_label: dict[str, float] = {}
         q_end = traj.sample(traj.duration)[0]
-        for k in range(1, n + 1):
-            t = min(k * dt, traj.duration)
-            q_ref, qd_ref, _ = traj.sample(t)
-            cell.step(q_ref, qd_ref)
-            lab = traj.label_at(t - 0.5 * dt)
+        times = np.minimum(np.arange(1, n + 1) * dt, traj.duration)
+        q_all, qd_all, _ = traj.sample(times) if n else (None, None, None)
+        for k in range(n):
+            cell.step(q_all[k], qd_all[k])
+            lab = traj.label_at(times[k] - 0.5 * dt)
             by_label[lab] = by_label.get(lab, 0.0) + dt
             reason = self._check(monitor, box)
             if reason:
@@ -199,4 +199,5 @@ class Mover:
         v_t, w_t = c.tool_velocity()
         # velocity the box centre would have if it were rigidly held
         v_rigid = v_t + np.cross(w_t, p_b - p_t)
-        return monitor.update(p_t, R_t, p_b, R_b, c.cup_contacts(box), v_rigid, c.box_velocity(box))
+        cups = c.sealed_cups() if hasattr(c, "sealed_cups") else c.cup_contacts(box)
+        return monitor.update(p_t, R_t, p_b, R_b, cups, v_rigid, c.box_velocity(box))

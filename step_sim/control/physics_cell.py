@@ -53,6 +53,7 @@ class PhysicsCell:
         self._box_body = [int(self.m.geom_bodyid[g]) for g in self._box_body]
         self._box_geom = [int(physics.bind(b.geom).element_id) for b in self.boxes]
         gripper.register_boxes(physics, self.boxes)
+        self._vac = np.array([physics.bind(a).element_id for a in gripper.vacuum_actuators])
         base = int(self.m.body_rootid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]])
         self._robot_bodies = {
             b for b in range(self.m.nbody) if self.m.body_rootid[b] == base and b != base
@@ -108,6 +109,12 @@ class PhysicsCell:
     # ---- gripper ------------------------------------------------------------------
     def set_vacuum(self, on: bool) -> None:
         self.gripper.set_vacuum(self.physics, on)
+
+    def sealed_cups(self) -> int:
+        """Cups whose vacuum pulls this step (the seal model sets a cup's ctrl to 0 when
+        it is off every face), a per-step cheap stand-in for :meth:`cup_contacts` while
+        one box is held."""
+        return int(np.count_nonzero(self.d.ctrl[self._vac] > 0.0))
 
     def cup_contacts(self, box: int) -> int:
         target = self.boxes[box]
