@@ -2,8 +2,12 @@
 <mujoco model="packing_cell">
   <compiler angle="radian" autolimits="true" boundmass="1e-5" boundinertia="1e-11"/>
   <!-- implicitfast: stable with the stiff position servos at 2 ms; island sleep (MuJoCo 4)
-       freezes boxes at rest so a full bin costs little. -->
-  <option timestep="0.002" integrator="implicitfast" sleep_tolerance="0.001">
+       freezes boxes at rest so a full bin costs little. Elliptic cones with impratio 10:
+       with pyramidal cones a sealed box creeps across the cups (0.7 mm/s under its own
+       weight in a side grasp, measured by the motion layer) from soft-contact
+       regularization; elliptic + impratio 10 cuts that to 0.03 mm/s. -->
+  <option timestep="0.002" integrator="implicitfast" sleep_tolerance="0.001" cone="elliptic"
+          impratio="10">
     <flag sleep="enable"/>
   </option>
   <size memory="64M"/>

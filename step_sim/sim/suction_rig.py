@@ -6,7 +6,8 @@ velocity is prescribed each step, so contacts see the true relative motion): app
 vacuum on, then lift at constant acceleration `accel` for `burst_s`, then coast. The box
 is held if it still sits on the cups at the end. `detach_acceleration` bisects the
 smallest acceleration that drops the box. Same physics options as the cell (implicitfast,
-2 ms); nothing random.
+2 ms, elliptic
+cones, impratio 10); nothing random.
 """
 
 from __future__ import annotations
@@ -48,6 +49,8 @@ class _Rig(composer.Entity):
         root = mjcf.RootElement(model="suction_rig")
         root.option.timestep = 0.002
         root.option.integrator = "implicitfast"
+        root.option.cone = "elliptic"  # as in assets/cell/arena.xml
+        root.option.impratio = 10
         root.worldbody.add("geom", name="floor", type="plane", size=(2, 2, 0.1))
         self.gripper = SuctionGripper(seal=seal)
         carriage = root.worldbody.add("body", name="carriage", pos=(0, 0, 1.0), quat=(0, 1, 0, 0))
