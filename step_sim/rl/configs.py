@@ -66,7 +66,7 @@ class TrainConfig:
     """Adam learning rate during behaviour cloning."""
     bc_beta_decay: float = 0.9
     """Share of teacher-driven steps decays by this factor per BC update (DAgger mixing)."""
-    bc_epochs: int = 2
+    bc_epochs: int = 4
     """Passes over each BC batch."""
     teacher_horizon: int = 1
     """Lookahead depth of the teacher (1 = immediate reward + best next-step reward)."""

@@ -28,6 +28,8 @@ class Batch:
     """(S, 2) vector advantages (PPO)."""
     returns: np.ndarray | None = None
     """(S, 2) vector value targets (PPO)."""
+    targets: np.ndarray | None = None
+    """(S, n_actions) int8 masks of the teacher's tied-best actions (BC)."""
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -91,7 +93,8 @@ def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator, poli
 
 
 def bc_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> dict:
-    """Cross-entropy towards the teacher's actions (masked logits), ``cfg.bc_epochs`` passes."""
+    """Maximize the policy's probability of the teacher's tied-best set,
+    -log sum_{a in best} pi(a), for ``cfg.bc_epochs`` passes."""
     losses, accs = [], []
     n = len(batch)
     for _ in range(cfg.bc_epochs):
@@ -99,14 +102,15 @@ def bc_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> di
         for start in range(0, n, cfg.batch_size):
             idx = order[start : start + cfg.batch_size]
             mb = batch.tensors(idx)
-            target = torch.as_tensor(batch.actions[idx])
+            best = torch.as_tensor(batch.targets[idx]) > 0
             logits, _ = net(mb)
             logp = masked_distribution(logits).logits
-            loss = -logp.gather(1, target[:, None]).mean()
+            loss = -torch.logsumexp(logp.masked_fill(~best, float("-inf")), dim=1).mean()
             optimizer.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
             optimizer.step()
             losses.append(float(loss.detach()))
-            accs.append(float((logits.argmax(-1) == target).float().mean()))
+            hit = best.gather(1, logits.argmax(-1, keepdim=True))
+            accs.append(float(hit.float().mean()))
     return {"bc_loss": float(np.mean(losses)), "bc_acc": float(np.mean(accs))}

@@ -68,6 +68,16 @@ def teacher_action(env, obs: dict, w: np.ndarray, horizon: int = 1) -> int:
     return int(np.argmax(teacher_scores(env, obs, w, horizon)))
 
 
+def teacher_targets(env, obs: dict, w: np.ndarray, horizon: int = 1) -> np.ndarray:
+    """int8 mask of the actions tied for the best teacher score.
+
+    Ties are common (front and back of an item place the same size; identical items),
+    and a permutation-equivariant student cannot learn an index tie-break, so the BC loss
+    accepts any tied action (see :func:`step_sim.rl.moppo.bc_update`)."""
+    scores = teacher_scores(env, obs, w, horizon)
+    return (scores >= scores.max() - 1e-9).astype(np.int8)
+
+
 class TeacherPolicy:
     """The teacher as a registry-style policy (for evaluating it)."""
 

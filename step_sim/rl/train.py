@@ -179,16 +179,21 @@ class Trainer:
 
     def _bc_batch(self) -> Batch:
         beta = self.cfg.bc_beta_decay**self.update
-        obs_l, prefs_l, act_l = [], [], []
+        obs_l, prefs_l, act_l, tgt_l = [], [], [], []
         for _ in range(self.cfg.bc_steps):
-            teacher = self.vec.teacher(self.prefs, self.cfg.teacher_horizon)
+            best = self.vec.teacher(self.prefs, self.cfg.teacher_horizon)
+            teacher = best.argmax(1)
             student, _, _ = self._policy(self.obs, self.prefs)
             use_teacher = self.mix_rng.random(self.cfg.num_envs) < beta
             obs_l += self.obs
             prefs_l.append(self.prefs.copy())
             act_l.append(teacher)
+            tgt_l.append(best)
             self._step(np.where(use_teacher, teacher, student))
-        return Batch(stack_obs(obs_l), np.concatenate(prefs_l), np.concatenate(act_l))
+        return Batch(
+            stack_obs(obs_l), np.concatenate(prefs_l), np.concatenate(act_l),
+            targets=np.concatenate(tgt_l),
+        )  # fmt: skip
 
     def _ppo_batch(self) -> Batch:
         T, n = self.cfg.rollout_steps, self.cfg.num_envs

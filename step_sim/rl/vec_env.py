@@ -60,10 +60,10 @@ class _EnvGroup:
         return list(self.obs), np.stack(rewards), np.asarray(dones), ends
 
     def teacher(self, prefs, horizon):
-        from step_sim.rl.teacher import teacher_action
+        from step_sim.rl.teacher import teacher_targets
 
         return [
-            teacher_action(env, obs, w, horizon)
+            teacher_targets(env, obs, w, horizon)
             for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
         ]
 

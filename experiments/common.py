@@ -1,0 +1,92 @@
+"""Shared helpers of the experiment scripts: run policies on seeded episodes, format rows.
+
+Every script evaluates shipped checkpoints (``assets/checkpoints``) and the registry
+baselines on the same item streams (episode seeds from ``SeedSequence(seed)``), and
+writes a markdown table beside the paper's numbers under ``experiments/results/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+CHECKPOINTS = ROOT / "assets" / "checkpoints"
+RESULTS = ROOT / "experiments" / "results"
+W_PAPER = (0.95, 0.05)
+
+
+def parser(doc: str, episodes: int = 100) -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=doc.splitlines()[0])
+    p.add_argument("--episodes", type=int, default=episodes, help="episodes per row")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, default=RESULTS)
+    return p
+
+
+def run_step(
+    checkpoint: Path, buffer: int, preference, episodes: int, seed: int, **env
+) -> list[dict]:
+    """Greedy STEP episodes, batched (the env options of the checkpoint's config by default)."""
+    from step_sim.rl.checkpoint import load_network
+    from step_sim.rl.evaluate import evaluate_network
+
+    net, data = load_network(checkpoint)
+    cfg = data["config"]
+    kw = {"buffer_size": buffer, "n_ems": cfg["n_ems"], "faces": tuple(cfg["faces"]), **env}
+    return evaluate_network(net, kw, np.array([preference]), episodes, seed)[0]
+
+
+def run_policy(name: str, buffer: int, preference, episodes: int, seed: int, policy_kwargs=None,
+               **env) -> list[dict]:  # fmt: skip
+    """Episodes of a registry policy (one at a time) on the same seeds as :func:`run_step`."""
+    from step_sim.packing import PackingEnv
+    from step_sim.policies import make_policy
+    from step_sim.rl.evaluate import episode_seeds
+
+    policy = make_policy(name, buffer_size=buffer, **(policy_kwargs or {}))
+    env_obj = PackingEnv(buffer_size=buffer, **env)
+    pref = np.asarray(preference, np.float32)
+    records = []
+    for i, s in enumerate(episode_seeds(seed, episodes)):
+        policy.reset(np.random.default_rng([seed, i]))
+        obs, _ = env_obj.reset(seed=s)
+        while obs["action_mask"].any():
+            obs, _, term, trunc, _ = env_obj.step(policy.act(env_obj, obs, pref))
+            if term or trunc:
+                break
+        records.append(env_obj.record(name, pref.tolist()))
+    return records
+
+
+def summary(records: list[dict]) -> dict:
+    from step_sim.packing.metrics import summarize
+
+    return summarize(records)
+
+
+COLUMNS = ["util_mean", "util_std", "num", "time_mean", "time_std"]
+
+
+def row_values(s: dict, keys=COLUMNS) -> list[str]:
+    return [
+        f"{s[k]:.2f}" if isinstance(s.get(k), int | float) else str(s.get(k, "-")) for k in keys
+    ]
+
+
+def markdown_table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def write(out: Path, name: str, text: str) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / name
+    path.write_text(text)
+    print(text)
+    return path

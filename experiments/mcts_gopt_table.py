@@ -1,0 +1,70 @@
+"""MCTS / GOPT-variant table (paper "Comparison of space and time performance across MCTS,
+GOPT variants, ReorientSpace, and STEP-5")."""
+
+from __future__ import annotations
+
+from common import (
+    CHECKPOINTS,
+    W_PAPER,
+    markdown_table,
+    parser,
+    row_values,
+    run_policy,
+    run_step,
+    summary,
+    write,
+)  # fmt: skip
+
+PAPER = {
+    "GOPT_var1": ["83.01", "6.72", "31.78", "95.59", "19.80"],
+    "ReorientSpace-1": ["84.05", "5.64", "32.26", "96.60", "20.01"],
+    "MCTS-5": ["54.58", "18.55", "13.41", "46.95", "19.21"],
+    "ReorientSpace-5": ["91.26", "3.35", "35.71", "106.71", "20.12"],
+    "STEP-5": ["89.72", "3.21", "34.96", "53.89", "11.68"],
+}
+PRINCIPAL = ("top", "front", "left")
+
+
+def _learned_or_heuristic(ckpt: str, fallback: str, k: int, w, args):
+    path = CHECKPOINTS / ckpt
+    if path.exists():
+        return run_step(path, k, w, args.episodes, args.seed), f"learned `{ckpt}`"
+    recs = run_policy(fallback, k, w, args.episodes, args.seed, faces=PRINCIPAL)
+    return recs, f"heuristic `{fallback}`"
+
+
+def main() -> None:
+    p = parser(__doc__)
+    p.add_argument("--mcts-episodes", type=int, default=20, help="MCTS is slow: fewer episodes")
+    p.add_argument("--simulations", type=int, default=50)
+    args = p.parse_args()
+    rows = [["GOPT_var1 (ours: not built)", "-", "-", "-", "-", "-"],
+            ["GOPT_var1 (paper)", *PAPER["GOPT_var1"]]]  # fmt: skip
+    for label, ckpt, k in (("ReorientSpace-1", "reorient_space.pt", 1),
+                           ("ReorientSpace-5", "reorient_space.pt", 5)):  # fmt: skip
+        recs, src = _learned_or_heuristic(ckpt, "reorient-space", k, (1.0, 0.0), args)
+        rows += [
+            [f"{label} (ours: {src})", *row_values(summary(recs))],
+            [f"{label} (paper)", *PAPER[label]],
+        ]
+    try:
+        recs = run_policy("mcts", 5, W_PAPER, args.mcts_episodes, args.seed,
+                          policy_kwargs={"simulations": args.simulations})  # fmt: skip
+        rows.append([f"MCTS-5 (ours, {args.simulations} sims, {args.mcts_episodes} ep)",
+                     *row_values(summary(recs))])  # fmt: skip
+    except (ImportError, AttributeError) as exc:
+        rows.append([f"MCTS-5 (ours: unavailable: {exc})", "-", "-", "-", "-", "-"])
+    rows.append(["MCTS-5 (paper)", *PAPER["MCTS-5"]])
+    recs = run_step(CHECKPOINTS / "step_k5.pt", 5, W_PAPER, args.episodes, args.seed)
+    rows += [["STEP-5 (ours)", *row_values(summary(recs))], ["STEP-5 (paper)", *PAPER["STEP-5"]]]
+    text = (
+        f"# MCTS / GOPT variants / ReorientSpace / STEP-5, {args.episodes} episodes, seed {args.seed}\n\n"
+        "STEP-5 and MCTS-5 at w = (0.95, 0.05); ReorientSpace at w = (1, 0), three principal faces.\n"
+        "GOPT_var1 (learned joint face + placement network) is not built in this project.\n\n"
+        + markdown_table(["Method", "Uti", "Var", "Num", "Time", "VarTime"], rows)
+    )
+    write(args.out, "mcts_gopt_table.md", text)
+
+
+if __name__ == "__main__":
+    main()

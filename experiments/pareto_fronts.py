@@ -1,0 +1,80 @@
+"""Pareto fronts of STEP at buffer sizes 1, 3, 5 (paper figure "Pareto front"), with
+hypervolumes (reference util 0.70, time 70) and a check against the paper's STEP-k rows."""
+
+from __future__ import annotations
+
+from common import CHECKPOINTS, markdown_table, parser, write
+
+# paper, buffer-generalization table, w = (0.95, 0.05): (util %, time)
+PAPER = {1: (81.76, 53.84), 3: (87.45, 54.89), 5: (89.72, 53.89)}
+
+
+def main() -> None:
+    p = parser(__doc__, episodes=100)
+    p.add_argument("--points", type=int, default=21)
+    p.add_argument("--checkpoint", default=str(CHECKPOINTS / "step_k5.pt"))
+    p.add_argument("--buffers", default="1,3,5")
+    args = p.parse_args()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from step_sim.rl.sweep import pareto_sweep
+
+    rows, fig = [], plt.figure(figsize=(6, 4.5))
+    ax = fig.gca()
+    for k in [int(b) for b in args.buffers.split(",")]:
+        out = args.out / f"pareto_k{k}"
+        res = pareto_sweep(
+            args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed
+        )
+        import csv
+
+        pts = list(csv.DictReader(open(out / "pareto.csv")))
+        u = np.array([float(r["util_mean"]) for r in pts])
+        t = np.array([float(r["time_mean"]) for r in pts])
+        front = np.array([r["pareto"] == "1" for r in pts])
+        line = ax.plot(t[front][np.argsort(t[front])], u[front][np.argsort(t[front])], "-o", ms=3,
+                       label=f"STEP-{k} (HV {res['hypervolume']:.3f})")[0]  # fmt: skip
+        pu, pt = PAPER.get(k, (None, None))
+        if pu is not None:
+            ax.plot([pt], [pu], "x", ms=9, color=line.get_color())
+            dom = bool(((u >= pu) & (t <= pt)).any())
+        else:
+            dom = "-"
+        i95 = int(np.argmin(np.abs(np.array([float(r["w_space"]) for r in pts]) - 0.95)))
+        rows.append([f"STEP-{k}", f"{res['hypervolume']:.4f}", f"{u[i95]:.2f}", f"{t[i95]:.2f}",
+                     f"{pu} / {pt}" if pu else "-", dom, int(front.sum())])  # fmt: skip
+    ax.set_xlabel("operational time (assigned cost units)")
+    ax.set_ylabel("space utilization (%)")
+    ax.set_title("STEP Pareto fronts (x = paper STEP-k at w=(0.95,0.05))")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    args.out.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.out / "pareto_fronts.png", dpi=130)
+    text = (
+        f"# Pareto fronts ({args.points} preferences, {args.episodes} episodes each, seed {args.seed})\n\n"
+        "Hypervolume: reference point util 0.70 (fraction), time 70; util maximized, time minimized.\n"
+        "'w=0.95 row' is the sweep point nearest w = (0.95, 0.05). 'dominates paper' = some point of\n"
+        "the sweep has util >= and time <= the paper's STEP-k row.\n\n"
+        + markdown_table(
+            [
+                "policy",
+                "hypervolume",
+                "util @w=.95",
+                "time @w=.95",
+                "paper util / time",
+                "dominates paper",
+                "front points",
+            ],
+            rows,
+        )  # fmt: skip
+        + "\n![fronts](pareto_fronts.png)\n"
+    )
+    write(args.out, "pareto_fronts.md", text)
+
+
+if __name__ == "__main__":
+    main()
