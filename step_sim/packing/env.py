@@ -24,84 +24,22 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+__all__ = ["EnvConfig", "PackingEnv", "Placement"]
+
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
 from step_sim.errors import ConfigError, InvalidActionError, unknown_name
 from step_sim.packing.bin import BinState
-from step_sim.packing.costs import CostModel, make_cost_model
+from step_sim.packing.costs import make_cost_model
+from step_sim.packing.env_types import EnvConfig, MaskedDiscrete, Placement
 from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits
 from step_sim.packing.placement import HeuristicPlacement, Proposal, make_placement
-from step_sim.packing.records import RECORD_SCHEMA  # noqa: E402
+from step_sim.packing.records import RECORD_SCHEMA
 
 _NONE = np.iinfo(np.int64).max
-
-
-@dataclass
-class EnvConfig:
-    """Configuration of :class:`PackingEnv`."""
-
-    bin_size: tuple[int, int, int] = (10, 10, 10)
-    """Bin (L, W, H) in grid cells."""
-    buffer_size: int = 5
-    """k: how many items are selectable at once."""
-    n_ems: int = 80
-    """EMS rows in the observation (extra EMS are dropped, missing ones zero padded)."""
-    cost_model: str | CostModel = "assigned"
-    """'assigned', 'table:<path>', a '.json' path, or a cost model object."""
-    placement: str = "heuristic"
-    """Placement module name."""
-    item_low: int = 1
-    """Smallest item dim."""
-    item_high: int | None = None
-    """Largest item dim (None: 5, or 6 with variable_share)."""
-    variable_share: float | None = None
-    """Share of 'variable' items for the variability study; None: plain uniform dims."""
-    faces: tuple[str, ...] = FACES
-    """Faces the robot may grasp; the others are always masked."""
-    max_steps: int | None = None
-    """Truncation guard (None: the bin volume, which no episode can exceed)."""
-
-
-@dataclass(frozen=True)
-class Placement:
-    """One executed pick-and-place."""
-
-    item: int
-    face: str
-    rotated: bool
-    position: tuple[int, int, int]
-    size: tuple[int, int, int]
-    time_cost: float
-
-    def to_json(self) -> dict:
-        return {
-            "item": self.item,
-            "face": self.face,
-            "rotated": self.rotated,
-            "position": list(self.position),
-            "size": list(self.size),
-            "time_cost": self.time_cost,
-        }
-
-
-class _MaskedDiscrete(spaces.Discrete):
-    """Discrete whose unmasked ``sample()`` draws among the env's valid actions."""
-
-    def __init__(self, n: int, env: PackingEnv) -> None:
-        super().__init__(n)
-        self._env = env
-
-    def sample(self, mask=None, probability=None):
-        if mask is None and probability is None and self._env._mask is not None:
-            if self._env._mask.any():
-                mask = self._env._mask.astype(np.int8)
-        return super().sample(mask=mask, probability=probability)
-
-    def __deepcopy__(self, memo):
-        return spaces.Discrete(self.n, start=self.start)
 
 
 @dataclass
@@ -165,7 +103,7 @@ class PackingEnv(gymnasium.Env):
             }
         )
         self._mask: np.ndarray | None = None
-        self.action_space = _MaskedDiscrete(n, self)
+        self.action_space = MaskedDiscrete(n, self)
         self.reward_space = spaces.Box(
             np.array([0.0, -np.inf], np.float32), np.array([1.0, 0.0], np.float32), (2,), np.float32
         )
