@@ -24,8 +24,6 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-__all__ = ["EnvConfig", "PackingEnv", "Placement"]
-
 import gymnasium
 import numpy as np
 from gymnasium import spaces
@@ -38,6 +36,8 @@ from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits
 from step_sim.packing.placement import HeuristicPlacement, Proposal, make_placement
 from step_sim.packing.records import RECORD_SCHEMA
+
+__all__ = ["EnvConfig", "PackingEnv", "Placement"]
 
 _NONE = np.iinfo(np.int64).max
 
