@@ -143,6 +143,8 @@ def truncate_record(rec: dict, n: int) -> dict:
 
     rec = dict(rec)
     rec["placements"] = rec["placements"][:n]
+    if "items" in rec:  # a k-buffer that placed n items has seen at most k + n of them
+        rec["items"] = rec["items"][: int(rec.get("buffer_size", 0)) + len(rec["placements"])]
     b = BinState(tuple(rec["bin_size"]))
     for p in rec["placements"]:
         b.place(tuple(p["size"]), tuple(p["position"]))
@@ -179,7 +181,9 @@ def physics_metrics(rec: dict) -> dict:
 
 
 class _Video:
-    def __init__(self, path: Path, cell, physics, fps: int = 20, size=(640, 480)):
+    # software EGL renders ~0.4 s per 480x360 frame on these CPUs: 10 fps keeps an
+    # episode's video at ~4 s of rendering per simulated second
+    def __init__(self, path: Path, cell, physics, fps: int = 10, size=(480, 360)):
         from step_sim.sim.render import VideoWriter, render_frame
 
         self._render, self._physics = render_frame, physics

@@ -1,0 +1,63 @@
+"""`step-sim demo --out DIR`: one short headless physics episode with the shipped policy.
+
+Uses the learned ``step`` policy with ``assets/checkpoints/step_k5.pt`` when that file
+exists and loads, else the ``reorient-time`` baseline (and says so). The grid decisions
+use the physics-calibrated cost table ``assets/costs/measured.json`` when shipped. The
+arm executes the first ``--items`` placements in the MuJoCo cell; an mp4 and the
+record + metrics JSON are written to DIR.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+CHECKPOINT = ROOT / "assets" / "checkpoints" / "step_k5.pt"
+TABLE = ROOT / "assets" / "costs" / "measured.json"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("demo", help="short headless physics episode with the shipped policy")
+    p.add_argument("--out", type=Path, default=Path("out/demo"))
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--items", type=int, default=3, help="placements executed in physics")
+    p.add_argument("--task", default="pack_buffer3")
+    p.add_argument("--no-video", action="store_true", help="skip the mp4 (faster)")
+    p.set_defaults(func=run)
+
+
+def choose_policy() -> tuple[str, str | None, str]:
+    """(policy name, checkpoint, note) for the demo."""
+    if CHECKPOINT.is_file():
+        try:
+            from step_sim.policies import make_policy
+
+            make_policy("step", buffer_size=3, checkpoint=str(CHECKPOINT))
+            return "step", str(CHECKPOINT), f"policy: step ({CHECKPOINT.name})"
+        except Exception as exc:  # noqa: BLE001 - any load failure -> documented fallback
+            return "reorient-time", None, f"policy: reorient-time (step checkpoint failed: {exc})"
+    return "reorient-time", None, f"policy: reorient-time ({CHECKPOINT} not found)"
+
+
+def run(args: argparse.Namespace) -> int:
+    from step_sim.bridge import run_physics_episode
+
+    policy, checkpoint, note = choose_policy()
+    cost = str(TABLE) if TABLE.is_file() else "assigned"
+    print(f"demo: {note}; planning costs: {cost}; {args.items} items in {args.task}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ep = argparse.Namespace(
+        policy=policy,
+        buffer=None,
+        seed=args.seed,
+        out=out,
+        task=args.task,
+        video=None if args.no_video else out / "demo.mp4",
+        preference=[0.5, 0.5],
+        checkpoint=checkpoint,
+        cost_model=cost,
+        max_items=args.items,
+    )
+    return run_physics_episode(ep)

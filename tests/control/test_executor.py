@@ -1,0 +1,66 @@
+"""Physics tests of the executor on the sim layer's cell (pack_buffer1: one box)."""
+
+import numpy as np
+import pytest
+
+from step_sim import sim
+from step_sim.bridge import placement_target
+from step_sim.control.executor import Executor, ExecutorConfig, PlaceTarget
+from step_sim.control.grasp import place_rotation
+from step_sim.control.physics_cell import task_cell
+
+# pinned seal model so these tests do not move when the cell's default is re-tuned
+SEAL = sim.SealModel(smooth=1.0, taped=0.35, labeled=0.2)
+
+
+def run_action(dims, face, category, level, position=(2, 3, 0), config=None):
+    spec = sim.BoxSpec(0, dims, dict.fromkeys(sim.FACES, category))
+    env = sim.load("pack_buffer1", 0, specs=[spec], seal=SEAL)
+    env.reset()
+    cell = task_cell(env)
+    size = (np.abs(place_rotation(face)) @ np.array(dims, float)).astype(int).tolist()
+    p = {"face": face, "rotated": False, "position": list(position), "size": size}
+    centre, R, wall = placement_target(env.task, p, dims)
+    ex = Executor(cell, config)
+    m = ex.execute(0, 7, face, PlaceTarget(centre, R, wall), start_level=level)
+    return m, ex, cell
+
+
+def test_smooth_box_at_slow_level_transfers_without_failure():
+    m, ex, cell = run_action((3, 2, 2), "top", 0, level=3)
+    assert m.status == "placed", (m, ex.failures)
+    assert m.retries == 0 and m.retry_s == 0.0
+    assert m.settle_mm < 20.0 and m.tilt_deg < 5.0
+    assert 0 < m.transport_s < m.total_s
+    assert m.reorient_s == 0.0
+    rec = m.to_record()
+    assert rec["item"] == 7 and rec["status"] == "placed"
+
+
+def test_measured_time_decreases_with_speed_level_without_failures():
+    times = []
+    for level in (4, 2, 0):
+        m, ex, _ = run_action((2, 2, 2), "top", 0, level=level)
+        assert m.status == "placed" and m.retries == 0, (level, ex.failures)
+        times.append(m.total_s)
+    assert times[0] > times[1] > times[2], times
+
+
+@pytest.mark.slow
+def test_weak_seal_fails_at_fastest_level_and_retry_succeeds():
+    # 4x4x4 cells (6.3 kg), labeled top: holds in a gentle lift, not at 30 m/s^2
+    m, ex, _ = run_action((4, 4, 4), "top", 2, level=0, config=ExecutorConfig(retry_limit=4))
+    assert m.retries >= 1, m
+    assert any("suction lost" in f for f in ex.failures), ex.failures
+    assert m.status.startswith("placed"), (m, ex.failures)
+    assert m.retry_s > 0 and m.total_s > m.transport_s + m.retry_s - 1e-6
+
+
+@pytest.mark.slow
+def test_side_face_is_reoriented_face_up():
+    m, ex, cell = run_action((3, 2, 3), "front", 0, level=2)
+    assert m.status.startswith("placed"), (m, ex.failures)
+    assert m.reorient_s > 0
+    _, R = cell.box_pose(0)
+    # the grasped face (front, item -y) now points up
+    assert (R @ np.array([0, -1.0, 0]))[2] > 0.95

@@ -1,0 +1,77 @@
+import argparse
+
+import numpy as np
+import pytest
+
+from step_sim import sim
+from step_sim.bridge import placement_target, run_physics_episode, truncate_record
+from step_sim.errors import SimulationError
+from step_sim.packing import load_records, validate_record
+
+
+@pytest.fixture(scope="module")
+def task():
+    spec = sim.BoxSpec(0, (3, 2, 1), dict.fromkeys(sim.FACES, 0))
+    env = sim.load("pack_buffer1", 0, specs=[spec])
+    env.reset()
+    return env.task
+
+
+@pytest.mark.parametrize(
+    "face, rotated, size",
+    [("top", False, [3, 2, 1]), ("front", True, [1, 3, 2]), ("left", False, [2, 1, 3])],
+)
+def test_grid_to_world_pose(task, face, rotated, size):
+    centre, R, wall = placement_target(
+        task, {"face": face, "rotated": rotated, "position": [1, 2, 0], "size": size}, (3, 2, 1)
+    )
+    # world extents of the rotated box = grid size in cells
+    np.testing.assert_allclose(np.abs(R) @ [3, 2, 1], size)
+    lo = task.bin.cell_to_world(1, 2, 0)
+    np.testing.assert_allclose(centre, lo + np.array(size) * task.bin.cell_m / 2)
+    assert wall > centre[2]
+
+
+def test_size_mismatch_raises(task):
+    with pytest.raises(SimulationError, match="does not match"):
+        placement_target(
+            task,
+            {"face": "top", "rotated": False, "position": [0, 0, 0], "size": [2, 3, 1]},
+            (3, 2, 1),
+        )
+
+
+def test_short_physics_episode_passes_validator(tmp_path):
+    args = argparse.Namespace(
+        policy="top-face-space",
+        buffer=3,
+        seed=3,
+        out=tmp_path,
+        task="pack_buffer3",
+        video=None,
+        preference=[0.5, 0.5],
+        checkpoint=None,
+        cost_model="assigned",
+        max_items=1,
+    )
+    assert run_physics_episode(args) == 0
+    (path,) = tmp_path.glob("*-sim.json")
+    (rec,) = load_records(path)
+    validate_record(rec)
+    acts = rec["sim"]["actions"]
+    assert len(acts) == len(rec["placements"]) == 1
+    assert rec["placements"][0]["time_cost"] == pytest.approx(acts[0]["total_s"], abs=1e-3)
+    assert rec["total_time"] == pytest.approx(sum(p["time_cost"] for p in rec["placements"]))
+    assert rec["cost_model"]["name"] == "measured"
+
+
+def test_truncate_record_recomputes_totals():
+    rec = {
+        "bin_size": [10, 10, 10],
+        "placements": [
+            {"size": [2, 2, 2], "position": [0, 0, 0], "time_cost": 1.0},
+            {"size": [2, 2, 2], "position": [2, 0, 0], "time_cost": 2.0},
+        ],
+    }
+    out = truncate_record(rec, 1)
+    assert out["total_time"] == 1.0 and out["utilization"] == pytest.approx(8 / 1000)
