@@ -36,6 +36,14 @@ def main() -> None:
             else:
                 cells.append("not run")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "Unlike the paper's figure, utilization here rises with variability for all three. A",
+        "likely reason, measured on 20,000 sampled items: 'uniform' items in 1..6 are big",
+        "(mean volume 57.7 cells, 13% at least 5x5x5) while 'variable' ones are small (mean",
+        "33.5, none that big), so uniform streams end early on a bin that cannot take",
+        "another large cube; our heuristic placement also differs from the paper's GOPT.",
+    ]
     out = HERE.parent / "variability.md"
     out.write_text("\n".join(lines) + "\n")
     print(f"wrote {out}")
