@@ -73,7 +73,7 @@ def _suction(quick: bool) -> dict:
     from step_sim.sim.suction_rig import detach_acceleration
 
     seal = SealModel()
-    sizes = [(4, 4, 4)] if quick else [(2, 2, 2), (4, 4, 4), (5, 5, 5)]
+    sizes = [(3, 3, 3)] if quick else [(2, 2, 2), (3, 3, 3), (3, 3, 4), (4, 4, 4), (5, 5, 5)]
     out = {}
     for cat, name in enumerate(("smooth", "taped", "labeled")):
         row = {

@@ -46,15 +46,26 @@ bellows lip is compliant); otherwise over half the lip hangs off the face and it
 
 @dataclass(frozen=True)
 class SealModel:
-    """Fraction of the ideal cup force a seal achieves on each surface category."""
+    """Fraction of the ideal cup force a seal achieves on each surface category.
+
+    Tuned against the motion layer's executor and speed ladder (step_sim.control): for a
+    3 x 3 x 4-cell box (3.5 kg, about the 70th percentile of the default stream's masses),
+    top-face picks at retry_limit 0 measured (21:50 UTC): smooth placed at every level;
+    taped lost at levels 0-2 (peak box acceleration 4.4-5.6 m/s^2) and placed at 3-4;
+    labeled lost at levels 0-3 and placed only at level 4 (1.6 m/s^2) -- the paper's order
+    (smooth 3 s, taped/plastic 6 s, labeled 10 s). The force is fixed, so lighter boxes
+    hold at faster levels and heavier ones need slower levels or a smooth face: with six
+    cups a labeled face lifts at most 45 N / (g + a), i.e. ~4 kg.
+    """
 
     smooth: float = 1.0
     """Category 0, plain cardboard: the vacuum seals (small leaks through board are
     covered by the ejector)."""
-    taped: float = 0.35
-    """Category 1, tape / plastic film: the film lifts and wrinkles under the lip and leaks."""
-    labeled: float = 0.2
-    """Category 2, paper label: the label peels off the board and breaks the seal."""
+    taped: float = 0.115
+    """Category 1, tape / plastic film: the film lifts and wrinkles under the lip and
+    leaks; the vacuum under the cup collapses to about a tenth."""
+    labeled: float = 0.10
+    """Category 2, paper label: the label peels from the board under the lip and leaks."""
 
     def __post_init__(self) -> None:
         for name in ("smooth", "taped", "labeled"):

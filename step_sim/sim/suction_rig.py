@@ -21,6 +21,8 @@ from step_sim.sim.boxes import Box, BoxSpec
 from step_sim.sim.gripper import SealModel, SuctionGripper
 
 G = 9.81
+QUASI_STATIC = 0.2
+"""Lift acceleration (m/s^2) used as 'holds its own weight'."""
 
 # quaternion turning the box so that `face` points up (+z), item frame -> world
 _FACE_UP = {
@@ -80,7 +82,12 @@ def lift_test(
     burst_s: float = 0.3,
     seal: SealModel | None = None,
 ) -> RigResult:
-    """Grasp `face` of a box and lift it at `accel` (m/s^2, on top of gravity)."""
+    """Grasp `face` of a box and lift it at `accel` (m/s^2, on top of gravity); accel must
+    be positive (a lift at 0 would never leave the floor)."""
+    if accel <= 0:
+        from step_sim.errors import ConfigError
+
+        raise ConfigError(f"lift acceleration must be positive, got {accel}")
     rig = _Rig(spec, face, seal or SealModel())
     physics = mjcf.Physics.from_mjcf_model(rig.mjcf_model)
     box, grip = rig.box, rig.gripper
@@ -122,13 +129,13 @@ def detach_acceleration(
     tol: float = 0.25,
     burst_s: float = 0.3,
 ) -> float:
-    """Smallest lift acceleration (m/s^2) that drops the box; 0 if it is never held;
-    `hi` if it is still held at `hi`."""
-    if not lift_test(spec, face, 0.0, burst_s, seal).held:
+    """Smallest lift acceleration (m/s^2) that drops the box; 0 if even a quasi-static
+    lift (QUASI_STATIC m/s^2) drops it; `hi` if it is still held at `hi`."""
+    if not lift_test(spec, face, QUASI_STATIC, burst_s, seal).held:
         return 0.0
     if lift_test(spec, face, hi, burst_s, seal).held:
         return hi
-    lo = 0.0
+    lo = QUASI_STATIC
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
         if lift_test(spec, face, mid, burst_s, seal).held:

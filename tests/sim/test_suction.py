@@ -10,7 +10,7 @@ from step_sim.sim.reach import solve_down
 from step_sim.sim.suction_rig import detach_acceleration, lift_test
 
 
-def box(cat: int, dims=(4, 4, 4)) -> BoxSpec:
+def box(cat: int, dims=(3, 3, 3)) -> BoxSpec:
     return BoxSpec(0, dims, dict.fromkeys(FACES, cat))
 
 
@@ -28,23 +28,29 @@ def test_labeled_box_lifted_violently_detaches() -> None:
 
 
 def test_detach_acceleration_ordered_by_surface() -> None:
-    a = [detach_acceleration(box(c), "top", tol=1.0) for c in (0, 1, 2)]
+    a = [detach_acceleration(box(c), "top", tol=0.5) for c in (0, 1, 2)]
     assert a[0] > a[1] > a[2] > 0.0, a
 
 
+def test_heavy_box_on_a_label_cannot_be_lifted() -> None:
+    # 6.3 kg: 62 N of weight against 6 x 7.5 N of labeled seal -- physics, not a rule
+    assert lift_test(box(0, (4, 4, 4)), "top", 0.5).held
+    assert not lift_test(box(2, (4, 4, 4)), "top", 0.5).held
+
+
 def test_small_face_gets_fewer_cups() -> None:
-    assert lift_test(box(0, (1, 1, 1)), "top", 0.0).cups_in_contact == 2
-    assert lift_test(box(0, (3, 3, 3)), "top", 0.0).cups_in_contact == 6
+    assert lift_test(box(0, (1, 1, 1)), "top", 0.5).cups_in_contact == 2
+    assert lift_test(box(0, (3, 3, 3)), "top", 0.5).cups_in_contact == 6
     # a tall thin box: its 1 x 3-cell front face only fits the middle cup column
     thin = box(0, (1, 1, 3))
-    assert lift_test(thin, "front", 0.0).cups_in_contact == 2
+    assert lift_test(thin, "front", 0.5).cups_in_contact == 2
     # the grip force is what the sealed cups pull: two cups give a third of six
-    two = lift_test(box(0, (1, 1, 1)), "top", 0.0)
+    two = lift_test(box(0, (1, 1, 1)), "top", 0.5)
     assert two.held and two.cups_in_contact == 2
 
 
 def test_side_face_category_is_read_from_the_contact() -> None:
-    spec = BoxSpec(0, (4, 4, 4), {"top": 0, "front": 2, "back": 0, "left": 0, "right": 0})
+    spec = BoxSpec(0, (3, 3, 3), {"top": 0, "front": 2, "back": 0, "left": 0, "right": 0})
     # same box, same lift: the labeled front face drops, the smooth top holds
     assert lift_test(spec, "top", 10.0).held
     assert not lift_test(spec, "front", 10.0).held
