@@ -30,9 +30,10 @@ _BAD_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mj
 PARK_ORIGIN = np.array([-3.5, 2.0, 25.0])
 """First parking spot (world, m): 25 m up behind the cell, outside every camera view
 (parked boxes sleep from the start, so they hang there until fed)."""
-BELT_RUN_S = 1.0
+BELT_RUN_S = 0.4
 """After a feed the belt runs this long (s): FEED_GAP at belt speed takes 0.08 s, the rest
-lets boxes settle on their stops; then the belt stops so the buffer can fall asleep."""
+presses the box onto its stop; then the belt stops, so tall boxes that rocked against the
+stop settle upright and the buffer falls asleep (a running belt keeps them leaning)."""
 PARK_PITCH = 0.5
 """Spacing of parked boxes (m); boxes are at most 0.40 m."""
 
@@ -199,7 +200,8 @@ class PackingTask(composer.Task):
         pos = (self.conveyor.rest_position if settled else self.conveyor.feed_position)(slot, size)
         self.teleport_box(physics, i, pos, BOX_QUAT)
         self.slots[slot] = i
-        self._belt_until = physics.data.time + BELT_RUN_S
+        if not settled:  # a box put down at its rest pose needs no belt
+            self._belt_until = physics.data.time + BELT_RUN_S
 
     def _feed_next(self, physics, slot: int, settled: bool = False) -> None:
         if self._next_feed < len(self.boxes):

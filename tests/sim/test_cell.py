@@ -26,6 +26,11 @@ def test_registered_scene_compiles_and_steps_without_warnings(name: str) -> None
     task.step(physics, 500)  # 1 s
     assert _warnings(physics) == {}
     assert task.slots == list(range(task.k))
+    # shift the queue once: fed boxes ride the belt onto their stops and come to rest
+    task.park_box(physics, task.slots[0])
+    task.advance(physics, 0)
+    task.step(physics, 1000)
+    assert _warnings(physics) == {}
     # conveyor boxes rest against their stops, top face up
     for slot, i in enumerate(task.slots):
         pos, quat = task.boxes[i].get_pose(physics)
@@ -34,7 +39,7 @@ def test_registered_scene_compiles_and_steps_without_warnings(name: str) -> None
             slot, sim.conveyor.size_in_world(task.boxes[i].spec.size_m)
         )
         assert np.linalg.norm(pos - rest) < 0.005
-        np.testing.assert_allclose(np.abs(quat), np.abs(sim.BOX_QUAT), atol=5e-3)  # < 0.6 deg tilt
+        np.testing.assert_allclose(np.abs(quat), np.abs(sim.BOX_QUAT), atol=3e-3)  # < 0.35 deg tilt
 
 
 def test_unknown_task_lists_registered() -> None:
