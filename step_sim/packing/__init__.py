@@ -37,7 +37,11 @@ from step_sim.packing.records import RECORD_SCHEMA, load_records, validate_recor
 
 ENV_ID = "step_sim/Packing-v0"
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(ENV_ID, entry_point="step_sim.packing.env:PackingEnv")
+    # the passive checker would warn on every make() that the (vector) reward is not a
+    # float, as for any mo-gymnasium env; tests run gymnasium's full check_env instead
+    gymnasium.register(
+        ENV_ID, entry_point="step_sim.packing.env:PackingEnv", disable_env_checker=True
+    )
 
 __all__ = [
     "ENV_ID",

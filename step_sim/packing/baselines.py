@@ -30,13 +30,14 @@ from step_sim.packing.faces import FACES, N_FACES, PRINCIPAL_FACES
 
 def space_score(env, action: int) -> tuple:
     """Space score of a valid action (see module docstring); lower is better."""
-    p = env.proposal(action)
+    p = env.unwrapped.proposal(action)
     sx, sy, sz = p.size
     return (p.key, -(sx * sy), sz, action)
 
 
 def _space_order(env, valid: np.ndarray) -> np.ndarray:
     """``valid`` sorted by :func:`space_score`, vectorized."""
+    env = env.unwrapped  # gymnasium wrappers hide the env's arrays
     rows = env._rows[valid]
     keys = env._keys[valid]
     area = rows[:, 0] * rows[:, 1]
@@ -109,5 +110,5 @@ class ReorientTimePolicy(_ScorePolicy):
 
     def act(self, env, obs: dict, preference=None) -> int:
         valid = _space_order(env, _valid(obs, self.faces))
-        costs = env._costs[valid]
+        costs = env.unwrapped._costs[valid]
         return int(valid[np.flatnonzero(costs == costs.min())[0]])

@@ -55,6 +55,7 @@ class MCTSPolicy:
         self.rng = rng
 
     def act(self, env, obs: dict, preference=None) -> int:
+        env = env.unwrapped  # search needs the env itself, not a gymnasium wrapper
         w = np.array([0.5, 0.5] if preference is None else preference, dtype=float)
         valid = np.flatnonzero(np.asarray(obs["action_mask"])).tolist()
         if not valid:

@@ -111,3 +111,20 @@ def test_summarize_and_row():
     assert s["num"] == len(rec["placements"])
     assert s["top_pct"] + s["front_pct"] + s["back_pct"] + s["left_right_pct"] == pytest.approx(100)
     assert table_row("RS-1", s).startswith("| RS-1 | ")
+
+
+@pytest.mark.parametrize(
+    "name", ["random", "top-face-space", "reorient-space", "reorient-time", "mcts"]
+)
+def test_policies_work_through_gymnasium_make(name):
+    import gymnasium
+
+    from step_sim.packing import ENV_ID
+
+    pol = make_policy(name, simulations=3)
+    env = gymnasium.make(ENV_ID, buffer_size=2, faces=pol.faces)
+    obs, _ = env.reset(seed=0)
+    pol.reset(np.random.default_rng(0))
+    for _ in range(3):
+        obs, *_ = env.step(pol.act(env, obs, np.array([0.5, 0.5])))
+    validate_record(env.unwrapped.record(name, [0.5, 0.5]))
