@@ -43,24 +43,16 @@ def run_step(
 
 def run_policy(name: str, buffer: int, preference, episodes: int, seed: int, policy_kwargs=None,
                **env) -> list[dict]:  # fmt: skip
-    """Episodes of a registry policy (one at a time) on the same seeds as :func:`run_step`."""
+    """Episodes of a registry policy, seeded exactly as `step-sim evaluate` seeds them."""
+    from step_sim.commands._packing_args import episode_seeds, run_episode
     from step_sim.packing import PackingEnv
     from step_sim.policies import make_policy
-    from step_sim.rl.evaluate import episode_seeds
 
     policy = make_policy(name, buffer_size=buffer, **(policy_kwargs or {}))
     env_obj = PackingEnv(buffer_size=buffer, **env)
-    pref = np.asarray(preference, np.float32)
-    records = []
-    for i, s in enumerate(episode_seeds(seed, episodes)):
-        policy.reset(np.random.default_rng([seed, i]))
-        obs, _ = env_obj.reset(seed=s)
-        while obs["action_mask"].any():
-            obs, _, term, trunc, _ = env_obj.step(policy.act(env_obj, obs, pref))
-            if term or trunc:
-                break
-        records.append(env_obj.record(name, pref.tolist()))
-    return records
+    return [
+        run_episode(env_obj, policy, s, rng, preference) for s, rng in episode_seeds(seed, episodes)
+    ]
 
 
 def summary(records: list[dict]) -> dict:

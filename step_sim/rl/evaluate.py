@@ -11,9 +11,14 @@ from step_sim.rl.features import obs_to_tensors, stack_obs
 
 
 def episode_seeds(seed: int, episodes: int) -> list[int]:
-    """Item-stream seed of each evaluation episode (shared by every preference: common
-    random numbers make the sweep's points comparable)."""
-    return [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(episodes)]
+    """Item-stream seed of each evaluation episode, derived exactly as `step-sim evaluate`
+    does (step_sim.commands._packing_args.episode_seeds), so both see the same items.
+    Shared by every preference: common random numbers make the sweep's points comparable."""
+    out = []
+    for child in np.random.SeedSequence(seed).spawn(episodes):
+        env_child, _ = child.spawn(2)
+        out.append(int(env_child.generate_state(1)[0] >> 1))
+    return out
 
 
 @torch.no_grad()

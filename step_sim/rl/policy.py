@@ -31,11 +31,17 @@ class StepPolicy:
         greedy: bool = True,
         **_: object,
     ):
+        if device == "cpu":
+            # batch-1 inference is op-overhead bound: a second thread gains nothing and,
+            # on a loaded 2-core machine, oversubscription made it ~10x slower (measured)
+            torch.set_num_threads(1)
         self.checkpoint = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
         self.net, data = load_network(self.checkpoint)
         self.device = torch.device(device)
         self.net.to(self.device)
         self.config = data["config"]
+        self.faces = tuple(self.config["faces"])  # the env is built with the trained faces
+        self.n_ems = int(self.config["n_ems"])
         self.greedy = greedy
         self.rng = np.random.default_rng(0)
 
@@ -44,6 +50,8 @@ class StepPolicy:
 
     @torch.no_grad()
     def logits(self, obs: dict, preference: np.ndarray) -> np.ndarray:
+        # EMS rows are sorted (z, y, x): keep the lowest n_ems, as in training
+        obs = {**obs, "ems": obs["ems"][: self.n_ems], "ems_mask": obs["ems_mask"][: self.n_ems]}
         batch = single_obs_to_tensors(obs, preference)
         logits, _ = self.net({k: v.to(self.device) for k, v in batch.items()})
         return logits[0].cpu().numpy()

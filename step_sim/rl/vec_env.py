@@ -80,7 +80,10 @@ def _worker(conn, env_kwargs, n):
     torch.set_num_threads(1)
     group = _EnvGroup(env_kwargs, n)
     while True:
-        cmd, payload = conn.recv()
+        try:
+            cmd, payload = conn.recv()
+        except (EOFError, OSError):  # parent gone: exit instead of lingering
+            return
         if cmd == "close":
             conn.close()
             return
