@@ -32,6 +32,9 @@ def _decisions_per_s(net, obs: list[dict], batch: int, seconds: float) -> float:
 
     pref = np.tile(np.array([[0.95, 0.05]], np.float32), (batch, 1))
     chunks = [stack_obs(obs[i : i + batch]) for i in range(0, len(obs) - batch + 1, batch)]
+    with torch.no_grad():  # warm-up: the first calls pay one-time dispatch/allocation costs
+        for c in chunks[:20]:
+            net(obs_to_tensors(c, pref))
     n, t0 = 0, time.perf_counter()
     with torch.no_grad():
         while time.perf_counter() - t0 < seconds:
@@ -72,7 +75,15 @@ def run(args) -> dict:
     seed = int(getattr(args, "seed", 0))
     seconds = 0.5 if quick else 3.0
     obs = _env_obs(128, 5, 30, seed)
-    result: dict = {"torch_threads": 1, "buffer_size": 5, "preference": [0.95, 0.05]}
+    import os
+
+    result: dict = {
+        "torch_threads": 1,
+        "buffer_size": 5,
+        "preference": [0.95, 0.05],
+        "cpu_count": os.cpu_count(),
+        "load_avg_1min_at_start": round(os.getloadavg()[0], 2),  # shared machine: context
+    }
     for name in ("step-cpu", "paper"):
         cfg = get_config(name)
         torch.manual_seed(seed)

@@ -134,8 +134,10 @@ def _tiny() -> TrainConfig:
 
 
 def _baseline(faces: tuple[str, ...], w: tuple[float, float], k: int) -> TrainConfig:
+    """Same network and recipe at a fixed preference; BC only (CPU budget), fewer updates."""
     cfg = _step_cpu()
     cfg.faces, cfg.fixed_preference, cfg.buffer_size = faces, w, k
+    cfg.bc_updates, cfg.ppo_updates, cfg.workers = 150, 0, 1
     return cfg
 
 
