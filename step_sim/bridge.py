@@ -100,6 +100,11 @@ def run_physics_episode(args: argparse.Namespace) -> int:
             centre, R, wall_top = placement_target(task, p, dims[int(p["item"])])
             m = executor.execute(box, int(p["item"]), p["face"], PlaceTarget(centre, R, wall_top))
             actions.append(m)
+            if m.status.startswith("failed"):
+                # keep the cell consistent for the next actions: the unplaced box leaves the
+                # cell (it stays in the record, with its reason and last offset)
+                task.park_box(physics, box)
+                m.status += " (box removed from the cell)"
             task.advance(physics, slot)
             print(
                 f"item {p['item']:3d} {p['face']:5s} -> {m.status}: total {m.total_s:.2f} s, "

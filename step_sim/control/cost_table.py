@@ -3,8 +3,9 @@
 A trial is one executed action: ``{"face", "category", "level", "total_s", "retries",
 "placed", ...}`` where ``level`` is the speed level the attempt *started* at (the
 executor steps down the ladder after each failure). Per face and surface category the
-table keeps the starting level whose mean time, retries included, is lowest, and under
-``"levels"`` the figures of every level tried, so a reader can see the trade-off.
+table keeps the starting level that places the box most often and, among those, has the
+lowest mean time (retries included); under ``"levels"`` are the figures of every level
+tried, so a reader can see the trade-off.
 """
 
 from __future__ import annotations
@@ -23,16 +24,26 @@ CATEGORIES = ("0", "1", "2")
 
 
 def _stats(trials: list[dict]) -> dict:
-    t = np.array([tr["total_s"] for tr in trials], dtype=float)
+    """Figures of one (face, category, starting level) group.
+
+    ``mean``/``std`` are over the trials that ended placed (retries included): the time
+    this action takes when the cell can do it. A face the cell could not do in any trial
+    keeps the time those trials burned (``placed_rate`` 0 says so); nothing is invented.
+    """
+    placed = [tr for tr in trials if tr["placed"]]
+    basis = placed or trials
+    t = np.array([tr["total_s"] for tr in basis], dtype=float)
     r = np.array([tr["retries"] for tr in trials], dtype=float)
+    every = np.array([tr["total_s"] for tr in trials], dtype=float)
     return {
         "mean": round(float(t.mean()), 4),
         "std": round(float(t.std()), 4),
         # failure rate of the first attempt at this level (what a fixed-speed cell sees)
         "fail_rate": round(float(np.mean(r > 0)), 4),
         "retries": round(float(r.mean()), 4),
-        "placed_rate": round(float(np.mean([bool(tr["placed"]) for tr in trials])), 4),
-        "n": int(t.size),
+        "placed_rate": round(len(placed) / len(trials), 4),
+        "mean_all": round(float(every.mean()), 4),
+        "n": len(trials),
     }
 
 
@@ -47,10 +58,8 @@ def aggregate(trials: list[dict]) -> dict[str, dict[str, dict]]:
             levels = {lv: _stats(g) for (f, c, lv), g in groups.items() if f == face and c == cat}
             if not levels:
                 continue
-            # Fastest on average once retries are counted; an unplaced trial counts with
-            # the time it burned, and a level that ever loses the box ranks behind all
-            # that never do.
-            best = min(levels, key=lambda lv: (levels[lv]["placed_rate"] < 1.0, levels[lv]["mean"]))
+            # Most often placed, then fastest on average once retries are counted.
+            best = min(levels, key=lambda lv: (-levels[lv]["placed_rate"], levels[lv]["mean"]))
             entry = dict(levels[best])
             entry["speed_level"] = float(best)
             entry["levels"] = {str(lv): levels[lv] for lv in sorted(levels)}

@@ -38,6 +38,10 @@ from step_sim.control.motion import Mover, Pose, interpolate_poses
 from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower
 
 UP = np.array([0.0, 0.0, 1.0])
+CLIMB_SHARE = 0.35
+"""Share of the transport swing over which the box climbs to the transit height."""
+ARC_STEP_DEG = 20.0
+"""Via-point spacing of the transport swing about the base (deg)."""
 
 
 @dataclass(frozen=True)
@@ -60,12 +64,15 @@ class ExecutorConfig:
     """Dwell after vacuum off before retreating (s)."""
     settle_max_s: float = 1.0
     """Longest wait for a released box to come to rest (s)."""
-    retry_limit: int = 3
-    """Failed attempts after which the action is reported failed."""
+    retry_limit: int = 4
+    """Failed attempts after which the action is reported failed (4: from level 0 the
+    last try runs at the bottom of the ladder)."""
     reorient_radii: tuple[float, ...] = (1.0, 1.2, 0.85)
     """Distances from the base axis (m) at which side-face reorientations are tried."""
     via_step_m: float = 0.04
     """Spacing of via poses on straight tool moves (m)."""
+    descent_step_m: float = 0.12
+    """Via spacing of the long descent into the bin (sparser = a smoother spline)."""
     tipped_deg: float = 15.0
     """Settled tilt beyond which a box counts as tipped."""
     fallen_mm: float = 50.0
@@ -176,13 +183,13 @@ class Executor:
             wps.append([tool(p, R) for p, R in steps])
             labels.append("reorient")
             R_now, start = dest.R, c_re
-        rise = np.array([start[0], start[1], z_tr])
-        cross = self._arc(rise, R_now, above, dest.R)
-        wps.append([tool(rise, R_now)] + [tool(p, R) for p, R in cross])
+        # one smooth swing that climbs to the transit height in its first part
+        cross = self._arc(start, R_now, above, dest.R)
+        wps.append([tool(p, R) for p, R in cross])
         labels.append("transport")
         self._transit_z = z_tr
         final = dest.pos + UP * cfg.drop_m
-        wps.append(_tool_line(above, final, dest.R, rel, cfg.via_step_m))
+        wps.append(_tool_line(above, final, dest.R, rel, cfg.descent_step_m))
         labels.append("place")
         return wps, labels
 
@@ -195,17 +202,34 @@ class Executor:
         ra, rb = np.linalg.norm(da), np.linalg.norm(db)
         pa, pb = np.arctan2(da[1], da[0]), np.arctan2(db[1], db[0])
         dphi = (pb - pa + np.pi) % (2 * np.pi) - np.pi
-        n = max(4, int(np.ceil(abs(dphi) / np.deg2rad(10.0))))
+        n = max(3, int(np.ceil(abs(dphi) / np.deg2rad(ARC_STEP_DEG))))
         rots = interpolate_poses((a, Ra), (b, Rb), n)
         out = []
         for k in range(1, n + 1):
             f = k / n
             r, phi = (1 - f) * ra + f * rb, pa + f * dphi
-            p = np.array(
-                [base[0] + r * np.cos(phi), base[1] + r * np.sin(phi), (1 - f) * a[2] + f * b[2]]
-            )
+            z = a[2] + (b[2] - a[2]) * min(1.0, f / CLIMB_SHARE)
+            p = np.array([base[0] + r * np.cos(phi), base[1] + r * np.sin(phi), z])
             out.append((p, rots[k - 1][1]))
         return out
+
+    def _twin(self, box: int, dest: PlaceTarget) -> PlaceTarget:
+        """Of the target orientation and its twin turned 180 deg about the vertical (same
+        footprint, same face up), the one that needs less yaw beyond the base swing."""
+        base = self.cell.ik.base_pos
+        p_b, R_b = self.cell.box_pose(box)
+        swing = np.arctan2(*(dest.pos[1::-1] - base[1::-1])) - np.arctan2(
+            *(p_b[1::-1] - base[1::-1])
+        )
+
+        def extra(R):
+            yaw = np.arctan2(R[1, 0], R[0, 0]) - np.arctan2(R_b[1, 0], R_b[0, 0])
+            return abs((yaw - swing + np.pi) % (2 * np.pi) - np.pi)
+
+        twin = rot_z(np.pi) @ dest.R
+        if extra(twin) + 1e-6 < extra(dest.R):
+            return PlaceTarget(dest.pos, twin, dest.clear_z)
+        return dest
 
     def _half_height(self, R: np.ndarray) -> float:
         return float(np.abs(R[2]) @ self._he)
@@ -217,6 +241,7 @@ class Executor:
         """Pick ``box`` by ``face`` and place it at ``dest``; never raises for a lost box."""
         cell = self.cell
         self._he = cell.box_half_extents(box)
+        dest = self._twin(box, dest)
         self.failures: list[str] = []
         """Reasons of this action's failed attempts (diagnostics)."""
         out = MeasuredAction(item=item)
@@ -304,7 +329,7 @@ class Executor:
         if res.ok:
             rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
             above = dest.pos + UP * (self._transit_z - dest.pos[2])
-            place = [_tool_line(above, dest.pos + UP * cfg.drop_m, dest.R, rel, cfg.via_step_m)]
+            place = [_tool_line(above, dest.pos + UP * cfg.drop_m, dest.R, rel, cfg.descent_step_m)]
             fix = mv.plan(place, cell.arm_q(), box) or rest[-1:]
             res2 = mv.run(mv.trajectory(cell.arm_q(), fix, ["place"], level), monitor, box)
             res.ok, res.reason = res2.ok, res2.reason

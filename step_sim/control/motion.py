@@ -95,9 +95,12 @@ class Mover:
         for wp in waypoints:
             vias = []
             for pos, R in wp:
-                res = self.cell.ik.solve(pos, R, q, posture=None if first else q)
-                if first and not res.converged:
+                if first:
+                    # a free move: start from postures facing the target (base joint turned
+                    # toward it), so the arm reaches forward instead of folding over itself
                     res = self.cell.ik.solve_multi(pos, R, self._seeds(q, pos))
+                else:
+                    res = self.cell.ik.solve(pos, R, q, posture=q)
                 jump = np.abs(res.q - q).max()
                 if not res.converged:
                     self.last_failure = f"IK: {res.pos_err_m * 1000:.0f} mm / {res.rot_err_deg:.0f} deg off at {np.round(pos, 2).tolist()}"
@@ -120,7 +123,7 @@ class Mover:
         base = self.cell.ik.base_pos
         az = float(np.arctan2(pos[1] - base[1], pos[0] - base[0]))
         out = []
-        for ref in (q, self.cell.ik.posture):
+        for ref in (self.cell.ik.posture, q):
             for wrist in (0.0, np.pi):
                 s = np.array(ref, float)
                 s[0] = az
