@@ -13,6 +13,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="override a config field (model.<field> for the network)")  # fmt: skip
     p.add_argument("--out", required=True, help="run directory (log.csv, last.pt, policy.pt)")
     p.add_argument("--resume", default=None, help="continue the run in this directory")
+    p.add_argument("--restart-episodes", action="store_true",
+                   help="on --resume, start fresh episodes instead of restoring the envs")  # fmt: skip
     p.add_argument("--updates", type=int, default=None, help="stop after this many updates")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar")
     p.set_defaults(func=run)
@@ -24,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = resume_config(args.resume) if args.resume else get_config(args.config)
     apply_overrides(cfg, args.set)
-    trainer = Trainer(cfg, args.out, resume=args.resume)
+    trainer = Trainer(cfg, args.out, resume=args.resume, restart_episodes=args.restart_episodes)
     (trainer.out / "config.json").write_text(json.dumps(config_to_dict(cfg), indent=2) + "\n")
     try:
         rows = trainer.run(progress=not args.no_progress, stop_after=args.updates)

@@ -69,7 +69,7 @@ class TrainConfig:
     bc_epochs: int = 4
     """Passes over each BC batch."""
     teacher_horizon: int = 1
-    """Lookahead depth of the teacher (1 = immediate reward + best next-step reward)."""
+    """Lookahead depth of the teacher (0 = immediate score only, 1 = + best next-step score)."""
     # MOPPO (paper defaults)
     ppo_updates: int = 0
     """Number of MOPPO updates (each = one collect + epochs of minibatch SGD)."""

@@ -48,7 +48,17 @@ def env_kwargs(cfg: TrainConfig) -> dict:
 
 
 class Trainer:
-    def __init__(self, cfg: TrainConfig, out_dir: str | Path, resume: str | Path | None = None):
+    def __init__(
+        self,
+        cfg: TrainConfig,
+        out_dir: str | Path,
+        resume: str | Path | None = None,
+        restart_episodes: bool = False,
+    ):
+        """``restart_episodes``: on resume, start fresh episodes instead of restoring the
+        pickled envs (needed when the packing code changed; the resumed run is then no
+        longer bit-identical to an uninterrupted one)."""
+        self.restart_episodes = restart_episodes
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
         data = None
@@ -126,8 +136,11 @@ class Trainer:
             self.mix_rng.bit_generator.state = r["mix"]
             torch.set_rng_state(r["torch"])
             self.gen.set_state(r["gen"])
-            self.vec.set_state(data["envs"])
-            self.prefs = data["prefs"]
+            if self.restart_episodes:
+                self.obs = self.vec.reset(self._seeds(self.cfg.num_envs))
+            else:
+                self.vec.set_state(data["envs"])
+                self.prefs = data["prefs"]
             self.ends = deque(data["ends"], maxlen=100)
         except (KeyError, ValueError, RuntimeError) as exc:
             raise CheckpointError(
