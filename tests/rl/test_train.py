@@ -103,3 +103,15 @@ def test_tiny_ppo_beats_random_on_time_only(tmp_path):
     trained = float(np.mean([r["total_time"] / max(1, len(r["placements"])) for r in recs]))
     random = _random_per_item_time(kw, 10, 123)
     assert trained < 0.8 * random, (trained, random)
+
+
+def test_resume_with_restarted_episodes(tmp_path):
+    cfg = apply_overrides(get_config("tiny"), ["ppo_updates=3"])
+    t = Trainer(cfg, tmp_path)
+    t.run(progress=False, stop_after=2)
+    t.close()
+    r = Trainer(cfg, tmp_path, resume=tmp_path, restart_episodes=True)
+    assert r.update == 2 and r.episodes == t.episodes
+    r.run(progress=False)
+    r.close()
+    assert r.update == 3
