@@ -32,11 +32,14 @@
       <default class="collision">
         <geom type="box" contype="2" conaffinity="1" group="3" density="0"/>
       </default>
-      <!-- cup lips: rubber on carton, mu ~ 0.8 (nitrile/silicone on corrugated board) -->
+      <!-- cup lips: rubber on carton, mu ~ 0.8 (nitrile/silicone on corrugated board).
+           Stiff contact (solref 0.004 = 2 timesteps, solimp 0.95-0.99): with MuJoCo's default
+           soft contact a light box pulled in by the full vacuum force sank 4-6 mm into the
+           lips and rocked loose at 35 m/s^2 (measured in suction_rig); now it holds. -->
       <default class="cup_lip">
         <geom type="cylinder" size="0.020 0.006" pos="0 0 0.104" contype="2" conaffinity="1"
               group="3" mass="0.02" friction="0.8 0.01 0.001" margin="0" gap="0.004"
-              condim="4" rgba="0.1 0.1 0.1 1"/>
+              condim="4" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
       </default>
       <default class="vacuum">
         <adhesion ctrlrange="0 1" gain="75.4"/>

@@ -7,10 +7,14 @@ imported lazily (no EGL needed to simulate).
 
 from __future__ import annotations
 
+import ctypes.util
 import os
 
-# headless by default; dm_control picks the GL backend at import time
-os.environ.setdefault("MUJOCO_GL", "egl")
+# Headless by default: dm_control picks its GL backend when first imported. Only ask for
+# EGL where libEGL exists; otherwise dm_control falls back to whatever works (or to no
+# renderer), so simulation never needs GL.
+if "MUJOCO_GL" not in os.environ and ctypes.util.find_library("EGL"):
+    os.environ["MUJOCO_GL"] = "egl"
 
 from step_sim.sim.arm import Arm  # noqa: E402
 from step_sim.sim.bin import Bin  # noqa: E402

@@ -48,14 +48,19 @@ bellows lip is compliant); otherwise over half the lip hangs off the face and it
 class SealModel:
     """Fraction of the ideal cup force a seal achieves on each surface category.
 
-    Tuned against the motion layer's executor and speed ladder (step_sim.control): for a
-    3 x 3 x 4-cell box (3.5 kg, about the 70th percentile of the default stream's masses),
-    top-face picks at retry_limit 0 measured (21:50 UTC): smooth placed at every level;
-    taped lost at levels 0-2 (peak box acceleration 4.4-5.6 m/s^2) and placed at 3-4;
-    labeled lost at levels 0-3 and placed only at level 4 (1.6 m/s^2) -- the paper's order
-    (smooth 3 s, taped/plastic 6 s, labeled 10 s). The force is fixed, so lighter boxes
-    hold at faster levels and heavier ones need slower levels or a smooth face: with six
-    cups a labeled face lifts at most 45 N / (g + a), i.e. ~4 kg.
+    Tuned against the motion layer's executor and speed ladder (step_sim.control), top-face
+    picks from conveyor slot 0 into the bin, retry_limit 0, measured 22:00 UTC:
+
+    ============  =====================  =====================  =====================
+    box           smooth                 taped (0.115)          labeled (0.092)
+    ============  =====================  =====================  =====================
+    3x3x3 2.6 kg  placed at levels 0-4   lost 0-1, placed 2-4   lost 0-2, placed 3-4
+    3x3x4 3.5 kg  placed at levels 0-4   lost 0-2, placed 3-4   lost 0-3, placed 4
+    ============  =====================  =====================  =====================
+
+    i.e. the paper's order (smooth 3 s, taped/plastic 6 s, labeled 10 s). The force is
+    fixed, so lighter boxes hold at faster levels and heavier ones need slower levels or a
+    smooth face: six cups on a labeled face lift at most 41.6 N / (g + a), ~4 kg.
     """
 
     smooth: float = 1.0
@@ -64,7 +69,7 @@ class SealModel:
     taped: float = 0.115
     """Category 1, tape / plastic film: the film lifts and wrinkles under the lip and
     leaks; the vacuum under the cup collapses to about a tenth."""
-    labeled: float = 0.10
+    labeled: float = 0.092
     """Category 2, paper label: the label peels from the board under the lip and leaks."""
 
     def __post_init__(self) -> None:
