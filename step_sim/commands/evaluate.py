@@ -53,7 +53,10 @@ def run(args: argparse.Namespace) -> int:
     print(TABLE_HEADER)
     print(table_row(name, summary))
     if args.records is not None:
-        path = args.records / f"{args.policy}-k{args.buffer}-s{args.seed}.json"
+        stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
+        if list(args.preference) != [0.5, 0.5]:  # keep runs at other preferences apart
+            stem += "-w" + "-".join(f"{w:g}" for w in args.preference)
+        path = args.records / f"{stem}.json"
         write_record(path, records)
         print(f"wrote {len(records)} records to {path}")
     if args.json is not None:

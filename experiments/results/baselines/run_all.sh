@@ -6,10 +6,11 @@ set -euo pipefail
 OUT=experiments/results/baselines
 EPISODES=${EPISODES:-100}
 MCTS_EPISODES=${MCTS_EPISODES:-$EPISODES}
-run() {  # policy buffer episodes label
+run() {  # policy buffer episodes label [preference [file-suffix]]
+  local pref=${5:-0.5,0.5} stem="$1-$2${6:-}"
   .venv/bin/step-sim evaluate --policy "$1" --buffer "$2" --episodes "$3" --seed 0 \
-    --preference 0.5,0.5 --records "$OUT/records" --json "$OUT/$1-$2.json" --name "$4" \
-    > "$OUT/$1-$2.txt" 2> "$OUT/$1-$2.log"
+    --preference "$pref" --records "$OUT/records" --json "$OUT/$stem.json" --name "$4" \
+    > "$OUT/$stem.txt" 2> "$OUT/$stem.log"
 }
 for K in 1 3 5; do
   run random "$K" "$EPISODES" "Random-$K"
@@ -19,4 +20,8 @@ for K in 1 3 5; do
 done
 for K in 1 3 5; do
   run mcts "$K" "$MCTS_EPISODES" "MCTS-$K"
+done
+# the paper's MCTS-5 uses STEP's preference, w = (0.95, 0.05)
+for K in 1 3 5; do
+  run mcts "$K" "$MCTS_EPISODES" "MCTS-$K w=0.95" 0.95,0.05 -w0.95
 done
