@@ -23,7 +23,6 @@ import numpy as np
 from dm_control import composer, mjcf
 
 from step_sim.errors import ConfigError
-from step_sim.sim.boxes import FACE_NORMALS, face_from_normal
 
 GRIPPER_XML = (
     Path(__file__).resolve().parents[2] / "assets" / "suction_gripper" / "suction_gripper.xml"
@@ -117,45 +116,75 @@ class SuctionGripper(composer.Entity):
 
     def register_boxes(self, physics, boxes) -> None:
         """Map geom ids of the given Box entities so contacts can be attributed to faces."""
-        self._box_geoms = {int(physics.bind(b.geom).element_id): b for b in boxes}
-        self._cup_ids = np.array([physics.bind(g).element_id for g in self.cup_geoms])
+        self._boxes = list(boxes)
+        ngeom = physics.model.ngeom
+        self._box_of_geom = np.full(ngeom, -1, int)
+        self._cup_of_geom = np.full(ngeom, -1, int)
+        for k, b in enumerate(self._boxes):
+            self._box_of_geom[int(physics.bind(b.geom).element_id)] = k
+        for i, g in enumerate(self.cup_geoms):
+            self._cup_of_geom[int(physics.bind(g).element_id)] = i
+        self._box_geom_ids = np.array([physics.bind(b.geom).element_id for b in self._boxes], int)
+        self._box_half = np.array([b.spec.size_m / 2 for b in self._boxes]).reshape(-1, 3)
+        # seal efficiency per (box, face index in _FACE_ORDER)
+        eff = [[self.seal.efficiency(b.spec.category(f)) for f in _FACE_ORDER] for b in self._boxes]
+        self._box_eff = np.array(eff, float).reshape(-1, len(_FACE_ORDER))
         self._cup_site_ids = np.array([physics.bind(s).element_id for s in self.cup_sites])
         self._act_ids = np.array([physics.bind(a).element_id for a in self.vacuum_actuators])
+        self._box_geoms = {int(g): b for g, b in zip(self._box_geom_ids, self._boxes, strict=True)}
         self._ctrl_dirty = True
 
     # ---- contacts -----------------------------------------------------------------
-    def cup_contacts(self, physics) -> list[tuple[object, str] | None]:
-        """Per cup: (Box, face) it seals on -- touching (within the 4 mm vacuum gap) with its
-        centre over the face (LIP_EDGE_TOLERANCE_M) -- or None."""
-        out: list[tuple[object, str] | None] = [None] * N_CUPS
+    def _sealed(self, physics) -> tuple[np.ndarray, np.ndarray]:
+        """(6,) box index and (6,) face index (_FACE_ORDER) each cup seals on; -1 = none.
+
+        A cup seals on a box face when it touches it (within the 4 mm vacuum gap) and its
+        centre lies over the face (LIP_EDGE_TOLERANCE_M). Vectorized over contacts."""
+        box_i = np.full(N_CUPS, -1, int)
+        face_i = np.full(N_CUPS, -1, int)
         d = physics.data.ptr
         ncon = d.ncon
-        if ncon == 0 or not self._box_geoms:
-            return out
+        if ncon == 0 or not len(self._box_geom_ids):
+            return box_i, face_i
         con = d.contact
         g1, g2 = con.geom1[:ncon], con.geom2[:ncon]
-        for i, cup in enumerate(self._cup_ids):
-            for h in np.flatnonzero((g1 == cup) | (g2 == cup)):
-                other = int(g2[h] if g1[h] == cup else g1[h])
-                box = self._box_geoms.get(other)
-                if box is None:
-                    continue
-                # contact normal points geom1 -> geom2; make it outward from the box face
-                n = con.frame[h, :3] if g2[h] == cup else -con.frame[h, :3]
-                xmat = d.geom_xmat[other].reshape(3, 3)
-                face = face_from_normal(xmat.T @ n)
-                centre = xmat.T @ (d.site_xpos[self._cup_site_ids[i]] - d.geom_xpos[other])
-                axis = int(np.argmax(np.abs(FACE_NORMALS[face])))
-                tang = [a for a in range(3) if a != axis]
-                half = box.spec.size_m / 2
-                if np.all(np.abs(centre[tang]) <= half[tang] + LIP_EDGE_TOLERANCE_M):
-                    out[i] = (box, face)
-                    break
-        return out
+        cup1, cup2 = self._cup_of_geom[g1], self._cup_of_geom[g2]
+        box1, box2 = self._box_of_geom[g1], self._box_of_geom[g2]
+        # contact normal points geom1 -> geom2: outward from the box when the box is geom1
+        a = (cup2 >= 0) & (box1 >= 0)
+        b = (cup1 >= 0) & (box2 >= 0)
+        sel = np.flatnonzero(a | b)
+        if sel.size == 0:
+            return box_i, face_i
+        cup = np.where(a[sel], cup2[sel], cup1[sel])
+        box = np.where(a[sel], box1[sel], box2[sel])
+        n = con.frame[:ncon, :3][sel] * np.where(a[sel], 1.0, -1.0)[:, None]
+        geom = self._box_geom_ids[box]
+        rot = d.geom_xmat[geom].reshape(-1, 3, 3)
+        n_local = np.einsum("kji,kj->ki", rot, n)  # R^T n
+        axis = np.argmax(np.abs(n_local), axis=1)
+        sign = np.sign(n_local[np.arange(sel.size), axis])
+        face = _FACE_OF_AXIS[axis, (sign > 0).astype(int)]
+        rel = d.site_xpos[self._cup_site_ids[cup]] - d.geom_xpos[geom]
+        centre = np.einsum("kji,kj->ki", rot, rel)
+        slack = self._box_half[box] + LIP_EDGE_TOLERANCE_M - np.abs(centre)
+        slack[np.arange(sel.size), axis] = 1.0  # the normal axis is not a bound
+        ok = np.flatnonzero(np.all(slack >= 0, axis=1))
+        cups, first = np.unique(cup[ok], return_index=True)  # first sealing contact per cup
+        box_i[cups], face_i[cups] = box[ok[first]], face[ok[first]]
+        return box_i, face_i
+
+    def cup_contacts(self, physics) -> list[tuple[object, str] | None]:
+        """Per cup: (Box, face) it seals on, or None (see `_sealed`)."""
+        box_i, face_i = self._sealed(physics)
+        return [
+            None if bi < 0 else (self._boxes[bi], _FACE_ORDER[fi])
+            for bi, fi in zip(box_i, face_i, strict=True)
+        ]
 
     def cup_contact_mask(self, physics) -> np.ndarray:
         """(6,) bool: cup i seals on a box face."""
-        return np.array([c is not None for c in self.cup_contacts(physics)])
+        return self._sealed(physics)[0] >= 0
 
     def update_seal(self, physics) -> None:
         """Set each cup's adhesion ctrl from the vacuum command and the touched face."""
@@ -165,15 +194,21 @@ class SuctionGripper(composer.Entity):
                 ctrl[self._act_ids] = 0.0
                 self._ctrl_dirty = False
             return
-        for i, hit in enumerate(self.cup_contacts(physics)):
-            # a leaking cup (off the face, or on nothing) pulls nothing
-            eff = 0.0 if hit is None else self.seal.efficiency(hit[0].spec.category(hit[1]))
-            ctrl[self._act_ids[i]] = self._vacuum * eff
+        box_i, face_i = self._sealed(physics)
+        # a leaking cup (off the face, or on nothing) pulls nothing
+        eff = np.where(box_i >= 0, self._box_eff[np.maximum(box_i, 0), np.maximum(face_i, 0)], 0.0)
+        ctrl[self._act_ids] = self._vacuum * eff
         self._ctrl_dirty = True
 
     def adhesion_forces(self, physics) -> np.ndarray:
         """(6,) adhesion force (N) each cup actuator applies this step."""
         return np.array(physics.bind(self.vacuum_actuators).force, float)
+
+
+_FACE_ORDER = ("top", "front", "back", "left", "right", "bottom")
+"""Face index order used by the vectorized seal lookup."""
+# face by (normal axis, sign > 0): x -> left/right, y -> front/back, z -> bottom/top
+_FACE_OF_AXIS = np.array([[3, 4], [1, 2], [5, 0]])
 
 
 def tool_transform() -> np.ndarray:
