@@ -3,9 +3,9 @@
 Each trial executes one action on the ``pack_buffer1`` cell (one box on the conveyor):
 a box drawn like the packing item stream (dims uniform 1..5 cells), every face of it in
 the tested surface category, picked by the tested face at the tested starting speed
-level and placed at a random free-floor position of the 10 x 10 grid. Trials run over
-faces x categories x starting levels, ``trials`` per combination, in parallel worker
-processes. Results go through :mod:`step_sim.control.cost_table` into the
+level and placed at a random free-floor position of the 10 x 10 grid. For each face x
+category ``trials`` boxes are drawn and each is run at every starting level (paired),
+in parallel worker processes. Results go through :mod:`step_sim.control.cost_table` into the
 ``step-sim.costs/1`` table the packing ``table`` cost model reads, plus a markdown report
 beside the paper's real-cell figures.
 """
@@ -43,14 +43,23 @@ def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
     from step_sim.control.grasp import place_rotation
 
     out = []
-    for face, cat, level in itertools.product(FACES, CATEGORIES, levels):
+    for face, cat in itertools.product(FACES, CATEGORIES):
         for _ in range(trials):
             dims = tuple(int(d) for d in rng.integers(1, 6, size=3))
             size = np.abs(place_rotation(face)) @ np.array(dims, float)
             pos = [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
-            out.append(
-                {"face": face, "category": cat, "level": int(level), "dims": dims, "position": pos}
-            )
+            # paired design: the same box and target at every starting level, so levels
+            # are compared on equal boxes
+            for level in levels:
+                out.append(
+                    {
+                        "face": face,
+                        "category": cat,
+                        "level": int(level),
+                        "dims": dims,
+                        "position": pos,
+                    }
+                )
     return out
 
 
@@ -156,8 +165,10 @@ def report_markdown(table: dict, results: list[dict]) -> str:
         "",
         f"Source: {json.dumps(table['source'])}",
         "",
-        "Per face and surface category (0 smooth, 1 taped/plastic, 2 labeled): our mean action "
-        "time at the fastest-on-average starting level (retries included), its parts, and the "
+        "Per face and surface category (0 smooth, 1 taped/plastic, 2 labeled): our expected "
+        "action time at the fastest-on-average starting level (retries included; a trial the "
+        "cell could not finish counts its burned time plus the measured top-face pick of that "
+        "category as fallback), its parts over the placed trials, the share placed, and the "
         "paper's figure (reorientation + transport; back = the 100 s penalty).",
         "",
         "| face | cat | level | mean s | std | fail rate | retries | reorient s | transport s |"
@@ -203,6 +214,16 @@ def report_markdown(table: dict, results: list[dict]) -> str:
     lines += ["", "## Failure reasons (all attempts)", ""]
     lines += [f"- {k}: {v}" for k, v in sorted(reasons.items(), key=lambda kv: -kv[1])]
     return "\n".join(lines) + "\n"
+
+
+def rebuild(trials_path: Path, out: Path) -> tuple[Path, Path, Path]:
+    """Re-aggregate saved trials (``*_trials.json``) into table + report, no physics."""
+    from step_sim.control.cost_table import build_table
+
+    old = json.loads(Path(out).read_text()) if Path(out).is_file() else {}
+    results = json.loads(Path(trials_path).read_text())
+    table = build_table(results, old.get("source", {"rebuilt_from": str(trials_path)}))
+    return write_outputs(table, results, out)
 
 
 def write_outputs(table: dict, results: list[dict], out: Path) -> tuple[Path, Path, Path]:

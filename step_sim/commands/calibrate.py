@@ -17,14 +17,24 @@ def register(sub: argparse._SubParsersAction) -> None:
         default="0,2,4",
         help="starting speed levels to try, comma separated (0 = fastest)",
     )
+    p.add_argument(
+        "--from-trials",
+        type=Path,
+        default=None,
+        help="re-aggregate a saved *_trials.json into --out (no physics)",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from step_sim.calibrate import calibrate, write_outputs
+    from step_sim.calibrate import calibrate, rebuild, write_outputs
     from step_sim.control.speed import speed_level
     from step_sim.errors import ConfigError
 
+    if args.from_trials is not None:
+        paths = rebuild(args.from_trials, args.out)
+        print("rebuilt " + ", ".join(str(p) for p in paths))
+        return 0
     try:
         levels = tuple(int(v) for v in args.levels.split(","))
     except ValueError:

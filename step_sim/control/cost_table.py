@@ -24,20 +24,16 @@ CATEGORIES = ("0", "1", "2")
 
 
 def _stats(trials: list[dict]) -> dict:
-    """Figures of one (face, category, starting level) group.
-
-    ``mean``/``std`` are over the trials that ended placed (retries included): the time
-    this action takes when the cell can do it. A face the cell could not do in any trial
-    keeps the time those trials burned (``placed_rate`` 0 says so); nothing is invented.
-    """
+    """Figures of one (face, category, starting level) group; ``mean`` is filled later."""
     placed = [tr for tr in trials if tr["placed"]]
-    basis = placed or trials
-    t = np.array([tr["total_s"] for tr in basis], dtype=float)
+    lost = [tr for tr in trials if not tr["placed"]]
+    t = np.array([tr["total_s"] for tr in placed], dtype=float)
     r = np.array([tr["retries"] for tr in trials], dtype=float)
     every = np.array([tr["total_s"] for tr in trials], dtype=float)
     return {
-        "mean": round(float(t.mean()), 4),
-        "std": round(float(t.std()), 4),
+        "mean_placed": round(float(t.mean()), 4) if len(t) else None,
+        "std": round(float(t.std()), 4) if len(t) else 0.0,
+        "mean_unplaced": round(float(np.mean([tr["total_s"] for tr in lost])), 4) if lost else None,
         # failure rate of the first attempt at this level (what a fixed-speed cell sees)
         "fail_rate": round(float(np.mean(r > 0)), 4),
         "retries": round(float(r.mean()), 4),
@@ -47,21 +43,50 @@ def _stats(trials: list[dict]) -> dict:
     }
 
 
+def _expected(st: dict, fallback: float) -> float:
+    """Expected seconds of the action: placed trials at their measured time; a trial the
+    cell could not finish costs the time it burned plus a measured fallback pick."""
+    pr = st["placed_rate"]
+    placed = st["mean_placed"] if st["mean_placed"] is not None else 0.0
+    lost = st["mean_unplaced"] if st["mean_unplaced"] is not None else 0.0
+    return pr * placed + (1.0 - pr) * (lost + fallback)
+
+
 def aggregate(trials: list[dict]) -> dict[str, dict[str, dict]]:
-    """faces -> category -> entry (mean, std, fail_rate, retries, speed_level, n, levels)."""
+    """faces -> category -> entry (mean, std, fail_rate, retries, speed_level, n, levels).
+
+    ``mean`` is the expected time of the action, retries included. A trial that ended
+    unplaced (face unreachable even via staging, or the box lost at every level) counts
+    with the time it burned plus the *fallback*: the measured mean time of a top-face
+    pick of the same surface category (what the cell does next with such an item);
+    with no placed top-face trial of that category, the largest placed mean measured.
+    """
     groups: dict[tuple[str, str, int], list[dict]] = defaultdict(list)
     for tr in trials:
         groups[(str(tr["face"]), str(tr["category"]), int(tr["level"]))].append(tr)
+    stats = {key: _stats(g) for key, g in groups.items()}
+    placed_means = [st["mean_placed"] for st in stats.values() if st["mean_placed"] is not None]
+    worst = max(placed_means) if placed_means else 0.0
+    fallback = {}
+    for cat in CATEGORIES:
+        tops = [st for (f, c, _), st in stats.items() if f == "top" and c == cat]
+        good = [st["mean_placed"] for st in tops if st["placed_rate"] == 1.0]
+        anyp = [st["mean_placed"] for st in tops if st["mean_placed"] is not None]
+        fallback[cat] = min(good) if good else (min(anyp) if anyp else worst)
     faces: dict[str, dict[str, dict]] = {}
     for face in FACE_NAMES:
         for cat in CATEGORIES:
-            levels = {lv: _stats(g) for (f, c, lv), g in groups.items() if f == face and c == cat}
+            levels = {}
+            for (f, c, lv), st in stats.items():
+                if f == face and c == cat:
+                    levels[lv] = dict(st, mean=round(_expected(st, fallback[cat]), 4))
             if not levels:
                 continue
-            # Most often placed, then fastest on average once retries are counted.
-            best = min(levels, key=lambda lv: (-levels[lv]["placed_rate"], levels[lv]["mean"]))
+            # fastest on average once retries (and unfinished trials) are counted
+            best = min(levels, key=lambda lv: levels[lv]["mean"])
             entry = dict(levels[best])
             entry["speed_level"] = float(best)
+            entry["fallback_s"] = round(fallback[cat], 4)
             entry["levels"] = {str(lv): levels[lv] for lv in sorted(levels)}
             faces.setdefault(face, {})[cat] = entry
     return faces
