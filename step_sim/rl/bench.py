@@ -89,13 +89,22 @@ def run(args) -> dict:
         torch.manual_seed(seed)
         net = StepNet(cfg.model).eval()
         o = obs if cfg.n_ems == 30 else _env_obs(128, 5, cfg.n_ems, seed)
+        from step_sim.rl.features import obs_to_tensors, stack_obs
+        from step_sim.rl.networks import traced
+
+        fast = traced(net, obs_to_tensors(stack_obs(o[:2]), np.full((2, 2), 0.5, np.float32)))
         result[name] = {
             "d_model": cfg.model.d_model, "blocks": cfg.model.n_blocks, "n_ems": cfg.n_ems,
-            "decisions_per_s_batch1": round(_decisions_per_s(net, o, 1, seconds), 1),
-            "decisions_per_s_batch64": round(_decisions_per_s(net, o, 64, seconds), 1),
+            "decisions_per_s_batch1_eager": round(_decisions_per_s(net, o, 1, seconds), 1),
+            "decisions_per_s_batch64_eager": round(_decisions_per_s(net, o, 64, seconds), 1),
+            "decisions_per_s_batch1": round(_decisions_per_s(fast, o, 1, seconds), 1),
+            "decisions_per_s_batch64": round(_decisions_per_s(fast, o, 64, seconds), 1),
         }  # fmt: skip
     updates = 2 if quick else 8
     result["training"] = [_train_throughput(w, updates, seed) for w in (1, 2)]
+    result["inference_note"] = (
+        "batch1/batch64: the TorchScript trace StepPolicy uses; *_eager: plain module"
+    )
     result["training_note"] = (
         "step-cpu config, MOPPO updates (collect 32 envs x 3 steps + 2 epochs SGD)"
     )

@@ -8,6 +8,7 @@ import numpy as np
 import torch
 
 from step_sim.rl.features import obs_to_tensors, stack_obs
+from step_sim.rl.networks import traced
 
 
 def episode_seeds(seed: int, episodes: int) -> list[int]:
@@ -61,11 +62,15 @@ def evaluate_network(
 
     for slot in range(len(envs)):
         start(slot)
+    fast = None
     while any(a is not None for a in active):
         slots = [i for i, a in enumerate(active) if a is not None]
         obs = stack_obs([active[i][2] for i in slots])
         prefs = np.stack([preferences[active[i][0]] for i in slots])
-        logits, _ = net(obs_to_tensors(obs, prefs))
+        batch = obs_to_tensors(obs, prefs)
+        if fast is None:
+            fast = traced(net, batch)
+        logits, _ = fast(batch)
         actions = logits.argmax(-1).numpy()
         for i, a in zip(slots, actions, strict=True):
             p, e, _ = active[i]

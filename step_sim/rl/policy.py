@@ -9,7 +9,7 @@ import torch
 
 from step_sim.rl.checkpoint import load_network
 from step_sim.rl.features import single_obs_to_tensors
-from step_sim.rl.networks import masked_distribution
+from step_sim.rl.networks import masked_distribution, traced
 
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "assets" / "checkpoints" / "step_k5.pt"
 
@@ -43,6 +43,7 @@ class StepPolicy:
         self.faces = tuple(self.config["faces"])  # the env is built with the trained faces
         self.n_ems = int(self.config["n_ems"])
         self.greedy = greedy
+        self._fast = None  # traced on the first call (needs an example observation)
         self.rng = np.random.default_rng(0)
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -52,8 +53,10 @@ class StepPolicy:
     def logits(self, obs: dict, preference: np.ndarray) -> np.ndarray:
         # EMS rows are sorted (z, y, x): keep the lowest n_ems, as in training
         obs = {**obs, "ems": obs["ems"][: self.n_ems], "ems_mask": obs["ems_mask"][: self.n_ems]}
-        batch = single_obs_to_tensors(obs, preference)
-        logits, _ = self.net({k: v.to(self.device) for k, v in batch.items()})
+        batch = {k: v.to(self.device) for k, v in single_obs_to_tensors(obs, preference).items()}
+        if self._fast is None:
+            self._fast = traced(self.net, batch) if self.device.type == "cpu" else self.net
+        logits, _ = self._fast(batch)
         return logits[0].cpu().numpy()
 
     def act(self, env, obs: dict, preference: np.ndarray) -> int:

@@ -79,3 +79,23 @@ def test_preference_changes_output(obs_batch):
         b, _ = net(obs_to_tensors(obs, np.tile([[0.0, 1.0]], (n, 1))))
     finite = torch.isfinite(a)
     assert not torch.allclose(a[finite], b[finite])
+
+
+def test_traced_matches_eager_across_shapes(obs_batch):
+    from step_sim.rl.features import single_obs_to_tensors
+    from step_sim.rl.networks import traced
+    from tests.rl.conftest import synthetic_obs
+
+    obs, prefs = obs_batch
+    net = _net(4)
+    fast = traced(net, obs_to_tensors(obs, prefs))
+    for k in (1, 5):
+        o = synthetic_obs(np.random.default_rng(10 + k), k=k, n_ems=12)
+        b = single_obs_to_tensors(o, np.array([0.3, 0.7]))
+        with torch.no_grad():
+            assert torch.allclose(fast(b)[0], net(b)[0], atol=1e-5)
+    empty = {k: v.copy() for k, v in obs.items()}
+    empty["ems_mask"][:] = 0  # every EMS padded: must stay finite, not NaN
+    with torch.no_grad():
+        _, v = fast(obs_to_tensors(empty, prefs))
+    assert torch.isfinite(v).all()
