@@ -41,6 +41,7 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--checkpoint", default=None, help="checkpoint for learned policies")
     p.add_argument("--simulations", type=int, default=None, help="MCTS simulations per step")
+    p.add_argument("--placement", default="heuristic", help="placement module: heuristic | contact")
     p.add_argument(
         "--variable-share",
         type=float,
@@ -70,6 +71,7 @@ def build(args: argparse.Namespace):
         cost_model=cost,
         faces=tuple(getattr(policy, "faces", FACES)),
         variable_share=args.variable_share,
+        placement=getattr(args, "placement", "heuristic"),
     )
     return env, policy
 

@@ -163,10 +163,38 @@ def _centre_supported(h, x, y, sx, sy, z):
 
 
 @njit(cache=True)
-def place_kernel(h, height, fx, fy, fz):
-    """Best (lowest (z, x, y)) stable position per footprint row; key NONE if none fits.
+def side_contact(h, x, y, z, sx, sy, sz):
+    """Side area (cells) the box [x, x+sx) x [y, y+sy) x [z, z+sz) shares with walls and
+    with the columns around it (a neighbour column of height g covers min(g, z+sz) - z)."""
+    L, W = h.shape
+    top = z + sz
+    total = 0
+    for j in range(y, y + sy):
+        total += sz if x == 0 else max(0, min(h[x - 1, j], top) - z)
+        total += sz if x + sx == L else max(0, min(h[x + sx, j], top) - z)
+    for i in range(x, x + sx):
+        total += sz if y == 0 else max(0, min(h[i, y - 1], top) - z)
+        total += sz if y + sy == W else max(0, min(h[i, y + sy], top) - z)
+    return total
 
-    Returns (key, x, y, z) arrays; key = z * L * W + x * W + y.
+
+@njit(cache=True)
+def contact_key(h, x, y, z, sx, sy, sz, wsum, height):
+    """Score of the contact module: (hollow cells under the box, -side contact, z, x, y)."""
+    L, W = h.shape
+    waste = z * sx * sy - wsum
+    smax = 2 * (L + W) * height + 1
+    side = side_contact(h, x, y, z, sx, sy, sz)
+    return (((waste * smax + (smax - 1 - side)) * height + z) * L + x) * W + y
+
+
+@njit(cache=True)
+def place_kernel(h, height, fx, fy, fz, mode=0):
+    """Best stable position per footprint row; key NONE if none fits.
+
+    mode 0 (heuristic): lowest key = z * L * W + x * W + y, i.e. (z, x, y).
+    mode 1 (contact): lowest :func:`contact_key`.
+    Returns (key, x, y, z) arrays.
     """
     L, W = h.shape
     m = fx.size
@@ -222,6 +250,11 @@ def place_kernel(h, height, fx, fy, fz):
     bx = np.zeros(m, dtype=np.int64)
     by = np.zeros(m, dtype=np.int64)
     bz = np.zeros(m, dtype=np.int64)
+    # 2-D prefix sums of the height map: window sums for the contact score
+    ps = np.zeros((L + 1, W + 1), dtype=np.int64)
+    for x in range(L):
+        for y in range(W):
+            ps[x + 1, y + 1] = h[x, y] + ps[x, y + 1] + ps[x + 1, y] - ps[x, y]
     for r in range(m):
         sx, sy, sz = fx[r], fy[r], fz[r]
         if sx > L or sy > W or sz > height:
@@ -233,7 +266,11 @@ def place_kernel(h, height, fx, fy, fz):
                 z = mm[sx - 1, sy - 1, x, y]
                 if z + sz > height:
                     continue
-                key = z * L * W + x * W + y
+                if mode == 0:
+                    key = z * L * W + x * W + y
+                else:
+                    wsum = ps[x + sx, y + sy] - ps[x, y + sy] - ps[x + sx, y] + ps[x, y]
+                    key = contact_key(h, x, y, z, sx, sy, sz, wsum, height)
                 if key >= best:
                     continue
                 c = mc[sx - 1, sy - 1, x, y]
@@ -245,7 +282,7 @@ def place_kernel(h, height, fx, fy, fz):
 
 
 @njit(cache=True)
-def propose_rows_kernel(h, height, sizes):
+def propose_rows_kernel(h, height, sizes, mode=0):
     """Per size: the better rotation's row sx,sy,sz,x,y,z,rotated and its key.
 
     Returns (U + 1) rows: the last is a zero row with key NONE (for empty buffer slots).
@@ -258,7 +295,7 @@ def propose_rows_kernel(h, height, sizes):
     for i in range(u):
         fx[i], fy[i], fz[i] = sizes[i, 0], sizes[i, 1], sizes[i, 2]
         fx[u + i], fy[u + i], fz[u + i] = sizes[i, 1], sizes[i, 0], sizes[i, 2]
-    best, bx, by, bz = place_kernel(h, height, fx, fy, fz)
+    best, bx, by, bz = place_kernel(h, height, fx, fy, fz, mode)
     rows = np.zeros((u + 1, 7), dtype=np.int64)
     keys = np.full(u + 1, NONE, dtype=np.int64)
     for i in range(u):

@@ -84,7 +84,7 @@ class PackingEnv(gymnasium.Env):
         self._allowed = np.array([f in cfg.faces for f in FACES] * self.k, dtype=bool)
         fast = getattr(self.placement, "propose_array", None)
         self._propose = fast or self._propose_generic
-        # the built-in module's proposals are feasible by construction (property-tested)
+        # the built-in modules' proposals are feasible by construction (property-tested)
         self._trusted = isinstance(self.placement, HeuristicPlacement)
         self._cost_by_position = getattr(self.cost_model, "position_dependent", True)
         self._info: dict[tuple[int, int, int], list[tuple[int, int, int]]] = {}

@@ -156,3 +156,37 @@ def test_numpy_ems_memo_survives_being_cleared(monkeypatch):
     for _ in range(30):  # small edits: most levels hit the memo, a few are new
         h[rng.integers(5), rng.integers(4)] = rng.integers(0, 6)
         assert np.array_equal(ems.compute_ems_numpy(h, 7), naive_ems(h, 7))
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    bin_size=st.tuples(st.integers(3, 6), st.integers(3, 6), st.integers(3, 7)),
+    stream=st.lists(sizes, min_size=1, max_size=30),
+)
+def test_contact_placement_invariants_and_paths_agree(bin_size, stream):
+    from step_sim.packing.placement import ContactPlacement, contact_score
+
+    b = BinState(bin_size)
+    vox = Voxels(bin_size)
+    fast, slow = ContactPlacement(), ContactPlacement(use_kernel=False)
+    for size in stream:
+        p = fast.propose(b, size)
+        assert p == slow.propose(b, size)
+        if p is None:
+            continue
+        assert p.key == contact_score(b.heightmap, bin_size[2], p.size, p.position)
+        vox.add(p.size, p.position)
+        b.place(p.size, p.position)
+
+
+def test_contact_score_prefers_filling_holes_and_walls():
+    from step_sim.packing.placement import ContactPlacement
+
+    b = BinState((4, 4, 4))
+    b.place((4, 3, 2), (0, 0, 0))  # leaves a 4x1 trench along y = 3
+    p = ContactPlacement().propose(b, (4, 1, 2))
+    assert p.position == (0, 3, 0)  # into the trench: no hollow cells, walls on 3 sides
+    q = HeuristicPlacement().propose(b, (4, 1, 2))
+    assert q.position == (0, 3, 0)
+    r = ContactPlacement().propose(b, (2, 2, 1))
+    assert r.position[2] == 2 and r.position[0] in (0, 2)  # on top, against a wall
