@@ -68,7 +68,7 @@ class TrainConfig:
     """Share of teacher-driven steps decays by this factor per BC update (DAgger mixing)."""
     bc_epochs: int = 4
     """Passes over each BC batch."""
-    teacher_horizon: int = 1
+    teacher_horizon: int = 0
     """Lookahead depth of the teacher (0 = immediate score only, 1 = + best next-step score)."""
     # MOPPO (paper defaults)
     ppo_updates: int = 0
@@ -114,9 +114,27 @@ def _paper() -> TrainConfig:
 
 
 def _step_cpu() -> TrainConfig:
+    """The shipped STEP recipe: BC from the immediate-score teacher, then MOPPO.
+
+    (The shipped run used teacher_horizon=1 and bc_steps=4 for its first 70 updates, then
+    was resumed with these values, which are ~10x cheaper per label.)"""
     return TrainConfig(
-        bc_updates=600, ppo_updates=2000, lr=3e-5, critic_warmup=100, checkpoint_every=10
+        bc_updates=500,
+        bc_steps=8,
+        teacher_horizon=0,
+        ppo_updates=2000,
+        lr=3e-5,
+        critic_warmup=100,
+        checkpoint_every=10,
     )
+
+
+def _paper_bc() -> TrainConfig:
+    """Ablation: the paper-sized network with the same BC warm start."""
+    cfg = _step_cpu()
+    cfg.model = _paper().model
+    cfg.n_ems = 80
+    return cfg
 
 
 def _tiny() -> TrainConfig:
@@ -145,7 +163,10 @@ def _baseline(faces: tuple[str, ...], w: tuple[float, float], k: int) -> TrainCo
 CONFIGS = {
     "paper": _paper,
     "step-cpu": _step_cpu,
-    "step-ppo-only": lambda: dataclasses.replace(_step_cpu(), bc_updates=0, ppo_updates=3000),
+    "step-ppo-only": lambda: dataclasses.replace(
+        _step_cpu(), bc_updates=0, critic_warmup=0, ppo_updates=3000
+    ),
+    "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),
     "reorient-space": lambda: _baseline(("top", "front", "left"), (1.0, 0.0), 5),
