@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 from dm_control import composer, mjcf
 
@@ -170,8 +171,6 @@ class Box(composer.Entity):
             raise unknown_name("face", face, FACE_NORMALS)
         pos, quat = self.get_pose(physics)
         rot = np.empty(9)
-        import mujoco  # local: keep the module light for docs
-
         mujoco.mju_quat2Mat(rot, np.asarray(quat, float))
         rot = rot.reshape(3, 3)
         n_local = FACE_NORMALS[face]

@@ -132,6 +132,8 @@ class SuctionGripper(composer.Entity):
         self._cup_site_ids = np.array([physics.bind(s).element_id for s in self.cup_sites])
         self._act_ids = np.array([physics.bind(a).element_id for a in self.vacuum_actuators])
         self._box_geoms = {int(g): b for g, b in zip(self._box_geom_ids, self._boxes, strict=True)}
+        m = physics.model.ptr
+        self._box_tree = np.asarray(m.body_treeid[m.geom_bodyid[self._box_geom_ids]], int)
         self._ctrl_dirty = True
 
     # ---- contacts -----------------------------------------------------------------

@@ -3,6 +3,8 @@
 Not the motion layer (step_sim.control does timed, limit-respecting trajectories); this
 moves through a few IK waypoints with smoothstep joint interpolation: above slot 0,
 down onto the box top, vacuum on, lift, over the bin, down to a free spot, release, home.
+Loaded moves take the paper's transport time for the top face's category (3 s smooth,
+6 s taped/plastic, 10 s labeled), so the seals hold for boxes of up to ~4 kg.
 """
 
 from __future__ import annotations
@@ -12,6 +14,9 @@ from collections.abc import Callable
 import numpy as np
 
 from step_sim.sim.reach import solve_down
+
+TRANSPORT_S = {0: 3.0, 1: 6.0, 2: 10.0}
+"""Loaded-move duration per surface category: the paper's real-cell transport times."""
 
 
 def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5, 0)) -> bool:
@@ -32,21 +37,38 @@ def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5
     vel = physics.bind(task.arm.velocity_actuators)
     q = task.arm.joint_positions(physics)
 
-    def joint_move(q1, seconds) -> None:
+    def joint_path(path: list[np.ndarray], seconds: float) -> None:
+        """Follow joint waypoints (piecewise linear) under one smoothstep time law."""
         nonlocal q
-        q0, n = q.copy(), int(seconds / physics.model.opt.timestep)
+        path = [q.copy()] + [np.asarray(w, float) for w in path]
+        seg = len(path) - 1
+        n = int(seconds / physics.model.opt.timestep)
         for k in range(n):
             s = (k + 1) / n
-            acts.ctrl = q0 + (q1 - q0) * (3 * s**2 - 2 * s**3)
-            vel.ctrl = (q1 - q0) * (6 * s - 6 * s**2) / seconds  # velocity feed-forward
+            u = (3 * s**2 - 2 * s**3) * seg
+            du = (6 * s - 6 * s**2) * seg / seconds
+            j = min(int(u), seg - 1)
+            acts.ctrl = path[j] + (path[j + 1] - path[j]) * (u - j)
+            vel.ctrl = (path[j + 1] - path[j]) * du  # velocity feed-forward
             task.step(physics, 1)
             on_step()
         vel.ctrl = 0.0
-        q = np.array(q1, float)
+        q = path[-1].copy()
+
+    def joint_move(q1, seconds) -> None:
+        joint_path([q1], seconds)
 
     def go(p_world, seconds, seed=None) -> None:
-        q1, ok = solve_down(np.asarray(p_world, float), task.layout, seed)
-        joint_move(q1, seconds)
+        """Straight tool line (IK every ~2 cm) so vertical moves stay vertical."""
+        start = physics.bind(task.gripper.tool_site).xpos.copy()
+        p_world = np.asarray(p_world, float)
+        n = max(1, int(np.linalg.norm(p_world - start) / 0.02))
+        path, q_prev = [], q if seed is None else seed
+        for k in range(1, n + 1):
+            q_k, _ = solve_down(start + (p_world - start) * k / n, task.layout, q_prev)
+            path.append(q_k)
+            q_prev = q_k
+        joint_path(path, seconds)
 
     def travel(p_world, seconds) -> None:
         """Far moves: up to the home arm shape, swing axis 1, then down (clears the furniture)."""
@@ -68,9 +90,10 @@ def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5
     go(top + [0, 0, 0.002], 0.8, q)
     task.gripper.set_vacuum(physics, True)
     wait(0.2)
-    go(top + [0, 0, 0.45], 1.0, q)
-    travel(place + [0, 0, 0.5], 3.0)
-    go(place + [0, 0, 0.01], 1.2, q)
+    loaded = TRANSPORT_S[box.spec.category("top")]
+    go(top + [0, 0, 0.45], 0.25 * loaded, q)
+    travel(place + [0, 0, 0.5], 0.5 * loaded)
+    go(place + [0, 0, 0.01], 0.25 * loaded, q)
     task.gripper.set_vacuum(physics, False)
     wait(0.3)
     go(place + [0, 0, 0.4], 0.8, q)

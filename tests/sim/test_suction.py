@@ -93,3 +93,27 @@ def test_arm_picks_a_box_from_the_conveyor() -> None:
     task.step(physics, 300)
     assert task.boxes[0].get_pose(physics)[0][2] < box_top - 0.2  # released, it falls
     assert np.all(grip.adhesion_forces(physics) == 0)
+
+
+def test_vacuum_wakes_a_sleeping_box_across_the_gap() -> None:
+    # cups 2 mm above a sleeping box: only gap (inactive) contacts; MuJoCo counts them for
+    # islands, so the box wakes and the vacuum pulls it up (measured, not assumed)
+    env = sim.load("pack_buffer1", specs=[box(0, (3, 3, 2))])
+    env.reset()
+    task, physics = env.task, env.physics
+    task.step(physics, 50)
+    grip = task.gripper
+    tree = grip._box_tree[0]
+    assert physics.data.tree_asleep[tree] >= 0
+    pos, _ = task.boxes[0].get_pose(physics)
+    top = pos + [0, 0, task.boxes[0].spec.size_m[2] / 2]
+    q, ok = solve_down(top + [0, 0, 0.002], task.layout)
+    assert ok
+    task.arm.set_joints(physics, q)
+    grip.set_vacuum(physics, True)
+    task.step(physics, 50)
+    assert physics.data.tree_asleep[tree] < 0
+    z = task.boxes[0].get_pose(physics)[0][2]
+    lip = physics.bind(grip.tool_site).xpos[2]
+    assert z > pos[2] + 2e-4  # lifted off the belt ...
+    assert abs(lip - (z + task.boxes[0].spec.size_m[2] / 2)) < 5e-4  # ... onto the cup lips
