@@ -30,8 +30,8 @@ BUFFERS = (1, 3, 5)
 TARGET = 5000.0
 
 
-def _measure(env_cls, policy_cls, k: int, seed: int, decisions: int) -> dict:
-    env = env_cls(buffer_size=k)
+def _measure(env_cls, policy_cls, k: int, seed: int, decisions: int, **env_kw) -> dict:
+    env = env_cls(buffer_size=k, **env_kw)
     policy = policy_cls()
     seeds = np.random.SeedSequence(seed).spawn(10_000)
     n, ep, elapsed, cpu = 0, 0, 0.0, 0.0
@@ -104,6 +104,11 @@ def run(args) -> dict:
                     row["numpy_fallback"] = _measure(PackingEnv, pol, k, seed, n_fast // 5)
             rows[str(k)] = row
         out["results"][name] = rows
+    # the second placement module, for reference (not part of the target)
+    out["contact_placement_buffer5"] = {
+        name: _measure(PackingEnv, pol, 5, seed, n_fast, placement="contact")
+        for name, pol in POLICIES.items()
+    }
     b5 = [out["results"][p]["5"]["env"]["per_s"] for p in POLICIES]
     b5_cpu = [out["results"][p]["5"]["env"]["per_cpu_s"] for p in POLICIES]
     out["buffer5_decisions_per_s_min"] = min(b5)
