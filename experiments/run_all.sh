@@ -11,3 +11,4 @@ $PY experiments/pareto_fronts.py --episodes "$E"
 $PY experiments/mcts_gopt_table.py --episodes "$E" --mcts-episodes "${MCTS_EPISODES:-20}"
 $PY experiments/variability.py --episodes "${VAR_EPISODES:-50}"
 $PY experiments/learning_curves.py
+$PY experiments/ablation.py --episodes "$E"
