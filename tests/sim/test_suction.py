@@ -113,7 +113,11 @@ def test_vacuum_wakes_a_sleeping_box_across_the_gap() -> None:
     grip.set_vacuum(physics, True)
     task.step(physics, 50)
     assert physics.data.tree_asleep[tree] < 0
-    z = task.boxes[0].get_pose(physics)[0][2]
-    lip = physics.bind(grip.tool_site).xpos[2]
-    assert z > pos[2] + 2e-4  # lifted off the belt ...
-    assert abs(lip - (z + task.boxes[0].spec.size_m[2] / 2)) < 5e-4  # ... onto the cup lips
+    assert grip.cup_contact_mask(physics).all()
+    q_up, ok = solve_down(top + [0, 0, 0.05], task.layout, q)
+    acts = physics.bind(task.arm.actuators)
+    for i in range(250):
+        acts.ctrl = q + (q_up - q) * (i + 1) / 250
+        task.step(physics, 1)
+    task.step(physics, 50)
+    assert task.boxes[0].get_pose(physics)[0][2] > pos[2] + 0.045  # it came up with the cups
