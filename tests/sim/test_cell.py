@@ -89,7 +89,7 @@ def test_sleeping_stack_wakes_when_a_box_lands(stacked_cell) -> None:
     assert physics.data.tree_asleep[tree(top)] >= 0
     # drop conveyor box 0 (3x3x3) from 10 cm onto it
     spec_top, pos_top = stack[-1]
-    centre = task.boxes[top].get_pose(physics)[0]
+    centre = np.array(task.boxes[top].get_pose(physics)[0])
     z_top = centre[2] + spec_top.size_m[2] / 2
     half = task.boxes[0].spec.size_m[2] / 2
     task.teleport_box(physics, 0, centre[:2].tolist() + [z_top + half + 0.10])
@@ -99,7 +99,7 @@ def test_sleeping_stack_wakes_when_a_box_lands(stacked_cell) -> None:
         task.step(physics, 1)
         woke |= physics.data.tree_asleep[tree(top)] < 0
     assert woke
-    pos, _ = task.boxes[0].get_pose(physics)
+    pos = np.array(task.boxes[0].get_pose(physics)[0])  # copy: get_pose returns live views
     assert abs(pos[2] - (z_top + half)) < 0.005  # it rests on the stack, not inside it
 
 
@@ -111,7 +111,7 @@ def test_sleeping_box_wakes_when_the_arm_touches_it() -> None:
     tree = model.body_treeid[model.jnt_bodyid[physics.bind(task.box_joint(0)).element_id]]
     task.step(physics, 750)  # belt stops after 1 s, box sleeps
     assert physics.data.tree_asleep[tree] >= 0
-    pos, _ = task.boxes[0].get_pose(physics)
+    pos = np.array(task.boxes[0].get_pose(physics)[0])  # copy: get_pose returns live views
     top = pos + [0, 0, task.boxes[0].spec.size_m[2] / 2]
     q_above, ok = solve_down(top + [0, 0, 0.05], task.layout)
     assert ok

@@ -62,7 +62,7 @@ def test_arm_picks_a_box_from_the_conveyor() -> None:
     task, physics = env.task, env.physics
     task.step(physics, 100)
     grip, arm = task.gripper, task.arm
-    pos, _ = task.boxes[0].get_pose(physics)
+    pos = np.array(task.boxes[0].get_pose(physics)[0])  # copy: get_pose returns live views
     top = pos + [0, 0, task.boxes[0].spec.size_m[2] / 2]
     q_above, ok1 = solve_down(top + [0, 0, 0.10], task.layout)
     q_touch, ok2 = solve_down(top + [0, 0, 0.002], task.layout, q_above)
@@ -105,7 +105,7 @@ def test_vacuum_wakes_a_sleeping_box_across_the_gap() -> None:
     grip = task.gripper
     tree = grip._box_tree[0]
     assert physics.data.tree_asleep[tree] >= 0
-    pos, _ = task.boxes[0].get_pose(physics)
+    pos = np.array(task.boxes[0].get_pose(physics)[0])  # copy: get_pose returns live views
     top = pos + [0, 0, task.boxes[0].spec.size_m[2] / 2]
     q, ok = solve_down(top + [0, 0, 0.002], task.layout)
     assert ok
