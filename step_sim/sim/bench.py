@@ -44,7 +44,8 @@ def _scene(seed: int):
 
 def _rtf(env, seconds: float) -> tuple[float, int]:
     task, physics = env.task, env.physics
-    acts = physics.bind(task.arm.actuators)
+    act_ids = np.asarray(physics.bind(task.arm.actuators).element_id)
+    ctrl = physics.data.ptr.ctrl
     home = task.arm.home_qpos
     dt = physics.model.opt.timestep
     n = int(seconds / dt)
@@ -52,7 +53,7 @@ def _rtf(env, seconds: float) -> tuple[float, int]:
     wall = time.perf_counter()
     for k in range(n):
         t = t0 + k * dt
-        acts.ctrl = home + np.array([0.6 * np.sin(0.8 * t), 0, 0, 0, 0.3 * np.sin(1.1 * t), 0])
+        ctrl[act_ids] = home + np.array([0.6 * np.sin(0.8 * t), 0, 0, 0, 0.3 * np.sin(1.1 * t), 0])
         task.step(physics, 1)
     wall = time.perf_counter() - wall
     awake = int(np.sum(physics.data.tree_asleep < 0))
