@@ -161,8 +161,10 @@ class ContactPlacement(HeuristicPlacement):
     sum of z - h over it; minus the side area shared with the bin walls and the columns
     around the item, a neighbour column of height g touching min(g, z + sz) - z cells of
     the item's side; z; x; y). Same candidates, support rule and rotation tie-break as
-    :class:`HeuristicPlacement`. On 20 seeded episodes it packed top faces to 72.4%
-    against 64.1% for the default, and principal faces to 81.7% against 70.4%.
+    :class:`HeuristicPlacement`. Chosen on 20 seeded episodes (seeds 0..19), where it packed
+    top faces to 72.4% against 64.1% for the default; on the 100 evaluation episodes of
+    experiments/results/baselines.md the gain is smaller (TopFaceSpace-1 66.6% vs 62.8%,
+    ReorientSpace-1 79.5% vs 73.7%, ReorientSpace-5 89.6% vs 90.2%).
     """
 
     name = "contact"
