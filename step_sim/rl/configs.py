@@ -53,6 +53,10 @@ class TrainConfig:
     """If set, every episode uses this w instead of sampling one of the 50 (baselines)."""
     n_preferences: int = 50
     """Size of the uniform preference set on the 2-simplex (paper: 50)."""
+    pref_focus: float = 0.0
+    """Probability of drawing w_space from [pref_focus_low, 1] instead (see PreferenceSampler)."""
+    pref_focus_low: float = 0.85
+    """Lower end of the focused w_space range."""
     num_envs: int = 32
     """Parallel environments (split across `workers` processes)."""
     workers: int = 2
@@ -119,10 +123,11 @@ def _step_cpu() -> TrainConfig:
     (The shipped run used teacher_horizon=1 and bc_steps=4 for its first 70 updates, then
     was resumed with these values, which are ~10x cheaper per label.)"""
     return TrainConfig(
-        bc_updates=500,
+        pref_focus=0.5,
+        bc_updates=400,
         bc_steps=8,
         teacher_horizon=0,
-        ppo_updates=2000,
+        ppo_updates=500,
         lr=3e-5,
         critic_warmup=100,
         checkpoint_every=10,

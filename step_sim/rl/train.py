@@ -71,8 +71,9 @@ class Trainer:
         s_env, s_pref, s_sgd, s_mix, s_torch = ss.spawn(5)
         self.env_rng = np.random.default_rng(s_env)
         self.pref = PreferenceSampler(
-            np.random.default_rng(s_pref), cfg.n_preferences, cfg.fixed_preference
-        )
+            np.random.default_rng(s_pref), cfg.n_preferences, cfg.fixed_preference,
+            cfg.pref_focus, cfg.pref_focus_low,
+        )  # fmt: skip
         self.sgd_rng = np.random.default_rng(s_sgd)
         self.mix_rng = np.random.default_rng(s_mix)
         torch.manual_seed(int(s_torch.generate_state(1)[0]))

@@ -36,3 +36,11 @@ def test_parse_rejects(bad):
 
 def test_parse_ok():
     assert np.allclose(parse_preference("0.95,0.05"), [0.95, 0.05])
+
+
+def test_focused_sampling():
+    s = PreferenceSampler(np.random.default_rng(0), focus=0.5, focus_low=0.85)
+    xs = np.stack([s.sample() for _ in range(4000)])
+    assert np.allclose(xs.sum(1), 1.0) and (xs >= 0).all()
+    share = (xs[:, 0] >= 0.85).mean()
+    assert 0.5 < share < 0.62  # half focused + the set's own points >= 0.85 (~8 of 50)
