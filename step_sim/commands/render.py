@@ -10,8 +10,6 @@ import argparse
 import json
 from pathlib import Path
 
-TARGET_CELLS = ((1, 1, 0), (6, 1, 0), (1, 8, 0), (6, 8, 0))
-
 
 class _Done(Exception):
     pass
@@ -35,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from step_sim import sim
     from step_sim.errors import ConfigError
     from step_sim.sim.render import VideoWriter, camera_id, render_frame
-    from step_sim.sim.showcase import pick_and_place
+    from step_sim.sim.showcase import SPOTS, pick_and_place
 
     if args.seconds <= 0 or args.fps <= 0:
         raise ConfigError(f"--seconds and --fps must be positive, got {args.seconds}, {args.fps}")
@@ -47,6 +45,7 @@ def run(args: argparse.Namespace) -> int:
     camera_id(physics, args.camera)  # fail early on a bad camera name
     every = max(1, round(1.0 / (args.fps * physics.model.opt.timestep)))
     counter = {"steps": 0, "placed": 0}
+    stack = [0.0] * len(SPOTS)  # height already filled at each drop spot
     with VideoWriter(args.out, fps=args.fps) as video:
 
         def on_step() -> None:
@@ -63,9 +62,11 @@ def run(args: argparse.Namespace) -> int:
                     while True:
                         task.step(physics, 1)
                         on_step()
-                counter["placed"] += pick_and_place(
-                    task, physics, on_step, TARGET_CELLS[n % len(TARGET_CELLS)]
-                )
+                k = n % len(SPOTS)
+                h = task.boxes[task.slots[0]].spec.size_m[2] + 0.004
+                if pick_and_place(task, physics, on_step, SPOTS[k], stack[k]):
+                    counter["placed"] += 1
+                    stack[k] += h
         except _Done:
             pass
         frames = video.frames

@@ -19,9 +19,16 @@ TRANSPORT_S = {0: 3.0, 1: 6.0, 2: 10.0}
 """Loaded-move duration per surface category: the paper's real-cell transport times."""
 
 
-def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5, 0)) -> bool:
-    """Run the showcase on the box in slot 0; `on_step` is called after every physics step.
-    Returns True if the box ended in the bin."""
+SPOTS = ((0.46, 0.31), (0.46, 0.81))
+"""Drop spots (bin frame x, y, m): 0.31 m from the walls, so a 40 cm box fits at any yaw."""
+
+
+def pick_and_place(
+    task, physics, on_step: Callable[[], None], spot=SPOTS[0], floor_z: float = 0.0
+) -> bool:
+    """Run the showcase on the box in slot 0, putting it down at bin-frame `spot` on a
+    surface `floor_z` above the bin floor; `on_step` runs after every physics step.
+    Returns True if the box ended inside the bin."""
     i = task.slots[0]
     if i is None:
         return False
@@ -29,10 +36,7 @@ def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5
     pos, _ = box.get_pose(physics)
     h = box.spec.size_m[2]
     top = pos + [0, 0, h / 2]
-    place = (
-        task.bin.cell_to_world(*target_cell)
-        + np.r_[box.spec.size_m[1] / 2, box.spec.size_m[0] / 2, h]
-    )
+    place = task.bin.origin + np.r_[spot[0], spot[1], floor_z + h]
     acts = physics.bind(task.arm.actuators)
     vel = physics.bind(task.arm.velocity_actuators)
     q = task.arm.joint_positions(physics)
@@ -42,6 +46,10 @@ def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5
         nonlocal q
         path = [q.copy()] + [np.asarray(w, float) for w in path]
         seg = len(path) - 1
+        # smoothstep peaks at 1.5x the mean speed: stretch the move to stay within 80 % of
+        # the datasheet joint speeds
+        travel = np.sum(np.abs(np.diff(np.array(path), axis=0)), axis=0)
+        seconds = max(seconds, float(np.max(1.5 * travel / (0.8 * task.arm.velocity_limits))))
         n = int(seconds / physics.model.opt.timestep)
         for k in range(n):
             s = (k + 1) / n
@@ -75,11 +83,11 @@ def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5
         q1, ok = solve_down(np.asarray(p_world, float), task.layout)
         up = task.arm.home_qpos.copy()
         up[0], up[5] = q[0], q[5]
-        joint_move(up, seconds * 0.3)
+        joint_move(up, seconds * 0.25)
         swung = up.copy()
         swung[0], swung[5] = q1[0], q1[5]
-        joint_move(swung, seconds * 0.4)
-        joint_move(q1, seconds * 0.3)
+        joint_move(swung, seconds * 0.5)
+        joint_move(q1, seconds * 0.25)
 
     def wait(seconds) -> None:
         for _ in range(int(seconds / physics.model.opt.timestep)):
@@ -91,14 +99,20 @@ def pick_and_place(task, physics, on_step: Callable[[], None], target_cell=(4, 5
     task.gripper.set_vacuum(physics, True)
     wait(0.2)
     loaded = TRANSPORT_S[box.spec.category("top")]
-    go(top + [0, 0, 0.45], 0.25 * loaded, q)
-    travel(place + [0, 0, 0.5], 0.5 * loaded)
+    go(top + [0, 0, 0.45], 0.15 * loaded, q)
+    rim = task.bin.origin[2] + task.bin.inner[2]
+    above = place.copy()
+    above[2] = max(place[2] + 0.3, rim + h + 0.10)  # box bottom 10 cm over the walls
+    travel(above, 0.6 * loaded)
     go(place + [0, 0, 0.01], 0.25 * loaded, q)
     task.gripper.set_vacuum(physics, False)
     wait(0.3)
-    go(place + [0, 0, 0.4], 0.8, q)
+    go(above, 1.0, q)
+    lo = task.bin.origin
+    p = np.array(box.get_pose(physics)[0])
+    inside = bool(np.all(p > lo) and np.all(p < lo + task.bin.inner))
+    if not inside:  # dropped or never lifted: clear it so the queue can advance
+        task.park_box(physics, i)
     task.advance(physics, 0)
     wait(0.5)
-    lo = task.bin.origin
-    p = box.get_pose(physics)[0]
-    return bool(np.all(p[:2] > lo[:2]) and np.all(p[:2] < lo[:2] + task.bin.inner[:2]))
+    return inside

@@ -2,9 +2,9 @@
 
 Mechanism for the box stream: MuJoCo cannot add bodies at run time, so the task is
 built for a known list of items (the episode's seeded stream, drawn up front). Every box
-starts parked, asleep (sleep policy "init"), in a row far outside the work area; the
-conveyor's k slots are filled in stream order at episode start and after every pick
-(`advance`). Moving a box (qpos write) wakes it, as MuJoCo's island sleep specifies.
+starts parked, asleep (sleep policy "init"), on the floor in rows far outside the work
+area; the conveyor's k slots are filled in stream order at episode start and after every
+pick (`advance`). Moving a box (qpos write) wakes it, as MuJoCo's island sleep specifies.
 
 Stepping: use `task.step(physics, n)` (or a composer Environment): before every physics
 step the gripper refreshes its per-cup seal from the faces the cups touch.
@@ -27,9 +27,9 @@ from step_sim.sim.gripper import SealModel, SuctionGripper
 from step_sim.sim.layout import DEFAULT_LAYOUT, CellLayout
 
 _BAD_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS)]
-PARK_ORIGIN = np.array([-3.5, 2.0, 25.0])
-"""First parking spot (world, m): 25 m up behind the cell, outside every camera view
-(parked boxes sleep from the start, so they hang there until fed)."""
+PARK_ORIGIN = np.array([5.0, -5.0, 0.0])
+"""First parking spot on the floor (world, m): behind the overview camera, far from the
+work area. Parked boxes rest there (asleep from the start); removed boxes return there."""
 BELT_RUN_S = 0.4
 """After a feed the belt runs this long (s): FEED_GAP at belt speed takes 0.08 s, the rest
 presses the box onto its stop; then the belt stops, so tall boxes that rocked against the
@@ -66,8 +66,8 @@ class PackingTask(composer.Task):
         for i, spec in enumerate(specs):
             box = Box(spec, name=f"box{i:02d}")
             frame = self._arena.add_free_entity(box)
-            frame.pos = self.park_position(i)
             self.boxes.append(box)
+            frame.pos = self.park_position(i)
             self._box_joints.append(frame.freejoint)
         self.staging_top_center = self._arena.staging_top_center
         self.slots: list[int | None] = [None] * self.k
@@ -160,7 +160,9 @@ class PackingTask(composer.Task):
 
     # ---- boxes ---------------------------------------------------------------------
     def park_position(self, i: int) -> np.ndarray:
-        return PARK_ORIGIN + [-(i // 10) * PARK_PITCH, (i % 10) * PARK_PITCH, 0.0]
+        """Resting pose (top face up) of box i in the parking rows."""
+        h = self.boxes[i].spec.size_m[2]
+        return PARK_ORIGIN + [(i // 10) * PARK_PITCH, -(i % 10) * PARK_PITCH, h / 2 + 0.0005]
 
     def box_poses(self, physics) -> np.ndarray:
         """(n, 7) world position + quaternion of every box (item order)."""
