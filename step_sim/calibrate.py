@@ -4,7 +4,8 @@ Each trial executes one action on the ``pack_buffer1`` cell (one box on the conv
 a box drawn like the packing item stream (dims uniform 1..5 cells), every face of it in
 the tested surface category, picked by the tested face at the tested starting speed
 level and placed at a random free-floor position of the 10 x 10 grid. For each face x
-category ``trials`` boxes are drawn and each is run at every starting level (paired),
+face ``trials`` boxes are drawn and each is run in every category at every starting
+level (paired),
 in parallel worker processes. Results go through :mod:`step_sim.control.cost_table` into the
 ``step-sim.costs/1`` table the packing ``table`` cost model reads, plus a markdown report
 beside the paper's real-cell figures.
@@ -43,14 +44,14 @@ def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
     from step_sim.control.grasp import place_rotation
 
     out = []
-    for face, cat in itertools.product(FACES, CATEGORIES):
+    for face in FACES:
         for _ in range(trials):
             dims = tuple(int(d) for d in rng.integers(1, 6, size=3))
             size = np.abs(place_rotation(face)) @ np.array(dims, float)
             pos = [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
-            # paired design: the same box and target at every starting level, so levels
-            # are compared on equal boxes
-            for level in levels:
+            # paired design: the same box and target in every category and at every
+            # starting level, so categories and levels are compared on equal boxes
+            for cat, level in itertools.product(CATEGORIES, levels):
                 out.append(
                     {
                         "face": face,
