@@ -168,8 +168,8 @@ def report_markdown(table: dict, results: list[dict]) -> str:
         "",
         "Per face and surface category (0 smooth, 1 taped/plastic, 2 labeled): our expected "
         "action time at the fastest-on-average starting level (retries included; a trial the "
-        "cell could not finish counts its burned time plus the measured top-face pick of that "
-        "category as fallback), its parts over the placed trials, the share placed, and the "
+        "cell could not finish counts its burned time plus the slowest action the cell "
+        "completed (fallback), its parts over the placed trials, the share placed, and the "
         "paper's figure (reorientation + transport; back = the 100 s penalty).",
         "",
         "| face | cat | level | mean s | std | fail rate | retries | reorient s | transport s |"

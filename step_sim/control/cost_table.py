@@ -57,22 +57,17 @@ def aggregate(trials: list[dict]) -> dict[str, dict[str, dict]]:
 
     ``mean`` is the expected time of the action, retries included. A trial that ended
     unplaced (face unreachable even via staging, or the box lost at every level) counts
-    with the time it burned plus the *fallback*: the measured mean time of a top-face
-    pick of the same surface category (what the cell does next with such an item);
-    with no placed top-face trial of that category, the largest placed mean measured.
+    with the time it burned plus the *fallback*: the slowest action time the cell did
+    complete in this calibration (a measured figure standing in for the manual recovery
+    the cell cannot time; the paper uses a fixed 100 s for its infeasible face).
     """
     groups: dict[tuple[str, str, int], list[dict]] = defaultdict(list)
     for tr in trials:
         groups[(str(tr["face"]), str(tr["category"]), int(tr["level"]))].append(tr)
     stats = {key: _stats(g) for key, g in groups.items()}
-    placed_means = [st["mean_placed"] for st in stats.values() if st["mean_placed"] is not None]
-    worst = max(placed_means) if placed_means else 0.0
-    fallback = {}
-    for cat in CATEGORIES:
-        tops = [st for (f, c, _), st in stats.items() if f == "top" and c == cat]
-        good = [st["mean_placed"] for st in tops if st["placed_rate"] == 1.0]
-        anyp = [st["mean_placed"] for st in tops if st["mean_placed"] is not None]
-        fallback[cat] = min(good) if good else (min(anyp) if anyp else worst)
+    done = [tr["total_s"] for tr in trials if tr["placed"]]
+    slowest = max(done) if done else 0.0
+    fallback = dict.fromkeys(CATEGORIES, slowest)
     faces: dict[str, dict[str, dict]] = {}
     for face in FACE_NAMES:
         for cat in CATEGORIES:
