@@ -277,7 +277,7 @@ class PackingEnv(gymnasium.Env):
             "total_time": st.total_time,
             "env": {
                 "n_ems": cfg.n_ems,
-                "placement": cfg.placement,
+                "placement": self.placement.name,
                 "faces": list(cfg.faces),
                 "item_low": cfg.item_low,
                 "item_high": self._sampler.high,

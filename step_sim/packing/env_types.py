@@ -9,6 +9,7 @@ from gymnasium import spaces
 
 from step_sim.packing.costs import CostModel
 from step_sim.packing.faces import FACES
+from step_sim.packing.placement import PlacementModule
 
 
 @dataclass
@@ -23,8 +24,8 @@ class EnvConfig:
     """EMS rows in the observation (extra EMS are dropped, missing ones zero padded)."""
     cost_model: str | CostModel = "assigned"
     """'assigned', 'table:<path>', a '.json' path, or a cost model object."""
-    placement: str = "heuristic"
-    """Placement module name."""
+    placement: str | PlacementModule = "heuristic"
+    """Placement module name, or a PlacementModule object (records store its ``name``)."""
     item_low: int = 1
     """Smallest item dim."""
     item_high: int | None = None

@@ -24,7 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
-from step_sim.errors import unknown_name
+from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing._kernels import HAVE_NUMBA, propose_rows_kernel
 from step_sim.packing.bin import BinState
 from step_sim.packing.support import centre_supported, is_stable
@@ -217,7 +217,21 @@ def contact_score(h: np.ndarray, height: int, size, position) -> int:
 PLACEMENTS = {"heuristic": HeuristicPlacement, "contact": ContactPlacement}
 
 
-def make_placement(name: str) -> PlacementModule:
+def make_placement(name: str | PlacementModule) -> PlacementModule:
+    """The registered module ``name``, or ``name`` itself if it is already a module object.
+
+    Objects let layers above packing (e.g. the torch-based learned placement in
+    ``step_sim.rl.learned_placement``) plug in without packing importing them.
+    """
+    if not isinstance(name, str):
+        if not callable(getattr(name, "propose", None)) or not isinstance(
+            getattr(name, "name", None), str
+        ):
+            raise ConfigError(
+                f"placement {name!r} is neither a registered name ({', '.join(PLACEMENTS)}) "
+                "nor an object with a str 'name' and a 'propose(bin, size)' method"
+            )
+        return name
     if name not in PLACEMENTS:
         raise unknown_name("placement module", name, PLACEMENTS)
     return PLACEMENTS[name]()
