@@ -286,6 +286,12 @@ class Trainer:
             else min(self.total_updates, self.update + stop_after)
         )
         bar = tqdm(total=end, initial=self.update, disable=not progress, desc="train")
+        try:  # optional: tensorboard is not a dependency
+            from torch.utils.tensorboard import SummaryWriter
+
+            tb = SummaryWriter(str(self.out / "tb"))
+        except ImportError:
+            tb = None
         with path.open("a", newline="") as f:
             writer = csv.DictWriter(f, LOG_FIELDS)
             if new:
@@ -296,6 +302,10 @@ class Trainer:
                 if self.update % self.cfg.log_every == 0:
                     writer.writerow(row)
                     f.flush()
+                    if tb is not None:
+                        for key, val in row.items():
+                            if isinstance(val, int | float):
+                                tb.add_scalar(key, val, self.update)
                 if self.update % self.cfg.checkpoint_every == 0 or self.update == end:
                     self.save()
                 if self.update == self.cfg.bc_updates:  # keep the warm start for the ablation
@@ -305,6 +315,8 @@ class Trainer:
                 bar.update(1)
                 bar.set_postfix(phase=row["phase"], util=f"{row['util_mean']:.3f}")
         bar.close()
+        if tb is not None:
+            tb.close()
         return rows
 
     def close(self) -> None:
