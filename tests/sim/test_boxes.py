@@ -100,3 +100,15 @@ def test_queue_advances_in_stream_order() -> None:
     assert task.advance(physics, 0) == [3, 4, None]  # stream exhausted
     with pytest.raises(ConfigError):
         task.advance(physics, 3)
+
+
+def test_seal_model_validation_and_items_from_the_packing_core() -> None:
+    from step_sim.sim.gripper import SealModel
+
+    with pytest.raises(ConfigError, match="labeled"):
+        SealModel(labeled=1.5)
+    assert SealModel().efficiency(0) > SealModel().efficiency(1) > SealModel().efficiency(2)
+    packing = pytest.importorskip("step_sim.packing")
+    item = packing.make_item(7, (2, 3, 4), {"top": 1, "front": 2, "back": 0, "left": 0, "right": 1})
+    spec = BoxSpec.from_item(item)
+    assert spec.item_id == 7 and spec.dims == (2, 3, 4) and spec.category("front") == 2
