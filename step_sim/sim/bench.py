@@ -11,6 +11,7 @@ at which boxes of three sizes detach (top face, `suction_rig.detach_acceleration
 
 from __future__ import annotations
 
+import os
 import platform
 import time
 
@@ -123,6 +124,8 @@ def run(args) -> dict:
             "machine": platform.machine(),
             "python": platform.python_version(),
             "mujoco": mujoco.__version__,
+            "cpus": os.cpu_count(),
+            "load_avg_1min": round(os.getloadavg()[0], 2),  # shared machines skew the RTF
         },
     }
     try:
