@@ -89,6 +89,11 @@ def _suction(quick: bool) -> dict:
             key = "x".join(map(str, dims)) + f" ({spec.mass:.2f} kg)"
             row["detach_accel_mps2"][key] = round(detach_acceleration(spec, "top", tol=0.25), 2)
         out[name] = row
+    out["note"] = (
+        "detach_accel_mps2: smallest vertical lift acceleration (on top of g, 0.3 s burst) that "
+        "drops the box, top face, 6 cups; 80.0 = still held at the 80 m/s^2 cap; 0.0 = drops "
+        "under its own weight"
+    )
     return out
 
 
