@@ -214,7 +214,9 @@ class PackingTask(composer.Task):
 
     def advance(self, physics, picked_slot: int) -> list[int | None]:
         """After a pick from `picked_slot`: boxes upstream move one slot on, the next box
-        of the stream enters the last slot. Returns the new slot -> box index list."""
+        of the stream enters the last slot. Returns the new slot -> box index list.
+        The picked box must already have left the slot (picked, or `park_box`ed after a
+        failure), or the next box is fed on top of it."""
         if not 0 <= picked_slot < self.k:
             raise ConfigError(f"slot {picked_slot} out of range 0..{self.k - 1}")
         for s in range(picked_slot, self.k - 1):
