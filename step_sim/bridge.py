@@ -25,6 +25,8 @@ import numpy as np
 from step_sim.errors import ConfigError, SimulationError
 
 DEFAULT_TASK = "pack_buffer3"
+BELT_WAIT_S = 1.5
+"""Seconds the arm waits after a pick for the belt (runs 1 s after a feed) to settle."""
 
 
 def placement_target(task, placement: dict, dims) -> tuple[np.ndarray, np.ndarray, float]:
@@ -106,6 +108,9 @@ def run_physics_episode(args: argparse.Namespace) -> int:
                 task.park_box(physics, box)
                 m.status += " (box removed from the cell)"
             task.advance(physics, slot)
+            # the belt brings the next box up to its stop (not part of any action's time,
+            # as in the paper); this also refreshes the poses of teleported boxes
+            executor.mover.hold(BELT_WAIT_S)
             print(
                 f"item {p['item']:3d} {p['face']:5s} -> {m.status}: total {m.total_s:.2f} s, "
                 f"transport {m.transport_s:.2f} s, reorient {m.reorient_s:.2f} s, "
