@@ -116,6 +116,16 @@ class Executor:
 
     # ---------------------------------------------------------------- planning
     def _pick_plan(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None):
+        """As :meth:`_pick_plan_to`, for ``dest`` or else its twin turned 180 deg about
+        the vertical (same footprint; the arm may reach one and not the other, e.g. the
+        forearm clears a bin wall). Returns (plan..., dest used) or None."""
+        for d in (dest, PlaceTarget(dest.pos, rot_z(np.pi) @ dest.R, dest.clear_z)):
+            plan = self._pick_plan_to(box, face, d, q0, pose)
+            if plan is not None:
+                return (*plan, d)
+        return None
+
+    def _pick_plan_to(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None):
         """Joint plan (approach, grasp, lift, reorient, transport, place) or None.
 
         ``pose`` (position, rotation) plans for the box at a predicted pose instead of
@@ -302,7 +312,7 @@ class Executor:
                     "fatal": True,
                     "reason": f"face {face} not graspable, even after staging",
                 }
-        first, _, labels, _ = plan
+        first, _, labels, _, dest = plan
         traj = mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None)
         mv.run(traj)
         cell.set_vacuum(True)
@@ -385,7 +395,7 @@ class Executor:
     def _run_plan(self, box: int, plan, dest: PlaceTarget, level: SpeedLevel) -> dict:
         """Execute an already checked pick plan (used for the staging detour)."""
         cell, mv = self.cell, self.mover
-        first, rest, labels, _ = plan
+        first, rest, labels, _, dest = plan
         mv.run(mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None))
         cell.set_vacuum(True)
         mv.hold(self.cfg.vacuum_s)
