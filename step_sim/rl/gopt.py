@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 
-from step_sim.rl.gopt_env import EMS_FEATURES, ITEM_FEATURES, N_SLOTS
+from step_sim.rl.gopt_env import ITEM_FEATURES, N_SLOTS
 
 NEG = -1e9
 
@@ -33,7 +33,9 @@ class GoptConfig:
     heads: int = 4
     """Attention heads per layer."""
     n_ems: int = 80
-    """EMS tokens (candidates = 8 x n_ems)."""
+    """EMS tokens (candidates = 8 x n_ems per face)."""
+    faces: int = 1
+    """Item faces scored jointly: 1 for the placement module, 3 for GOPT_var1."""
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -70,7 +72,7 @@ class GoptNet(nn.Module):
         super().__init__()
         self.cfg = cfg = cfg or GoptConfig()
         d = cfg.d
-        self.ems_emb = _mlp(EMS_FEATURES, d)
+        self.ems_emb = _mlp(6 + 4 * N_SLOTS * cfg.faces, d)
         self.item_emb = _mlp(ITEM_FEATURES, d)
         self.blocks = nn.ModuleList(_Block(d, cfg.heads) for _ in range(cfg.blocks))
         self.q = nn.Linear(d, (N_SLOTS // 2) * d)  # one query per EMS corner
@@ -79,10 +81,11 @@ class GoptNet(nn.Module):
         self.scale = d**-0.5
 
     def forward(self, ems, ems_mask, items, feasible):
-        """(logits (B, 8 n_ems) with infeasible = -1e9, value (B,)).
+        """(logits (B, 8 F n_ems) with infeasible = -1e9, value (B,)), F = ``cfg.faces``.
 
-        ems (B, n, 38) float, ems_mask (B, n) bool, items (B, 2, 4), feasible (B, n, 8) bool.
-        Logit of (EMS e, corner c, rotation r) = <q_c(e), k(r)> / sqrt(d).
+        ems (B, n, 6 + 32 F) float, ems_mask (B, n) bool, items (B, 2 F, 4),
+        feasible (B, n, 8 F) bool. Logit of (EMS e, face f, corner c, rotation r) =
+        <q_c(e), k(item token 2 f + r)> / sqrt(d).
         """
         pad = ~ems_mask
         # a row without any real EMS would make attention NaN; unmask slot 0 (it is
@@ -93,7 +96,9 @@ class GoptNet(nn.Module):
         for blk in self.blocks:
             e, i = blk(e, i, pad)
         q = self.q(e).unflatten(-1, (N_SLOTS // 2, -1))  # (B, n, corner, d)
-        logits = torch.einsum("bncd,brd->bncr", q, self.k(i)).flatten(2) * self.scale
+        logits = torch.einsum("bncd,bjd->bncj", q, self.k(i)) * self.scale
+        # item token j = face * 2 + rotation; candidate order per EMS: face, corner, rotation
+        logits = logits.unflatten(-1, (-1, 2)).permute(0, 1, 3, 2, 4).flatten(2)
         logits = logits.masked_fill(~feasible, NEG).flatten(1)
         m = (~pad).unsqueeze(-1).float()
         pooled = torch.cat([(e * m).sum(1) / m.sum(1).clamp(min=1), i.mean(1)], dim=-1)

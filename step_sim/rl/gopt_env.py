@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from step_sim.packing.bin import BinState
+from step_sim.packing.faces import placed_size
 from step_sim.packing.items import ItemSampler
 
 N_SLOTS = 8
@@ -111,17 +112,46 @@ def candidates(bin: BinState, size, n_ems: int = 80) -> Candidates:
     return Candidates(ems, mask, items, feas, pos, sizes)
 
 
-class PlacementTrainEnv:
-    """One top-face item at a time; the action is a candidate index ``ems * 8 + slot``."""
+def stack_candidates(cs: list[Candidates]) -> Candidates:
+    """Candidates of several sizes (an item's faces) in one bin, as one joint set.
 
-    def __init__(self, bin_size=(10, 10, 10), n_ems: int = 80, low: int = 1, high: int = 5) -> None:
+    Per EMS the slots are face-major (``face * 8 + slot``); item tokens ``face * 2 + r``.
+    """
+    if len(cs) == 1:
+        return cs[0]
+    return Candidates(
+        np.concatenate([cs[0].ems[:, :6], *(c.ems[:, 6:] for c in cs)], axis=1),
+        cs[0].ems_mask,
+        np.concatenate([c.items for c in cs]),
+        np.concatenate([c.feasible for c in cs], axis=1),
+        np.concatenate([c.positions for c in cs], axis=1),
+        np.concatenate([c.sizes for c in cs]),
+    )
+
+
+class PlacementTrainEnv:
+    """One item at a time; the action is a candidate index ``ems * 8 F + face * 8 + slot``.
+
+    ``faces``: the F faces scored jointly (top only for the placement module; the three
+    principal faces for GOPT_var1).
+    """
+
+    def __init__(
+        self,
+        bin_size=(10, 10, 10),
+        n_ems: int = 80,
+        low: int = 1,
+        high: int = 5,
+        faces: tuple[str, ...] = ("top",),
+    ) -> None:
+        self.faces = tuple(faces)
         self.bin_size = tuple(bin_size)
         self.n_ems = n_ems
         self.low, self.high = low, high
         self.bin = BinState(self.bin_size)
         self.sampler: ItemSampler | None = None
         self.cand: Candidates | None = None
-        self.size: tuple[int, int, int] | None = None
+        self.dims: tuple[int, int, int] | None = None
 
     def reset(self, rng: np.random.Generator) -> Candidates | None:
         self.bin = BinState(self.bin_size)
@@ -129,15 +159,17 @@ class PlacementTrainEnv:
         return self._next()
 
     def _next(self) -> Candidates | None:
-        self.size = tuple(int(d) for d in self.sampler.next().dims)
-        self.cand = candidates(self.bin, self.size, self.n_ems)
+        self.dims = tuple(int(d) for d in self.sampler.next().dims)
+        self.cand = stack_candidates(
+            [candidates(self.bin, placed_size(self.dims, f), self.n_ems) for f in self.faces]
+        )
         return self.cand if self.cand.feasible.any() else None
 
     def step(self, action: int) -> tuple[float, Candidates | None]:
         """Place by candidate ``action``; returns (reward, next candidates or None if done)."""
-        e, k = divmod(int(action), N_SLOTS)
+        e, k = divmod(int(action), N_SLOTS * len(self.faces))
         c = self.cand
-        size = tuple(int(s) for s in c.sizes[k % 2])
+        size = tuple(int(s) for s in c.sizes[(k // N_SLOTS) * 2 + k % 2])
         self.bin.place(size, tuple(int(p) for p in c.positions[e, k]))  # checked
         reward = float(np.prod(size)) / self.bin.volume
         return reward, self._next()

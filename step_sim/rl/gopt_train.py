@@ -25,10 +25,11 @@ import torch
 
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.bin import BinState
+from step_sim.packing.faces import placed_size
 from step_sim.packing.items import ItemSampler
 from step_sim.packing.placement import make_placement
 from step_sim.rl.gopt import GoptConfig, GoptNet
-from step_sim.rl.gopt_env import N_SLOTS, PlacementTrainEnv, candidates
+from step_sim.rl.gopt_env import N_SLOTS, PlacementTrainEnv, candidates, stack_candidates
 from step_sim.rl.learned_placement import batch, load_gopt, save_gopt
 
 
@@ -40,6 +41,9 @@ class GoptTrainConfig:
     """Root seed (env streams, initialization, sampling)."""
     model: GoptConfig = field(default_factory=GoptConfig)
     """Network size."""
+    faces: str = "top"
+    """Faces scored jointly, comma separated ('top': placement module; 'top,front,left':
+    GOPT_var1). Sets ``model.faces``."""
     teacher: str = "contact"
     """Placement module imitated in the BC phase."""
     bc_episodes: int = 400
@@ -97,11 +101,15 @@ def _set(cfg: GoptTrainConfig, items: list[str]) -> GoptTrainConfig:
     return cfg
 
 
-def greedy_utilization(net: GoptNet, seeds, n_ems: int) -> float:
+def _faces(cfg: GoptTrainConfig) -> tuple[str, ...]:
+    return tuple(f.strip() for f in cfg.faces.split(","))
+
+
+def greedy_utilization(net: GoptNet, seeds, n_ems: int, faces=("top",)) -> float:
     """Mean utilization of greedy episodes in the placement-only env."""
     utils = []
     for s in seeds:
-        env = PlacementTrainEnv(n_ems=n_ems)
+        env = PlacementTrainEnv(n_ems=n_ems, faces=faces)
         c = env.reset(np.random.default_rng(s))
         while c is not None:
             with torch.inference_mode():
@@ -128,21 +136,26 @@ def teacher_utilization(name: str, seeds) -> float:
 
 def collect_bc(cfg: GoptTrainConfig, rng: np.random.Generator):
     """Teacher states, labels and volume returns-to-go; and the skipped-state count."""
-    teacher = make_placement(cfg.teacher)
+    teacher, faces = make_placement(cfg.teacher), _faces(cfg)
     data, skipped = [], 0
     for _ in range(cfg.bc_episodes):
         b = BinState((10, 10, 10))
         sampler = ItemSampler(1, 5, rng=np.random.default_rng(rng.integers(2**31)), bin_size=b.size)
         ep = []
         while True:
-            size = tuple(int(d) for d in sampler.next().dims)
-            p = teacher.propose(b, size)
-            if p is None:
+            dims = tuple(int(d) for d in sampler.next().dims)
+            props = [teacher.propose(b, placed_size(dims, f)) for f in faces]
+            live = [(q.key, i) for i, q in enumerate(props) if q is not None]
+            if not live:
                 break
-            c = candidates(b, size, cfg.model.n_ems)
-            r = int(p.rotated)
-            slot_r = np.arange(N_SLOTS) % 2 == r
-            same = (c.positions == np.array(p.position)).all(axis=2) & c.feasible & slot_r
+            fi = min(live)[1]  # jointly: the teacher's best-scored face
+            p = props[fi]
+            c = stack_candidates(
+                [candidates(b, placed_size(dims, f), cfg.model.n_ems) for f in faces]
+            )
+            j = np.arange(N_SLOTS * len(faces))
+            slot = (j % 2 == int(p.rotated)) & (j // N_SLOTS == fi)
+            same = (c.positions == np.array(p.position)).all(axis=2) & c.feasible & slot
             hit = np.flatnonzero(same.ravel())
             vol = float(np.prod(p.size)) / b.volume
             ep.append((c, int(hit[0]) if len(hit) else -1, vol))
@@ -179,7 +192,9 @@ class _Rollout:
 
     def __init__(self, cfg: GoptTrainConfig, rng: np.random.Generator) -> None:
         self.cfg, self.rng = cfg, rng
-        self.envs = [PlacementTrainEnv(n_ems=cfg.model.n_ems) for _ in range(cfg.n_envs)]
+        self.envs = [
+            PlacementTrainEnv(n_ems=cfg.model.n_ems, faces=_faces(cfg)) for _ in range(cfg.n_envs)
+        ]
         self.obs = [self._reset(e) for e in self.envs]
         self.finished: list[float] = []
 
@@ -253,12 +268,13 @@ def _ppo_update(net, opt, cfg: GoptTrainConfig, roll, gen: torch.Generator) -> d
 def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
     """Run (or resume) a training run in ``out``; returns the last checkpoint's path."""
     torch.set_num_threads(1)
+    cfg.model.faces = len(_faces(cfg))
     out.mkdir(parents=True, exist_ok=True)
     ckpt, log = out / "last.pt", out / "log.csv"
     eval_seeds = [10_000 + i for i in range(cfg.eval_episodes)]
     cpu0 = time.process_time()
     if resume and ckpt.exists():
-        net, data = load_gopt(ckpt)
+        net, data = load_gopt(ckpt, faces=cfg.model.faces)
         net.train()
         st = data["state"]
         rng = np.random.default_rng()
@@ -278,7 +294,7 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
         ce = _bc(net, cfg, data, gen)
         update, cpu_used = 0, (time.process_time() - cpu0) / 60
         opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
-        u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems)
+        u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems, _faces(cfg))
         net.train()
         with open(log, "w", newline="") as f:
             csv.writer(f).writerow(
@@ -311,7 +327,7 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
         update += 1
         row = None
         if update % cfg.eval_every == 0 or update == cfg.ppo_updates:
-            u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems)
+            u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems, _faces(cfg))
             net.train()
             tu = np.mean(roll.finished[-50:]) if roll.finished else float("nan")
             row = [update, f"{cpu_base + (time.process_time() - cpu0) / 60:.2f}",

@@ -39,7 +39,7 @@ def save_gopt(path, net: GoptNet, **extra) -> Path:
     )
 
 
-def load_gopt(path) -> tuple[GoptNet, dict]:
+def load_gopt(path, faces: int = 1) -> tuple[GoptNet, dict]:
     """(network in eval mode, checkpoint dict); CheckpointError if corrupt or mismatched."""
     data = load_checkpoint(path)
     if data.get("kind") != KIND:
@@ -47,6 +47,10 @@ def load_gopt(path) -> tuple[GoptNet, dict]:
     try:
         net = GoptNet(GoptConfig(**data["config"]))
         net.load_state_dict(data["model"])
+        if net.cfg.faces != faces:
+            raise CheckpointError(
+                f"checkpoint {str(path)!r} scores {net.cfg.faces} faces jointly; expected {faces}"
+            )
     except (TypeError, RuntimeError, KeyError) as exc:
         raise CheckpointError(f"checkpoint {str(path)!r} does not match GoptNet: {exc}") from exc
     return net.eval(), data
