@@ -29,19 +29,22 @@ from step_sim.control.cell import Cell
 from step_sim.control.grasp import (
     FACE_NORMALS,
     grasp_pose,
-    place_rotation,
     rot_z,
-    tool_pose_for_box,
 )
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
-from step_sim.control.motion import Mover, Pose, interpolate_poses
+from step_sim.control.motion import Mover
+from step_sim.control.paths import (
+    UP,
+    PlaceTarget,
+    line,
+    loaded_path,
+    target_rotation,
+    tool_line,
+    yaw_twin,
+)
 from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower
 
-UP = np.array([0.0, 0.0, 1.0])
-CLIMB_SHARE = 0.35
-"""Share of the transport swing over which the box climbs to the transit height."""
-ARC_STEP_DEG = 20.0
-"""Via-point spacing of the transport swing about the base (deg)."""
+__all__ = ["Executor", "ExecutorConfig", "PlaceTarget", "target_rotation"]
 
 
 @dataclass(frozen=True)
@@ -77,33 +80,6 @@ class ExecutorConfig:
     """Settled tilt beyond which a box counts as tipped."""
     fallen_mm: float = 50.0
     """Settled displacement beyond which a box counts as fallen / misplaced."""
-
-
-@dataclass(frozen=True)
-class PlaceTarget:
-    """Where the box must end."""
-
-    pos: np.ndarray
-    """World position of the box centre when placed."""
-    R: np.ndarray
-    """World orientation of the box when placed (box frame -> world)."""
-    clear_z: float
-    """World z the box bottom must clear while crossing (bin walls, placed boxes)."""
-
-
-def target_rotation(bin_R: np.ndarray, face: str, rotated: bool) -> np.ndarray:
-    """World box orientation for a placement: grasped face up, packing size mapping."""
-    return np.asarray(bin_R) @ place_rotation(face, rotated)
-
-
-def _line(a: np.ndarray, b: np.ndarray, R: np.ndarray, step: float) -> list[Pose]:
-    n = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
-    return [(a + (b - a) * k / n, R) for k in range(1, n + 1)]
-
-
-def _tool_line(a: np.ndarray, b: np.ndarray, R_box: np.ndarray, rel, step: float) -> list[Pose]:
-    """Tool poses that move the box centre straight from a to b at orientation R_box."""
-    return [tool_pose_for_box(p, R_box, rel[0], rel[1]) for p, _ in _line(a, b, R_box, step)]
 
 
 class Executor:
@@ -147,7 +123,7 @@ class Executor:
             approach = [
                 [(pre + UP * 0.15, g_R), (pre, g_R)] if abs(n_world @ UP) < 0.5 else [(pre, g_R)]
             ]
-            grasp = [_line(pre, press, g_R, cfg.via_step_m / 2)]
+            grasp = [line(pre, press, g_R, cfg.via_step_m / 2)]
             first = self.mover.plan(approach + grasp, q0, box, free_first=True)
             if first is None:
                 continue
@@ -165,81 +141,13 @@ class Executor:
         self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0
     ):
         """Tool waypoints of the loaded part: lift, [reorient], transport, place."""
-        cfg = self.cfg
-        rel_p, rel_R = rel
-
-        def tool(p, R):
-            return tool_pose_for_box(p, R, rel_p, rel_R)
-
-        c_lift = p_b + UP * cfg.lift_m
-        wps, labels = [], []
-        wps.append([tool(p, R_b) for p, _ in _line(p_b, c_lift, R_b, cfg.via_step_m)])
-        labels.append("lift")
-        half_up = self._half_height(dest.R)
-        z_tr = max(c_lift[2], dest.clear_z + cfg.clearance_m + half_up)
-        above = np.array([dest.pos[0], dest.pos[1], z_tr])
-        R_now = R_b
-        start = c_lift
-        if face != "top":
-            # turn the box face-up while carrying it up and out to a comfortable radius
-            # (the wrist cannot turn a big box right next to the base)
-            base = self.cell.ik.base_pos
-            d = c_lift[:2] - base[:2]
-            r = np.linalg.norm(d)
-            c_re = c_lift.copy()
-            c_re[:2] = base[:2] + d / max(r, 1e-9) * max(r, reorient_radius)
-            c_re[2] = max(c_lift[2], z_tr)
-            steps = interpolate_poses((c_lift, R_b), (c_re, dest.R), 12)
-            wps.append([tool(p, R) for p, R in steps])
-            labels.append("reorient")
-            R_now, start = dest.R, c_re
-        # one smooth swing that climbs to the transit height in its first part
-        cross = self._arc(start, R_now, above, dest.R)
-        wps.append([tool(p, R) for p, R in cross])
-        labels.append("transport")
-        self._transit_z = z_tr
-        final = dest.pos + UP * cfg.drop_m
-        wps.append(_tool_line(above, final, dest.R, rel, cfg.descent_step_m))
-        labels.append("place")
+        wps, labels, self._transit_z = loaded_path(
+            self.cfg, self.cell.ik.base_pos, self._he, p_b, R_b, rel, dest, face, reorient_radius
+        )
         return wps, labels
 
-    def _arc(self, a: np.ndarray, Ra, b: np.ndarray, Rb) -> list[Pose]:
-        """Box-centre path from a to b swinging about the robot's base axis (cylindrical
-        interpolation of radius, angle and height), as an arm moves naturally; a straight
-        line between conveyor and bin would pass over the base."""
-        base = self.cell.ik.base_pos
-        da, db = a[:2] - base[:2], b[:2] - base[:2]
-        ra, rb = np.linalg.norm(da), np.linalg.norm(db)
-        pa, pb = np.arctan2(da[1], da[0]), np.arctan2(db[1], db[0])
-        dphi = (pb - pa + np.pi) % (2 * np.pi) - np.pi
-        n = max(3, int(np.ceil(abs(dphi) / np.deg2rad(ARC_STEP_DEG))))
-        rots = interpolate_poses((a, Ra), (b, Rb), n)
-        out = []
-        for k in range(1, n + 1):
-            f = k / n
-            r, phi = (1 - f) * ra + f * rb, pa + f * dphi
-            z = a[2] + (b[2] - a[2]) * min(1.0, f / CLIMB_SHARE)
-            p = np.array([base[0] + r * np.cos(phi), base[1] + r * np.sin(phi), z])
-            out.append((p, rots[k - 1][1]))
-        return out
-
     def _twin(self, box: int, dest: PlaceTarget) -> PlaceTarget:
-        """Of the target orientation and its twin turned 180 deg about the vertical (same
-        footprint, same face up), the one that needs less yaw beyond the base swing."""
-        base = self.cell.ik.base_pos
-        p_b, R_b = self.cell.box_pose(box)
-        swing = np.arctan2(*(dest.pos[1::-1] - base[1::-1])) - np.arctan2(
-            *(p_b[1::-1] - base[1::-1])
-        )
-
-        def extra(R):
-            yaw = np.arctan2(R[1, 0], R[0, 0]) - np.arctan2(R_b[1, 0], R_b[0, 0])
-            return abs((yaw - swing + np.pi) % (2 * np.pi) - np.pi)
-
-        twin = rot_z(np.pi) @ dest.R
-        if extra(twin) + 1e-6 < extra(dest.R):
-            return PlaceTarget(dest.pos, twin, dest.clear_z)
-        return dest
+        return yaw_twin(self.cell.ik.base_pos, *self.cell.box_pose(box), dest)
 
     def _half_height(self, R: np.ndarray) -> float:
         return float(np.abs(R[2]) @ self._he)
@@ -339,7 +247,7 @@ class Executor:
         if res.ok:
             rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
             above = dest.pos + UP * (self._transit_z - dest.pos[2])
-            place = [_tool_line(above, dest.pos + UP * cfg.drop_m, dest.R, rel, cfg.descent_step_m)]
+            place = [tool_line(above, dest.pos + UP * cfg.drop_m, dest.R, rel, cfg.descent_step_m)]
             fix = mv.plan(place, cell.arm_q(), box) or rest[-1:]
             res2 = mv.run(mv.trajectory(cell.arm_q(), fix, ["place"], level), monitor, box)
             res.ok, res.reason = res2.ok, res2.reason
