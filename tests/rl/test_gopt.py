@@ -133,3 +133,36 @@ def test_train_env_episode_ends_when_nothing_fits():
         r, c = env.step(int(np.flatnonzero(c.feasible.ravel())[0]))
         total, steps = total + r, steps + 1
     assert steps > 5 and total == pytest.approx(env.bin.utilization)
+
+
+def test_gopt_var1_joint_choice_is_feasible_and_deterministic(tmp_path):
+    from step_sim.packing.records import validate_record
+    from step_sim.rl.gopt_var1 import GoptVar1Policy, make_var1_env
+
+    torch.manual_seed(2)
+    path = save_gopt(
+        tmp_path / "v1.pt", GoptNet(GoptConfig(d=16, blocks=1, heads=2, n_ems=40, faces=3))
+    )
+    with pytest.raises(CheckpointError, match="faces"):
+        LearnedPlacement(path)  # a joint 3-face network is not a placement module
+
+    def run():
+        pol = GoptVar1Policy(path)
+        env = make_var1_env(pol)
+        obs, _ = env.reset(seed=3)
+        done = False
+        while not done:
+            a = pol.act(env, obs, np.array([1.0, 0.0]))
+            key = env.proposal_keys[a]
+            assert key == env.proposal_keys[obs["action_mask"] != 0].min()  # joint argmax
+            obs, _, term, trunc, _ = env.step(a)
+            done = term or trunc
+        return env.record(pol.name, [1.0, 0.0])
+
+    a, b = run(), run()
+    validate_record(a)  # every placement re-checked against the support rule
+    assert a["placements"] == b["placements"] and len(a["placements"]) > 5
+    assert {p["face"] for p in a["placements"]} <= {"top", "front", "left"}
+    pol = GoptVar1Policy(path)
+    with pytest.raises(ConfigError, match="placement=policy.placement"):
+        pol.bind(PackingEnv(buffer_size=1))
