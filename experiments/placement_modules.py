@@ -11,6 +11,7 @@ the cost model is the assigned one. Writes ``placement_modules.md``.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 from common import CHECKPOINTS, markdown_table, parser, row_values, summary, write
@@ -40,9 +41,21 @@ def run_rows(policy_name: str, k: int, placement, episodes: int, seed: int) -> l
     return [run_episode(env, policy, s, rng, pref) for s, rng in episode_seeds(seed, episodes)]
 
 
+def run_var1(checkpoint: str, episodes: int, seed: int) -> tuple[list[dict], int]:
+    from step_sim.commands._packing_args import episode_seeds, run_episode
+    from step_sim.rl.gopt_var1 import GoptVar1Policy, make_var1_env
+
+    policy = GoptVar1Policy(checkpoint)
+    env = make_var1_env(policy)
+    pref = np.array([1.0, 0.0])
+    recs = [run_episode(env, policy, s, rng, pref) for s, rng in episode_seeds(seed, episodes)]
+    return recs, policy.placement.fallbacks
+
+
 def main() -> None:
     p = parser(__doc__)
     p.add_argument("--checkpoint", default=str(CHECKPOINTS / "gopt_placement.pt"))
+    p.add_argument("--var1-checkpoint", default=str(CHECKPOINTS / "gopt_var1.pt"))
     args = p.parse_args()
     from step_sim.rl.learned_placement import LearnedPlacement
 
@@ -60,6 +73,15 @@ def main() -> None:
             rows.append([label, pname, *row_values(summary(recs)), f"{dt:.3f}"])
             print(rows[-1], flush=True)
         rows.append([label, "(paper: GOPT)", PAPER[label][0], "-", "-", PAPER[label][1], "-", "-"])
+    if Path(args.var1_checkpoint).exists():
+        t = time.perf_counter()
+        recs, fb = run_var1(args.var1_checkpoint, args.episodes, args.seed)
+        dt = (time.perf_counter() - t) / args.episodes
+        rows.append(
+            ["GOPT_var1", f"joint ({fb} fallbacks)", *row_values(summary(recs)), f"{dt:.3f}"]
+        )
+        print(rows[-1], flush=True)
+    rows.append(["GOPT_var1", "(paper)", "83.01", "6.72", "31.78", "95.59", "19.80", "-"])
     text = (
         f"# Placement modules: heuristic vs contact vs learned (GOPT-like), "
         f"{args.episodes} episodes, seed {args.seed}\n\n"
@@ -69,7 +91,9 @@ def main() -> None:
         f"`{args.checkpoint.split('/')[-1]}` (see `step_sim/rl/learned_placement.py`; "
         "fallbacks = proposals taken from the heuristic because no EMS-corner candidate was "
         "feasible). The paper's rows use its learned GOPT placement. s/episode is wall "
-        "time on a shared 2-core CPU (indicative only).\n\n" + markdown_table(cols, rows)
+        "time on a shared 2-core CPU (indicative only). GOPT_var1: buffer 1, three principal "
+        "faces, one network choosing face and placement jointly "
+        "(`step_sim/rl/gopt_var1.py`).\n\n" + markdown_table(cols, rows)
     )
     write(args.out, "placement_modules.md", text)
 
