@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 
-from step_sim.rl.gopt_env import ITEM_FEATURES, N_SLOTS
+from step_sim.rl.gopt_env import ITEM_FEATURES, N_SLOTS, SLOT_FEATURES
 
 NEG = -1e9
 
@@ -72,7 +72,7 @@ class GoptNet(nn.Module):
         super().__init__()
         self.cfg = cfg = cfg or GoptConfig()
         d = cfg.d
-        self.ems_emb = _mlp(6 + 4 * N_SLOTS * cfg.faces, d)
+        self.ems_emb = _mlp(6 + SLOT_FEATURES * N_SLOTS * cfg.faces, d)
         self.item_emb = _mlp(ITEM_FEATURES, d)
         self.blocks = nn.ModuleList(_Block(d, cfg.heads) for _ in range(cfg.blocks))
         self.q = nn.Linear(d, (N_SLOTS // 2) * d)  # one query per EMS corner
@@ -83,7 +83,7 @@ class GoptNet(nn.Module):
     def forward(self, ems, ems_mask, items, feasible):
         """(logits (B, 8 F n_ems) with infeasible = -1e9, value (B,)), F = ``cfg.faces``.
 
-        ems (B, n, 6 + 32 F) float, ems_mask (B, n) bool, items (B, 2 F, 4),
+        ems (B, n, 6 + 40 F) float, ems_mask (B, n) bool, items (B, 2 F, 4),
         feasible (B, n, 8 F) bool. Logit of (EMS e, face f, corner c, rotation r) =
         <q_c(e), k(item token 2 f + r)> / sqrt(d).
         """

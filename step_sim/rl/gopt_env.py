@@ -9,12 +9,17 @@ rule evaluated on its cached footprint statistics, and only the candidates that 
 the convex-hull clause are handed to ``BinState.can_place`` one by one.
 
 Features per EMS token (all divided by the bin's largest side, so in [0, 1]): the EMS box
-x1, y1, z1, x2, y2, z2, then per candidate slot: resting z, top after placing (z + sz), hollow
-cells under the footprint / footprint area, and whether the footprint fits inside the EMS
-rectangle. Four corners rather than GOPT's front-left-bottom one: on 20 seeded
-top-face episodes the ``contact`` module's choice was an EMS front-left-bottom corner in
-61% of placements and one of the four corners in 98%. (GOPT's EMS tokens carry only the box; the per-rotation resting height and
-hollow share are cheap here and let a small network learn within a CPU-minutes budget.)
+x1, y1, z1, x2, y2, z2, then per candidate slot: resting z, top after placing (z + sz),
+hollow cells under the footprint / footprint area, whether the footprint fits inside the
+EMS rectangle, and the share of the item's sides touching walls or neighbouring columns.
+
+Four corners rather than GOPT's front-left-bottom one: on 20 seeded top-face episodes the
+``contact`` module's choice was an EMS front-left-bottom corner in 61% of placements and
+one of the four corners in 98%. GOPT's EMS tokens carry only the box; the per-candidate
+features are cheap here and let a small network learn within a CPU-minutes budget
+(without the side-contact share, the BC-warm-started network reached 62-64% greedy
+top-face utilization against the ``contact`` teacher's 66.8% on the same 20 evaluation
+episodes).
 
 :class:`PlacementTrainEnv` is the issue's training setting: one top-face item at a time,
 10x10x10 bin, dims 1..5, reward = item volume / bin volume, episode over when no
@@ -34,8 +39,10 @@ from step_sim.packing.items import ItemSampler
 N_SLOTS = 8
 """Candidates per EMS: 4 bottom corners (front-left, back-left, front-right, back-right,
 i.e. x at x1 or x2 - sx, y at y1 or y2 - sy) x 2 rotations; slot = corner * 2 + rotation."""
-EMS_FEATURES = 6 + 4 * N_SLOTS
-"""Width of one EMS token: 6 box coordinates + 4 features per candidate slot."""
+SLOT_FEATURES = 5
+"""Features per candidate slot: resting z, top, hollow share, fits-in-EMS, side contact."""
+EMS_FEATURES = 6 + SLOT_FEATURES * N_SLOTS
+"""Width of one EMS token: 6 box coordinates + the features of its 8 candidate slots."""
 ITEM_FEATURES = 4
 """Width of one item token: sx, sy, sz (after the rotation), rotation flag."""
 
@@ -104,12 +111,36 @@ def candidates(bin: BinState, size, n_ems: int = 80) -> Candidates:
         hsum = ps[x2, y2] - ps[xi, y2] - ps[x2, yi] + ps[xi, yi]
         hollow = np.where(ok, z * fx * fy - hsum, 0) / float(fx * fy)
         inside_ems = (fx <= e[:, 3] - e[:, 0]) & (fy <= e[:, 4] - e[:, 1])
-        base = 6 + 4 * k
+        base = 6 + SLOT_FEATURES * k
         ems[:n, base] = np.where(ok, z, H) / scale
         ems[:n, base + 1] = np.where(ok, z + sz, H) / scale
         ems[:n, base + 2] = hollow / scale
         ems[:n, base + 3] = inside_ems
+        ems[:n, base + 4] = np.where(ok, side_contact(h, xi, yi, z, (fx, fy, sz)), 0.0)
     return Candidates(ems, mask, items, feas, pos, sizes)
+
+
+def side_contact(h: np.ndarray, x, y, z, size) -> np.ndarray:
+    """Share of the item's side area touching the bin walls or neighbouring columns.
+
+    A neighbour column of height g touches ``min(g, z + sz) - z`` cells of the side (the
+    side-contact term of the ``contact`` placement module), vectorized over positions.
+    """
+    L, W = h.shape
+    fx, fy, sz = size
+    top = (z + sz)[:, None]
+    zz = z[:, None]
+    ys = np.minimum(y[:, None] + np.arange(fy), W - 1)
+    xs = np.minimum(x[:, None] + np.arange(fx), L - 1)
+
+    def touch(g):
+        return np.clip(np.minimum(g, top) - zz, 0, None).sum(axis=1)
+
+    left = np.where(x == 0, fy * sz, touch(h[np.maximum(x - 1, 0)[:, None], ys]))
+    right = np.where(x + fx >= L, fy * sz, touch(h[np.minimum(x + fx, L - 1)[:, None], ys]))
+    front = np.where(y == 0, fx * sz, touch(h[xs, np.maximum(y - 1, 0)[:, None]]))
+    back = np.where(y + fy >= W, fx * sz, touch(h[xs, np.minimum(y + fy, W - 1)[:, None]]))
+    return (left + right + front + back) / float(2 * (fx + fy) * sz)
 
 
 def stack_candidates(cs: list[Candidates]) -> Candidates:

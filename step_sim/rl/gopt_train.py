@@ -48,7 +48,7 @@ class GoptTrainConfig:
     """Placement module imitated in the BC phase."""
     bc_episodes: int = 400
     """Teacher episodes collected for BC."""
-    bc_epochs: int = 10
+    bc_epochs: int = 15
     """Passes over the BC data."""
     bc_lr: float = 1e-3
     """Adam learning rate of BC."""
@@ -82,7 +82,7 @@ class GoptTrainConfig:
     """Updates between evaluations."""
     save_every: int = 10
     """Updates between checkpoints."""
-    max_minutes: float = 16.0
+    max_minutes: float = 14.0
     """Stop (with a checkpoint) after this much process CPU time."""
 
 
