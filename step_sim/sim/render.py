@@ -12,6 +12,7 @@ Usage::
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,15 @@ def render_frame(
     """(height, width, 3) uint8 RGB image from a named camera."""
     if width <= 0 or height <= 0:
         raise ConfigError(f"image size must be positive, got {width}x{height}")
-    return physics.render(height=height, width=width, camera_id=camera_id(physics, camera))
+    cam = camera_id(physics, camera)
+    try:
+        return physics.render(height=height, width=width, camera_id=cam)
+    except (RuntimeError, ImportError, OSError) as exc:  # no usable GL backend on this host
+        backend = os.environ.get("MUJOCO_GL", "auto")
+        raise ConfigError(
+            f"rendering failed with MUJOCO_GL={backend!r} ({exc}); "
+            "allowed backends: egl (headless GPU/Mesa), osmesa (software), glfw (display)"
+        ) from exc
 
 
 class VideoWriter:

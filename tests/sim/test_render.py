@@ -22,12 +22,13 @@ def env():
 
 
 def _render_or_skip(physics, camera, w=160, h=120):
+    from step_sim.errors import ConfigError
     from step_sim.sim.render import render_frame
 
     try:
         return render_frame(physics, camera, w, h)
-    except Exception as exc:  # pragma: no cover - depends on the host's GL stack
-        if "EGL" in str(exc) or "GL" in type(exc).__name__:
+    except ConfigError as exc:  # pragma: no cover - depends on the host's GL stack
+        if "rendering failed" in str(exc):
             pytest.skip(f"no headless GL here: {exc}")
         raise
 
