@@ -124,13 +124,14 @@ def run_physics_episode(args: argparse.Namespace) -> int:
     for p, m in zip(rec["placements"], actions, strict=True):
         p["time_cost"] = round(float(m.total_s), 4)
     rec["total_time"] = float(sum(p["time_cost"] for p in rec["placements"]))
-    fallen = sum(1 for m in actions if m.status != "placed")
     rec["sim"] = {
         "task": task_name,
         "cell_m": float(task.bin.cell_m),
         "actions": [m.to_record() for m in actions],
-        "fallen": fallen,
+        # released boxes that tipped or came to rest off their planned pose
+        "fallen": sum(1 for m in actions if m.status.startswith("placed:")),
         "tipped": sum(1 for m in actions if "tipped" in m.status),
+        # never released in the bin (reason in the action's status)
         "failed": sum(1 for m in actions if m.status.startswith("failed")),
         "wall_s": round(time.time() - t_wall, 2),
         "sim_s": round(float(physics.data.time), 2),
@@ -167,6 +168,7 @@ def physics_metrics(rec: dict) -> dict:
     """Summary of a physics episode record."""
     acts = rec["sim"]["actions"]
     tot = np.array([a["total_s"] for a in acts], float)
+    released = [a for a in acts if a["status"].startswith("placed")]
     return {
         "policy": rec["policy"],
         "task": rec["sim"]["task"],
@@ -179,8 +181,12 @@ def physics_metrics(rec: dict) -> dict:
         "fallen": rec["sim"]["fallen"],
         "tipped": rec["sim"]["tipped"],
         "failed": rec["sim"]["failed"],
-        "max_settle_mm": round(max((a["settle_mm"] for a in acts), default=0.0), 1),
-        "max_tilt_deg": round(max((a["tilt_deg"] for a in acts), default=0.0), 1),
+        "placed_on_target": sum(1 for a in acts if a["status"] == "placed"),
+        "max_settle_mm": round(max((a["settle_mm"] for a in released), default=0.0), 1),
+        "max_tilt_deg": round(max((a["tilt_deg"] for a in released), default=0.0), 1),
+        "mean_settle_mm": round(float(np.mean([a["settle_mm"] for a in released])), 1)
+        if released
+        else 0.0,
         "faces": {
             f: sum(1 for p in rec["placements"] if p["face"] == f)
             for f in ("top", "front", "back", "left", "right")
