@@ -8,7 +8,6 @@ import numpy as np
 import torch
 
 from step_sim.rl.features import obs_to_tensors, stack_obs
-from step_sim.rl.networks import traced
 
 
 def episode_seeds(seed: int, episodes: int) -> list[int]:
@@ -62,15 +61,13 @@ def evaluate_network(
 
     for slot in range(len(envs)):
         start(slot)
-    fast = None
     while any(a is not None for a in active):
         slots = [i for i, a in enumerate(active) if a is not None]
         obs = stack_obs([active[i][2] for i in slots])
         prefs = np.stack([preferences[active[i][0]] for i in slots])
-        batch = obs_to_tensors(obs, prefs)
-        if fast is None:
-            fast = traced(net, batch)
-        logits, _ = fast(batch)
+        # eager on purpose: the batch shrinks as episodes end, and a traced graph re-profiles
+        # and re-optimizes for every new shape (measured ~10x slower here)
+        logits, _ = net(obs_to_tensors(obs, prefs))
         actions = logits.argmax(-1).numpy()
         for i, a in zip(slots, actions, strict=True):
             p, e, _ = active[i]
