@@ -113,8 +113,8 @@ class Executor:
         n_world = R_b @ FACE_NORMALS[face]
         if n_world @ UP < -0.5:  # the face lies on the support: not graspable from here
             return None
-        for flip in (False, True):
-            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip)
+        for flip, across in ((False, False), (True, False), (False, True), (True, True)):
+            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across)
             z = g_R[:, 2]
             pre = g_p - z * cfg.standoff_m
             press = g_p + z * cfg.press_m

@@ -80,12 +80,14 @@ def place_rotation(face: str, rotated: bool = False) -> np.ndarray:
 
 
 def grasp_pose(
-    face: str, box_pos, box_R, half_extents, yaw_flip: bool = False
+    face: str, box_pos, box_R, half_extents, yaw_flip: bool = False, across: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Site pose (world) that puts the cup plate on the centre of ``face``.
 
     Site z points into the box; site x runs along the face's longer in-plane axis (so
-    the 2 x 3 cup plate lies along the face); ``yaw_flip`` turns the plate 180 deg.
+    the 2 x 3 cup plate lies along the face); ``yaw_flip`` turns the plate 180 deg,
+    ``across`` 90 deg (plate across the face: fewer cups on a long narrow face, but the
+    plate stays inside a small box's outline, e.g. next to a bin wall).
     """
     _check_face(face)
     R = np.asarray(box_R, float).reshape(3, 3)
@@ -94,6 +96,8 @@ def grasp_pose(
     axis = int(np.argmax(np.abs(n)))
     in_plane = [i for i in range(3) if i != axis]
     long_ax = max(in_plane, key=lambda i: he[i])
+    if across:
+        long_ax = in_plane[0] if long_ax == in_plane[1] else in_plane[1]
     z = -(R @ n)
     x = R[:, long_ax] * (-1.0 if yaw_flip else 1.0)
     y = np.cross(z, x)
