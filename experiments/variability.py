@@ -57,7 +57,7 @@ def main() -> None:
     a1.legend(fontsize=7)
     fig.tight_layout()
     args.out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out / "variability.png", dpi=130)
+    fig.savefig(args.out / "variability_step.png", dpi=130)
     header = ["Policy"] + [f"{int(100 * s)} % util / time" for s in shares]
     rows = [[lab] + [f"{u:.2f} / {t:.2f}" for u, t in vals] for lab, vals in results.items()]
     srcs = ", ".join(f"{lab}: {'learned' if (CHECKPOINTS / c).exists() else 'heuristic ' + str(f)}"
@@ -68,9 +68,9 @@ def main() -> None:
         "qualitative claims are TopFaceSpace's utilization drops as variability rises while\n"
         "ReorientSpace-1 and STEP stay stable, and STEP-3/5 have the highest utilization.\n\n"
         + markdown_table(header, rows)
-        + "\n![variability](variability.png)\n"
+        + "\n![variability](variability_step.png)\n"
     )
-    write(args.out, "variability.md", text)
+    write(args.out, "variability_step.md", text)
 
 
 if __name__ == "__main__":
