@@ -47,29 +47,25 @@ bellows lip is compliant); otherwise over half the lip hangs off the face and it
 class SealModel:
     """Fraction of the ideal cup force a seal achieves on each surface category.
 
-    Tuned against the motion layer's executor and speed ladder (step_sim.control), top-face
-    picks from conveyor slot 0 into the bin, retry_limit 0, measured 22:00 UTC:
-
-    ============  =====================  =====================  =====================
-    box           smooth                 taped (0.115)          labeled (0.092)
-    ============  =====================  =====================  =====================
-    3x3x3 2.6 kg  placed at levels 0-4   lost 0-1, placed 2-4   lost 0-2, placed 3-4
-    3x3x4 3.5 kg  placed at levels 0-4   lost 0-2, placed 3-4   lost 0-3, placed 4
-    ============  =====================  =====================  =====================
-
-    i.e. the paper's order (smooth 3 s, taped/plastic 6 s, labeled 10 s). The force is
-    fixed, so lighter boxes hold at faster levels and heavier ones need slower levels or a
-    smooth face: six cups on a labeled face lift at most 41.6 N / (g + a), ~4 kg.
+    Re-tuned by the motion engineer (22:55 UTC, lead's request) so that failures come from
+    acceleration, not from static weight: the weakest seal still holds the heaviest box of
+    the stream (5x5x5 cells, 12.4 kg, 122 N) on six cups (labeled: 6 x 75.4 N x 0.33 =
+    149 N), so a slower transport always succeeds, while fast levels tear heavy boxes off.
+    Detach accelerations measured with `suction_rig.detach_acceleration` (vertical lift,
+    top face, six cups, tol 0.5 m/s^2; 80 = still held at the rig's cap) are listed in
+    the motion engineer's report and in tests/sim/test_suction.py. Order smooth > taped >
+    labeled (the paper: smooth 3 s, taped/plastic 6 s, labeled 10 s).
     """
 
     smooth: float = 1.0
     """Category 0, plain cardboard: the vacuum seals (small leaks through board are
     covered by the ejector)."""
-    taped: float = 0.115
+    taped: float = 0.45
     """Category 1, tape / plastic film: the film lifts and wrinkles under the lip and
-    leaks; the vacuum under the cup collapses to about a tenth."""
-    labeled: float = 0.092
-    """Category 2, paper label: the label peels from the board under the lip and leaks."""
+    leaks; the cup keeps under half of its vacuum."""
+    labeled: float = 0.33
+    """Category 2, paper label: the label peels from the board under the lip and leaks
+    most; a third of the ideal force (still above the heaviest box's weight)."""
 
     def __post_init__(self) -> None:
         for name in ("smooth", "taped", "labeled"):

@@ -21,8 +21,9 @@ def test_smooth_box_lifted_gently_is_held() -> None:
 
 
 def test_labeled_box_lifted_violently_detaches() -> None:
-    assert lift_test(box(2), "top", accel=2.0).held  # a gentle lift holds it
-    res = lift_test(box(2), "top", accel=20.0)
+    # 4x4x4 cells, 6.3 kg: the labeled seal lets go near 13 m/s^2 (measured, rig)
+    assert lift_test(box(2, (4, 4, 4)), "top", accel=2.0).held  # a gentle lift holds it
+    res = lift_test(box(2, (4, 4, 4)), "top", accel=20.0)
     assert res.cups_in_contact == 6
     assert not res.held
 
@@ -32,10 +33,12 @@ def test_detach_acceleration_ordered_by_surface() -> None:
     assert a[0] > a[1] > a[2] > 0.0, a
 
 
-def test_heavy_box_on_a_label_cannot_be_lifted() -> None:
-    # 6.3 kg: 62 N of weight against 6 x 7.5 N of labeled seal -- physics, not a rule
-    assert lift_test(box(0, (4, 4, 4)), "top", 0.5).held
-    assert not lift_test(box(2, (4, 4, 4)), "top", 0.5).held
+def test_heaviest_box_on_a_label_holds_only_when_lifted_slowly() -> None:
+    # 12.4 kg (122 N) against 6 x 75.4 N x 0.33 = 149 N of labeled seal: a slow lift holds,
+    # a brisk one (6 m/s^2 -> 197 N) tears it off -- physics, not a rule
+    heavy = box(2, (5, 5, 5))
+    assert lift_test(heavy, "top", 1.0).held
+    assert not lift_test(heavy, "top", 6.0).held
 
 
 def test_small_face_gets_fewer_cups() -> None:
@@ -50,10 +53,10 @@ def test_small_face_gets_fewer_cups() -> None:
 
 
 def test_side_face_category_is_read_from_the_contact() -> None:
-    spec = BoxSpec(0, (3, 3, 3), {"top": 0, "front": 2, "back": 0, "left": 0, "right": 0})
+    spec = BoxSpec(0, (4, 4, 4), {"top": 0, "front": 2, "back": 0, "left": 0, "right": 0})
     # same box, same lift: the labeled front face drops, the smooth top holds
-    assert lift_test(spec, "top", 10.0).held
-    assert not lift_test(spec, "front", 10.0).held
+    assert lift_test(spec, "top", 20.0).held
+    assert not lift_test(spec, "front", 20.0).held
 
 
 def test_arm_picks_a_box_from_the_conveyor() -> None:
