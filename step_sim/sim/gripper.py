@@ -51,10 +51,19 @@ class SealModel:
     acceleration, not from static weight: the weakest seal still holds the heaviest box of
     the stream (5x5x5 cells, 12.4 kg, 122 N) on six cups (labeled: 6 x 75.4 N x 0.33 =
     149 N), so a slower transport always succeeds, while fast levels tear heavy boxes off.
-    Detach accelerations measured with `suction_rig.detach_acceleration` (vertical lift,
-    top face, six cups, tol 0.5 m/s^2; 80 = still held at the rig's cap) are listed in
-    the motion engineer's report and in tests/sim/test_suction.py. Order smooth > taped >
-    labeled (the paper: smooth 3 s, taped/plastic 6 s, labeled 10 s).
+    Detach accelerations (m/s^2) measured with `suction_rig.detach_acceleration`
+    (vertical lift, top face, six cups, tol 0.5; 80 = still held at the rig's cap):
+
+    ==============  ======  =====  =======
+    box             smooth  taped  labeled
+    ==============  ======  =====  =======
+    3x3x3  2.6 kg   80      51.9   37.6
+    4x4x4  6.3 kg   51.3    20.8   13.3
+    5x5x5  12.4 kg  24.5    6.7    2.4
+    ==============  ======  =====  =======
+
+    Order smooth > taped > labeled (the paper: smooth 3 s, taped/plastic 6 s, labeled
+    10 s); the force is fixed, so heavier boxes need slower levels.
     """
 
     smooth: float = 1.0
