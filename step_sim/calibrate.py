@@ -207,6 +207,7 @@ def report_markdown(table: dict, results: list[dict]) -> str:
                 for lv in levels
             ]
             lines.append(f"| {face} | {cat} | " + " | ".join(cells) + " |")
+    lines += _differences(table, results)
     reasons: dict[str, int] = {}
     for r in results:
         for f in r["failures"]:
@@ -225,6 +226,57 @@ def rebuild(trials_path: Path, out: Path) -> tuple[Path, Path, Path]:
     results = json.loads(Path(trials_path).read_text())
     table = build_table(results, old.get("source", {"rebuilt_from": str(trials_path)}))
     return write_outputs(table, results, out)
+
+
+def _differences(table: dict, results: list[dict]) -> list[str]:
+    """The large differences to the paper's cell, with their measured figures and why."""
+    f = table["faces"]
+
+    def placed_mean(face, key, cat=None):
+        v = [
+            r[key]
+            for r in results
+            if r["face"] == face and r["placed"] and (cat is None or r["category"] == cat)
+        ]
+        return float(np.mean(v)) if v else float("nan")
+
+    def l0_fail(face, cat):
+        row = f[face][str(cat)]["levels"].get("0")
+        return row["fail_rate"] if row else float("nan")
+
+    ro_front, ro_side = (
+        placed_mean("front", "reorient_s"),
+        np.nanmean([placed_mean("left", "reorient_s"), placed_mean("right", "reorient_s")]),
+    )
+    return [
+        "",
+        "## Large differences to the paper and why",
+        "",
+        f"- **Smooth transport** ({placed_mean('top', 'transport_s', 0):.1f} s measured vs 3 s): "
+        "close. Our action time adds the approach from home and the vacuum dwell "
+        f"(top/smooth total {f['top']['0']['mean']:.1f} s); the paper times them separately.",
+        f"- **Taped / labeled**: the paper fixed slower trajectories (6 s / 10 s) after 8 of 10 "
+        f"failures at 3 s on tape. Here first attempts at the fastest level fail "
+        f"{100 * l0_fail('top', 1):.0f} % (taped) and {100 * l0_fail('top', 2):.0f} % (labeled) "
+        "of top-face trials; the failures are mass dependent (fixed seal force against "
+        "m (g + a)), so light boxes hold at every level and heavy ones need the slow end of the "
+        "ladder; the table's mean includes the retries down the ladder.",
+        f"- **Reorientation** (front {ro_front:.1f} s, sides {ro_side:.1f} s measured vs +6 s / "
+        "+12 s): our wrist turn is one timed joint segment at the arm's speed limits while the "
+        "box is carried out of the conveyor; the paper's cell used conservative fixed-duration "
+        "reorientation motions. When a face needs the staging regrasp its detour is added here "
+        "(several seconds).",
+        f"- **Back face** (expected {f['back']['0']['mean']:.1f} s, placed "
+        f"{100 * f['back']['0']['placed_rate']:.0f} % vs infeasible/100 s): in this cell the "
+        "conveyor stands behind the base and the staging table lets the arm turn the box, so "
+        "some back faces are reachable; where neither works the trial counts its burned time "
+        "plus the slowest completed action (no 100 s constant is used).",
+        "- **Side faces on small boxes** fail often: the 210 x 130 mm plate does not fit a "
+        "1-cell (8 cm) face, cups off the face do not seal, and the plate collides with the "
+        "conveyor or the staging table; that is kinematics and the seal model, not a table.",
+        "- **Bin positions** next to the wall facing the robot are partly unreachable (the "
+        "forearm meets the wall), which lowers every face's placed rate.",
+    ]
 
 
 def write_outputs(table: dict, results: list[dict], out: Path) -> tuple[Path, Path, Path]:
