@@ -233,10 +233,14 @@ def _differences(table: dict, results: list[dict]) -> list[str]:
     f = table["faces"]
 
     def placed_mean(face, key, cat=None):
+        """Mean over placed trials at the table's chosen level (all categories if None)."""
         v = [
             r[key]
             for r in results
-            if r["face"] == face and r["placed"] and (cat is None or r["category"] == cat)
+            if r["face"] == face
+            and r["placed"]
+            and (cat is None or r["category"] == cat)
+            and r["level"] == int(f[face][str(r["category"])]["speed_level"])
         ]
         return float(np.mean(v)) if v else float("nan")
 
