@@ -70,19 +70,19 @@ def main() -> None:
         from step_sim.rl.learned_placement import LearnedPlacement
 
         learned = LearnedPlacement(args.checkpoint)
+        learned_ck = LearnedPlacement(args.checkpoint, key="contact")
         for label, name, k in ROWS:
-            for placement in ("heuristic", "contact", learned):
-                before = learned.fallbacks
+            for placement in ("heuristic", "contact", learned, learned_ck):
+                before = getattr(placement, "fallbacks", 0)
                 t = time.perf_counter()
                 recs = run_rows(name, k, placement, args.episodes, args.seed)
                 dt = (time.perf_counter() - t) / args.episodes
-                pname = placement if isinstance(placement, str) else "learned"
-                if pname == "learned":
-                    pname += f" ({learned.fallbacks - before} fallbacks)"
-                done[f"{label}|{placement if isinstance(placement, str) else 'learned'}"] = [
-                    label, pname, *row_values(summary(recs)), f"{dt:.3f}"
-                ]  # fmt: skip
-                print(done[f"{label}|{pname.split()[0]}"], flush=True)
+                mod = placement if isinstance(placement, str) else placement.name
+                pname = mod
+                if not isinstance(placement, str):
+                    pname += f" ({placement.fallbacks - before} fallbacks)"
+                done[f"{label}|{mod}"] = [label, pname, *row_values(summary(recs)), f"{dt:.3f}"]
+                print(done[f"{label}|{mod}"], flush=True)
     if args.only in ("all", "var1") and Path(args.var1_checkpoint).exists():
         t = time.perf_counter()
         recs, fb = run_var1(args.var1_checkpoint, args.episodes, args.seed)
@@ -112,7 +112,10 @@ def main() -> None:
         "1..5; the env's faces are the policy's faces. `learned` is "
         f"`{Path(args.checkpoint).name}` (see `step_sim/rl/learned_placement.py`; "
         "fallbacks = proposals taken from the heuristic because no EMS-corner candidate was "
-        "feasible). The paper's rows use its learned GOPT placement. s/episode is wall "
+        "feasible; `learned-contactkey`: the same module and network, but its proposals' key, "
+        "which the baselines use to pick the face, is the `contact` module's score of the "
+        "chosen position instead of its (z, x, y) rank). The paper's rows use its learned "
+        "GOPT placement. s/episode is wall "
         "time on a shared 2-core CPU (indicative only). GOPT_var1 "
         f"(`{Path(args.var1_checkpoint).name}`): buffer 1, three principal faces, one network "
         "choosing face and placement jointly (`step_sim/rl/gopt_var1.py`).\n\n"

@@ -4,8 +4,11 @@ packing core's PlacementModule protocol (numpy in, numpy out; torch only inside)
 For each asked size it builds the EMS-corner x rotation candidates
 (:func:`~step_sim.rl.gopt_env.candidates`), scores them in one batched forward pass and
 takes the argmax over the feasible ones (deterministic). Its proposals' ``key`` is the
-position's ``(z, x, y)`` rank, the same encoding as the heuristic module, so policies that
-compare item-faces by key (the space baselines) still prefer the lowest placement.
+position's ``(z, x, y)`` rank (``key="position"``, the heuristic module's encoding), so
+policies that compare item-faces by key (the space baselines) prefer the lowest placement;
+``key="contact"`` scores the chosen position with the ``contact`` module's score instead
+(hollow cells, then side contact), so those policies pick the face that wastes least. The
+key never changes where an item goes, only which item-face a key-comparing policy picks.
 
 If no EMS corner is feasible for a size although some other position is (rare: the
 candidates are a subset of the heuristic's scan), it falls back to the ``heuristic``
@@ -19,15 +22,16 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from step_sim.errors import CheckpointError
+from step_sim.errors import CheckpointError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.env import EnvConfig, PackingEnv
-from step_sim.packing.placement import HeuristicPlacement, Proposal
+from step_sim.packing.placement import HeuristicPlacement, Proposal, contact_score
 from step_sim.rl.checkpoint import load_checkpoint, save_checkpoint
 from step_sim.rl.gopt import GoptConfig, GoptNet
 from step_sim.rl.gopt_env import N_SLOTS, Candidates, candidates
 
 KIND = "gopt-placement"
+KEYS = ("position", "contact")
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "assets/checkpoints/gopt_placement.pt"
 _NONE = np.iinfo(np.int64).max
 
@@ -72,8 +76,18 @@ class LearnedPlacement:
     name = "learned"
 
     def __init__(
-        self, checkpoint: str | Path | None = None, fallback: bool = True, threads: int = 1
+        self,
+        checkpoint: str | Path | None = None,
+        fallback: bool = True,
+        threads: int = 1,
+        key: str = "position",
     ) -> None:
+        if key not in KEYS:
+            raise unknown_name("learned placement key", key, KEYS)
+        self.key = key
+        """How proposals are scored for policies that compare them (see module docstring)."""
+        if key != "position":
+            self.name = f"learned-{key}key"
         torch.set_num_threads(threads)
         self.checkpoint = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
         self.net, _ = load_gopt(self.checkpoint)
@@ -111,7 +125,10 @@ class LearnedPlacement:
                 c, r = cands[u], k % 2
                 x, y, z = (int(v) for v in c.positions[e, k])
                 rows[u] = (*c.sizes[r], x, y, z, r)
-                keys[u] = (z * L + x) * W + y
+                if self.key == "contact":
+                    keys[u] = contact_score(bin.heightmap, bin.size[2], rows[u, :3], (x, y, z))
+                else:
+                    keys[u] = (z * L + x) * W + y
         dead = [u for u in range(n) if keys[u] == _NONE]
         if dead and self.fallback is not None:
             frows, fkeys = self.fallback.propose_array(bin, s[dead])

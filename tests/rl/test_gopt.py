@@ -166,3 +166,19 @@ def test_gopt_var1_joint_choice_is_feasible_and_deterministic(tmp_path):
     pol = GoptVar1Policy(path)
     with pytest.raises(ConfigError, match="placement=policy.placement"):
         pol.bind(PackingEnv(buffer_size=1))
+
+
+def test_contact_key_changes_scores_not_positions(ckpt):
+    from step_sim.errors import UnknownNameError
+    from step_sim.packing.placement import contact_score
+
+    b = _filled_bin(1, 9)
+    sizes = [(2, 3, 1), (4, 1, 2), (3, 3, 3)]
+    rows_p, keys_p = LearnedPlacement(ckpt).propose_array(b, sizes)
+    mod = LearnedPlacement(ckpt, key="contact")
+    rows_c, keys_c = mod.propose_array(b, sizes)
+    assert mod.name == "learned-contactkey" and np.array_equal(rows_p, rows_c)
+    for r, k in zip(rows_c, keys_c, strict=True):
+        assert k == contact_score(b.heightmap, 10, r[:3], r[3:6])
+    with pytest.raises(UnknownNameError, match="position"):
+        LearnedPlacement(ckpt, key="volume")
