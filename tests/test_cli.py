@@ -171,3 +171,8 @@ def test_evaluate_with_a_cost_table(tmp_path, capsys):
         == 2
     )
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_physics_only_flags_without_sim_are_a_clean_error(tmp_path, capsys):
+    assert main(["episode", "--max-items", "3", "--out", str(tmp_path)]) == 2
+    assert "--max-items" in capsys.readouterr().err

@@ -20,6 +20,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--sim", action="store_true", help="execute in the physics cell")
     p.add_argument("--task", default=None, help="physics task name (with --sim)")
     p.add_argument("--video", type=Path, default=None, help="MP4 of the physics run (with --sim)")
+    p.add_argument(
+        "--max-items",
+        type=int,
+        default=None,
+        help="execute only the first N placements (with --sim)",
+    )
     p.set_defaults(func=run)
 
 
@@ -34,8 +40,8 @@ def run(args: argparse.Namespace) -> int:
                 "--sim needs step_sim.bridge (the physics bridge), which is not built yet"
             ) from None
         return int(bridge.run_physics_episode(args) or 0)
-    if args.task is not None or args.video is not None:
-        raise ConfigError("--task and --video need --sim")
+    if args.task is not None or args.video is not None or args.max_items is not None:
+        raise ConfigError("--task, --video and --max-items need --sim")
     from step_sim.packing import write_record
     from step_sim.packing.render import render_record_png
 
