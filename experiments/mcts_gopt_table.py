@@ -38,7 +38,7 @@ def main() -> None:
     p.add_argument("--mcts-episodes", type=int, default=20, help="MCTS is slow: fewer episodes")
     p.add_argument("--simulations", type=int, default=50)
     args = p.parse_args()
-    rows = [["GOPT_var1 (ours: not built)", "-", "-", "-", "-", "-"],
+    rows = [["GOPT_var1 (ours: see placement_modules.py)", "-", "-", "-", "-", "-"],
             ["GOPT_var1 (paper)", *PAPER["GOPT_var1"]]]  # fmt: skip
     for label, ckpt, k in (("ReorientSpace-1", "reorient_space.pt", 1),
                            ("ReorientSpace-5", "reorient_space.pt", 5)):  # fmt: skip
@@ -60,7 +60,8 @@ def main() -> None:
     text = (
         f"# MCTS / GOPT variants / ReorientSpace / STEP-5, {args.episodes} episodes, seed {args.seed}\n\n"
         "STEP-5 and MCTS-5 at w = (0.95, 0.05); ReorientSpace at w = (1, 0), three principal faces.\n"
-        "GOPT_var1 (learned joint face + placement network) is not built in this project.\n\n"
+        "GOPT_var1 (joint face + placement network) is owned by the GOPT engineer\n"
+        "(step_sim/rl/gopt_var1.py) and evaluated by experiments/placement_modules.py, not here.\n\n"
         + markdown_table(["Method", "Uti", "Var", "Num", "Time", "VarTime"], rows)
     )
     write(args.out, "mcts_gopt_table.md", text)
