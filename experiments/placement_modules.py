@@ -59,7 +59,7 @@ def main() -> None:
     p.add_argument("--var1-checkpoint", default=str(CHECKPOINTS / "gopt_var1.pt"))
     p.add_argument(
         "--only",
-        choices=("all", "modules", "var1"),
+        choices=("all", "modules", "var1", "none"),
         default="all",
         help="recompute only these rows (the others come from placement_modules.json)",
     )
@@ -97,7 +97,7 @@ def main() -> None:
     for label, _, _ in ROWS:
         rows += [
             done[f"{label}|{m}"]
-            for m in ("heuristic", "contact", "learned")
+            for m in ("heuristic", "contact", "learned", "learned-contactkey")
             if f"{label}|{m}" in done
         ]
         rows.append([label, "(paper: GOPT)", PAPER[label][0], "-", "-", PAPER[label][1], "-", "-"])
@@ -119,6 +119,11 @@ def main() -> None:
         "time on a shared 2-core CPU (indicative only). GOPT_var1 "
         f"(`{Path(args.var1_checkpoint).name}`): buffer 1, three principal faces, one network "
         "choosing face and placement jointly (`step_sim/rl/gopt_var1.py`).\n\n"
+        "Training (`python -m step_sim.rl.gopt_train`, logs in `placement_modules/`): "
+        "behaviour cloning from the `contact` module's choices, then PPO on the volume "
+        "reward, 1 torch thread; `gopt_placement.pt` 14.1 CPU-minutes (BC 4.2 + 260 PPO "
+        "updates), `gopt_var1.pt` (`--set faces=top,front,left --set bc_episodes=300 --set "
+        "bc_epochs=10 --set max_minutes=10`) 10 CPU-minutes (BC 3.5 + ~100 PPO updates).\n\n"
         + markdown_table(cols, rows)
     )
     write(args.out, "placement_modules.md", text)
