@@ -26,6 +26,7 @@ POLICIES: dict[str, str] = {
     "reorient-time": "step_sim.packing.baselines:ReorientTimePolicy",
     "mcts": "step_sim.packing.mcts:MCTSPolicy",
     "step": "step_sim.rl.policy:StepPolicy",
+    "gopt-var1": "step_sim.rl.gopt_var1:GoptVar1Policy",
 }
 
 

@@ -176,3 +176,50 @@ def test_evaluate_with_a_cost_table(tmp_path, capsys):
 def test_physics_only_flags_without_sim_are_a_clean_error(tmp_path, capsys):
     assert main(["episode", "--max-items", "3", "--out", str(tmp_path)]) == 2
     assert "--max-items" in capsys.readouterr().err
+
+
+def test_unknown_placement_lists_the_choices(capsys):
+    assert main(["evaluate", "--policy", "random", "--episodes", "1", "--placement", "magic"]) == 2
+    err = capsys.readouterr().err
+    for name in ("heuristic", "contact", "learned", "learned-contactkey"):
+        assert name in err
+
+
+def test_evaluate_with_learned_placement_and_gopt_var1(tmp_path):
+    out = tmp_path / "row.json"
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "top-face-space",
+                "--buffer",
+                "1",
+                "--episodes",
+                "1",
+                "--placement",
+                "learned",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert json.loads(out.read_text())["episodes"] == 1
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                "gopt-var1",
+                "--buffer",
+                "1",
+                "--episodes",
+                "1",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert json.loads(out.read_text())["episodes"] == 1

@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from step_sim.errors import ConfigError
+from step_sim.errors import ConfigError, unknown_name
 
 
 def preference(text: str) -> list[float]:
@@ -41,13 +41,33 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--checkpoint", default=None, help="checkpoint for learned policies")
     p.add_argument("--simulations", type=int, default=None, help="MCTS simulations per step")
-    p.add_argument("--placement", default="heuristic", help="placement module: heuristic | contact")
+    p.add_argument(
+        "--placement",
+        default="heuristic",
+        help=f"placement module: {' | '.join(PLACEMENT_CHOICES)}",
+    )
     p.add_argument(
         "--variable-share",
         type=float,
         default=None,
         help="share of variable items (variability study, dims 1..6)",
     )
+
+
+# the learned modules need torch, so they are resolved here and not in step_sim.packing
+LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
+PLACEMENT_CHOICES = ("heuristic", "contact", *LEARNED_PLACEMENTS)
+
+
+def resolve_placement(name: str):
+    """A registered packing placement name, or a learned module object (lazy torch import)."""
+    if name not in PLACEMENT_CHOICES:
+        raise unknown_name("placement module", name, PLACEMENT_CHOICES)
+    if name in LEARNED_PLACEMENTS:
+        from step_sim.rl.learned_placement import LearnedPlacement
+
+        return LearnedPlacement(key=LEARNED_PLACEMENTS[name])
+    return name
 
 
 def build(args: argparse.Namespace):
@@ -66,13 +86,19 @@ def build(args: argparse.Namespace):
     cost = args.cost_model
     if cost != "assigned" and not cost.startswith("table:"):
         cost = f"table:{cost}"
+    # a policy that chooses placements itself (GOPT_var1) brings its own placement module
+    placement = getattr(policy, "placement", None) or resolve_placement(
+        getattr(args, "placement", "heuristic")
+    )
     env = PackingEnv(
         buffer_size=args.buffer,
         cost_model=cost,
         faces=tuple(getattr(policy, "faces", FACES)),
         variable_share=args.variable_share,
-        placement=getattr(args, "placement", "heuristic"),
+        placement=placement,
     )
+    if hasattr(policy, "bind"):
+        policy.bind(env)
     return env, policy
 
 
