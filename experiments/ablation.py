@@ -38,7 +38,7 @@ def main() -> None:
         rows.append([label, *row_values(s), c["update"], c["env_steps"], f"{c['wall'] / 3600:.2f}"])
     text = (
         f"# Recipe ablation, k = 5, w = (0.95, 0.05), {args.episodes} episodes, seed {args.seed}\n\n"
-        "CPU-h = wall-clock hours of the training process on the shared 2-core machine\n"
+        '"train wall h" = wall-clock hours of the training process on the shared 2-core machine\n'
         "(2 env worker processes + the learner; other engineers' jobs ran concurrently).\n\n"
         + markdown_table(
             ["Run", "Uti", "Var", "Num", "Time", "VarTime", "updates", "env steps", "train wall h"],
