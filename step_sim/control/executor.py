@@ -80,6 +80,8 @@ class ExecutorConfig:
     """Settled tilt beyond which a box counts as tipped."""
     fallen_mm: float = 50.0
     """Settled displacement beyond which a box counts as fallen / misplaced."""
+    retreat_clear_m: float = 0.10
+    """Cup lips above the bin wall top at the end of the retreat from the bin (m)."""
 
 
 class Executor:
@@ -176,7 +178,7 @@ class Executor:
                 out.transport_s = res["transport_s"]
                 out.reorient_s = res["reorient_s"]
                 out.total_s = res["t_release"] - t_start
-                self._retreat()
+                self._retreat(dest.clear_z)
                 settle_mm, tilt = self._settle(box, dest)
                 out.settle_mm, out.tilt_deg = settle_mm, tilt
                 if tilt > self.cfg.tipped_deg:
@@ -196,10 +198,12 @@ class Executor:
         out.total_s = cell.time - t_start
         out.retry_s = cell.time - (first_fail or t_start)
         out.status = f"failed: {reason}"
+        if self.failures[0] != reason:  # e.g. a drop that left the box out of reach
+            out.status += f" (first failure: {self.failures[0]})"
         p, R = cell.box_pose(box)
         out.settle_mm = float(np.linalg.norm(p - dest.pos) * 1000)
         out.tilt_deg = tilt_angle(dest.R, R)
-        self._retreat()
+        self._retreat(dest.clear_z)
         return out
 
     def _attempt(self, box: int, face: str, dest: PlaceTarget, level: SpeedLevel) -> dict:
@@ -317,12 +321,24 @@ class Executor:
         mv.hold(self.cfg.release_s if res.ok else 0.8)
         return {"ok": res.ok, "reason": f"{res.reason} while staging"}
 
-    def _retreat(self) -> None:
+    def _retreat(self, clear_z: float | None = None) -> None:
+        """Back off the face and rise; with ``clear_z`` (bin wall top) the cups end
+        ``retreat_clear_m`` above it: the next approach is a free joint move, and one that
+        starts below the rim drags the gripper along the wall (the arm stalls there)."""
         p, R = self.cell.tool_pose()
         back = p - R[:, 2] * 0.05 + UP * 0.10
-        plan = self.mover.plan([[(back, R)]], self.cell.arm_q(), free_first=True)
+        wps = [[(back, R)]]
+        if clear_z is not None and back[2] < clear_z + self.cfg.retreat_clear_m:
+            top = back.copy()
+            top[2] = clear_z + self.cfg.retreat_clear_m
+            wps.append(line(back, top, R, self.cfg.descent_step_m))
+        plan = self.mover.plan(wps, self.cell.arm_q(), free_first=True)
+        if plan is None and len(wps) > 1:
+            plan = self.mover.plan(wps[:1], self.cell.arm_q(), free_first=True)
         if plan is not None:
-            self.mover.run(self.mover.trajectory(self.cell.arm_q(), plan, ["retreat"], None))
+            self.mover.run(
+                self.mover.trajectory(self.cell.arm_q(), plan, ["retreat"] * len(plan), None)
+            )
 
     def _settle(self, box: int, dest: PlaceTarget) -> tuple[float, float]:
         """Wait for the released box to stop; displacement (mm) and tilt (deg) from plan."""

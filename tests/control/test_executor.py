@@ -35,6 +35,10 @@ def test_smooth_box_at_slow_level_transfers_without_failure():
     assert m.reorient_s == 0.0
     rec = m.to_record()
     assert rec["item"] == 7 and rec["status"] == "placed"
+    # the retreat lifts the cups clear of the bin rim (a free move to the next pick that
+    # starts below it drags the gripper along the wall)
+    wall_top = sim.DEFAULT_LAYOUT.bin_origin[2] + sim.DEFAULT_LAYOUT.bin_inner[2]
+    assert cell.tool_pose()[0][2] >= wall_top + ex.cfg.retreat_clear_m - 0.01
 
 
 def test_measured_time_decreases_with_speed_level_without_failures():
