@@ -45,6 +45,30 @@ def placement_target(task, placement: dict, dims) -> tuple[np.ndarray, np.ndarra
     return centre, R, wall_top
 
 
+def start_levels(cost_model: str | None) -> dict[tuple[str, int], int]:
+    """(face, surface category) -> the speed level to start an action at.
+
+    A calibrated table states, per face and category, the level that is fastest on average
+    once retries are counted (``speed_level``): starting there is the point of calibrating.
+    With the assigned cost model there is no measurement, so every action starts at the
+    fastest level (0) and retries walk down the ladder.
+    """
+    if cost_model in (None, "assigned"):
+        return {}
+    from step_sim.packing import FACES, make_cost_model
+
+    table = make_cost_model(
+        cost_model if cost_model.startswith("table:") else f"table:{cost_model}"
+    )
+    levels = {}
+    for face in FACES:
+        for cat in range(3):
+            level = table.data["faces"][face][str(cat)].get("speed_level")
+            if level is not None:
+                levels[(face, cat)] = int(level)
+    return levels
+
+
 def grid_episode(args: argparse.Namespace, buffer_size: int) -> dict:
     """Play the grid episode with the chosen policy; returns its record."""
     from step_sim.commands._packing_args import build, episode_seeds, run_episode
@@ -90,6 +114,8 @@ def run_physics_episode(args: argparse.Namespace) -> int:
     executor = Executor(cell)
     index = {int(b.spec.item_id): i for i, b in enumerate(task.boxes)}
     dims = {int(it["id"]): tuple(it["dims"]) for it in rec["items"]}
+    surfaces = {int(it["id"]): dict(it["surfaces"]) for it in rec["items"]}
+    levels = start_levels(getattr(args, "cost_model", None))
     actions = []
     try:
         for p in rec["placements"]:
@@ -100,7 +126,14 @@ def run_physics_episode(args: argparse.Namespace) -> int:
                 )
             slot = task.slots.index(box)
             centre, R, wall_top = placement_target(task, p, dims[int(p["item"])])
-            m = executor.execute(box, int(p["item"]), p["face"], PlaceTarget(centre, R, wall_top))
+            level = levels.get((p["face"], int(surfaces[int(p["item"])][p["face"]])), 0)
+            m = executor.execute(
+                box,
+                int(p["item"]),
+                p["face"],
+                PlaceTarget(centre, R, wall_top),
+                start_level=level,
+            )
             actions.append(m)
             if m.status.startswith("failed"):
                 # keep the cell consistent for the next actions: the unplaced box leaves the

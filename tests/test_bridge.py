@@ -1,10 +1,12 @@
 import argparse
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from step_sim import sim
-from step_sim.bridge import placement_target, run_physics_episode, truncate_record
+from step_sim.bridge import placement_target, run_physics_episode, start_levels, truncate_record
 from step_sim.errors import SimulationError
 from step_sim.packing import load_records, validate_record
 
@@ -75,3 +77,14 @@ def test_truncate_record_recomputes_totals():
     }
     out = truncate_record(rec, 1)
     assert out["total_time"] == 1.0 and out["utilization"] == pytest.approx(8 / 1000)
+
+
+def test_start_levels_follow_the_calibrated_table():
+    table = Path(__file__).resolve().parents[1] / "assets" / "costs" / "measured.json"
+    data = json.loads(table.read_text())
+    levels = start_levels(str(table))
+    assert len(levels) == 15
+    for (face, cat), level in levels.items():
+        assert level == int(data["faces"][face][str(cat)]["speed_level"])
+    assert start_levels(f"table:{table}") == levels
+    assert start_levels("assigned") == {}  # no measurement: start at the fastest level
