@@ -118,15 +118,10 @@ class VecEnv:
     def _call(self, cmd, *per_group_args):
         if not self.conns:
             return [getattr(self.groups[0], cmd)(*per_group_args)]
-        for conn, s in zip(self.conns, self.slices, strict=True):
-            conn.send((cmd, tuple(a[s] if a is not None else None for a in per_group_args)))
-        out = []
-        for conn in self.conns:
-            status, value = conn.recv()
-            if status != "ok":
-                raise RuntimeError(f"env worker failed in {cmd}: {value}")
-            out.append(value)
-        return out
+        payloads = [
+            tuple(a[s] if a is not None else None for a in per_group_args) for s in self.slices
+        ]
+        return self._call_each(cmd, payloads)
 
     def _call_each(self, cmd, payloads):
         if not self.conns:
