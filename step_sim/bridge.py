@@ -55,11 +55,10 @@ def start_levels(cost_model: str | None) -> dict[tuple[str, int], int]:
     """
     if cost_model in (None, "assigned"):
         return {}
+    from step_sim.commands._packing_args import cost_model_spec
     from step_sim.packing import FACES, make_cost_model
 
-    table = make_cost_model(
-        cost_model if cost_model.startswith("table:") else f"table:{cost_model}"
-    )
+    table = make_cost_model(cost_model_spec(cost_model))
     levels = {}
     for face in FACES:
         for cat in range(3):

@@ -70,6 +70,11 @@ def resolve_placement(name: str):
     return name
 
 
+def cost_model_spec(arg: str) -> str:
+    """``--cost-model`` as ``make_cost_model`` reads it: any non-``assigned`` value is a table path."""
+    return arg if arg == "assigned" or arg.startswith("table:") else f"table:{arg}"
+
+
 def build(args: argparse.Namespace):
     """(env, policy) for the parsed arguments; the env uses the policy's faces."""
     from step_sim.packing import FACES, PackingEnv
@@ -83,9 +88,7 @@ def build(args: argparse.Namespace):
     if args.simulations is not None:
         kwargs["simulations"] = args.simulations
     policy = make_policy(args.policy, **kwargs)
-    cost = args.cost_model
-    if cost != "assigned" and not cost.startswith("table:"):
-        cost = f"table:{cost}"
+    cost = cost_model_spec(args.cost_model)
     # a policy that chooses placements itself (GOPT_var1) brings its own placement module
     placement = getattr(policy, "placement", None) or resolve_placement(
         getattr(args, "placement", "heuristic")
