@@ -133,6 +133,26 @@ class BinState:
         self.n_placed += 1
         self.version = next(_VERSIONS)
 
+    def block(self, lo, hi) -> None:
+        """Mark cells ``lo <= cell < hi`` occupied by an obstacle (not a packed item).
+
+        For something that came to rest in the bin where no item was planned (physics put a
+        box elsewhere): the height map under the block's footprint rises to its top, so later
+        items rest on it or avoid it; ``placed_volume`` and ``n_placed`` do not change.
+        Raises InvalidActionError for an empty block or one leaving the bin.
+        """
+        x0, y0, z0 = (int(v) for v in lo)
+        x1, y1, z1 = (int(v) for v in hi)
+        L, W, H = self.size
+        if not (0 <= x0 < x1 <= L and 0 <= y0 < y1 <= W and 0 <= z0 < z1 <= H):
+            raise InvalidActionError(
+                f"cannot block {tuple(lo)}..{tuple(hi)}: must be a non-empty box inside "
+                f"the bin {self.size}"
+            )
+        window = self.heightmap[x0:x1, y0:y1]
+        np.maximum(window, z1, out=window)
+        self.version = next(_VERSIONS)
+
     def copy(self) -> BinState:
         new = BinState.__new__(BinState)
         new.size = self.size

@@ -113,6 +113,7 @@ class PackingEnv(gymnasium.Env):
         self._rows = np.zeros((n, 7), np.float32)
         self._keys = np.full(n, _NONE, np.int64)
         self._costs = np.zeros(n)
+        self._withdrawn: list[dict] = []
 
     # ---- public state ----------------------------------------------------------------
     @property
@@ -180,6 +181,7 @@ class PackingEnv(gymnasium.Env):
             bin_size=cfg.bin_size,
         )
         self._state = _State(bin=BinState(cfg.bin_size), buffer=[])
+        self._withdrawn = []
         for _ in range(self.k):
             self._draw()
         self._refresh()
@@ -224,6 +226,48 @@ class PackingEnv(gymnasium.Env):
         truncated = (not terminated) and len(st.placements) >= self.max_steps
         return pl, reward, terminated, truncated
 
+    def withdraw_last(
+        self, bin_before: BinState, block=None, time_cost: float | None = None, reason: str = ""
+    ):
+        """Undo the grid effect of the last placement: the item did not end where planned.
+
+        For a caller that executes placements elsewhere (physics) and finds the item off
+        its planned pose. The bin becomes ``bin_before`` (a ``bin.copy()`` taken before that
+        step), with the cells ``block = (lo, hi)`` marked as an obstacle where the item
+        came to rest (None: it left the bin). The item stays consumed (it does not return
+        to the buffer); the placement leaves ``placements`` and its cost ``total_time``, and
+        the record lists it under ``"removed"`` (``time_cost``: what it cost, default its
+        planned cost). Returns ``(observation, terminated)``. Not part of snapshots.
+        """
+        st = self._state
+        if st is None or not st.placements:
+            raise InvalidActionError("withdraw_last needs a placement to withdraw")
+        if tuple(bin_before.size) != tuple(st.bin.size):
+            raise ConfigError(f"bin_before has size {bin_before.size}, the env {st.bin.size}")
+        pl = st.placements.pop()
+        st.total_time -= pl.time_cost
+        new = bin_before.copy()
+        if block is not None:
+            new.block(*block)
+        st.bin = new
+        cost = float(pl.time_cost if time_cost is None else time_cost)
+        self._withdrawn.append(
+            {
+                "item": pl.item,
+                "after": len(st.placements),
+                "block": None if block is None else [[int(v) for v in c] for c in block],
+                "time_cost": cost,
+                "reason": str(reason),
+            }
+        )
+        self._refresh()
+        return self._obs(), not bool(self._mask.any())
+
+    @property
+    def withdrawn(self) -> list[dict]:
+        """The ``"removed"`` entries of :meth:`withdraw_last` calls (record order)."""
+        return [dict(w) for w in self._withdrawn]
+
     # ---- search support ------------------------------------------------------------------
     def snapshot(self) -> tuple:
         """Cheap copy of the episode state; :meth:`restore` returns to it (reusable)."""
@@ -263,7 +307,7 @@ class PackingEnv(gymnasium.Env):
     def record(self, policy: str, preference) -> dict:
         """The ``step-sim.episode/1`` record of the episode so far."""
         st, cfg = self._state, self.config
-        return {
+        rec = {
             "schema": RECORD_SCHEMA,
             "bin_size": list(cfg.bin_size),
             "buffer_size": self.k,
@@ -284,6 +328,10 @@ class PackingEnv(gymnasium.Env):
                 "variable_share": cfg.variable_share,
             },
         }
+        if self._withdrawn:
+            rec["removed"] = self.withdrawn
+            rec["total_time"] = st.total_time + sum(w["time_cost"] for w in self._withdrawn)
+        return rec
 
     # ---- internals -----------------------------------------------------------------------
     def _draw(self) -> None:

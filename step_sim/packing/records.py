@@ -6,6 +6,12 @@ its item's dims through the face mapping, an item that was not in the buffer win
 position out of bounds, overlapping, floating or unsupported, an item placed twice, or
 ``utilization`` / ``total_time`` that do not match the placements (assigned costs are
 recomputed from the surfaces; other cost models are summed from the placements).
+
+Optional ``"removed"`` (physics episodes, ``PackingEnv.withdraw_last``): items that left
+the buffer without being placed as planned, each ``{"item", "after", "block", "time_cost",
+"reason"}``: it left after ``after`` placements, ``block`` is the grid obstacle
+``[[x0, y0, z0], [x1, y1, z1]]`` it became (``null``: it ended outside the bin), and its
+``time_cost`` counts in ``total_time``; its volume does not count in ``utilization``.
 """
 
 from __future__ import annotations
@@ -84,17 +90,33 @@ def validate_record(rec: dict) -> None:
     items = [_check_item(j, it) for j, it in enumerate(rec["items"])]
     if [it.id for it in items] != list(range(len(items))):
         _fail(None, "item ids must be 0, 1, 2, ... in stream order")
-    if len(items) > k + len(rec["placements"]):
+    removed = rec.get("removed", [])
+    if not isinstance(removed, list):
+        _fail(None, f"key 'removed' has type {type(removed).__name__}")
+    n_left = len(rec["placements"]) + len(removed)
+    if len(items) > k + n_left:
         _fail(
             None,
-            f"{len(items)} items entered, but a {k}-buffer with "
-            f"{len(rec['placements'])} placements admits at most {k + len(rec['placements'])}",
+            f"{len(items)} items entered, but a {k}-buffer with {len(rec['placements'])} "
+            f"placements and {len(removed)} removed items admits at most {k + n_left}",
         )
     recompute = rec["cost_model"].get("name") == "assigned"
     cost_model = AssignedCost()
     placed: set[int] = set()
     total = 0.0
+    n_pl = len(rec["placements"])
+    events = sorted(range(len(removed)), key=lambda j: _removed_after(j, removed[j], n_pl))
+    queue = [removed[j] | {"_j": j} for j in events]
+
+    def withdraw_until(n: int) -> float:
+        spent = 0.0
+        while queue and queue[0]["after"] <= n:
+            r = queue.pop(0)
+            spent += _apply_removed(r, items, placed, k, bin_)
+        return spent
+
     for i, p in enumerate(rec["placements"]):
+        total += withdraw_until(i)
         if not isinstance(p, dict) or not {
             "item",
             "face",
@@ -134,10 +156,46 @@ def validate_record(rec: dict) -> None:
                 _fail(i, f"time_cost {p['time_cost']} but assigned cost is {c}")
         total += float(p["time_cost"])
         placed.add(iid)
+    total += withdraw_until(n_pl)
     if abs(bin_.utilization - rec["utilization"]) > _TOL:
         _fail(None, f"utilization {rec['utilization']} but placements give {bin_.utilization}")
     if abs(total - rec["total_time"]) > 1e-6 * max(1.0, abs(total)):
         _fail(None, f"total_time {rec['total_time']} but placements sum to {total}")
+
+
+def _removed_after(j: int, r, n_placements: int) -> int:
+    where = f"removed[{j}]"
+    if not isinstance(r, dict) or not {"item", "after", "block", "time_cost"} <= set(r):
+        _fail(None, f"{where} needs 'item', 'after', 'block', 'time_cost'")
+    a = r["after"]
+    if not isinstance(a, int) or isinstance(a, bool) or not 0 <= a <= n_placements:
+        _fail(None, f"{where} after {a!r} must be an integer in 0..{n_placements}")
+    return a
+
+
+def _apply_removed(r: dict, items: list[Item], consumed: set[int], k: int, bin_) -> float:
+    """Check one ``removed`` entry against the replay so far and apply its obstacle."""
+    where = f"removed[{r['_j']}]"
+    iid = r["item"]
+    if not isinstance(iid, int) or not 0 <= iid < len(items):
+        _fail(None, f"{where} item {iid!r} is not in 'items'")
+    if iid in consumed:
+        _fail(None, f"{where} item {iid} is placed or removed twice")
+    window = [it.id for it in items if it.id not in consumed][:k]
+    if iid not in window:
+        _fail(None, f"{where} item {iid} was not in the buffer window {window}")
+    block = r["block"]
+    if block is not None:
+        try:
+            lo, hi = block
+            bin_.block(lo, hi)
+        except (InvalidActionError, TypeError, ValueError) as exc:
+            _fail(None, f"{where} block {block!r}: {exc}")
+    cost = r["time_cost"]
+    if not isinstance(cost, int | float) or isinstance(cost, bool) or not math.isfinite(cost):
+        _fail(None, f"{where} time_cost {cost!r} must be a finite number")
+    consumed.add(iid)
+    return float(cost)
 
 
 def load_records(path: str | Path) -> list[dict]:
