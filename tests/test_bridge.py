@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from step_sim import sim
-from step_sim.bridge import placement_target, run_physics_episode, start_levels, truncate_record
+from step_sim.bridge import (
+    in_bin,
+    obstacle_cells,
+    placement_target,
+    run_physics_episode,
+    start_levels,
+    truncate_record,
+)
 from step_sim.errors import SimulationError
 from step_sim.packing import load_records, validate_record
 
@@ -61,10 +68,40 @@ def test_short_physics_episode_passes_validator(tmp_path):
     (rec,) = load_records(path)
     validate_record(rec)
     acts = rec["sim"]["actions"]
-    assert len(acts) == len(rec["placements"]) == 1
-    assert rec["placements"][0]["time_cost"] == pytest.approx(acts[0]["total_s"], abs=1e-3)
-    assert rec["total_time"] == pytest.approx(sum(p["time_cost"] for p in rec["placements"]))
+    # closed loop: the one action is a placement on target or a removed item, never lost
+    entries = rec["placements"] + rec.get("removed", [])
+    assert len(acts) == len(entries) == 1
+    assert entries[0]["item"] == acts[0]["item"]
+    assert entries[0]["time_cost"] == pytest.approx(acts[0]["total_s"], abs=1e-3)
+    assert rec["total_time"] == pytest.approx(sum(e["time_cost"] for e in entries))
     assert rec["cost_model"]["name"] == "measured"
+    assert (acts[0]["status"] == "placed") == bool(rec["placements"])
+
+
+class _Bin:
+    origin = np.array([0.5, -0.56, 0.02])
+    inner = np.array([0.92, 1.12, 0.80])
+    cell_m = 0.08
+
+
+def test_obstacle_cells_voxelize_outward_and_clip():
+    b = _Bin()
+    he = np.array([0.078, 0.118, 0.038])  # a 2 x 3 x 1 box less its 4 mm clearance
+    # resting exactly on cells (1..3, 2..5, 0..1): the clearance does not spill over
+    p = b.origin + np.array([2.0, 3.5, 0.5]) * b.cell_m
+    assert obstacle_cells(b, (10, 10, 10), p, np.eye(3), he, False) == ((1, 2, 0), (3, 5, 1))
+    # shifted by a third of a cell: it covers the cells it touches
+    p2 = p + np.array([0.027, 0.0, 0.0])
+    assert obstacle_cells(b, (10, 10, 10), p2, np.eye(3), he, False) == ((1, 2, 0), (4, 5, 1))
+    # turned 90 deg about its centre: 3 x 2 cells wide, half-cell off the grid -> 4 x 3
+    Rz = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    assert obstacle_cells(b, (10, 10, 10), p, Rz, he, False) == ((0, 2, 0), (4, 5, 1))
+    # tilted: the columns are blocked to the top
+    assert obstacle_cells(b, (10, 10, 10), p, np.eye(3), he, True)[1][2] == 10
+    # beyond the 10 x 10 grid (the bin has 11 x 14 cells): clipped, or None if all outside
+    far = b.origin + np.array([10.6, 12.0, 0.5]) * b.cell_m
+    assert obstacle_cells(b, (10, 10, 10), far, np.eye(3), he, False) is None
+    assert in_bin(b, p) and not in_bin(b, p + [0.0, 0.0, 1.0]) and not in_bin(b, [-0.8, 0, 0.6])
 
 
 def test_truncate_record_recomputes_totals():

@@ -91,6 +91,8 @@ class Executor:
         self.cell = cell
         self.cfg = config or ExecutorConfig()
         self.mover = Mover(cell)
+        self.plan_failure = ""
+        """Why the last pick plan failed: stage (grasp / carry) and the mover's reason."""
 
     # ---------------------------------------------------------------- planning
     def _pick_plan(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None):
@@ -128,6 +130,7 @@ class Executor:
             grasp = [line(pre, press, g_R, cfg.via_step_m / 2)]
             first = self.mover.plan(approach + grasp, q0, box, free_first=True)
             if first is None:
+                self.plan_failure = f"grasp: {self.mover.last_failure}"
                 continue
             for radius in self.cfg.reorient_radii:
                 loaded = self._loaded_poses(p_b, R_b, rel, dest, face, radius)
@@ -135,6 +138,7 @@ class Executor:
                 if rest is not None:
                     self._radius = radius
                     return first, rest, loaded[1], g_R
+                self.plan_failure = f"carry: {self.mover.last_failure}"
                 if face == "top":
                     break
         return None
@@ -210,11 +214,15 @@ class Executor:
         cell, cfg, mv = self.cell, self.cfg, self.mover
         staging_s = 0.0
         q0 = cell.arm_q()
+        self.plan_failure = ""
         plan = self._pick_plan(box, face, dest, q0)
         if plan is None:
+            why = self.plan_failure
             t0 = cell.time
             staged = self._stage(box, face, level, dest)
             if staged is not None:
+                if staged.get("fatal") and why:
+                    staged["reason"] += f" (direct plan: {why})"
                 return staged  # a failure while staging
             staging_s = cell.time - t0
             plan = self._pick_plan(box, face, dest, cell.arm_q())
@@ -222,7 +230,7 @@ class Executor:
                 return {
                     "ok": False,
                     "fatal": True,
-                    "reason": f"face {face} not graspable, even after staging",
+                    "reason": f"face {face} not graspable, even after staging ({self.plan_failure})",
                 }
         first, _, labels, _, dest = plan
         traj = mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None)

@@ -110,7 +110,10 @@ class Mover:
                     return None
                 first = False
                 if self.cell.arm_collides(res.q, box):
-                    self.last_failure = f"arm collision at {np.round(pos, 2).tolist()}"
+                    what = getattr(self.cell, "last_collision", "")
+                    self.last_failure = f"arm collision at {np.round(pos, 2).tolist()}" + (
+                        f" ({what})" if what else ""
+                    )
                     return None
                 q = res.q
                 vias.append(q)

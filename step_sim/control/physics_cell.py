@@ -80,6 +80,8 @@ class PhysicsCell:
             refine_rot_deg=0.02,
         )
         self._staging = staging
+        self.last_collision = ""
+        """The geom pair of the last :meth:`arm_collides` hit (diagnostics)."""
 
     # ---- time and arm -------------------------------------------------------------
     @property
@@ -160,8 +162,16 @@ class PhysicsCell:
                 continue
             b1, b2 = self.m.geom_bodyid[c.geom1], self.m.geom_bodyid[c.geom2]
             if (b1 in self._robot_bodies) != (b2 in self._robot_bodies):
+                self.last_collision = f"{self._geom_name(c.geom1)} / {self._geom_name(c.geom2)}"
                 return True
         return False
+
+    def _geom_name(self, g: int) -> str:
+        name = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_GEOM, g)
+        if name:
+            return name
+        body = mujoco.mj_id2name(self.m, mujoco.mjtObj.mjOBJ_BODY, int(self.m.geom_bodyid[g]))
+        return f"geom {g} of {body}"
 
     def staging_pose(self) -> tuple[np.ndarray, float]:
         if self._staging is None:
