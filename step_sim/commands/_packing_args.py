@@ -43,8 +43,9 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--simulations", type=int, default=None, help="MCTS simulations per step")
     p.add_argument(
         "--placement",
-        default="heuristic",
-        help=f"placement module: {' | '.join(PLACEMENT_CHOICES)}",
+        default=None,
+        help=f"placement module: {' | '.join(PLACEMENT_CHOICES)} "
+        "(default: the one a learned policy was trained with, else heuristic)",
     )
     p.add_argument(
         "--variable-share",
@@ -90,9 +91,9 @@ def build(args: argparse.Namespace):
     policy = make_policy(args.policy, **kwargs)
     cost = cost_model_spec(args.cost_model)
     # a policy that chooses placements itself (GOPT_var1) brings its own placement module
-    placement = getattr(policy, "placement", None) or resolve_placement(
-        getattr(args, "placement", "heuristic")
-    )
+    # otherwise the asked module, else the one the policy was trained with, else heuristic
+    asked = getattr(args, "placement", None) or getattr(policy, "trained_placement", "heuristic")
+    placement = getattr(policy, "placement", None) or resolve_placement(asked)
     env = PackingEnv(
         buffer_size=args.buffer,
         cost_model=cost,

@@ -55,8 +55,8 @@ def run(args: argparse.Namespace) -> int:
     print(table_row(name, summary))
     if args.records is not None:
         stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
-        if args.placement != "heuristic":
-            stem += f"-{args.placement}"
+        if env.placement.name != "heuristic":
+            stem += f"-{env.placement.name}"
         if list(args.preference) != [0.5, 0.5]:  # keep runs at other preferences apart
             stem += "-w" + "-".join(f"{w:g}" for w in args.preference)
         path = args.records / f"{stem}.json"

@@ -18,6 +18,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--points", type=int, default=21, help="preferences on the simplex (>= 2)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--cost-model", default="assigned")
+    p.add_argument(
+        "--placement",
+        default=None,
+        choices=("heuristic", "contact"),
+        help="placement module (default: the one the checkpoint was trained with)",
+    )
     p.add_argument("--out", required=True, type=Path)
     p.set_defaults(func=run)
 
@@ -28,6 +34,7 @@ def run(args: argparse.Namespace) -> int:
     result = pareto_sweep(
         args.checkpoint, args.buffer, args.episodes, args.out,
         points=args.points, seed=args.seed, cost_model=args.cost_model,
+        placement=args.placement,
     )  # fmt: skip
     print(json.dumps(result, indent=2))
     return 0

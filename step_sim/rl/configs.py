@@ -49,6 +49,10 @@ class TrainConfig:
     """Cost model name or table path passed to the env."""
     faces: tuple[str, ...] = ("top", "front", "back", "left", "right")
     """Allowed grasp faces (baselines restrict them)."""
+    placement: str = "heuristic"
+    """Placement module of the training env (heuristic | contact); evaluation defaults to it."""
+    init_checkpoint: str | None = None
+    """Start from these weights (a policy.pt with the same model config) instead of random ones."""
     fixed_preference: tuple[float, float] | None = None
     """If set, every episode uses this w instead of sampling one of the 50 (baselines)."""
     n_preferences: int = 50
@@ -134,6 +138,19 @@ def _step_cpu() -> TrainConfig:
     )
 
 
+def _step_contact() -> TrainConfig:
+    """STEP on the `contact` placement: DAgger from the one-step lookahead teacher (which,
+    on that placement, packs k = 5 to 90.3 / 52.7 at w = 0.97 on the 100 evaluation
+    episodes), starting from the shipped heuristic-placement weights."""
+    cfg = _step_cpu()
+    cfg.placement = "contact"
+    cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
+    cfg.teacher_horizon = 1
+    cfg.bc_updates, cfg.bc_steps, cfg.bc_beta_decay = 300, 8, 0.98
+    cfg.ppo_updates, cfg.critic_warmup = 0, 0
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -168,6 +185,7 @@ def _baseline(faces: tuple[str, ...], w: tuple[float, float], k: int) -> TrainCo
 CONFIGS = {
     "paper": _paper,
     "step-cpu": _step_cpu,
+    "step-contact": _step_contact,
     "step-ppo-only": lambda: dataclasses.replace(
         _step_cpu(), bc_updates=0, critic_warmup=0, ppo_updates=3000
     ),
@@ -186,8 +204,10 @@ def get_config(name: str) -> TrainConfig:
     return CONFIGS[name]()
 
 
-def _convert(text: str, current: object, key: str) -> object:
+def _convert(text: str, current: object, key: str, annotation: str = "") -> object:
     try:
+        if current is None and "tuple" not in annotation:  # an optional scalar (a path)
+            return None if text.lower() in ("none", "") else text
         if isinstance(current, bool):
             if text.lower() not in ("true", "false", "1", "0"):
                 raise ValueError(text)
@@ -218,10 +238,11 @@ def apply_overrides(cfg: TrainConfig, overrides: list[str]) -> TrainConfig:
             raise ConfigError(f"--set expects key=value, got {item!r}")
         key, text = item.split("=", 1)
         target, name = (cfg.model, key[6:]) if key.startswith("model.") else (cfg, key)
-        names = [f.name for f in dataclasses.fields(target)]
-        if name not in names:
-            raise unknown_name("config key", key, names)
-        setattr(target, name, _convert(text, getattr(target, name), key))
+        fields = {f.name: f for f in dataclasses.fields(target)}
+        if name not in fields:
+            raise unknown_name("config key", key, list(fields))
+        annotation = str(fields[name].type)
+        setattr(target, name, _convert(text, getattr(target, name), key, annotation))
     return cfg
 
 

@@ -42,6 +42,8 @@ class StepPolicy:
         self.config = data["config"]
         self.faces = tuple(self.config["faces"])  # the env is built with the trained faces
         self.n_ems = int(self.config["n_ems"])
+        # the placement module it was trained with (older checkpoints: the heuristic)
+        self.trained_placement = str(self.config.get("placement", "heuristic"))
         self.greedy = greedy
         self._fast = None  # traced on the first call (needs an example observation)
         self.rng = np.random.default_rng(0)

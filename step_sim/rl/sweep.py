@@ -25,7 +25,8 @@ def sweep_rows(net, env_kwargs: dict, prefs: np.ndarray, episodes: int, seed: in
 
 
 def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 21, seed: int = 0,
-                 cost_model: str = "assigned", n_ems: int | None = None) -> dict:  # fmt: skip
+                 cost_model: str = "assigned", n_ems: int | None = None,
+                 placement: str | None = None) -> dict:  # fmt: skip
     from step_sim.rl.checkpoint import load_network
     from step_sim.rl.policy import DEFAULT_CHECKPOINT
 
@@ -41,10 +42,11 @@ def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 
         "n_ems": n_ems or cfg["n_ems"],
         "cost_model": cost_model,
         "faces": tuple(cfg["faces"]),
+        "placement": placement or cfg.get("placement", "heuristic"),
     }
     rows = sweep_rows(net, env_kwargs, sweep_preferences(points), episodes, seed)
     res = write_pareto(rows, out_dir, title=f"STEP-{buffer}")
     res.update({"checkpoint": str(path), "buffer": buffer, "episodes": episodes, "seed": seed,
-                "reference": {"util": 0.70, "time": 70.0}})  # fmt: skip
+                "placement": env_kwargs["placement"], "reference": {"util": 0.70, "time": 70.0}})  # fmt: skip
     Path(out_dir, "hypervolume.json").write_text(json.dumps(res, indent=2) + "\n")
     return res

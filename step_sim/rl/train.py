@@ -44,6 +44,7 @@ def env_kwargs(cfg: TrainConfig) -> dict:
         "n_ems": cfg.n_ems,
         "cost_model": cfg.cost_model,
         "faces": tuple(cfg.faces),
+        "placement": cfg.placement,
     }
 
 
@@ -79,6 +80,8 @@ class Trainer:
         torch.manual_seed(int(s_torch.generate_state(1)[0]))
         self.gen = torch.Generator().manual_seed(int(s_torch.generate_state(2)[1]))
         self.net = StepNet(cfg.model)
+        if cfg.init_checkpoint and data is None:
+            self._init_weights(Path(cfg.init_checkpoint))
         self.opt = torch.optim.Adam(self.net.parameters(), lr=cfg.lr)
         from step_sim.rl.vec_env import VecEnv
 
@@ -149,6 +152,14 @@ class Trainer:
             ) from exc
         self.obs = self._current_obs()
         self._truncate_log()
+
+    def _init_weights(self, path: Path) -> None:
+        init = load_checkpoint(path)
+        check_model_config(init, self.cfg.model, path)
+        try:
+            self.net.load_state_dict(init["model"])
+        except (KeyError, RuntimeError) as exc:
+            raise CheckpointError(f"init checkpoint {str(path)!r}: {exc}") from exc
 
     def _current_obs(self) -> list[dict]:
         import pickle

@@ -69,3 +69,23 @@ def test_teacher_prefers_cheap_faces_when_time_only():
     feasible = obs["time_costs"][obs["action_mask"] == 1, 0]
     assert obs["time_costs"][a, 0] <= np.sort(feasible)[1]  # cheapest or tied/next by lookahead
     obs2, *_ = env.step(a)  # the snapshot/restore loop left the env unchanged
+
+
+def test_cli_env_uses_the_trained_placement(tmp_path):
+    import argparse
+
+    from step_sim.commands._packing_args import build
+
+    cfg = get_config("tiny")
+    cfg.placement = "contact"
+    path = save_checkpoint(
+        tmp_path / "c.pt", {"config": config_to_dict(cfg), "model": StepNet(cfg.model).state_dict()}
+    )
+    args = argparse.Namespace(
+        buffer=3, checkpoint=str(path), simulations=None, policy="step",
+        cost_model="assigned", variable_share=None, placement=None,
+    )  # fmt: skip
+    env, policy = build(args)
+    assert policy.trained_placement == "contact" and env.placement.name == "contact"
+    args.placement = "heuristic"  # an explicit --placement wins
+    assert build(args)[0].placement.name == "heuristic"

@@ -115,3 +115,22 @@ def test_resume_with_restarted_episodes(tmp_path):
     r.run(progress=False)
     r.close()
     assert r.update == 3
+
+
+def test_init_checkpoint_and_placement(tmp_path):
+    src = apply_overrides(get_config("tiny"), ["ppo_updates=1"])
+    a = Trainer(src, tmp_path / "a")
+    a.run(progress=False)
+    a.close()
+    cfg = apply_overrides(
+        get_config("tiny"),
+        ["placement=contact", f"init_checkpoint={tmp_path / 'a' / 'policy.pt'}"],
+    )
+    b = Trainer(cfg, tmp_path / "b")
+    assert all(env.placement.name == "contact" for env in b.vec.groups[0].envs)
+    for k, v in a.net.state_dict().items():  # started from a's weights, not random ones
+        assert torch.equal(v, b.net.state_dict()[k]), k
+    b.close()
+    cfg.model.d_model = 32
+    with pytest.raises(CheckpointError, match="model"):
+        Trainer(cfg, tmp_path / "c")
