@@ -37,7 +37,8 @@ def run_step(
 
     net, data = load_network(checkpoint)
     cfg = data["config"]
-    kw = {"buffer_size": buffer, "n_ems": cfg["n_ems"], "faces": tuple(cfg["faces"]), **env}
+    kw = {"buffer_size": buffer, "n_ems": cfg["n_ems"], "faces": tuple(cfg["faces"]),
+          "placement": cfg.get("placement", "heuristic"), **env}  # fmt: skip
     return evaluate_network(net, kw, np.array([preference]), episodes, seed)[0]
 
 

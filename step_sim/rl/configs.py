@@ -78,6 +78,9 @@ class TrainConfig:
     """Passes over each BC batch."""
     teacher_horizon: int = 0
     """Lookahead depth of the teacher (0 = immediate score only, 1 = + best next-step score)."""
+    teacher_waste_weight: float = 3.0
+    """Hollow cells under an item count this many times their volume against the teacher's
+    space score (step_sim.rl.teacher: 3 suits the heuristic placement, 1 the contact one)."""
     # MOPPO (paper defaults)
     ppo_updates: int = 0
     """Number of MOPPO updates (each = one collect + epochs of minibatch SGD)."""
@@ -139,13 +142,14 @@ def _step_cpu() -> TrainConfig:
 
 
 def _step_contact() -> TrainConfig:
-    """STEP on the `contact` placement: DAgger from the one-step lookahead teacher (which,
-    on that placement, packs k = 5 to 90.3 / 52.7 at w = 0.97 on the 100 evaluation
-    episodes), starting from the shipped heuristic-placement weights."""
+    """STEP on the `contact` placement: DAgger from the one-step lookahead teacher (waste
+    weight 1, tuned for that placement), starting from the shipped heuristic-placement
+    weights. The teacher on the contact placement (waste weight 3) packed k = 5 to
+    90.3 / 52.7 at w = 0.97 on the 100 evaluation episodes, above the paper's STEP-5."""
     cfg = _step_cpu()
     cfg.placement = "contact"
     cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
-    cfg.teacher_horizon = 1
+    cfg.teacher_horizon, cfg.teacher_waste_weight = 1, 1.0
     cfg.bc_updates, cfg.bc_steps, cfg.bc_beta_decay = 300, 8, 0.98
     cfg.ppo_updates, cfg.critic_warmup = 0, 0
     return cfg

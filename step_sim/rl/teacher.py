@@ -25,10 +25,17 @@ HEIGHT_PENALTY = 0.02
 """Penalty per unit of relative top height (z + sz) / H, in space-reward units.
 
 Both weights were picked among (1, 0), (2, 0.01), (3, 0.02) on 10 episodes per
-preference w_space in {0.99, 0.97, 0.95} at k = 5 (mean util 0.890 / 0.897 / 0.905)."""
+preference w_space in {0.99, 0.97, 0.95} at k = 5 (mean util 0.890 / 0.897 / 0.905), with
+the heuristic placement. On the `contact` placement, which already minimizes the hollow
+cells, a waste weight of 1 is better (30 tuning episodes, seeds of SeedSequence(999),
+w_space 0.95 / 0.97 / 0.99, util / time: k = 3: 85.8 / 42.9, 86.8 / 47.4, 88.7 / 59.2
+against 85.6 / 44.6, 85.4 / 47.2, 87.6 / 59.7 with 3; k = 5: 89.7 / 47.4, 90.4 / 49.6,
+91.7 / 61.7 against 89.3 / 49.0, 89.8 / 50.5, 91.7 / 62.5); see ``waste_weight``."""
 
 
-def _immediate(env, obs: dict, w: np.ndarray, bin_volume: float, scale: float) -> np.ndarray:
+def _immediate(
+    env, obs: dict, w: np.ndarray, bin_volume: float, scale: float, waste_weight: float
+) -> np.ndarray:
     """Scalarized immediate score of every item-face in ``obs`` (-inf where masked)."""
     faces = obs["item_faces"]
     h = env.bin.heightmap
@@ -38,18 +45,20 @@ def _immediate(env, obs: dict, w: np.ndarray, bin_volume: float, scale: float) -
     for a in valid:
         sx, sy, sz, x, y, z = (int(v) for v in faces[a, :6])
         waste = float((z - h[x : x + sx, y : y + sy]).sum())
-        space[a] = (sx * sy * sz - WASTE_WEIGHT * waste) / bin_volume
+        space[a] = (sx * sy * sz - waste_weight * waste) / bin_volume
         space[a] -= HEIGHT_PENALTY * (z + sz) / height
     score = w[0] * space - w[1] * obs["time_costs"][:, 0] / scale
     return np.where(obs["action_mask"] > 0, score, -np.inf)
 
 
-def teacher_scores(env, obs: dict, w: np.ndarray, horizon: int = 1) -> np.ndarray:
+def teacher_scores(
+    env, obs: dict, w: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+) -> np.ndarray:
     """Lookahead score of every action (-inf where masked)."""
     w = np.asarray(w, np.float64)
     bin_volume = float(np.prod(env.bin.size))
     scale = float(env.cost_model.scale)
-    base = _immediate(env, obs, w, bin_volume, scale)
+    base = _immediate(env, obs, w, bin_volume, scale, waste_weight)
     if horizon <= 0:  # no lookahead: ~25x cheaper at k = 5, about 1 util point worse
         return base
     scores = np.full(len(base), -np.inf)
@@ -59,25 +68,30 @@ def teacher_scores(env, obs: dict, w: np.ndarray, horizon: int = 1) -> np.ndarra
         future = 0.0
         if not (term or trunc) and next_obs["action_mask"].sum() > 0:
             if horizon > 1:
-                future = float(np.max(teacher_scores(env, next_obs, w, horizon - 1)))
+                nxt = teacher_scores(env, next_obs, w, horizon - 1, waste_weight)
             else:
-                future = float(np.max(_immediate(env, next_obs, w, bin_volume, scale)))
+                nxt = _immediate(env, next_obs, w, bin_volume, scale, waste_weight)
+            future = float(np.max(nxt))
         scores[a] = base[a] + future
         env.restore(snap)
     return scores
 
 
-def teacher_action(env, obs: dict, w: np.ndarray, horizon: int = 1) -> int:
-    return int(np.argmax(teacher_scores(env, obs, w, horizon)))
+def teacher_action(
+    env, obs: dict, w: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+) -> int:
+    return int(np.argmax(teacher_scores(env, obs, w, horizon, waste_weight)))
 
 
-def teacher_targets(env, obs: dict, w: np.ndarray, horizon: int = 1) -> np.ndarray:
+def teacher_targets(
+    env, obs: dict, w: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+) -> np.ndarray:
     """int8 mask of the actions tied for the best teacher score.
 
     Ties are common (front and back of an item place the same size; identical items),
     and a permutation-equivariant student cannot learn an index tie-break, so the BC loss
     accepts any tied action (see :func:`step_sim.rl.moppo.bc_update`)."""
-    scores = teacher_scores(env, obs, w, horizon)
+    scores = teacher_scores(env, obs, w, horizon, waste_weight)
     return (scores >= scores.max() - 1e-9).astype(np.int8)
 
 
@@ -86,11 +100,12 @@ class TeacherPolicy:
 
     name = "teacher"
 
-    def __init__(self, horizon: int = 1, **_: object):
+    def __init__(self, horizon: int = 1, waste_weight: float = WASTE_WEIGHT, **_: object):
         self.horizon = horizon
+        self.waste_weight = waste_weight
 
     def reset(self, rng: np.random.Generator) -> None:
         pass
 
     def act(self, env, obs: dict, preference: np.ndarray) -> int:
-        return teacher_action(env, obs, preference, self.horizon)
+        return teacher_action(env, obs, preference, self.horizon, self.waste_weight)

@@ -206,7 +206,9 @@ class Trainer:
         beta = self.cfg.bc_beta_decay**self.update
         obs_l, prefs_l, act_l, tgt_l = [], [], [], []
         for _ in range(self.cfg.bc_steps):
-            best = self.vec.teacher(self.prefs, self.cfg.teacher_horizon)
+            best = self.vec.teacher(
+                self.prefs, self.cfg.teacher_horizon, self.cfg.teacher_waste_weight
+            )
             teacher = best.argmax(1)
             student, _, _ = self._policy(self.obs, self.prefs)
             use_teacher = self.mix_rng.random(self.cfg.num_envs) < beta

@@ -59,11 +59,11 @@ class _EnvGroup:
             self.obs[i] = obs
         return list(self.obs), np.stack(rewards), np.asarray(dones), ends
 
-    def teacher(self, prefs, horizon):
+    def teacher(self, prefs, horizon, waste_weight):
         from step_sim.rl.teacher import teacher_targets
 
         return [
-            teacher_targets(env, obs, w, horizon)
+            teacher_targets(env, obs, w, horizon, waste_weight)
             for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
         ]
 
@@ -150,10 +150,11 @@ class VecEnv:
             ends += [EpisodeEnd(s.start + i, u, t, n) for i, u, t, n in e]
         return obs, np.concatenate(rewards), np.concatenate(dones), ends
 
-    def teacher(self, prefs: np.ndarray, horizon: int = 1) -> np.ndarray:
+    def teacher(self, prefs: np.ndarray, horizon: int = 1, waste_weight: float = 3.0) -> np.ndarray:
+        args = (horizon, waste_weight)
         parts = self._call_each(
             "teacher",
-            [(prefs[s], horizon) for s in self.slices] if self.conns else [(prefs, horizon)],
+            [(prefs[s], *args) for s in self.slices] if self.conns else [(prefs, *args)],
         )
         return np.asarray([a for part in parts for a in part], np.int64)
 
