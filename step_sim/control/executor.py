@@ -280,7 +280,24 @@ class Executor:
         }
 
     def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> dict | None:
-        """Move the box to the staging table so ``face`` becomes graspable; None = done.
+        """Move the box to the staging table so ``face`` becomes graspable; None = done."""
+        staged = self._stage_plan(box, face, final)
+        if staged is None:
+            return {
+                "ok": False,
+                "fatal": True,
+                "reason": f"face {face} not graspable here and no staging turn makes it graspable",
+            }
+        plan, dest = staged
+        res = self._run_plan(box, plan, dest, level)
+        if not res["ok"]:
+            return res
+        self._retreat()
+        self.mover.hold(0.3)
+        return None
+
+    def _stage_plan(self, box: int, face: str, final: PlaceTarget):
+        """(pick plan to the staging table, its target) or None.
 
         The box is picked by the face that points up now and set down turned about the
         vertical; of the turns, the first is taken whose follow-up pick of ``face`` (to
@@ -300,17 +317,8 @@ class Executor:
             plan = self._pick_plan(box, up_face, dest, cell.arm_q())
             if plan is None:
                 continue
-            res = self._run_plan(box, plan, dest, level)
-            if not res["ok"]:
-                return res
-            self._retreat()
-            self.mover.hold(0.3)
-            return None
-        return {
-            "ok": False,
-            "fatal": True,
-            "reason": f"face {face} not graspable here and no staging turn makes it graspable",
-        }
+            return plan, dest
+        return None
 
     def _run_plan(self, box: int, plan, dest: PlaceTarget, level: SpeedLevel) -> dict:
         """Execute an already checked pick plan (used for the staging detour)."""

@@ -51,6 +51,18 @@ def tool_line(a: np.ndarray, b: np.ndarray, R_box: np.ndarray, rel, step: float)
     return [tool_pose_for_box(p, R_box, rel[0], rel[1]) for p, _ in line(a, b, R_box, step)]
 
 
+def swing_angle(base: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Signed base-axis swing (rad) from a to b that keeps the base joint in its range.
+
+    The IRB 2600's axis 1 spans exactly -180..+180 deg about the base, so a swing may not
+    cross straight behind the robot (azimuth +-180 deg, where the conveyor's middle slot
+    stands): the swing is the plain difference of the two azimuths in (-pi, pi], not the
+    shorter way round. (The shorter way sent boxes picked just downstream of the middle
+    slot through the back, and the chained IK failed there: 'carry: IK ... off'.)"""
+    da, db = np.asarray(a)[:2] - base[:2], np.asarray(b)[:2] - base[:2]
+    return float(np.arctan2(db[1], db[0]) - np.arctan2(da[1], da[0]))
+
+
 def arc(base: np.ndarray, a: np.ndarray, Ra, b: np.ndarray, Rb) -> list[Pose]:
     """Box-centre path from a to b swinging about the robot's base axis (cylindrical
     interpolation of radius and angle; the height climbs over the first CLIMB_SHARE), as
@@ -58,8 +70,8 @@ def arc(base: np.ndarray, a: np.ndarray, Ra, b: np.ndarray, Rb) -> list[Pose]:
     base."""
     da, db = a[:2] - base[:2], b[:2] - base[:2]
     ra, rb = np.linalg.norm(da), np.linalg.norm(db)
-    pa, pb = np.arctan2(da[1], da[0]), np.arctan2(db[1], db[0])
-    dphi = (pb - pa + np.pi) % (2 * np.pi) - np.pi
+    dphi = swing_angle(base, a, b)
+    pa = np.arctan2(da[1], da[0])
     n = max(3, int(np.ceil(abs(dphi) / np.deg2rad(ARC_STEP_DEG))))
     rots = interpolate_poses((a, Ra), (b, Rb), n)
     out = []
@@ -75,7 +87,7 @@ def arc(base: np.ndarray, a: np.ndarray, Ra, b: np.ndarray, Rb) -> list[Pose]:
 def yaw_twin(base: np.ndarray, p_b: np.ndarray, R_b: np.ndarray, dest: PlaceTarget) -> PlaceTarget:
     """Of the target orientation and its twin turned 180 deg about the vertical (same
     footprint, same face up), the one that needs less yaw beyond the base swing."""
-    swing = np.arctan2(*(dest.pos[1::-1] - base[1::-1])) - np.arctan2(*(p_b[1::-1] - base[1::-1]))
+    swing = swing_angle(base, p_b, dest.pos)
 
     def extra(R):
         yaw = np.arctan2(R[1, 0], R[0, 0]) - np.arctan2(R_b[1, 0], R_b[0, 0])

@@ -1,0 +1,63 @@
+"""Kinematic plans on the full cell (no stepping): the swing about the base keeps axis 1
+in its range, and the staging regrasp of a left face plans."""
+
+import numpy as np
+import pytest
+
+from step_sim import sim
+from step_sim.bridge import placement_target
+from step_sim.control.executor import Executor, PlaceTarget
+from step_sim.control.paths import arc, swing_angle
+from step_sim.control.physics_cell import task_cell
+from step_sim.packing import Item, placed_size
+
+BASE = np.zeros(3)
+
+
+def test_swing_never_crosses_behind_the_base():
+    # just downstream of the middle slot (azimuth -176 deg) to the bin's far side (+24 deg):
+    # the shorter way round (-160 deg) would pass straight behind the robot, where axis 1
+    # (range -180..+180 deg) cannot follow
+    a, b = np.array([-0.8, -0.06, 0.9]), np.array([0.9, 0.4, 0.9])
+    assert swing_angle(BASE, a, b) == pytest.approx(np.arctan2(0.4, 0.9) - np.arctan2(-0.06, -0.8))
+    assert swing_angle(BASE, a, b) > np.pi  # the long way, through the front
+    az = [np.arctan2(p[1], p[0]) for p, _ in arc(BASE, a, np.eye(3), b, np.eye(3))]
+    assert np.all(np.diff(az) > 0), az  # monotone: no jump through +-180 deg
+
+
+@pytest.fixture(scope="module")
+def cell3():
+    items = [
+        Item(i, d, dict.fromkeys(sim.FACES, 0)) for i, d in enumerate([(2, 2, 2)] * 2 + [(1, 5, 4)])
+    ]
+    env = sim.load("pack_buffer3", 0, items=items)
+    env.reset()
+    return env, task_cell(env)
+
+
+def _target(env, dims, face, position):
+    size = list(placed_size(dims, face, False))
+    p = {"face": face, "rotated": False, "position": list(position), "size": size}
+    return PlaceTarget(*placement_target(env.task, p, dims))
+
+
+def test_top_pick_from_middle_slot_plans_to_the_far_side_of_the_bin(cell3):
+    env, cell = cell3
+    ex = Executor(cell)
+    box = env.task.slots[1]  # 2x2x2 against the middle stop: centre y = -0.15 m (az -169 deg)
+    ex._he = cell.box_half_extents(box)
+    dest = ex._twin(box, _target(env, (2, 2, 2), "top", (2, 9, 0)))  # bin y = +0.24 m
+    assert ex._pick_plan(box, "top", dest, cell.arm_q()) is not None, ex.plan_failure
+
+
+def test_left_face_against_the_stop_is_regrasped_through_staging(cell3):
+    # the left face of a box on the belt rests against its slot's stop, with the
+    # downstream box in the way of the gripper: no direct grasp, but the staging detour
+    # (pick by the top, set down turned, pick by the left face) plans
+    env, cell = cell3
+    ex = Executor(cell)
+    box = env.task.slots[2]
+    ex._he = cell.box_half_extents(box)
+    final = ex._twin(box, _target(env, (1, 5, 4), "left", (4, 0, 0)))
+    assert ex._pick_plan(box, "left", final, cell.arm_q()) is None
+    assert ex._stage_plan(box, "left", final) is not None, ex.plan_failure
