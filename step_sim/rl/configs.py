@@ -113,6 +113,9 @@ class TrainConfig:
     """Write a checkpoint every this many updates (BC and PPO counted together)."""
     log_every: int = 1
     """Append a CSV log row every this many updates."""
+    keep_every: int = 0
+    """Also keep ``policy_<update>.pt`` every this many updates (0 = only the latest):
+    snapshots for learning curves and for stepping back from a late divergence."""
 
 
 def _paper() -> TrainConfig:
@@ -150,7 +153,9 @@ def _step_contact() -> TrainConfig:
     cfg.placement = "contact"
     cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
     cfg.teacher_horizon, cfg.teacher_waste_weight = 1, 1.0
-    cfg.bc_updates, cfg.bc_steps, cfg.bc_beta_decay = 300, 8, 0.98
+    # bc_lr 1e-3 (the step-cpu value) diverged here after ~160 updates (BC loss 0.4 -> 11)
+    cfg.bc_updates, cfg.bc_steps, cfg.bc_beta_decay, cfg.bc_lr = 250, 8, 0.98, 3e-4
+    cfg.keep_every = 25
     cfg.ppo_updates, cfg.critic_warmup = 0, 0
     return cfg
 

@@ -180,8 +180,12 @@ class Trainer:
     def save(self) -> None:
         state = self.state()
         save_checkpoint(self.out / "last.pt", state)
-        small = {k: state[k] for k in ("config", "model", "counters")}
-        save_checkpoint(self.out / "policy.pt", small)
+        self.save_policy("policy.pt", state)
+
+    def save_policy(self, name: str, state: dict | None = None) -> None:
+        """The small shippable checkpoint (weights + config + counters) as ``<out>/name``."""
+        state = state if state is not None else self.state()
+        save_checkpoint(self.out / name, {k: state[k] for k in ("config", "model", "counters")})
 
     # --- collection ------------------------------------------------------------------
     def _step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -321,10 +325,10 @@ class Trainer:
                                 tb.add_scalar(key, val, self.update)
                 if self.update % self.cfg.checkpoint_every == 0 or self.update == end:
                     self.save()
+                if self.cfg.keep_every and self.update % self.cfg.keep_every == 0:
+                    self.save_policy(f"policy_{self.update:05d}.pt")
                 if self.update == self.cfg.bc_updates:  # keep the warm start for the ablation
-                    state = self.state()
-                    small = {k: state[k] for k in ("config", "model", "counters")}
-                    save_checkpoint(self.out / "bc_policy.pt", small)
+                    self.save_policy("bc_policy.pt")
                 bar.update(1)
                 bar.set_postfix(phase=row["phase"], util=f"{row['util_mean']:.3f}")
         bar.close()

@@ -134,3 +134,14 @@ def test_init_checkpoint_and_placement(tmp_path):
     cfg.model.d_model = 32
     with pytest.raises(CheckpointError, match="model"):
         Trainer(cfg, tmp_path / "c")
+
+
+def test_keep_every_writes_snapshots(tmp_path):
+    cfg = apply_overrides(get_config("tiny"), ["ppo_updates=4", "keep_every=2"])
+    t = Trainer(cfg, tmp_path)
+    t.run(progress=False)
+    t.close()
+    assert sorted(p.name for p in tmp_path.glob("policy_*.pt")) == [
+        "policy_00002.pt",
+        "policy_00004.pt",
+    ]
