@@ -14,6 +14,8 @@ def main() -> None:
     p.add_argument("--points", type=int, default=21)
     p.add_argument("--checkpoint", default=str(CHECKPOINTS / "step_k5.pt"))
     p.add_argument("--buffers", default="1,3,5")
+    p.add_argument("--extra-w", default="0.96,0.97,0.98,0.99",
+                   help="w_space values added to the uniform sweep, where the front bends")  # fmt: skip
     args = p.parse_args()
     import matplotlib
 
@@ -28,8 +30,9 @@ def main() -> None:
     for k in [int(b) for b in args.buffers.split(",")]:
         out = args.out / f"pareto_k{k}"
         res = pareto_sweep(
-            args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed
-        )
+            args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed,
+            extra=tuple(float(w) for w in args.extra_w.split(",") if w),
+        )  # fmt: skip
         import csv
 
         pts = list(csv.DictReader(open(out / "pareto.csv")))

@@ -17,6 +17,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--points", type=int, default=21, help="preferences on the simplex (>= 2)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--extra-w", default="", metavar="W,W,...",
+                   help="extra w_space values added to the sweep (e.g. 0.97,0.98,0.99)")  # fmt: skip
     p.add_argument("--cost-model", default="assigned")
     p.add_argument(
         "--placement",
@@ -35,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
         args.checkpoint, args.buffer, args.episodes, args.out,
         points=args.points, seed=args.seed, cost_model=args.cost_model,
         placement=args.placement,
+        extra=tuple(float(w) for w in args.extra_w.split(",") if w),
     )  # fmt: skip
     print(json.dumps(result, indent=2))
     return 0

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from step_sim.errors import ConfigError
+
 REF_UTIL = 0.70
 REF_TIME = 70.0
 
@@ -41,9 +43,12 @@ def hypervolume(util, time, ref_util: float = REF_UTIL, ref_time: float = REF_TI
     return float(area)
 
 
-def sweep_preferences(n: int = 21) -> np.ndarray:
-    """``n`` preferences evenly spaced on the simplex (w_space 0..1)."""
-    w = np.linspace(0.0, 1.0, n)
+def sweep_preferences(n: int = 21, extra: tuple[float, ...] = ()) -> np.ndarray:
+    """``n`` preferences evenly spaced on the simplex (w_space 0..1), plus the w_space values
+    in ``extra`` (a denser look where the front bends), sorted, duplicates dropped."""
+    if any(not 0.0 <= float(e) <= 1.0 for e in extra):
+        raise ConfigError(f"extra preferences must be w_space values in [0, 1], got {extra}")
+    w = np.unique(np.round(np.concatenate([np.linspace(0.0, 1.0, n), extra]), 6))
     return np.stack([w, 1 - w], 1)
 
 

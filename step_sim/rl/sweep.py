@@ -26,7 +26,7 @@ def sweep_rows(net, env_kwargs: dict, prefs: np.ndarray, episodes: int, seed: in
 
 def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 21, seed: int = 0,
                  cost_model: str = "assigned", n_ems: int | None = None,
-                 placement: str | None = None) -> dict:  # fmt: skip
+                 placement: str | None = None, extra: tuple[float, ...] = ()) -> dict:  # fmt: skip
     from step_sim.rl.checkpoint import load_network
     from step_sim.rl.policy import DEFAULT_CHECKPOINT
 
@@ -44,7 +44,7 @@ def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 
         "faces": tuple(cfg["faces"]),
         "placement": placement or cfg.get("placement", "heuristic"),
     }
-    rows = sweep_rows(net, env_kwargs, sweep_preferences(points), episodes, seed)
+    rows = sweep_rows(net, env_kwargs, sweep_preferences(points, extra), episodes, seed)
     res = write_pareto(rows, out_dir, title=f"STEP-{buffer}")
     res.update({"checkpoint": str(path), "buffer": buffer, "episodes": episodes, "seed": seed,
                 "placement": env_kwargs["placement"], "reference": {"util": 0.70, "time": 70.0}})  # fmt: skip

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from step_sim.errors import ConfigError
 from step_sim.rl.pareto import hypervolume, pareto_mask, sweep_preferences, write_pareto
 
 
@@ -33,3 +34,11 @@ def test_sweep_and_files(tmp_path):
     res = write_pareto(rows, tmp_path)
     assert (tmp_path / "pareto.csv").exists() and (tmp_path / "pareto.png").exists()
     assert res["points"] == 21 and len(res["front"]) == 21 and res["hypervolume"] > 0
+
+
+def test_sweep_extra_preferences():
+    prefs = sweep_preferences(21, (0.97, 0.95, 0.99))
+    assert len(prefs) == 23  # 0.95 is already on the uniform grid
+    assert np.all(np.diff(prefs[:, 0]) > 0) and np.allclose(prefs.sum(1), 1.0)
+    with pytest.raises(ConfigError, match=r"\[0, 1\]"):
+        sweep_preferences(21, (1.5,))
