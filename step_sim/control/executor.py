@@ -29,6 +29,7 @@ from step_sim.control.cell import Cell
 from step_sim.control.grasp import (
     FACE_NORMALS,
     grasp_pose,
+    plate_overhang,
     rot_z,
 )
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
@@ -82,6 +83,13 @@ class ExecutorConfig:
     """Settled displacement beyond which a box counts as fallen / misplaced."""
     retreat_clear_m: float = 0.10
     """Cup lips above the bin wall top at the end of the retreat from the bin (m)."""
+    shift_grasps: bool = False
+    """Also try grasps shifted off the face centre when no centred one plans (a plate
+    larger than the face, flush with its edge on the wall's or the neighbour's side).
+    Off by default: it rescues single actions next to a wall (tests/control/test_plans.py)
+    but the fewer cups on the face slip more often; over six closed-loop episodes (step and
+    top-face-space, seeds 0-2) boxes on target went 113 -> 107 and utilization 51.7 ->
+    43.9 % (experiments/results/physics_episodes.md)."""
 
 
 class Executor:
@@ -117,8 +125,8 @@ class Executor:
         n_world = R_b @ FACE_NORMALS[face]
         if n_world @ UP < -0.5:  # the face lies on the support: not graspable from here
             return None
-        for flip, across in ((False, False), (True, False), (False, True), (True, True)):
-            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across)
+        for flip, across, shift in self._grasp_variants(face, p_b, R_b, he):
+            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across, shift=shift)
             z = g_R[:, 2]
             pre = g_p - z * cfg.standoff_m
             press = g_p + z * cfg.press_m
@@ -142,6 +150,22 @@ class Executor:
                 if face == "top":
                     break
         return None
+
+    def _grasp_variants(self, face: str, p_b, R_b, he):
+        """(yaw_flip, across, shift) to try, centred grasps first; then, where the plate
+        is larger than the face, grasps shifted so that it ends flush with the face's edge
+        on one side (``shift_grasps``), for targets next to a wall or a neighbour."""
+        turns = ((False, False), (True, False), (False, True), (True, True))
+        for flip, across in turns:
+            yield flip, across, (0.0, 0.0)
+        if not self.cfg.shift_grasps:
+            return
+        for flip, across in turns[::2]:  # a yaw flip only mirrors the shifts
+            _, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across)
+            ox, oy = plate_overhang(face, R_b, he, g_R)
+            shifts = {(sx * ox, sy * oy) for sx in (-1, 0, 1) for sy in (-1, 0, 1)}
+            for shift in sorted(shifts - {(0.0, 0.0)}, key=lambda v: (abs(v[0]) + abs(v[1]), v)):
+                yield flip, across, shift
 
     def _loaded_poses(
         self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0

@@ -79,15 +79,43 @@ def place_rotation(face: str, rotated: bool = False) -> np.ndarray:
     return best
 
 
+PLATE_HALF_M = (0.105, 0.065)
+"""Half sizes of the gripper's cup plate along the suction site's x and y (m), as in
+assets/suction_gripper (the plate geom; the cup lips reach 0.09 / 0.06)."""
+
+
+def plate_overhang(face: str, box_R, half_extents, tool_R) -> tuple[float, float]:
+    """How far the cup plate reaches past ``face`` on each side along tool x and y (m),
+    for a centred grasp with tool orientation ``tool_R``; 0 where the face is larger."""
+    R = np.asarray(box_R, float).reshape(3, 3)
+    ext = np.abs(R) @ np.asarray(half_extents, float)  # world half extents of the box
+    n = R @ FACE_NORMALS[face]
+    out = []
+    for k, half in enumerate(PLATE_HALF_M):
+        axis = np.asarray(tool_R)[:, k]
+        face_half = float(np.abs(axis - (axis @ n) * n) @ ext)
+        out.append(max(0.0, half - face_half))
+    return out[0], out[1]
+
+
 def grasp_pose(
-    face: str, box_pos, box_R, half_extents, yaw_flip: bool = False, across: bool = False
+    face: str,
+    box_pos,
+    box_R,
+    half_extents,
+    yaw_flip: bool = False,
+    across: bool = False,
+    shift=(0.0, 0.0),
 ) -> tuple[np.ndarray, np.ndarray]:
     """Site pose (world) that puts the cup plate on the centre of ``face``.
 
     Site z points into the box; site x runs along the face's longer in-plane axis (so
     the 2 x 3 cup plate lies along the face); ``yaw_flip`` turns the plate 180 deg,
     ``across`` 90 deg (plate across the face: fewer cups on a long narrow face, but the
-    plate stays inside a small box's outline, e.g. next to a bin wall).
+    plate stays inside a small box's outline, e.g. next to a bin wall). ``shift`` moves
+    the grasp point off the centre along site x and y (m): a plate larger than the face
+    can then end flush with the face's edge on one side (next to a wall or a neighbour)
+    and overhang only on the other, at the price of the cups that leave the face.
     """
     _check_face(face)
     R = np.asarray(box_R, float).reshape(3, 3)
@@ -101,7 +129,7 @@ def grasp_pose(
     z = -(R @ n)
     x = R[:, long_ax] * (-1.0 if yaw_flip else 1.0)
     y = np.cross(z, x)
-    pos = np.asarray(box_pos, float) + R @ (n * he[axis])
+    pos = np.asarray(box_pos, float) + R @ (n * he[axis]) + shift[0] * x + shift[1] * y
     return pos, np.column_stack([x, y, z])
 
 

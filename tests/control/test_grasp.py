@@ -58,3 +58,21 @@ def test_tool_pose_roundtrip():
 def test_unknown_face():
     with pytest.raises(UnknownNameError, match="front"):
         place_rotation("bottom")
+
+
+def test_plate_overhang_and_shifted_grasp():
+    from step_sim.control.grasp import PLATE_HALF_M, plate_overhang
+
+    he = np.array([0.038, 0.038, 0.118])  # 1 x 1 x 3 cells less clearance
+    p, R = grasp_pose("top", [0.0, 0.0, 0.0], np.eye(3), he)
+    ox, oy = plate_overhang("top", np.eye(3), he, R)
+    assert ox == pytest.approx(PLATE_HALF_M[0] - 0.038) and oy == pytest.approx(
+        PLATE_HALF_M[1] - 0.038
+    )
+    # a face larger than the plate: no overhang
+    assert plate_overhang("top", np.eye(3), [0.2, 0.2, 0.1], R) == (0.0, 0.0)
+    # the shift moves the grasp point in the face plane along site x / y
+    p2, R2 = grasp_pose("top", [0.0, 0.0, 0.0], np.eye(3), he, shift=(ox, -oy))
+    np.testing.assert_allclose(R2, R)
+    np.testing.assert_allclose(p2 - p, ox * R[:, 0] - oy * R[:, 1])
+    assert (p2 - p) @ R[:, 2] == pytest.approx(0.0)
