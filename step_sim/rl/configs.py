@@ -215,8 +215,10 @@ def get_config(name: str) -> TrainConfig:
 
 def _convert(text: str, current: object, key: str, annotation: str = "") -> object:
     try:
+        if "None" in annotation and text.lower() in ("none", ""):
+            return None
         if current is None and "tuple" not in annotation:  # an optional scalar (a path)
-            return None if text.lower() in ("none", "") else text
+            return text
         if isinstance(current, bool):
             if text.lower() not in ("true", "false", "1", "0"):
                 raise ValueError(text)

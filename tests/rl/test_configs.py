@@ -28,6 +28,10 @@ def test_overrides():
     assert cfg.lr == 0.01 and cfg.model.d_model == 32 and cfg.faces == ("top", "front")
     cfg = apply_overrides(cfg, ["fixed_preference=0.9,0.1"])
     assert cfg.fixed_preference == (0.9, 0.1)
+    cfg = apply_overrides(get_config("step-contact"), ["init_checkpoint=none"])
+    assert cfg.init_checkpoint is None
+    cfg = apply_overrides(cfg, ["init_checkpoint=runs/x/policy.pt"])
+    assert cfg.init_checkpoint == "runs/x/policy.pt"
 
 
 def test_bad_overrides():
