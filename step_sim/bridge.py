@@ -59,14 +59,24 @@ def placement_target(task, placement: dict, dims) -> tuple[np.ndarray, np.ndarra
     return centre, R, wall_top
 
 
-def start_levels(cost_model: str | None) -> dict[tuple[str, int], int]:
+START_RULES = ("fastest-mean", "no-fail")
+
+
+def start_levels(cost_model: str | None, rule: str = "fastest-mean") -> dict[tuple[str, int], int]:
     """(face, surface category) -> the speed level to start an action at.
 
-    A calibrated table states, per face and category, the level that is fastest on average
-    once retries are counted (``speed_level``): starting there is the point of calibrating.
+    ``rule`` "fastest-mean": the level a calibrated table states as fastest on average
+    once retries are counted (``speed_level``). "no-fail": the fastest measured level
+    whose first attempts never failed in calibration (else the one failing least), for
+    closed-loop episodes, where a box torn off in the air rarely comes back (the re-pick
+    from where it fell fails) and costs more than the table's retry accounting says.
     With the assigned cost model there is no measurement, so every action starts at the
     fastest level (0) and retries walk down the ladder.
     """
+    if rule not in START_RULES:
+        from step_sim.errors import unknown_name
+
+        raise unknown_name("start-level rule", rule, START_RULES)
     if cost_model in (None, "assigned"):
         return {}
     from step_sim.commands._packing_args import cost_model_spec
@@ -76,10 +86,18 @@ def start_levels(cost_model: str | None) -> dict[tuple[str, int], int]:
     levels = {}
     for face in FACES:
         for cat in range(3):
-            level = table.data["faces"][face][str(cat)].get("speed_level")
+            cell = table.data["faces"][face][str(cat)]
+            level = cell.get("speed_level")
+            per = cell.get("levels") or {}
+            if rule == "no-fail" and per:
+                level = min(per, key=lambda lv: (per[lv].get("fail_rate", 1.0), int(lv)))
             if level is not None:
-                levels[(face, cat)] = int(level)
+                levels[(face, cat)] = int(float(level))
     return levels
+
+
+START_RULE = "fastest-mean"
+"""The start-level rule of physics episodes (see :func:`start_levels`)."""
 
 
 def _grid_args(args: argparse.Namespace, buffer_size: int) -> argparse.Namespace:
@@ -175,7 +193,7 @@ def run_physics_episode(args: argparse.Namespace) -> int:
     video = _video(args, cell, physics)
     executor = Executor(cell)
     index = {int(b.spec.item_id): i for i, b in enumerate(task.boxes)}
-    levels = start_levels(getattr(args, "cost_model", None))
+    levels = start_levels(getattr(args, "cost_model", None), START_RULE)
     grid_size = env.bin.size
     actions, measured, stopped = [], {}, None
     faces: dict[str, int] = {}

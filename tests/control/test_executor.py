@@ -52,8 +52,12 @@ def test_measured_time_decreases_with_speed_level_without_failures():
 
 @pytest.mark.slow
 def test_weak_seal_fails_at_fastest_level_and_retry_succeeds():
-    # 4x4x4 cells (6.3 kg), labeled top: holds in a gentle lift, not at 30 m/s^2
-    m, ex, _ = run_action((4, 4, 4), "top", 2, level=0, config=ExecutorConfig(retry_limit=4))
+    # 5x4x3 cells, taped top: torn off at 30 m/s^2, holds at the next level (measured).
+    # (The former 4x4x4 labeled case only came through on its 4th re-pick, from where the
+    # box had fallen; that outcome flipped with 1e-16 rad changes of the swing path.)
+    m, ex, _ = run_action(
+        (5, 4, 3), "top", 1, level=0, position=(3, 4, 0), config=ExecutorConfig(retry_limit=4)
+    )
     assert m.retries >= 1, m
     assert any("suction lost" in f for f in ex.failures), ex.failures
     assert m.status.startswith("placed"), (m, ex.failures)
