@@ -10,7 +10,7 @@ recomputed from the surfaces; other cost models are summed from the placements).
 Optional ``"removed"`` (physics episodes, ``PackingEnv.withdraw_last``): items that left
 the buffer without being placed as planned, each ``{"item", "after", "block", "time_cost",
 "reason"}``: it left after ``after`` placements, ``block`` is the grid obstacle
-``[[x0, y0, z0], [x1, y1, z1]]`` it became (``null``: it ended outside the bin), and its
+``[[x0, y0, z0], [x1, y1, z1]]`` it became (``null``: none, e.g. it left the bin), and its
 ``time_cost`` counts in ``total_time``; its volume does not count in ``utilization``.
 """
 
