@@ -305,12 +305,15 @@ class Executor:
 
     def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> dict | None:
         """Move the box to the staging table so ``face`` becomes graspable; None = done."""
+        self.plan_failure = ""
         staged = self._stage_plan(box, face, final)
         if staged is None:
+            why = f" (staging: {self.plan_failure})" if self.plan_failure else ""
             return {
                 "ok": False,
                 "fatal": True,
-                "reason": f"face {face} not graspable here and no staging turn makes it graspable",
+                "reason": f"face {face} not graspable here and no staging turn makes it "
+                f"graspable{why}",
             }
         plan, dest = staged
         res = self._run_plan(box, plan, dest, level)
