@@ -16,7 +16,10 @@ from common import (
 
 RUNS = [  # label, checkpoint under assets/checkpoints
     ("STEP cpu config, BC only", "ablation/step_cpu_bc.pt"),
-    ("STEP cpu config, BC + MOPPO (shipped)", "step_k5.pt"),
+    (
+        "STEP cpu config, BC + MOPPO (session 1, heuristic placement)",
+        "ablation/step_cpu_heuristic.pt",
+    ),
     ("STEP cpu config, MOPPO only (no warm start)", "ablation/step_cpu_ppo_only.pt"),
     ("paper config (d128/3 blocks/80 EMS), BC", "ablation/paper_bc.pt"),
     ("paper config, MOPPO only", "ablation/paper_ppo_only.pt"),

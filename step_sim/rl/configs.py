@@ -151,7 +151,7 @@ def _step_contact() -> TrainConfig:
     90.3 / 52.7 at w = 0.97 on the 100 evaluation episodes, above the paper's STEP-5."""
     cfg = _step_cpu()
     cfg.placement = "contact"
-    cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
+    cfg.init_checkpoint = "assets/checkpoints/ablation/step_cpu_heuristic.pt"
     cfg.teacher_horizon, cfg.teacher_waste_weight = 1, 1.0
     # bc_lr 1e-3 (the step-cpu value) diverged here after ~160 updates (BC loss 0.4 -> 11)
     cfg.bc_updates, cfg.bc_steps, cfg.bc_beta_decay, cfg.bc_lr = 250, 8, 0.98, 3e-4
