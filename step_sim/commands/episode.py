@@ -24,7 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--max-items",
         type=int,
         default=None,
-        help="execute only the first N placements (with --sim)",
+        help="execute at most N item-face actions (with --sim; closed loop: a box that did "
+        "not end on target becomes an obstacle or leaves the cell, and counts as an action)",
     )
     p.set_defaults(func=run)
 
