@@ -14,14 +14,13 @@ from common import (
     write,
 )
 
-RUNS = [  # label, checkpoint under assets/checkpoints
-    ("STEP cpu config, BC only", "ablation/step_cpu_bc.pt"),
-    (
-        "STEP cpu config, BC + MOPPO (session 1, heuristic placement)",
-        "ablation/step_cpu_heuristic.pt",
-    ),
-    ("STEP cpu config, MOPPO only (no warm start)", "ablation/step_cpu_ppo_only.pt"),
-    ("paper config (d128/3 blocks/80 EMS), BC", "ablation/paper_bc.pt"),
+RUNS = [  # label, checkpoint under assets/checkpoints (each evaluated on its trained placement)
+    ("cpu config, BC only", "ablation/step_cpu_bc.pt"),
+    ("cpu config, BC + MOPPO (session 1)", "ablation/step_cpu_heuristic.pt"),
+    ("cpu config, MOPPO only (no warm start)", "ablation/step_cpu_ppo_only.pt"),
+    ("cpu config, + DAgger from the contact teacher (shipped)", "step_k5.pt"),
+    ("cpu config, shipped + MOPPO (600 updates, lr 1e-4)", "ablation/step_contact_moppo.pt"),
+    ("paper config (d128/3 blocks/80 EMS), DAgger from scratch", "ablation/paper_contact_bc.pt"),
     ("paper config, MOPPO only", "ablation/paper_ppo_only.pt"),
 ]
 
@@ -34,17 +33,32 @@ def main() -> None:
     for label, rel in RUNS:
         path = CHECKPOINTS / rel
         if not path.exists():
-            rows.append([label, "not trained", "-", "-", "-", "-", "-", "-", "-"])
+            rows.append([label, "-", "not trained", "-", "-", "-", "-", "-", "-", "-"])
             continue
-        c = torch.load(path, map_location="cpu", weights_only=False)["counters"]
+        data = torch.load(path, map_location="cpu", weights_only=False)
+        c, placement = data["counters"], data["config"].get("placement", "heuristic")
         s = summary(run_step(path, 5, W_PAPER, args.episodes, args.seed))
-        rows.append([label, *row_values(s), c["update"], c["env_steps"], f"{c['wall'] / 3600:.2f}"])
+        rows.append([label, placement, *row_values(s), c["update"], c["env_steps"],
+                     f"{c['wall'] / 3600:.2f}"])  # fmt: skip
     text = (
         f"# Recipe ablation, k = 5, w = (0.95, 0.05), {args.episodes} episodes, seed {args.seed}\n\n"
         '"train wall h" = wall-clock hours of the training process on the shared 2-core machine\n'
-        "(2 env worker processes + the learner; other engineers' jobs ran concurrently).\n\n"
+        "(env worker processes + the learner; other jobs ran concurrently). A run started from\n"
+        "another's weights counts only its own updates: the shipped run started from the\n"
+        "session-1 BC + MOPPO weights, so its cost is the sum of both rows.\n\n"
         + markdown_table(
-            ["Run", "Uti", "Var", "Num", "Time", "VarTime", "updates", "env steps", "train wall h"],
+            [
+                "Run",
+                "Placement",
+                "Uti",
+                "Var",
+                "Num",
+                "Time",
+                "VarTime",
+                "updates",
+                "env steps",
+                "train wall h",
+            ],  # fmt: skip
             rows,
         )  # fmt: skip
     )

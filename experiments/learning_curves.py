@@ -26,8 +26,9 @@ def main() -> None:
 
     import matplotlib.pyplot as plt
 
-    logs = sorted(Path(args.logs).glob("*.csv"))
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    logs = sorted(p for p in Path(args.logs).glob("*.csv") if not p.stem.endswith("_eval"))
+    evals = sorted(Path(args.logs).glob("*_eval.csv"))
+    fig, axes = plt.subplots(1, 4 if evals else 3, figsize=(18 if evals else 14, 4))
     rows = []
     for path in logs:
         r = list(csv.DictReader(path.open()))
@@ -47,6 +48,19 @@ def main() -> None:
     axes[1].set(xlabel="wall-clock (min)", ylabel="time (same episodes)")
     axes[2].set(xlabel="wall-clock (min)", ylabel="BC loss / PPO policy loss")
     axes[0].legend(fontsize=7)
+    eval_rows = []
+    for path in evals:  # greedy evaluation of kept snapshots (experiments/eval_curve.py)
+        r = list(csv.DictReader(path.open()))
+        ks = sorted(int(c[6:]) for c in r[0] if c.startswith("util_k"))
+        for k in ks:
+            axes[3].plot([int(x["update"]) for x in r], [_f(x[f"util_k{k}"]) for x in r], "-o",
+                         ms=3, label=f"{path.stem[:-5]} k={k}")  # fmt: skip
+        for x in r:
+            eval_rows.append([path.stem[:-5], x["update"], x["env_steps"], f"{_f(x['wall_s']) / 60:.1f}",
+                              *[f"{x[f'util_k{k}']} / {x[f'time_k{k}']}" for k in ks]])  # fmt: skip
+    if evals:
+        axes[3].set(xlabel="update", ylabel="greedy util % (held-out episodes, w = (0.95, 0.05))")
+        axes[3].legend(fontsize=7)
     fig.tight_layout()
     args.out.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out / "learning_curves.png", dpi=120)
@@ -67,6 +81,14 @@ def main() -> None:
             ],
             rows,
         )  # fmt: skip
+        + (
+            "\n## Greedy evaluation of kept snapshots\n\n"
+            "`experiments/eval_curve.py --run runs/<run> --seed 1` (held-out item streams, "
+            "w = (0.95, 0.05)); util % / time per buffer size.\n\n"
+            + markdown_table(["run", "update", "env steps", "wall min", "k=1", "k=5"], eval_rows)
+            if eval_rows
+            else ""
+        )
         + "\n![curves](learning_curves.png)\n"
     )
     write(args.out, "learning_curves.md", text)
