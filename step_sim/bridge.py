@@ -7,7 +7,9 @@ placed size in cells, face, rotated) maps to the bin frame through the cell's ow
 
 :func:`run_physics_episode` plays one episode in closed loop: the packing policy chooses
 one item-face action on the grid env, the arm executes it in MuJoCo, and the grid then
-holds what physics did before the policy chooses the next one:
+holds what physics did before the policy chooses the next one (the grid plans with the
+tool-aware variant of the policy's placement unless ``--placement`` names one:
+:data:`TOOL_AWARE`):
 
 * a box that settled on its planned pose (within the executor's ``fallen_mm`` /
   ``tipped_deg`` tolerances) stays as planned;
@@ -100,13 +102,36 @@ START_RULE = "fastest-mean"
 """The start-level rule of physics episodes (see :func:`start_levels`)."""
 
 
+TOOL_AWARE = True
+"""Physics episodes plan with the tool-aware variant of the placement a policy would use
+(``heuristic`` -> ``heuristic-tool``, ``contact`` -> ``contact-tool``,
+step_sim/packing/placement_tool.py: no position where the gripper plate, lowered onto the
+item's top face, meets a taller neighbour or a wall); ``--placement`` overrides."""
+
+
 def _grid_args(args: argparse.Namespace, buffer_size: int) -> argparse.Namespace:
     grid_args = argparse.Namespace(**vars(args))
     grid_args.buffer = buffer_size
-    for key, default in (("simulations", None), ("variable_share", None), ("checkpoint", None)):
+    for key, default in (
+        ("simulations", None),
+        ("variable_share", None),
+        ("checkpoint", None),
+        ("placement", None),
+    ):
         if not hasattr(grid_args, key):
             setattr(grid_args, key, default)
+    if TOOL_AWARE and grid_args.placement is None:
+        grid_args.placement = physics_placement(grid_args)
     return grid_args
+
+
+def physics_placement(args: argparse.Namespace) -> str | None:
+    """The tool-aware variant of the placement ``build(args)`` would give the env, or None
+    (keep it) for a module without one (learned placements, a policy's own module)."""
+    from step_sim.commands._packing_args import build
+
+    name = build(args)[0].placement.name
+    return f"{name}-tool" if name in ("heuristic", "contact") else None
 
 
 def grid_episode(args: argparse.Namespace, buffer_size: int) -> dict:

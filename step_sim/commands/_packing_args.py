@@ -57,7 +57,7 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
 
 # the learned modules need torch, so they are resolved here and not in step_sim.packing
 LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
-PLACEMENT_CHOICES = ("heuristic", "contact", *LEARNED_PLACEMENTS)
+PLACEMENT_CHOICES = ("heuristic", "contact", "heuristic-tool", "contact-tool", *LEARNED_PLACEMENTS)
 
 
 def resolve_placement(name: str):

@@ -235,3 +235,18 @@ def make_placement(name: str | PlacementModule) -> PlacementModule:
     if name not in PLACEMENTS:
         raise unknown_name("placement module", name, PLACEMENTS)
     return PLACEMENTS[name]()
+
+
+def _tool_aware(base: str):
+    def make() -> PlacementModule:
+        from step_sim.packing.placement_tool import ToolAwarePlacement
+
+        return ToolAwarePlacement(base)
+
+    return make
+
+
+# the base module restricted to positions the gripper plate can reach (placement_tool.py)
+PLACEMENTS.update(
+    {"heuristic-tool": _tool_aware("heuristic"), "contact-tool": _tool_aware("contact")}
+)
