@@ -6,7 +6,10 @@ the tested surface category, picked by the tested face at the tested starting sp
 level and placed at a random free-floor position of the 10 x 10 grid. For each face x
 face ``trials`` boxes are drawn and each is run in every category at every starting
 level (paired),
-in parallel worker processes. Results go through :mod:`step_sim.control.cost_table` into the
+in parallel worker processes. Besides, for each side face, ``trials`` *thin* boxes (that
+face one cell high or wide, the other dims drawn the same way) run in every category at
+:data:`THIN_LEVEL` only (``"size_class": "thin"``, their own seeded stream, so the main
+plan is unchanged); they feed the table's ``thin_faces`` block. Results go through :mod:`step_sim.control.cost_table` into the
 ``step-sim.costs/1`` table the packing ``table`` cost model reads, plus a markdown report
 beside the paper's real-cell figures.
 """
@@ -29,6 +32,10 @@ FACES = ("top", "front", "back", "left", "right")
 CATEGORIES = (0, 1, 2)
 DEFAULT_LEVELS = (0, 2, 4)
 GRID = (10, 10, 10)
+THIN_FACES = ("front", "back", "left", "right")
+THIN_LEVEL = 4
+"""Starting level of the thin-box trials: the slowest default level, so what fails there is
+mostly the grasp geometry, not the seal."""
 # Paper, "Real World Experiments": transport 3 s smooth / 6 s taped-plastic / 10 s labeled;
 # reorientation +6 s front, +12 s side; back infeasible, assigned 100 s.
 PAPER_TRANSPORT = {0: 3.0, 1: 6.0, 2: 10.0}
@@ -59,6 +66,34 @@ def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
                         "level": int(level),
                         "dims": dims,
                         "position": pos,
+                    }
+                )
+    return out + plan_thin_trials(trials, seed)
+
+
+def plan_thin_trials(trials: int, seed: int, level: int = THIN_LEVEL) -> list[dict]:
+    """Per side face ``trials`` boxes with that face one cell high or wide, every category."""
+    from step_sim.control.grasp import _AXES_ORDER, place_rotation
+
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
+    out = []
+    for face in THIN_FACES:
+        for _ in range(trials):
+            dims = [int(d) for d in rng.integers(1, 6, size=3)]
+            # one of the face's two in-plane box axes (bin x, y once placed) is one cell
+            dims[_AXES_ORDER[face][int(rng.integers(0, 2))]] = 1
+            dims = tuple(dims)
+            size = np.abs(place_rotation(face)) @ np.array(dims, float)
+            pos = [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
+            for cat in CATEGORIES:
+                out.append(
+                    {
+                        "face": face,
+                        "category": cat,
+                        "level": int(level),
+                        "dims": dims,
+                        "position": pos,
+                        "size_class": "thin",
                     }
                 )
     return out

@@ -5,7 +5,8 @@ import pytest
 
 from step_sim.calibrate import plan_trials, report_markdown, run_trial
 from step_sim.control.cost_table import build_table
-from step_sim.packing import PackingEnv, TableCost
+from step_sim.packing import PackingEnv, TableCost, make_item
+from step_sim.packing.faces import placed_size
 
 SHIPPED = Path(__file__).resolve().parents[1] / "assets" / "costs" / "measured.json"
 
@@ -13,10 +14,54 @@ SHIPPED = Path(__file__).resolve().parents[1] / "assets" / "costs" / "measured.j
 def test_trial_plan_is_seeded_and_covers_every_combination():
     a, b = plan_trials(2, seed=5), plan_trials(2, seed=5)
     assert a == b and a != plan_trials(2, seed=6)
+    thin = [t for t in a if t.get("size_class") == "thin"]
+    a = [t for t in a if t.get("size_class") is None]
     combos = {(t["face"], t["category"], t["level"]) for t in a}
     assert len(combos) == 5 * 3 * 3 and len(a) == 2 * len(combos)
     for t in a:  # every planned placement fits the 10 x 10 floor
         assert all(1 <= d <= 5 for d in t["dims"]) and t["position"][2] == 0
+    # thin trials: per side face 2 boxes x 3 categories at one level, the face 1 cell
+    # high or wide; the main plan does not depend on them
+    assert {(t["face"], t["category"]) for t in thin} == {
+        (f, c) for f in ("front", "back", "left", "right") for c in (0, 1, 2)
+    }
+    assert len(thin) == 4 * 2 * 3 and {t["level"] for t in thin} == {4}
+    for t in thin:
+        sx, sy, _ = placed_size(tuple(t["dims"]), t["face"], False)
+        assert min(sx, sy) == 1 and t["position"][0] + sx <= 10 and t["position"][1] + sy <= 10
+
+
+def test_thin_trials_go_into_their_own_block_and_change_the_env_cost():
+    def trial(face, cat, placed, total, dims=(3, 3, 3), size_class=None):
+        return {
+            "face": face,
+            "category": cat,
+            "level": 0 if size_class is None else 4,
+            "dims": dims,
+            "total_s": total,
+            "retries": 0,
+            "placed": placed,
+            "size_class": size_class,
+        }
+
+    main = [
+        trial(f, c, True, 6.0) for f in ("top", "front", "back", "left", "right") for c in (0, 1, 2)
+    ]
+    main.append(trial("top", 0, True, 30.0))  # slowest completed action: the fallback
+    thin = [trial("left", c, False, 4.0, (4, 1, 1), "thin") for c in (0, 1, 2)]
+    table = build_table(main + thin, {"seed": 0})
+    assert table["faces"] == build_table(main, {"seed": 0})["faces"]
+    entry = table["thin_faces"]["faces"]["left"]["0"]
+    assert table["thin_faces"]["max_cells"] == 1
+    assert entry["mean"] == pytest.approx(4.0 + 30.0) and entry["placed_rate"] == 0.0
+    cost = TableCost(table)
+    item = make_item(0, (4, 1, 1), dict.fromkeys(("top", "front", "back", "left", "right"), 0))
+    wide = make_item(1, (4, 3, 2), dict.fromkeys(("top", "front", "back", "left", "right"), 0))
+    assert cost.time_cost(item, "left") == pytest.approx(34.0)
+    assert cost.time_cost(wide, "left") == pytest.approx(6.0)
+    assert cost.time_cost(item, "top") == pytest.approx(
+        TableCost(build_table(main, {})).time_cost(item, "top")
+    )
 
 
 def test_shipped_table_loads_into_table_cost_and_changes_env_time_costs():

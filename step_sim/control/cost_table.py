@@ -6,6 +6,10 @@ executor steps down the ladder after each failure). Per face and surface categor
 table keeps the starting level that places the box most often and, among those, has the
 lowest mean time (retries included); under ``"levels"`` are the figures of every level
 tried, so a reader can see the trade-off.
+
+Trials with ``"size_class": "thin"`` (boxes whose grasped face is one cell high or wide,
+:data:`THIN_CELLS`) are left out of ``faces`` and aggregated the same way into the
+table's ``thin_faces`` block, which the packing ``TableCost`` reads for such faces.
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ from step_sim.errors import RecordError
 SCHEMA = "step-sim.costs/1"
 FACE_NAMES = ("top", "front", "back", "left", "right")
 CATEGORIES = ("0", "1", "2")
+THIN_CELLS = 1
+"""A face is thin if its smaller in-plane extent is at most this many cells."""
 
 
 def _stats(trials: list[dict]) -> dict:
@@ -52,7 +58,7 @@ def _expected(st: dict, fallback: float) -> float:
     return pr * placed + (1.0 - pr) * (lost + fallback)
 
 
-def aggregate(trials: list[dict]) -> dict[str, dict[str, dict]]:
+def aggregate(trials: list[dict], fallback_s: float | None = None) -> dict[str, dict[str, dict]]:
     """faces -> category -> entry (mean, std, fail_rate, retries, speed_level, n, levels).
 
     ``mean`` is the expected time of the action, retries included. A trial that ended
@@ -66,7 +72,7 @@ def aggregate(trials: list[dict]) -> dict[str, dict[str, dict]]:
         groups[(str(tr["face"]), str(tr["category"]), int(tr["level"]))].append(tr)
     stats = {key: _stats(g) for key, g in groups.items()}
     done = [tr["total_s"] for tr in trials if tr["placed"]]
-    slowest = max(done) if done else 0.0
+    slowest = (max(done) if done else 0.0) if fallback_s is None else float(fallback_s)
     fallback = dict.fromkeys(CATEGORIES, slowest)
     faces: dict[str, dict[str, dict]] = {}
     for face in FACE_NAMES:
@@ -89,12 +95,19 @@ def aggregate(trials: list[dict]) -> dict[str, dict[str, dict]]:
 
 def build_table(trials: list[dict], source: dict) -> dict:
     """The full ``step-sim.costs/1`` document; ``scale`` is the largest mean (s)."""
-    faces = aggregate(trials)
+    main = [tr for tr in trials if tr.get("size_class") is None]
+    thin = [tr for tr in trials if tr.get("size_class") == "thin"]
+    faces = aggregate(main)
     missing = [f"{f}/{c}" for f in FACE_NAMES for c in CATEGORIES if c not in faces.get(f, {})]
     if missing:
         raise RecordError(f"calibration has no trials for: {', '.join(missing)}")
     scale = max(e["mean"] for cats in faces.values() for e in cats.values())
-    return {"schema": SCHEMA, "units": "s", "scale": scale, "source": source, "faces": faces}
+    table = {"schema": SCHEMA, "units": "s", "scale": scale, "source": source, "faces": faces}
+    if thin:
+        # the same fallback as the main table (its slowest completed action)
+        fallback = next(iter(next(iter(faces.values())).values()))["fallback_s"]
+        table["thin_faces"] = {"max_cells": THIN_CELLS, "faces": aggregate(thin, fallback)}
+    return table
 
 
 def write_table(path: str | Path, table: dict) -> Path:
