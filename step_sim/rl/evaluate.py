@@ -34,6 +34,9 @@ def evaluate_network(
     """Greedy episodes of ``net`` for each preference; returns records[pref][episode]."""
     from step_sim.packing.env import PackingEnv
 
+    # small matrices: a second intra-op thread only spins, and on a loaded 2-core machine it
+    # made this loop 15x slower (16 episodes at k = 1: 30 s with 2 threads, 1.8 s with 1)
+    torch.set_num_threads(1)
     preferences = np.asarray(preferences, np.float32).reshape(-1, 2)
     seeds = episode_seeds(seed, episodes)
     jobs = [(p, e) for p in range(len(preferences)) for e in range(episodes)]
