@@ -6,10 +6,10 @@ the tested surface category, picked by the tested face at the tested starting sp
 level and placed at a random free-floor position of the 10 x 10 grid. For each face x
 face ``trials`` boxes are drawn and each is run in every category at every starting
 level (paired),
-in parallel worker processes. Besides, for each side face, ``trials`` *thin* boxes (that
-face one cell high or wide, the other dims drawn the same way) run in every category at
-:data:`THIN_LEVEL` only (``"size_class": "thin"``, their own seeded stream, so the main
-plan is unchanged); they feed the table's ``thin_faces`` block. Results go through :mod:`step_sim.control.cost_table` into the
+in parallel worker processes. Besides, for each side face, ``trials`` *low* boxes (one cell
+high, so that face is one cell high on the conveyor; l and w drawn the same way) run in
+every category at :data:`LOW_LEVEL` only (``"size_class": "low"``, their own seeded
+stream, so the main plan is unchanged); they feed the table's ``low_box_faces`` block. Results go through :mod:`step_sim.control.cost_table` into the
 ``step-sim.costs/1`` table the packing ``table`` cost model reads, plus a markdown report
 beside the paper's real-cell figures.
 """
@@ -32,9 +32,9 @@ FACES = ("top", "front", "back", "left", "right")
 CATEGORIES = (0, 1, 2)
 DEFAULT_LEVELS = (0, 2, 4)
 GRID = (10, 10, 10)
-THIN_FACES = ("front", "back", "left", "right")
-THIN_LEVEL = 4
-"""Starting level of the thin-box trials: the slowest default level, so what fails there is
+LOW_FACES = ("front", "back", "left", "right")
+LOW_LEVEL = 4
+"""Starting level of the low-box trials: the slowest default level, so what fails there is
 mostly the grasp geometry, not the seal."""
 # Paper, "Real World Experiments": transport 3 s smooth / 6 s taped-plastic / 10 s labeled;
 # reorientation +6 s front, +12 s side; back infeasible, assigned 100 s.
@@ -68,21 +68,18 @@ def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
                         "position": pos,
                     }
                 )
-    return out + plan_thin_trials(trials, seed)
+    return out + plan_low_trials(trials, seed)
 
 
-def plan_thin_trials(trials: int, seed: int, level: int = THIN_LEVEL) -> list[dict]:
-    """Per side face ``trials`` boxes with that face one cell high or wide, every category."""
-    from step_sim.control.grasp import _AXES_ORDER, place_rotation
+def plan_low_trials(trials: int, seed: int, level: int = LOW_LEVEL) -> list[dict]:
+    """Per side face ``trials`` boxes one cell high (h = 1), every category."""
+    from step_sim.control.grasp import place_rotation
 
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
     out = []
-    for face in THIN_FACES:
+    for face in LOW_FACES:
         for _ in range(trials):
-            dims = [int(d) for d in rng.integers(1, 6, size=3)]
-            # one of the face's two in-plane box axes (bin x, y once placed) is one cell
-            dims[_AXES_ORDER[face][int(rng.integers(0, 2))]] = 1
-            dims = tuple(dims)
+            dims = (*(int(d) for d in rng.integers(1, 6, size=2)), 1)
             size = np.abs(place_rotation(face)) @ np.array(dims, float)
             pos = [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
             for cat in CATEGORIES:
@@ -93,7 +90,7 @@ def plan_thin_trials(trials: int, seed: int, level: int = THIN_LEVEL) -> list[di
                         "level": int(level),
                         "dims": dims,
                         "position": pos,
-                        "size_class": "thin",
+                        "size_class": "low",
                     }
                 )
     return out
@@ -211,12 +208,13 @@ def report_markdown(table: dict, results: list[dict]) -> str:
         " placed | paper s |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+    main = [r for r in results if r.get("size_class") is None]
     for face in FACES:
         for cat in CATEGORIES:
             e = table["faces"][face][str(cat)]
             sel = [
                 r
-                for r in results
+                for r in main
                 if r["face"] == face
                 and r["category"] == cat
                 and r["level"] == int(e["speed_level"])
@@ -229,7 +227,7 @@ def report_markdown(table: dict, results: list[dict]) -> str:
                 f"{e['placed_rate']:.2f} | {_paper_total(face, cat):.0f} |"
             )
     lines += ["", "## First-attempt failure rate by starting level", ""]
-    levels = sorted({r["level"] for r in results})
+    levels = sorted({r["level"] for r in main})
     lines.append("| face | cat | " + " | ".join(f"L{lv}" for lv in levels) + " |")
     lines.append("|---|---|" + "---|" * len(levels))
     for face in FACES:
@@ -242,7 +240,8 @@ def report_markdown(table: dict, results: list[dict]) -> str:
                 for lv in levels
             ]
             lines.append(f"| {face} | {cat} | " + " | ".join(cells) + " |")
-    lines += _differences(table, results)
+    lines += _low_section(table, results)
+    lines += _differences(table, main)
     reasons: dict[str, int] = {}
     for r in results:
         for f in r["failures"]:
@@ -251,6 +250,40 @@ def report_markdown(table: dict, results: list[dict]) -> str:
     lines += ["", "## Failure reasons (all attempts)", ""]
     lines += [f"- {k}: {v}" for k, v in sorted(reasons.items(), key=lambda kv: -kv[1])]
     return "\n".join(lines) + "\n"
+
+
+def _low_section(table: dict, results: list[dict]) -> list[str]:
+    """Side faces of low boxes (one cell high): their own trials and table entries."""
+    low = table.get("low_box_faces")
+    if not low:
+        return []
+    lines = [
+        "",
+        f"## Side faces of boxes <= {low['max_h_cells']} cell high, level {LOW_LEVEL} trials",
+        "",
+        "Boxes one cell (76 mm) high on the conveyor, so every side face is one cell high; "
+        "the table's `low_box_faces` block prices such faces with these means instead of "
+        "the face's own row.",
+        "",
+        "| face | cat | mean s | placed | n | not graspable | face row mean s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for face in LOW_FACES:
+        for cat in CATEGORIES:
+            e = low["faces"].get(face, {}).get(str(cat))
+            if e is None:
+                continue
+            sel = [
+                r
+                for r in results
+                if r.get("size_class") == "low" and r["face"] == face and r["category"] == cat
+            ]
+            ng = sum(1 for r in sel if "not graspable" in r["status"])
+            lines.append(
+                f"| {face} | {cat} | {e['mean']:.2f} | {e['placed_rate']:.2f} | {e['n']} | "
+                f"{ng} | {table['faces'][face][str(cat)]['mean']:.2f} |"
+            )
+    return lines
 
 
 def rebuild(trials_path: Path, out: Path) -> tuple[Path, Path, Path]:
@@ -312,7 +345,9 @@ def _differences(table: dict, results: list[dict]) -> list[str]:
         "plus the slowest completed action (no 100 s constant is used).",
         "- **Side faces on small boxes** fail often: the 210 x 130 mm plate does not fit a "
         "1-cell (8 cm) face, cups off the face do not seal, and the plate collides with the "
-        "conveyor or the staging table; that is kinematics and the seal model, not a table.",
+        "conveyor or the staging table; that is kinematics and the seal model, so the table "
+        "prices the side faces of one-cell-high boxes from their own trials (`low_box_faces`, "
+        "section above).",
         "- **Bin positions** next to the wall facing the robot are partly unreachable (the "
         "forearm meets the wall), which lowers every face's placed rate.",
     ]

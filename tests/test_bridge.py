@@ -76,6 +76,21 @@ def test_short_physics_episode_passes_validator(tmp_path):
     assert rec["total_time"] == pytest.approx(sum(e["time_cost"] for e in entries))
     assert rec["cost_model"]["name"] == "measured"
     assert (acts[0]["status"] == "placed") == bool(rec["placements"])
+    assert rec["env"]["placement"] == "heuristic-tool"  # the default of physics episodes
+
+
+def test_physics_episodes_plan_with_the_tool_aware_placement():
+    from step_sim.bridge import _grid_args
+
+    def args(**kw):
+        base = dict(
+            policy="top-face-space", buffer=3, seed=0, preference=[0.5, 0.5], cost_model="assigned"
+        )
+        return argparse.Namespace(**{**base, **kw})
+
+    assert _grid_args(args(), 3).placement == "heuristic-tool"
+    assert _grid_args(args(placement="contact"), 3).placement == "contact"  # --placement wins
+    assert _grid_args(args(policy="step"), 3).placement == "contact-tool"  # trained: contact
 
 
 class _Bin:

@@ -14,24 +14,25 @@ SHIPPED = Path(__file__).resolve().parents[1] / "assets" / "costs" / "measured.j
 def test_trial_plan_is_seeded_and_covers_every_combination():
     a, b = plan_trials(2, seed=5), plan_trials(2, seed=5)
     assert a == b and a != plan_trials(2, seed=6)
-    thin = [t for t in a if t.get("size_class") == "thin"]
+    low = [t for t in a if t.get("size_class") == "low"]
     a = [t for t in a if t.get("size_class") is None]
     combos = {(t["face"], t["category"], t["level"]) for t in a}
     assert len(combos) == 5 * 3 * 3 and len(a) == 2 * len(combos)
     for t in a:  # every planned placement fits the 10 x 10 floor
         assert all(1 <= d <= 5 for d in t["dims"]) and t["position"][2] == 0
-    # thin trials: per side face 2 boxes x 3 categories at one level, the face 1 cell
-    # high or wide; the main plan does not depend on them
-    assert {(t["face"], t["category"]) for t in thin} == {
+    # low-box trials: per side face 2 boxes one cell high x 3 categories at one level;
+    # the main plan does not depend on them
+    assert {(t["face"], t["category"]) for t in low} == {
         (f, c) for f in ("front", "back", "left", "right") for c in (0, 1, 2)
     }
-    assert len(thin) == 4 * 2 * 3 and {t["level"] for t in thin} == {4}
-    for t in thin:
+    assert len(low) == 4 * 2 * 3 and {t["level"] for t in low} == {4}
+    for t in low:
         sx, sy, _ = placed_size(tuple(t["dims"]), t["face"], False)
-        assert min(sx, sy) == 1 and t["position"][0] + sx <= 10 and t["position"][1] + sy <= 10
+        assert t["dims"][2] == 1 and sy == 1  # the face is one cell high
+        assert t["position"][0] + sx <= 10 and t["position"][1] + sy <= 10
 
 
-def test_thin_trials_go_into_their_own_block_and_change_the_env_cost():
+def test_low_box_trials_go_into_their_own_block_and_change_the_cost():
     def trial(face, cat, placed, total, dims=(3, 3, 3), size_class=None):
         return {
             "face": face,
@@ -48,15 +49,16 @@ def test_thin_trials_go_into_their_own_block_and_change_the_env_cost():
         trial(f, c, True, 6.0) for f in ("top", "front", "back", "left", "right") for c in (0, 1, 2)
     ]
     main.append(trial("top", 0, True, 30.0))  # slowest completed action: the fallback
-    thin = [trial("left", c, False, 4.0, (4, 1, 1), "thin") for c in (0, 1, 2)]
-    table = build_table(main + thin, {"seed": 0})
+    low = [trial("left", c, False, 4.0, (4, 2, 1), "low") for c in (0, 1, 2)]
+    table = build_table(main + low, {"seed": 0})
     assert table["faces"] == build_table(main, {"seed": 0})["faces"]
-    entry = table["thin_faces"]["faces"]["left"]["0"]
-    assert table["thin_faces"]["max_cells"] == 1
+    entry = table["low_box_faces"]["faces"]["left"]["0"]
+    assert table["low_box_faces"]["max_h_cells"] == 1
     assert entry["mean"] == pytest.approx(4.0 + 30.0) and entry["placed_rate"] == 0.0
     cost = TableCost(table)
-    item = make_item(0, (4, 1, 1), dict.fromkeys(("top", "front", "back", "left", "right"), 0))
-    wide = make_item(1, (4, 3, 2), dict.fromkeys(("top", "front", "back", "left", "right"), 0))
+    item = make_item(0, (4, 2, 1), dict.fromkeys(("top", "front", "back", "left", "right"), 0))
+    # one cell wide but two high: the plate fits the face upright, the face row applies
+    wide = make_item(1, (4, 1, 2), dict.fromkeys(("top", "front", "back", "left", "right"), 0))
     assert cost.time_cost(item, "left") == pytest.approx(34.0)
     assert cost.time_cost(wide, "left") == pytest.approx(6.0)
     assert cost.time_cost(item, "top") == pytest.approx(

@@ -7,9 +7,9 @@ table keeps the starting level that places the box most often and, among those, 
 lowest mean time (retries included); under ``"levels"`` are the figures of every level
 tried, so a reader can see the trade-off.
 
-Trials with ``"size_class": "thin"`` (boxes whose grasped face is one cell high or wide,
-:data:`THIN_CELLS`) are left out of ``faces`` and aggregated the same way into the
-table's ``thin_faces`` block, which the packing ``TableCost`` reads for such faces.
+Trials with ``"size_class": "low"`` (boxes :data:`LOW_H_CELLS` high on the conveyor, so
+a side face is one cell high) are left out of ``faces`` and aggregated the same way into
+the table's ``low_box_faces`` block, which the packing ``TableCost`` reads for such boxes.
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from step_sim.errors import RecordError
 SCHEMA = "step-sim.costs/1"
 FACE_NAMES = ("top", "front", "back", "left", "right")
 CATEGORIES = ("0", "1", "2")
-THIN_CELLS = 1
-"""A face is thin if its smaller in-plane extent is at most this many cells."""
+LOW_H_CELLS = 1
+"""A box at most this many cells high is *low*: its side faces are one cell high."""
 
 
 def _stats(trials: list[dict]) -> dict:
@@ -96,17 +96,17 @@ def aggregate(trials: list[dict], fallback_s: float | None = None) -> dict[str, 
 def build_table(trials: list[dict], source: dict) -> dict:
     """The full ``step-sim.costs/1`` document; ``scale`` is the largest mean (s)."""
     main = [tr for tr in trials if tr.get("size_class") is None]
-    thin = [tr for tr in trials if tr.get("size_class") == "thin"]
+    low = [tr for tr in trials if tr.get("size_class") == "low"]
     faces = aggregate(main)
     missing = [f"{f}/{c}" for f in FACE_NAMES for c in CATEGORIES if c not in faces.get(f, {})]
     if missing:
         raise RecordError(f"calibration has no trials for: {', '.join(missing)}")
     scale = max(e["mean"] for cats in faces.values() for e in cats.values())
     table = {"schema": SCHEMA, "units": "s", "scale": scale, "source": source, "faces": faces}
-    if thin:
+    if low:
         # the same fallback as the main table (its slowest completed action)
         fallback = next(iter(next(iter(faces.values())).values()))["fallback_s"]
-        table["thin_faces"] = {"max_cells": THIN_CELLS, "faces": aggregate(thin, fallback)}
+        table["low_box_faces"] = {"max_h_cells": LOW_H_CELLS, "faces": aggregate(low, fallback)}
     return table
 
 

@@ -13,18 +13,21 @@ left 2, right 2, back 3, plus a surface penalty 0 / 2 / 4 for the grasped face's
                "front": {...}, "back": {...}, "left": {...}, "right": {...}},
      "size_class": {"edges": [8, 27], "add": [0.0, 0.4, 0.9]},      # optional
      "distance": {"origin": [x, y], "per_cell": 0.05},                # optional
-     "thin_faces": {"max_cells": 1,                                   # optional
-                    "faces": {"left": {"0": {"mean": 31.2, ...}, ...}, ...}}}
+     "low_box_faces": {"max_h_cells": 1,                              # optional
+                       "faces": {"left": {"0": {"mean": 25.6, ...}, ...}, ...}}}
 
 The cost of (item, face) is ``faces[face][str(surface category)]["mean"]``, plus, if
 present, ``size_class.add[i]`` where i counts the ``edges`` (item volumes in cells) that
 the item's volume reaches, plus ``distance.per_cell`` times the Euclidean distance in
-cells from ``origin`` to the placed footprint's centre. ``thin_faces`` (calibrated
-separately, ``step-sim calibrate``) replaces the face mean for a *thin* face: one whose
-smaller in-plane extent (the placed footprint ``sx, sy`` with that face on top) is at most
-``max_cells``, for the faces and categories it lists (e.g. a 1-cell-high side face the
-210 x 130 mm gripper plate cannot grasp: its measured mean is the burned time plus the
-fallback, as for any unfinished calibration trial). Unknown keys are ignored.
+cells from ``origin`` to the placed footprint's centre. ``low_box_faces`` (calibrated
+separately, ``step-sim calibrate``) replaces the face mean, for the faces and categories it
+lists, when the item is at most ``max_h_cells`` high (``dims[2]``, its height as it stands
+on the conveyor): a side face of such a box is one cell high, and the 210 x 130 mm gripper
+plate grasping it from the side meets the belt or the staging table below it (shipped
+calibration, assets/costs/measured_trials.json: 0 of 66 side-face trials of such boxes
+placed, against 19 of 27 for side faces one cell *wide* but taller, so width is not the
+criterion); its mean is the burned time plus the fallback, as for any unfinished
+calibration trial. Unknown keys are ignored.
 ``scale`` is the file's ``scale`` if given, else its largest mean.
 """
 
@@ -112,7 +115,7 @@ class TableCost:
                 raise RecordError(
                     "cost table 'size_class' needs 'edges' (n) and 'add' (n + 1) lists"
                 )
-        self.thin = _thin_faces(data.get("thin_faces"))
+        self.low = _low_box_faces(data.get("low_box_faces"))
         self.distance = data.get("distance")
         self.position_dependent = self.distance is not None
         if self.distance is not None and (
@@ -141,12 +144,8 @@ class TableCost:
         if face not in self.means:
             raise unknown_name("face", face, FACES)
         cost = self.means[face][item.surfaces[face]]
-        if self.thin is not None and face in self.thin[1]:
-            from step_sim.packing.faces import placed_size
-
-            sx, sy, _ = placed_size(item.dims, face, False)
-            if min(sx, sy) <= self.thin[0]:
-                cost = self.thin[1][face].get(item.surfaces[face], cost)
+        if self.low is not None and item.dims[2] <= self.low[0] and face in self.low[1]:
+            cost = self.low[1][face].get(item.surfaces[face], cost)
         if self.size_class is not None:
             cost += float(
                 self.size_class["add"][sum(item.volume >= e for e in self.size_class["edges"])]
@@ -169,30 +168,30 @@ class TableCost:
         return out
 
 
-def _thin_faces(block) -> tuple[int, dict[str, dict[int, float]]] | None:
-    """``thin_faces`` as (max_cells, face -> category -> mean); None if absent."""
+def _low_box_faces(block) -> tuple[int, dict[str, dict[int, float]]] | None:
+    """``low_box_faces`` as (max_h_cells, face -> category -> mean); None if absent."""
     if block is None:
         return None
     try:
-        max_cells = int(block["max_cells"])
+        max_cells = int(block["max_h_cells"])
         faces = {
             str(face): {int(c): float(e["mean"]) for c, e in cats.items()}
             for face, cats in block["faces"].items()
         }
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise RecordError(
-            "cost table 'thin_faces' needs 'max_cells' (int) and 'faces': "
+            "cost table 'low_box_faces' needs 'max_h_cells' (int) and 'faces': "
             "{face: {category: {'mean': seconds}}}"
         ) from exc
     for face, cats in faces.items():
         if face not in FACES:
-            raise unknown_name("thin_faces face", face, FACES)
+            raise unknown_name("low_box_faces face", face, FACES)
         if any(c not in (0, 1, 2) or not math.isfinite(m) or m < 0 for c, m in cats.items()):
             raise RecordError(
-                f"cost table thin_faces[{face!r}] needs categories 0..2 with non-negative means"
+                f"cost table low_box_faces[{face!r}] needs categories 0..2 with non-negative means"
             )
     if max_cells < 1:
-        raise RecordError(f"cost table thin_faces max_cells {max_cells} must be >= 1")
+        raise RecordError(f"cost table low_box_faces max_h_cells {max_cells} must be >= 1")
     return max_cells, faces
 
 
