@@ -36,7 +36,10 @@ def main() -> None:
                "wall_s": round(counters["wall"], 1)}  # fmt: skip
         for k in (int(b) for b in args.buffers.split(",")):
             s = summary(run_step(path, k, w, args.episodes, args.seed))
-            row[f"util_k{k}"], row[f"time_k{k}"] = round(s["util_mean"], 2), round(s["time_mean"], 2)
+            row[f"util_k{k}"], row[f"time_k{k}"] = (
+                round(s["util_mean"], 2),
+                round(s["time_mean"], 2),
+            )
         rows.append(row)
         print(row, flush=True)
     out = Path(args.out) / "logs" if args.out == RESULTS else Path(args.out)
