@@ -45,7 +45,8 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
         "--placement",
         default=None,
         help=f"placement module: {' | '.join(PLACEMENT_CHOICES)} "
-        "(default: the one a learned policy was trained with, else heuristic)",
+        "(default: the one a learned policy was trained with, else heuristic; with --sim: "
+        "the tool-aware variant, heuristic-tool / contact-tool, of that module)",
     )
     p.add_argument(
         "--variable-share",
