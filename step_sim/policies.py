@@ -27,6 +27,7 @@ POLICIES: dict[str, str] = {
     "mcts": "step_sim.packing.mcts:MCTSPolicy",
     "step": "step_sim.rl.policy:StepPolicy",
     "gopt-var1": "step_sim.rl.gopt_var1:GoptVar1Policy",
+    "teacher": "step_sim.rl.teacher:TeacherPolicy",
 }
 
 

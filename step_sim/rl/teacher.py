@@ -95,12 +95,21 @@ def teacher_targets(
     return (scores >= scores.max() - 1e-9).astype(np.int8)
 
 
+def default_waste_weight(placement_name: str) -> float:
+    """The tuned waste weight for a placement module: 1 on `contact` (and its tool-aware
+    variant), :data:`WASTE_WEIGHT` otherwise (see the module docstring)."""
+    return 1.0 if placement_name.startswith("contact") else WASTE_WEIGHT
+
+
 class TeacherPolicy:
-    """The teacher as a registry-style policy (for evaluating it)."""
+    """The teacher as a registry policy (``step-sim evaluate --policy teacher``), to compare
+    the student with what it imitates. It sees the next arriving item (privileged), so its
+    rows are a reference, not a competitor. ``waste_weight`` None: the tuned value for the
+    env's placement module."""
 
     name = "teacher"
 
-    def __init__(self, horizon: int = 1, waste_weight: float = WASTE_WEIGHT, **_: object):
+    def __init__(self, horizon: int = 1, waste_weight: float | None = None, **_: object):
         self.horizon = horizon
         self.waste_weight = waste_weight
 
@@ -108,4 +117,7 @@ class TeacherPolicy:
         pass
 
     def act(self, env, obs: dict, preference: np.ndarray) -> int:
-        return teacher_action(env, obs, preference, self.horizon, self.waste_weight)
+        ww = self.waste_weight
+        if ww is None:
+            ww = default_waste_weight(env.placement.name)
+        return teacher_action(env, obs, preference, self.horizon, ww)

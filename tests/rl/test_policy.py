@@ -89,3 +89,22 @@ def test_cli_env_uses_the_trained_placement(tmp_path):
     assert policy.trained_placement == "contact" and env.placement.name == "contact"
     args.placement = "heuristic"  # an explicit --placement wins
     assert build(args)[0].placement.name == "heuristic"
+
+
+@pytest.mark.parametrize("placement", ["heuristic", "contact"])
+def test_registered_teacher_plays_valid_episodes(placement):
+    from step_sim.packing.env import PackingEnv
+    from step_sim.policies import make_policy
+    from step_sim.rl.teacher import WASTE_WEIGHT, default_waste_weight
+
+    pol = make_policy("teacher", buffer_size=2)
+    env = PackingEnv(buffer_size=2, n_ems=20, placement=placement)
+    obs, _ = env.reset(seed=3)
+    for _ in range(200):
+        a = pol.act(env, obs, np.array([0.9, 0.1]))
+        assert obs["action_mask"][a] == 1
+        obs, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            break
+    assert term or trunc
+    assert default_waste_weight(placement) == (1.0 if placement == "contact" else WASTE_WEIGHT)
