@@ -54,6 +54,22 @@ class PlacementModule(Protocol):
         ...
 
 
+def proposals_from_rows(rows: np.ndarray, keys: np.ndarray) -> list[Proposal | None]:
+    """``propose_array`` output (rows ``sx,sy,sz,x,y,z,rotated`` and scores) as proposals;
+    None where the score is int64 max (fits nowhere)."""
+    return [
+        None
+        if k == _NONE
+        else Proposal(
+            position=(int(r[3]), int(r[4]), int(r[5])),
+            rotated=bool(r[6]),
+            size=(int(r[0]), int(r[1]), int(r[2])),
+            key=int(k),
+        )
+        for r, k in zip(rows, keys, strict=True)
+    ]
+
+
 class HeuristicPlacement:
     """Lowest, then deepest-bottom-left position (see module docstring)."""
 
@@ -71,18 +87,7 @@ class HeuristicPlacement:
         self, bin: BinState, sizes: list[tuple[int, int, int]]
     ) -> list[Proposal | None]:
         """:meth:`propose` for several sizes."""
-        rows, keys = self.propose_array(bin, sizes)
-        return [
-            None
-            if k == _NONE
-            else Proposal(
-                position=(int(r[3]), int(r[4]), int(r[5])),
-                rotated=bool(r[6]),
-                size=(int(r[0]), int(r[1]), int(r[2])),
-                key=int(k),
-            )
-            for r, k in zip(rows, keys, strict=True)
-        ]
+        return proposals_from_rows(*self.propose_array(bin, sizes))
 
     def propose_array(self, bin: BinState, sizes) -> tuple[np.ndarray, np.ndarray]:
         """Vectorized proposals: rows ``sx,sy,sz,x,y,z,rotated`` (int64) and scores.

@@ -36,6 +36,7 @@ from step_sim.packing.placement import (
     HeuristicPlacement,
     Proposal,
     contact_score,
+    proposals_from_rows,
 )
 from step_sim.packing.support import is_stable
 
@@ -177,18 +178,7 @@ class ToolAwarePlacement:
         return rows, keys
 
     def propose_many(self, bin: BinState, sizes) -> list[Proposal | None]:
-        rows, keys = self.propose_array(bin, sizes)
-        return [
-            None
-            if k == _NONE
-            else Proposal(
-                position=(int(r[3]), int(r[4]), int(r[5])),
-                rotated=bool(r[6]),
-                size=(int(r[0]), int(r[1]), int(r[2])),
-                key=int(k),
-            )
-            for r, k in zip(rows, keys, strict=True)
-        ]
+        return proposals_from_rows(*self.propose_array(bin, sizes))
 
     def propose(self, bin: BinState, size) -> Proposal | None:
         return self.propose_many(bin, [tuple(size)])[0]
