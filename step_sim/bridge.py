@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from step_sim.errors import ConfigError, SimulationError
+from step_sim.physics_report import episode_video, physics_metrics
 
 DEFAULT_TASK = "pack_buffer3"
 BELT_WAIT_S = 1.5
@@ -215,7 +216,7 @@ def run_physics_episode(args: argparse.Namespace) -> int:
     cell_env.reset()
     task, physics = cell_env.task, cell_env.physics
     cell = task_cell(cell_env)
-    video = _video(args, cell, physics)
+    video = episode_video(args, cell, physics)
     executor = Executor(cell)
     index = {int(b.spec.item_id): i for i, b in enumerate(task.boxes)}
     levels = start_levels(getattr(args, "cost_model", None), START_RULE)
@@ -325,87 +326,3 @@ def run_physics_episode(args: argparse.Namespace) -> int:
     print(json.dumps(metrics, indent=2))
     print(f"wrote {out / (stem + '.json')}" + (f" and {args.video}" if video is not None else ""))
     return 0
-
-
-def truncate_record(rec: dict, n: int) -> dict:
-    """The record of the first n placements (items kept up to the last one needed)."""
-    if n < 1:
-        raise ConfigError(f"max_items must be >= 1, got {n}")
-    from step_sim.packing import BinState
-
-    rec = dict(rec)
-    rec["placements"] = rec["placements"][:n]
-    if "items" in rec:  # a k-buffer that placed n items has seen at most k + n of them
-        rec["items"] = rec["items"][: int(rec.get("buffer_size", 0)) + len(rec["placements"])]
-    b = BinState(tuple(rec["bin_size"]))
-    for p in rec["placements"]:
-        b.place(tuple(p["size"]), tuple(p["position"]))
-    rec["utilization"] = b.utilization
-    rec["total_time"] = float(sum(p["time_cost"] for p in rec["placements"]))
-    return rec
-
-
-def physics_metrics(rec: dict) -> dict:
-    """Summary of a physics episode record."""
-    acts = rec["sim"]["actions"]
-    tot = np.array([a["total_s"] for a in acts], float)
-    released = [a for a in acts if a["status"].startswith("placed")]
-    return {
-        "policy": rec["policy"],
-        "task": rec["sim"]["task"],
-        "items_placed": sum(1 for a in acts if a["status"].startswith("placed")),
-        "items": len(acts),
-        "utilization_pct": round(100 * float(rec["utilization"]), 2),
-        "total_time_s": round(float(tot.sum()), 2),
-        "time_per_item_s": round(float(tot.mean()), 2) if len(tot) else 0.0,
-        "retries": int(sum(a["retries"] for a in acts)),
-        "fallen": rec["sim"]["fallen"],
-        "tipped": rec["sim"]["tipped"],
-        "failed": rec["sim"]["failed"],
-        "placed_on_target": sum(1 for a in acts if a["status"] == "placed"),
-        "obstacles": rec["sim"].get("obstacles", 0),
-        "outside_bin": rec["sim"].get("outside_bin", 0),
-        "disturbed": len(rec["sim"].get("disturbed", [])),
-        "max_settle_mm": round(max((a["settle_mm"] for a in released), default=0.0), 1),
-        "max_tilt_deg": round(max((a["tilt_deg"] for a in released), default=0.0), 1),
-        "mean_settle_mm": round(float(np.mean([a["settle_mm"] for a in released])), 1)
-        if released
-        else 0.0,
-        "faces": rec["sim"].get("faces")
-        or {
-            f: sum(1 for p in rec["placements"] if p["face"] == f)
-            for f in ("top", "front", "back", "left", "right")
-        },
-        "wall_s": rec["sim"]["wall_s"],
-        "sim_s": rec["sim"]["sim_s"],
-    }
-
-
-class _Video:
-    # software EGL renders ~0.4 s per 480x360 frame on these CPUs: 10 fps keeps an
-    # episode's video at ~4 s of rendering per simulated second
-    def __init__(self, path: Path, cell, physics, fps: int = 10, size=(480, 360)):
-        from step_sim.sim.render import VideoWriter, render_frame
-
-        self._render, self._physics = render_frame, physics
-        self.writer = VideoWriter(str(path), fps)
-        self.every = max(1, int(round(1.0 / (fps * cell.control_dt))))
-        self.size, self.k = size, 0
-        cell.on_step = self.step
-
-    def step(self) -> None:
-        self.k += 1
-        if self.k % self.every == 0:
-            w, h = self.size
-            self.writer.add(self._render(self._physics, camera="overview", width=w, height=h))
-
-    def close(self) -> None:
-        self.writer.close()
-
-
-def _video(args, cell, physics) -> _Video | None:
-    if getattr(args, "video", None) is None:
-        return None
-    path = Path(args.video)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return _Video(path, cell, physics)

@@ -12,7 +12,6 @@ from step_sim.bridge import (
     placement_target,
     run_physics_episode,
     start_levels,
-    truncate_record,
 )
 from step_sim.errors import SimulationError
 from step_sim.packing import load_records, validate_record
@@ -117,18 +116,6 @@ def test_obstacle_cells_voxelize_outward_and_clip():
     far = b.origin + np.array([10.6, 12.0, 0.5]) * b.cell_m
     assert obstacle_cells(b, (10, 10, 10), far, np.eye(3), he, False) is None
     assert in_bin(b, p) and not in_bin(b, p + [0.0, 0.0, 1.0]) and not in_bin(b, [-0.8, 0, 0.6])
-
-
-def test_truncate_record_recomputes_totals():
-    rec = {
-        "bin_size": [10, 10, 10],
-        "placements": [
-            {"size": [2, 2, 2], "position": [0, 0, 0], "time_cost": 1.0},
-            {"size": [2, 2, 2], "position": [2, 0, 0], "time_cost": 2.0},
-        ],
-    }
-    out = truncate_record(rec, 1)
-    assert out["total_time"] == 1.0 and out["utilization"] == pytest.approx(8 / 1000)
 
 
 def test_start_levels_follow_the_calibrated_table():
