@@ -27,7 +27,7 @@ RUNS = [  # label, checkpoint under assets/checkpoints (each evaluated on its tr
 
 def main() -> None:
     args = parser(__doc__, episodes=100).parse_args()
-    import torch
+    from step_sim.rl.checkpoint import load_checkpoint
 
     rows = []
     for label, rel in RUNS:
@@ -35,7 +35,7 @@ def main() -> None:
         if not path.exists():
             rows.append([label, "-", "not trained", "-", "-", "-", "-", "-", "-", "-"])
             continue
-        data = torch.load(path, map_location="cpu", weights_only=False)
+        data = load_checkpoint(path)
         c, placement = data["counters"], data["config"].get("placement", "heuristic")
         s = summary(run_step(path, 5, W_PAPER, args.episodes, args.seed))
         rows.append([label, placement, *row_values(s), c["update"], c["env_steps"],

@@ -23,7 +23,7 @@ def main() -> None:
     p.add_argument("--w-space", type=float, default=0.95)
     p.add_argument("--name", default=None, help="CSV stem (default: the run directory's name)")
     args = p.parse_args()
-    import torch
+    from step_sim.rl.checkpoint import load_checkpoint
 
     snaps = sorted(args.run.glob("policy_*.pt"))
     if not snaps:
@@ -31,7 +31,7 @@ def main() -> None:
     w = (args.w_space, 1.0 - args.w_space)
     rows = []
     for path in snaps:
-        counters = torch.load(path, map_location="cpu", weights_only=False)["counters"]
+        counters = load_checkpoint(path)["counters"]
         row = {"update": counters["update"], "env_steps": counters["env_steps"],
                "wall_s": round(counters["wall"], 1)}  # fmt: skip
         for k in (int(b) for b in args.buffers.split(",")):

@@ -48,14 +48,12 @@ def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
     if trials < 1:
         raise ConfigError(f"--trials must be >= 1, got {trials}")
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
-    from step_sim.control.grasp import place_rotation
 
     out = []
     for face in FACES:
         for _ in range(trials):
             dims = tuple(int(d) for d in rng.integers(1, 6, size=3))
-            size = np.abs(place_rotation(face)) @ np.array(dims, float)
-            pos = [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
+            pos = _floor_position(rng, face, dims)
             # paired design: the same box and target in every category and at every
             # starting level, so categories and levels are compared on equal boxes
             for cat, level in itertools.product(CATEGORIES, levels):
@@ -71,17 +69,23 @@ def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
     return out + plan_low_trials(trials, seed)
 
 
+def _floor_position(rng: np.random.Generator, face: str, dims) -> list[int]:
+    """A random grid position on the bin floor where the box, placed by ``face``, fits."""
+    from step_sim.control.grasp import place_rotation
+
+    size = np.abs(place_rotation(face)) @ np.array(dims, float)
+    return [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
+
+
 def plan_low_trials(trials: int, seed: int, level: int = LOW_LEVEL) -> list[dict]:
     """Per side face ``trials`` boxes one cell high (h = 1), every category."""
-    from step_sim.control.grasp import place_rotation
 
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
     out = []
     for face in LOW_FACES:
         for _ in range(trials):
             dims = (*(int(d) for d in rng.integers(1, 6, size=2)), 1)
-            size = np.abs(place_rotation(face)) @ np.array(dims, float)
-            pos = [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
+            pos = _floor_position(rng, face, dims)
             for cat in CATEGORIES:
                 out.append(
                     {

@@ -24,7 +24,12 @@ import numpy as np
 import torch
 
 from step_sim.errors import CheckpointError
-from step_sim.rl.checkpoint import check_model_config, load_checkpoint, save_checkpoint
+from step_sim.rl.checkpoint import (
+    check_model_config,
+    load_checkpoint,
+    load_network,
+    save_checkpoint,
+)
 from step_sim.rl.configs import TrainConfig, config_from_dict, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
 from step_sim.rl.gae import vector_gae
@@ -154,12 +159,9 @@ class Trainer:
         self._truncate_log()
 
     def _init_weights(self, path: Path) -> None:
-        init = load_checkpoint(path)
+        net, init = load_network(path)
         check_model_config(init, self.cfg.model, path)
-        try:
-            self.net.load_state_dict(init["model"])
-        except (KeyError, RuntimeError) as exc:
-            raise CheckpointError(f"init checkpoint {str(path)!r}: {exc}") from exc
+        self.net.load_state_dict(net.state_dict())
 
     def _current_obs(self) -> list[dict]:
         import pickle

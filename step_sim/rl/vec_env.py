@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from step_sim.rl.teacher import WASTE_WEIGHT
+
 
 @dataclass
 class EpisodeEnd:
@@ -150,7 +152,9 @@ class VecEnv:
             ends += [EpisodeEnd(s.start + i, u, t, n) for i, u, t, n in e]
         return obs, np.concatenate(rewards), np.concatenate(dones), ends
 
-    def teacher(self, prefs: np.ndarray, horizon: int = 1, waste_weight: float = 3.0) -> np.ndarray:
+    def teacher(
+        self, prefs: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+    ) -> np.ndarray:
         args = (horizon, waste_weight)
         parts = self._call_each(
             "teacher",
