@@ -28,6 +28,8 @@ POLICIES: dict[str, str] = {
     "step": "step_sim.rl.policy:StepPolicy",
     "gopt-var1": "step_sim.rl.gopt_var1:GoptVar1Policy",
     "teacher": "step_sim.rl.teacher:TeacherPolicy",
+    "lookahead": "step_sim.rl.teacher:LookaheadPolicy",
+    "step-search": "step_sim.rl.search:StepSearchPolicy",
 }
 
 

@@ -81,6 +81,9 @@ class TrainConfig:
     teacher_waste_weight: float = 3.0
     """Hollow cells under an item count this many times their volume against the teacher's
     space score (step_sim.rl.teacher: 3 suits the heuristic placement, 1 the contact one)."""
+    teacher_see_next: bool = True
+    """Whether the teacher's lookahead sees the item that arrives after its step (privileged:
+    the student never sees it, so those labels depend on something it cannot observe)."""
     # MOPPO (paper defaults)
     ppo_updates: int = 0
     """Number of MOPPO updates (each = one collect + epochs of minibatch SGD)."""
@@ -160,6 +163,19 @@ def _step_contact() -> TrainConfig:
     return cfg
 
 
+def _step_known() -> TrainConfig:
+    """step-contact continued with a teacher that does not see the next arriving item.
+
+    The privileged teacher's labels depend on an item the student never observes; without
+    it the teacher packs as well (20 tuning episodes, seeds of SeedSequence(999), k = 5,
+    w_space 0.97 / 0.98: 90.10 / 51.55, 90.23 / 53.40), and its labels become a function
+    of the student's own observation."""
+    cfg = _step_contact()
+    cfg.init_checkpoint = "assets/checkpoints/ablation/step_contact_bc.pt"
+    cfg.teacher_see_next = False
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -195,6 +211,7 @@ CONFIGS = {
     "paper": _paper,
     "step-cpu": _step_cpu,
     "step-contact": _step_contact,
+    "step-known": _step_known,
     "step-ppo-only": lambda: dataclasses.replace(
         _step_cpu(), bc_updates=0, critic_warmup=0, ppo_updates=3000
     ),

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from step_sim.packing.faces import N_FACES
+
 WASTE_WEIGHT = 3.0
 """Trapped empty volume counts this many times its volume share against the space reward."""
 HEIGHT_PENALTY = 0.02
@@ -51,24 +53,50 @@ def _immediate(
     return np.where(obs["action_mask"] > 0, score, -np.inf)
 
 
+def hide_arrival(env, obs: dict, n: int = 1) -> dict:
+    """``obs`` with the items that arrived in the last ``n`` steps masked out: the buffer
+    keeps arrival order, so they are its last ``n`` slots."""
+    mask = obs["action_mask"].copy()
+    mask[N_FACES * max(0, len(env.buffer) - n) : N_FACES * len(env.buffer)] = 0
+    return {**obs, "action_mask": mask}
+
+
 def teacher_scores(
-    env, obs: dict, w: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+    env,
+    obs: dict,
+    w: np.ndarray,
+    horizon: int = 1,
+    waste_weight: float = WASTE_WEIGHT,
+    see_next: bool = True,
+    actions: np.ndarray | None = None,
+    _depth: int = 0,
 ) -> np.ndarray:
-    """Lookahead score of every action (-inf where masked)."""
+    """Lookahead score of every action (-inf where masked). ``see_next`` False: the
+    lookahead only uses the items already in the buffer (no privileged information).
+    ``actions``: search only these root actions (the others score -inf)."""
     w = np.asarray(w, np.float64)
     bin_volume = float(np.prod(env.bin.size))
     scale = float(env.cost_model.scale)
     base = _immediate(env, obs, w, bin_volume, scale, waste_weight)
     if horizon <= 0:  # no lookahead: ~25x cheaper at k = 5, about 1 util point worse
-        return base
+        if actions is None:
+            return base
+        only = np.full(len(base), -np.inf)
+        only[actions] = base[actions]
+        return only
     scores = np.full(len(base), -np.inf)
     snap = env.snapshot()
-    for a in np.flatnonzero(obs["action_mask"] > 0):
+    roots = np.flatnonzero(obs["action_mask"] > 0) if actions is None else actions
+    for a in roots:
         next_obs, _, term, trunc, _ = env.step(int(a))
+        if not see_next:  # the items of the `_depth + 1` steps taken so far are unknown
+            next_obs = hide_arrival(env, next_obs, _depth + 1)
         future = 0.0
         if not (term or trunc) and next_obs["action_mask"].sum() > 0:
             if horizon > 1:
-                nxt = teacher_scores(env, next_obs, w, horizon - 1, waste_weight)
+                nxt = teacher_scores(
+                    env, next_obs, w, horizon - 1, waste_weight, see_next, _depth=_depth + 1
+                )
             else:
                 nxt = _immediate(env, next_obs, w, bin_volume, scale, waste_weight)
             future = float(np.max(nxt))
@@ -78,20 +106,30 @@ def teacher_scores(
 
 
 def teacher_action(
-    env, obs: dict, w: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+    env,
+    obs: dict,
+    w: np.ndarray,
+    horizon: int = 1,
+    waste_weight: float = WASTE_WEIGHT,
+    see_next: bool = True,
 ) -> int:
-    return int(np.argmax(teacher_scores(env, obs, w, horizon, waste_weight)))
+    return int(np.argmax(teacher_scores(env, obs, w, horizon, waste_weight, see_next)))
 
 
 def teacher_targets(
-    env, obs: dict, w: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+    env,
+    obs: dict,
+    w: np.ndarray,
+    horizon: int = 1,
+    waste_weight: float = WASTE_WEIGHT,
+    see_next: bool = True,
 ) -> np.ndarray:
     """int8 mask of the actions tied for the best teacher score.
 
     Ties are common (front and back of an item place the same size; identical items),
     and a permutation-equivariant student cannot learn an index tie-break, so the BC loss
     accepts any tied action (see :func:`step_sim.rl.moppo.bc_update`)."""
-    scores = teacher_scores(env, obs, w, horizon, waste_weight)
+    scores = teacher_scores(env, obs, w, horizon, waste_weight, see_next)
     return (scores >= scores.max() - 1e-9).astype(np.int8)
 
 
@@ -109,9 +147,16 @@ class TeacherPolicy:
 
     name = "teacher"
 
-    def __init__(self, horizon: int = 1, waste_weight: float | None = None, **_: object):
+    def __init__(
+        self,
+        horizon: int = 1,
+        waste_weight: float | None = None,
+        see_next: bool = True,
+        **_: object,
+    ):
         self.horizon = horizon
         self.waste_weight = waste_weight
+        self.see_next = see_next
 
     def reset(self, rng: np.random.Generator) -> None:
         pass
@@ -120,4 +165,15 @@ class TeacherPolicy:
         ww = self.waste_weight
         if ww is None:
             ww = default_waste_weight(env.placement.name)
-        return teacher_action(env, obs, preference, self.horizon, ww)
+        return teacher_action(env, obs, preference, self.horizon, ww, self.see_next)
+
+
+class LookaheadPolicy(TeacherPolicy):
+    """The teacher's search without privileged information (``step-sim evaluate --policy
+    lookahead``): its lookahead only uses items already in the buffer. A non-learned search
+    baseline; at k = 1 it has nothing to look ahead at and scores the immediate term."""
+
+    name = "lookahead"
+
+    def __init__(self, horizon: int = 1, waste_weight: float | None = None, **_: object):
+        super().__init__(horizon, waste_weight, see_next=False)

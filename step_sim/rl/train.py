@@ -212,8 +212,9 @@ class Trainer:
         beta = self.cfg.bc_beta_decay**self.update
         obs_l, prefs_l, act_l, tgt_l = [], [], [], []
         for _ in range(self.cfg.bc_steps):
+            c = self.cfg
             best = self.vec.teacher(
-                self.prefs, self.cfg.teacher_horizon, self.cfg.teacher_waste_weight
+                self.prefs, c.teacher_horizon, c.teacher_waste_weight, c.teacher_see_next
             )
             teacher = best.argmax(1)
             student, _, _ = self._policy(self.obs, self.prefs)

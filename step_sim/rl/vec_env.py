@@ -61,11 +61,11 @@ class _EnvGroup:
             self.obs[i] = obs
         return list(self.obs), np.stack(rewards), np.asarray(dones), ends
 
-    def teacher(self, prefs, horizon, waste_weight):
+    def teacher(self, prefs, horizon, waste_weight, see_next=True):
         from step_sim.rl.teacher import teacher_targets
 
         return [
-            teacher_targets(env, obs, w, horizon, waste_weight)
+            teacher_targets(env, obs, w, horizon, waste_weight, see_next)
             for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
         ]
 
@@ -153,9 +153,13 @@ class VecEnv:
         return obs, np.concatenate(rewards), np.concatenate(dones), ends
 
     def teacher(
-        self, prefs: np.ndarray, horizon: int = 1, waste_weight: float = WASTE_WEIGHT
+        self,
+        prefs: np.ndarray,
+        horizon: int = 1,
+        waste_weight: float = WASTE_WEIGHT,
+        see_next: bool = True,
     ) -> np.ndarray:
-        args = (horizon, waste_weight)
+        args = (horizon, waste_weight, see_next)
         parts = self._call_each(
             "teacher",
             [(prefs[s], *args) for s in self.slices] if self.conns else [(prefs, *args)],

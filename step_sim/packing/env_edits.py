@@ -1,0 +1,125 @@
+"""What the packing env offers beyond gymnasium's reset/step: snapshots for search,
+withdrawing a placement that physics did not keep (the closed loop), and the episode record.
+
+A mixin of :class:`step_sim.packing.env.PackingEnv`; it reads the env's ``_state``,
+``_sampler``, proposal arrays and ``_withdrawn`` list, and calls its ``_refresh`` / ``_obs``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.errors import ConfigError, InvalidActionError
+from step_sim.packing.bin import BinState
+from step_sim.packing.records import RECORD_SCHEMA
+
+
+class EpisodeEdits:
+    """Snapshot / restore, withdraw_last and record (see module docstring)."""
+
+    def withdraw_last(
+        self, bin_before: BinState, block=None, time_cost: float | None = None, reason: str = ""
+    ):
+        """Undo the grid effect of the last placement: the item did not end where planned.
+
+        For a caller that executes placements elsewhere (physics) and finds the item off
+        its planned pose. The bin becomes ``bin_before`` (a ``bin.copy()`` taken before that
+        step), with the cells ``block = (lo, hi)`` marked as an obstacle where the item
+        came to rest (None: it left the bin). The item stays consumed (it does not return
+        to the buffer); the placement leaves ``placements`` and its cost ``total_time``, and
+        the record lists it under ``"removed"`` (``time_cost``: what it cost, default its
+        planned cost). Returns ``(observation, terminated)``. Not part of snapshots.
+        """
+        st = self._state
+        if st is None or not st.placements:
+            raise InvalidActionError("withdraw_last needs a placement to withdraw")
+        if tuple(bin_before.size) != tuple(st.bin.size):
+            raise ConfigError(f"bin_before has size {bin_before.size}, the env {st.bin.size}")
+        pl = st.placements.pop()
+        st.total_time -= pl.time_cost
+        new = bin_before.copy()
+        if block is not None:
+            new.block(*block)
+        st.bin = new
+        cost = float(pl.time_cost if time_cost is None else time_cost)
+        self._withdrawn.append(
+            {
+                "item": pl.item,
+                "after": len(st.placements),
+                "block": None if block is None else [[int(v) for v in c] for c in block],
+                "time_cost": cost,
+                "reason": str(reason),
+            }
+        )
+        self._refresh()
+        return self._obs(), not bool(self._mask.any())
+
+    @property
+    def withdrawn(self) -> list[dict]:
+        """The ``"removed"`` entries of :meth:`withdraw_last` calls (record order)."""
+        return [dict(w) for w in self._withdrawn]
+
+    # ---- search support ------------------------------------------------------------------
+    def snapshot(self) -> tuple:
+        """Cheap copy of the episode state; :meth:`restore` returns to it (reusable)."""
+        st = self._state
+        return (
+            st.bin.copy(),
+            list(st.buffer),
+            len(st.items),
+            len(st.placements),
+            st.total_time,
+            self._sampler.copy(),
+            self._rows,
+            self._keys,
+            self._mask,
+            self._costs,
+            self._item_mask,
+        )
+
+    def restore(self, snap: tuple) -> None:
+        b, buf, n_items, n_pl, total, sampler, rows, keys, mask, costs, imask = snap
+        st = self._state
+        st.bin = b.copy()
+        st.buffer = list(buf)
+        del st.items[n_items:]
+        del st.placements[n_pl:]
+        st.total_time = total
+        self._sampler = sampler.copy()
+        self._rows, self._keys, self._mask, self._costs, self._item_mask = (
+            rows,
+            keys,
+            mask,
+            costs,
+            imask,
+        )
+
+    # ---- records -------------------------------------------------------------------------
+    def record(self, policy: str, preference) -> dict:
+        """The ``step-sim.episode/1`` record of the episode so far."""
+        st, cfg = self._state, self.config
+        rec = {
+            "schema": RECORD_SCHEMA,
+            "bin_size": list(cfg.bin_size),
+            "buffer_size": self.k,
+            "seed": self.seed_value,
+            "policy": str(policy),
+            "preference": [float(p) for p in np.asarray(preference, dtype=float).ravel()],
+            "cost_model": self.cost_model.describe(),
+            "items": [it.to_json() for it in st.items],
+            "placements": [p.to_json() for p in st.placements],
+            "utilization": st.bin.utilization,
+            "total_time": st.total_time,
+            "env": {
+                "n_ems": cfg.n_ems,
+                "placement": self.placement.name,
+                "faces": list(cfg.faces),
+                "item_low": cfg.item_low,
+                "item_high": self._sampler.high,
+                "variable_share": cfg.variable_share,
+            },
+        }
+        if self._withdrawn:
+            rec["removed"] = self.withdrawn
+            rec["total_time"] = st.total_time + sum(w["time_cost"] for w in self._withdrawn)
+        return rec
