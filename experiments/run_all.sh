@@ -12,3 +12,4 @@ $PY experiments/mcts_gopt_table.py --episodes "$E" --mcts-episodes "${MCTS_EPISO
 $PY experiments/variability.py --episodes "${VAR_EPISODES:-50}"
 $PY experiments/learning_curves.py
 $PY experiments/ablation.py --episodes "$E"
+$PY experiments/search_fronts.py --episodes "$E"

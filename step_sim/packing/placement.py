@@ -198,23 +198,32 @@ class ContactPlacement(HeuristicPlacement):
         return best, bx, by, bz
 
 
-def contact_score(h: np.ndarray, height: int, size, position) -> int:
-    """:class:`ContactPlacement`'s score as one integer (same encoding as the kernel)."""
+def side_contact(h: np.ndarray, size, position) -> int:
+    """Cell faces of an item's four sides that touch a wall or a neighbouring column of the
+    heightmap ``h`` (what the ``contact`` score maximizes after the hollow cells)."""
     sx, sy, sz = size
     x, y, z = position
     L, W = h.shape
     top = z + sz
-    waste = int((z - h[x : x + sx, y : y + sy]).sum())
 
     def side(cells) -> int:
         return int(np.clip(np.minimum(cells, top) - z, 0, None).sum())
 
-    contact = (
+    return (
         (sy * sz if x == 0 else side(h[x - 1, y : y + sy]))
         + (sy * sz if x + sx == L else side(h[x + sx, y : y + sy]))
         + (sx * sz if y == 0 else side(h[x : x + sx, y - 1]))
         + (sx * sz if y + sy == W else side(h[x : x + sx, y + sy]))
     )
+
+
+def contact_score(h: np.ndarray, height: int, size, position) -> int:
+    """:class:`ContactPlacement`'s score as one integer (same encoding as the kernel)."""
+    sx, sy, sz = size
+    x, y, z = position
+    L, W = h.shape
+    waste = int((z - h[x : x + sx, y : y + sy]).sum())
+    contact = side_contact(h, size, position)
     smax = 2 * (L + W) * height + 1
     return (((waste * smax + (smax - 1 - contact)) * height + z) * L + x) * W + y
 

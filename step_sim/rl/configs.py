@@ -84,6 +84,9 @@ class TrainConfig:
     teacher_see_next: bool = True
     """Whether the teacher's lookahead sees the item that arrives after its step (privileged:
     the student never sees it, so those labels depend on something it cannot observe)."""
+    teacher_contact_weight: float = 0.0
+    """Side contact counts this many times its volume share in the teacher's space score
+    (step_sim.rl.teacher.CONTACT_WEIGHT; 0 in the step-cpu / step-contact runs)."""
     # MOPPO (paper defaults)
     ppo_updates: int = 0
     """Number of MOPPO updates (each = one collect + epochs of minibatch SGD)."""
@@ -163,16 +166,16 @@ def _step_contact() -> TrainConfig:
     return cfg
 
 
-def _step_known() -> TrainConfig:
-    """step-contact continued with a teacher that does not see the next arriving item.
-
-    The privileged teacher's labels depend on an item the student never observes; without
-    it the teacher packs as well (20 tuning episodes, seeds of SeedSequence(999), k = 5,
-    w_space 0.97 / 0.98: 90.10 / 51.55, 90.23 / 53.40), and its labels become a function
-    of the student's own observation."""
+def _step_lookahead() -> TrainConfig:
+    """step-contact continued by DAgger from the ``lookahead`` search: no privileged item
+    (the step-contact teacher saw the next arrival, which the student never observes) and a
+    side-contact term (teacher.CONTACT_WEIGHT), which moved the search's own front past the
+    paper's STEP-3 and STEP-5 rows on tuning episodes. Its preferences that matter sit lower
+    (w_space 0.85-0.93), hence the wider focus range."""
     cfg = _step_contact()
-    cfg.init_checkpoint = "assets/checkpoints/ablation/step_contact_bc.pt"
-    cfg.teacher_see_next = False
+    cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
+    cfg.teacher_see_next, cfg.teacher_contact_weight = False, 3.0
+    cfg.pref_focus_low = 0.75
     return cfg
 
 
@@ -211,7 +214,7 @@ CONFIGS = {
     "paper": _paper,
     "step-cpu": _step_cpu,
     "step-contact": _step_contact,
-    "step-known": _step_known,
+    "step-lookahead": _step_lookahead,
     "step-ppo-only": lambda: dataclasses.replace(
         _step_cpu(), bc_updates=0, critic_warmup=0, ppo_updates=3000
     ),

@@ -20,7 +20,7 @@ import numpy as np
 
 from step_sim.errors import ConfigError
 from step_sim.rl.policy import StepPolicy
-from step_sim.rl.teacher import default_waste_weight, teacher_scores
+from step_sim.rl.teacher import CONTACT_WEIGHT, default_waste_weight, teacher_scores
 
 
 class StepSearchPolicy:
@@ -32,9 +32,10 @@ class StepSearchPolicy:
         self,
         checkpoint: str | Path | None = None,
         top: int = 6,
-        horizon: int = 2,
+        horizon: int = 1,
         prior_weight: float = 0.0,
         waste_weight: float | None = None,
+        contact_weight: float = CONTACT_WEIGHT,
         **_: object,
     ) -> None:
         if int(top) < 1 or int(horizon) < 0 or prior_weight < 0:
@@ -45,6 +46,7 @@ class StepSearchPolicy:
         self.net = StepPolicy(checkpoint)
         self.top, self.horizon, self.prior_weight = int(top), int(horizon), float(prior_weight)
         self.waste_weight = waste_weight
+        self.contact_weight = float(contact_weight)
         # the env is built like the network's (registry / CLI read these)
         self.faces, self.n_ems = self.net.faces, self.net.n_ems
         self.trained_placement = self.net.trained_placement
@@ -61,8 +63,9 @@ class StepSearchPolicy:
         if ww is None:
             ww = default_waste_weight(env.unwrapped.placement.name)
         scores = teacher_scores(
-            env.unwrapped, obs, preference, self.horizon, ww, see_next=False, actions=roots
-        )
+            env.unwrapped, obs, preference, self.horizon, ww, see_next=False, actions=roots,
+            contact_weight=self.contact_weight,
+        )  # fmt: skip
         if self.prior_weight > 0:
             lv = logits[valid]
             logp = logits - (lv.max() + np.log(np.exp(lv - lv.max()).sum()))

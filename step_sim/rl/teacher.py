@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from step_sim.packing.faces import N_FACES
+from step_sim.packing.placement import side_contact
 
 WASTE_WEIGHT = 3.0
 """Trapped empty volume counts this many times its volume share against the space reward."""
@@ -35,8 +36,25 @@ against 85.6 / 44.6, 85.4 / 47.2, 87.6 / 59.7 with 3; k = 5: 89.7 / 47.4, 90.4 /
 91.7 / 61.7 against 89.3 / 49.0, 89.8 / 50.5, 91.7 / 62.5); see ``waste_weight``."""
 
 
+CONTACT_WEIGHT = 3.0
+"""Side-contact weight of the ``lookahead`` / ``step-search`` searches and of the DAgger
+teacher of config ``step-lookahead``. Picked among 0 / 0.3 / 1 / 3 / 10 on tuning episodes
+(seeds of SeedSequence(999), contact placement, no privileged item); 3 moved the whole
+front out: k = 3, 30 episodes: w_space 0.90 / 0.93 gave 87.63 / 50.23, 88.28 / 54.57,
+where weight 0 gave at best 86.20 / 50.27 (w 0.98) and 87.81 / 58.43 (w 0.99); k = 5,
+20 episodes: w 0.85 90.75 / 52.95 against 90.10 / 51.55 (w 0.97) with 0. At k = 1 it
+gained less (50 episodes; weight 10, w 0.9: 78.92 / 56.18). The preference that reaches a
+given time moves down (the contact term enlarges the space score)."""
+
+
 def _immediate(
-    env, obs: dict, w: np.ndarray, bin_volume: float, scale: float, waste_weight: float
+    env,
+    obs: dict,
+    w: np.ndarray,
+    bin_volume: float,
+    scale: float,
+    waste_weight: float,
+    contact_weight: float = 0.0,
 ) -> np.ndarray:
     """Scalarized immediate score of every item-face in ``obs`` (-inf where masked)."""
     faces = obs["item_faces"]
@@ -49,6 +67,8 @@ def _immediate(
         waste = float((z - h[x : x + sx, y : y + sy]).sum())
         space[a] = (sx * sy * sz - waste_weight * waste) / bin_volume
         space[a] -= HEIGHT_PENALTY * (z + sz) / height
+        if contact_weight:
+            space[a] += contact_weight * side_contact(h, (sx, sy, sz), (x, y, z)) / bin_volume
     score = w[0] * space - w[1] * obs["time_costs"][:, 0] / scale
     return np.where(obs["action_mask"] > 0, score, -np.inf)
 
@@ -69,15 +89,18 @@ def teacher_scores(
     waste_weight: float = WASTE_WEIGHT,
     see_next: bool = True,
     actions: np.ndarray | None = None,
+    contact_weight: float = 0.0,
     _depth: int = 0,
 ) -> np.ndarray:
     """Lookahead score of every action (-inf where masked). ``see_next`` False: the
     lookahead only uses the items already in the buffer (no privileged information).
-    ``actions``: search only these root actions (the others score -inf)."""
+    ``actions``: search only these root actions (the others score -inf).
+    ``contact_weight``: side contact (cell faces) counts this many times its volume share
+    for the space score (0 in the shipped DAgger runs; see :data:`CONTACT_WEIGHT`)."""
     w = np.asarray(w, np.float64)
     bin_volume = float(np.prod(env.bin.size))
     scale = float(env.cost_model.scale)
-    base = _immediate(env, obs, w, bin_volume, scale, waste_weight)
+    base = _immediate(env, obs, w, bin_volume, scale, waste_weight, contact_weight)
     if horizon <= 0:  # no lookahead: ~25x cheaper at k = 5, about 1 util point worse
         if actions is None:
             return base
@@ -95,10 +118,11 @@ def teacher_scores(
         if not (term or trunc) and next_obs["action_mask"].sum() > 0:
             if horizon > 1:
                 nxt = teacher_scores(
-                    env, next_obs, w, horizon - 1, waste_weight, see_next, _depth=_depth + 1
-                )
+                    env, next_obs, w, horizon - 1, waste_weight, see_next,
+                    contact_weight=contact_weight, _depth=_depth + 1,
+                )  # fmt: skip
             else:
-                nxt = _immediate(env, next_obs, w, bin_volume, scale, waste_weight)
+                nxt = _immediate(env, next_obs, w, bin_volume, scale, waste_weight, contact_weight)
             future = float(np.max(nxt))
         scores[a] = base[a] + future
         env.restore(snap)
@@ -112,8 +136,12 @@ def teacher_action(
     horizon: int = 1,
     waste_weight: float = WASTE_WEIGHT,
     see_next: bool = True,
+    contact_weight: float = 0.0,
 ) -> int:
-    return int(np.argmax(teacher_scores(env, obs, w, horizon, waste_weight, see_next)))
+    scores = teacher_scores(
+        env, obs, w, horizon, waste_weight, see_next, contact_weight=contact_weight
+    )
+    return int(np.argmax(scores))
 
 
 def teacher_targets(
@@ -123,13 +151,16 @@ def teacher_targets(
     horizon: int = 1,
     waste_weight: float = WASTE_WEIGHT,
     see_next: bool = True,
+    contact_weight: float = 0.0,
 ) -> np.ndarray:
     """int8 mask of the actions tied for the best teacher score.
 
     Ties are common (front and back of an item place the same size; identical items),
     and a permutation-equivariant student cannot learn an index tie-break, so the BC loss
     accepts any tied action (see :func:`step_sim.rl.moppo.bc_update`)."""
-    scores = teacher_scores(env, obs, w, horizon, waste_weight, see_next)
+    scores = teacher_scores(
+        env, obs, w, horizon, waste_weight, see_next, contact_weight=contact_weight
+    )
     return (scores >= scores.max() - 1e-9).astype(np.int8)
 
 
@@ -152,11 +183,13 @@ class TeacherPolicy:
         horizon: int = 1,
         waste_weight: float | None = None,
         see_next: bool = True,
+        contact_weight: float = 0.0,
         **_: object,
     ):
         self.horizon = horizon
         self.waste_weight = waste_weight
         self.see_next = see_next
+        self.contact_weight = contact_weight
 
     def reset(self, rng: np.random.Generator) -> None:
         pass
@@ -165,7 +198,9 @@ class TeacherPolicy:
         ww = self.waste_weight
         if ww is None:
             ww = default_waste_weight(env.placement.name)
-        return teacher_action(env, obs, preference, self.horizon, ww, self.see_next)
+        return teacher_action(
+            env, obs, preference, self.horizon, ww, self.see_next, self.contact_weight
+        )
 
 
 class LookaheadPolicy(TeacherPolicy):
@@ -175,5 +210,11 @@ class LookaheadPolicy(TeacherPolicy):
 
     name = "lookahead"
 
-    def __init__(self, horizon: int = 1, waste_weight: float | None = None, **_: object):
-        super().__init__(horizon, waste_weight, see_next=False)
+    def __init__(
+        self,
+        horizon: int = 1,
+        waste_weight: float | None = None,
+        contact_weight: float = CONTACT_WEIGHT,
+        **_: object,
+    ):
+        super().__init__(horizon, waste_weight, see_next=False, contact_weight=contact_weight)

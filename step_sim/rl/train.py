@@ -214,8 +214,9 @@ class Trainer:
         for _ in range(self.cfg.bc_steps):
             c = self.cfg
             best = self.vec.teacher(
-                self.prefs, c.teacher_horizon, c.teacher_waste_weight, c.teacher_see_next
-            )
+                self.prefs, c.teacher_horizon, c.teacher_waste_weight, c.teacher_see_next,
+                c.teacher_contact_weight,
+            )  # fmt: skip
             teacher = best.argmax(1)
             student, _, _ = self._policy(self.obs, self.prefs)
             use_teacher = self.mix_rng.random(self.cfg.num_envs) < beta

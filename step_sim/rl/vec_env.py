@@ -61,11 +61,11 @@ class _EnvGroup:
             self.obs[i] = obs
         return list(self.obs), np.stack(rewards), np.asarray(dones), ends
 
-    def teacher(self, prefs, horizon, waste_weight, see_next=True):
+    def teacher(self, prefs, horizon, waste_weight, see_next=True, contact_weight=0.0):
         from step_sim.rl.teacher import teacher_targets
 
         return [
-            teacher_targets(env, obs, w, horizon, waste_weight, see_next)
+            teacher_targets(env, obs, w, horizon, waste_weight, see_next, contact_weight)
             for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
         ]
 
@@ -158,8 +158,9 @@ class VecEnv:
         horizon: int = 1,
         waste_weight: float = WASTE_WEIGHT,
         see_next: bool = True,
+        contact_weight: float = 0.0,
     ) -> np.ndarray:
-        args = (horizon, waste_weight, see_next)
+        args = (horizon, waste_weight, see_next, contact_weight)
         parts = self._call_each(
             "teacher",
             [(prefs[s], *args) for s in self.slices] if self.conns else [(prefs, *args)],

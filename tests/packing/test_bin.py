@@ -190,3 +190,21 @@ def test_contact_score_prefers_filling_holes_and_walls():
     assert q.position == (0, 3, 0)
     r = ContactPlacement().propose(b, (2, 2, 1))
     assert r.position[2] == 2 and r.position[0] in (0, 2)  # on top, against a wall
+
+
+def test_side_contact_counts_wall_and_neighbour_cell_faces():
+    from step_sim.packing.placement import side_contact
+
+    h = np.zeros((10, 10), np.int64)
+    # a 2x2x2 item in the corner: two walls of 2x2 cell faces each
+    assert side_contact(h, (2, 2, 2), (0, 0, 0)) == 8
+    # a neighbour column of height 1 along its +x side adds one cell face per touching column
+    h[2, 0:2] = 1
+    assert side_contact(h, (2, 2, 2), (0, 0, 0)) == 10
+    # a neighbour taller than the item only counts up to the item's top
+    h[2, 0:2] = 7
+    assert side_contact(h, (2, 2, 2), (0, 0, 0)) == 12
+    # resting on a step of height 1: the column below its bottom does not touch its sides
+    h[:] = 0
+    h[3:5, 3:5] = 1
+    assert side_contact(h, (2, 2, 1), (3, 3, 1)) == 0

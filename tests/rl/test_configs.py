@@ -43,3 +43,16 @@ def test_bad_overrides():
         apply_overrides(get_config("tiny"), ["lr"])
     with pytest.raises(UnknownNameError):
         get_config("nope")
+
+
+def test_every_config_init_checkpoint_is_shipped():
+    """A config that starts from weights must name a checkpoint the repository carries."""
+    from pathlib import Path
+
+    from step_sim.rl.configs import CONFIGS
+
+    root = Path(__file__).resolve().parents[2]
+    for name in CONFIGS:
+        init = get_config(name).init_checkpoint
+        if init is not None:
+            assert (root / init).is_file(), f"config {name}: {init} is not in the repository"

@@ -97,3 +97,21 @@ def test_step_search_rejects_bad_settings():
 
     with pytest.raises(ConfigError, match="top >= 1"):
         StepSearchPolicy(top=0)
+
+
+def test_contact_weight_adds_side_contact_to_the_space_score():
+    from step_sim.packing.placement import side_contact
+
+    env = PackingEnv(buffer_size=3, n_ems=30, placement="contact")
+    obs, _ = env.reset(seed=8)
+    for _ in range(4):
+        obs, *_ = env.step(int(np.flatnonzero(obs["action_mask"])[-1]))
+    w = np.array([0.9, 0.1])
+    plain = teacher_scores(env, obs, w, 0)
+    with_contact = teacher_scores(env, obs, w, 0, contact_weight=3.0)
+    valid = np.flatnonzero(obs["action_mask"])
+    for a in valid:
+        r = obs["item_faces"][a].astype(int)
+        touch = side_contact(env.bin.heightmap, tuple(r[:3]), tuple(r[3:6]))
+        assert with_contact[a] - plain[a] == pytest.approx(0.9 * 3.0 * touch / 1000.0)
+    assert np.isinf(with_contact[obs["action_mask"] == 0]).all()
