@@ -14,7 +14,7 @@ def main() -> None:
     p.add_argument("--points", type=int, default=21)
     p.add_argument("--checkpoint", default=str(CHECKPOINTS / "step_k5.pt"))
     p.add_argument("--buffers", default="1,3,5")
-    p.add_argument("--extra-w", default="0.96,0.97,0.98,0.99",
+    p.add_argument("--extra-w", default="0.875,0.925,0.96,0.97,0.98,0.99",
                    help="w_space values added to the uniform sweep, where the front bends")  # fmt: skip
     args = p.parse_args()
     import matplotlib

@@ -30,6 +30,7 @@ from gymnasium import spaces
 
 from step_sim.errors import ConfigError, InvalidActionError, unknown_name
 from step_sim.packing.bin import BinState
+from step_sim.packing.candidate_features import candidate_features
 from step_sim.packing.costs import make_cost_model
 from step_sim.packing.env_edits import EpisodeEdits
 from step_sim.packing.env_types import EnvConfig, MaskedDiscrete, Placement
@@ -92,8 +93,12 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         L, W, H = cfg.bin_size
         big = float(max(L, W, H))
         n = self.n_actions
+        extra = {}
+        if cfg.face_features:
+            extra["face_features"] = spaces.Box(0.0, big * big * 4, (n, 2), np.float32)
         self.observation_space = spaces.Dict(
             {
+                **extra,
                 "ems": spaces.Box(0.0, big, (cfg.n_ems, 6), np.float32),
                 "ems_mask": spaces.Box(0, 1, (cfg.n_ems,), np.int8),
                 "item_faces": spaces.Box(-1.0, big, (n, 7), np.float32),
@@ -325,7 +330,7 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         ems[: len(e)] = e
         ems_mask = np.zeros(cfg.n_ems, np.int8)
         ems_mask[: len(e)] = 1
-        return {
+        obs = {
             "ems": ems,
             "ems_mask": ems_mask,
             "item_faces": self._rows.copy(),
@@ -333,3 +338,8 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
             "action_mask": self._mask.astype(np.int8),
             "item_mask": self._item_mask.copy(),
         }
+        if cfg.face_features:
+            obs["face_features"] = candidate_features(
+                self._state.bin.heightmap, self._rows, self._mask
+            )
+        return obs

@@ -36,6 +36,9 @@ class EnvConfig:
     """Faces the robot may grasp; the others are always masked."""
     max_steps: int | None = None
     """Truncation guard (None: the bin volume, which no episode can exceed)."""
+    face_features: bool = False
+    """Add the observation ``face_features`` (5k, 2): hollow cells under and side contact
+    of each item-face's proposed placement (step_sim.packing.candidate_features)."""
 
 
 @dataclass(frozen=True)

@@ -74,6 +74,10 @@ def load_network(path: str | Path) -> tuple[StepNet, dict[str, Any]]:
 
 def check_model_config(data: dict, model: ModelConfig, path: str | Path) -> None:
     saved = data["config"].get("model")
+    try:  # fields added later take their defaults in older checkpoints
+        saved = vars(ModelConfig(**saved))
+    except TypeError:
+        pass
     if saved != vars(model):
         raise CheckpointError(
             f"checkpoint {str(path)!r} was written for model {saved}, this run uses {vars(model)}"

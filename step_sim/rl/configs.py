@@ -31,6 +31,9 @@ class ModelConfig:
     """Divides EMS / size / position inputs (the bin's largest side) to keep them ~[0, 1]."""
     time_scale: float = 7.0
     """Divides the raw time cost input (the cost model's `scale`)."""
+    face_features: int = 0
+    """Per item-face placement features appended to the item tokens (0: none, the paper's
+    7-D units; 2: hollow cells and side contact, step_sim.packing.candidate_features)."""
 
 
 @dataclass
@@ -179,6 +182,15 @@ def _step_lookahead() -> TrainConfig:
     return cfg
 
 
+def _step_features() -> TrainConfig:
+    """step-lookahead with the placement features (hollow cells, side contact) in the
+    item-face tokens: the two terms the teacher scores first, which the network could only
+    infer from EMS boxes. Starts from the shipped weights, widened with zero columns."""
+    cfg = _step_lookahead()
+    cfg.model.face_features = 2
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -215,6 +227,7 @@ CONFIGS = {
     "step-cpu": _step_cpu,
     "step-contact": _step_contact,
     "step-lookahead": _step_lookahead,
+    "step-features": _step_features,
     "step-ppo-only": lambda: dataclasses.replace(
         _step_cpu(), bc_updates=0, critic_warmup=0, ppo_updates=3000
     ),

@@ -38,6 +38,8 @@ def evaluate_network(
     # made this loop 15x slower (16 episodes at k = 1: 30 s with 2 threads, 1.8 s with 1)
     torch.set_num_threads(1)
     preferences = np.asarray(preferences, np.float32).reshape(-1, 2)
+    if getattr(getattr(net, "cfg", None), "face_features", 0):
+        env_kwargs = {**env_kwargs, "face_features": True}
     seeds = episode_seeds(seed, episodes)
     jobs = [(p, e) for p in range(len(preferences)) for e in range(episodes)]
     records: list[list[dict]] = [[None] * episodes for _ in preferences]

@@ -2,7 +2,9 @@
 
 Inputs (a batch of observations, see :func:`step_sim.rl.features.obs_to_tensors`):
 EMS tokens (B, E, 6), item-face tokens (B, N, 7), their time costs (B, N, 1), padding
-masks for EMS and buffer items, the action mask and the preference w (B, 2).
+masks for EMS and buffer items, the action mask and the preference w (B, 2). With
+``ModelConfig.face_features`` the item-face tokens also get the placement features
+(B, N, 2) of the env's ``face_features`` observation (beyond the paper).
 
 - MLP embeddings; item and time embeddings are concatenated (d/2 each), so the time cost
   stays an explicit channel instead of being mixed into geometry before attention.
@@ -26,7 +28,20 @@ import math
 import torch
 from torch import nn
 
+from step_sim.errors import ConfigError
 from step_sim.rl.configs import ModelConfig
+
+FACE_FEATURE_SCALE = 25.0
+"""Divides the face features (hollow cells, side-contact cell faces: 0 to a few tens)."""
+
+
+def widen_face_features(state: dict, n_features: int) -> dict:
+    """A state dict of a network without face features, made loadable by one with
+    ``n_features``: the new input columns of the item embedding start at zero, so the wider
+    network computes exactly what the old one did until training moves them."""
+    w = state["item_embed.0.weight"]
+    extra = torch.zeros(w.shape[0], n_features, dtype=w.dtype)
+    return {**state, "item_embed.0.weight": torch.cat([w, extra], 1)}
 
 
 def mlp(n_in: int, n_hidden: int, n_out: int) -> nn.Sequential:
@@ -88,7 +103,7 @@ class StepNet(nn.Module):
         self.cfg = cfg
         d = cfg.d_model
         self.ems_embed = mlp(6, d, d)
-        self.item_embed = mlp(7, d, d // 2)
+        self.item_embed = mlp(7 + cfg.face_features, d, d // 2)
         self.time_embed = mlp(1, d, d - d // 2)
         self.blocks = nn.ModuleList(TransformerSelectBlock(cfg) for _ in range(cfg.n_blocks))
         self.pref_embed = mlp(2, d, d)
@@ -101,9 +116,17 @@ class StepNet(nn.Module):
         ems_mask = batch["ems_mask"] > 0
         item_mask = batch["item_mask"] > 0
         ems = self.ems_embed(batch["ems"] / self.cfg.coord_scale)
+        units = batch["item_faces"] / self.cfg.coord_scale
+        if self.cfg.face_features:
+            if "face_features" not in batch:
+                raise ConfigError(
+                    "this network reads 'face_features' (build the env with face_features=True "
+                    "or add them with step_sim.rl.features.with_face_features)"
+                )
+            units = torch.cat([units, batch["face_features"] / FACE_FEATURE_SCALE], -1)
         items = torch.cat(
             [
-                self.item_embed(batch["item_faces"] / self.cfg.coord_scale),
+                self.item_embed(units),
                 self.time_embed(batch["time_costs"] / self.cfg.time_scale),
             ],
             dim=-1,

@@ -8,7 +8,7 @@ import numpy as np
 import torch
 
 from step_sim.rl.checkpoint import load_network
-from step_sim.rl.features import single_obs_to_tensors
+from step_sim.rl.features import single_obs_to_tensors, with_face_features
 from step_sim.rl.networks import masked_distribution, traced
 
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "assets" / "checkpoints" / "step_k5.pt"
@@ -52,9 +52,11 @@ class StepPolicy:
         self.rng = rng
 
     @torch.no_grad()
-    def logits(self, obs: dict, preference: np.ndarray) -> np.ndarray:
+    def logits(self, obs: dict, preference: np.ndarray, env=None) -> np.ndarray:
         # EMS rows are sorted (z, y, x): keep the lowest n_ems, as in training
         obs = {**obs, "ems": obs["ems"][: self.n_ems], "ems_mask": obs["ems_mask"][: self.n_ems]}
+        if self.net.cfg.face_features and env is not None:
+            obs = with_face_features(env, obs)
         batch = {k: v.to(self.device) for k, v in single_obs_to_tensors(obs, preference).items()}
         if self._fast is None:
             self._fast = traced(self.net, batch) if self.device.type == "cpu" else self.net
@@ -62,7 +64,7 @@ class StepPolicy:
         return logits[0].cpu().numpy()
 
     def act(self, env, obs: dict, preference: np.ndarray) -> int:
-        logits = self.logits(obs, preference)
+        logits = self.logits(obs, preference, env)
         if self.greedy:
             return int(np.argmax(logits))
         probs = masked_distribution(torch.as_tensor(logits)[None]).probs[0].numpy()

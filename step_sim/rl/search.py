@@ -56,7 +56,7 @@ class StepSearchPolicy:
         self.net.reset(rng)
 
     def act(self, env, obs: dict, preference: np.ndarray) -> int:
-        logits = self.net.logits(obs, preference).astype(np.float64)
+        logits = self.net.logits(obs, preference, env).astype(np.float64)
         valid = np.flatnonzero(obs["action_mask"] > 0)
         roots = valid[np.argsort(-logits[valid], kind="stable")[: self.top]]
         ww = self.waste_weight

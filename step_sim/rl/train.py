@@ -34,7 +34,7 @@ from step_sim.rl.configs import TrainConfig, config_from_dict, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
 from step_sim.rl.gae import vector_gae
 from step_sim.rl.moppo import Batch, bc_update, ppo_update
-from step_sim.rl.networks import StepNet, masked_distribution
+from step_sim.rl.networks import StepNet, masked_distribution, widen_face_features
 from step_sim.rl.preferences import PreferenceSampler
 
 LOG_FIELDS = [
@@ -50,6 +50,7 @@ def env_kwargs(cfg: TrainConfig) -> dict:
         "cost_model": cfg.cost_model,
         "faces": tuple(cfg.faces),
         "placement": cfg.placement,
+        "face_features": cfg.model.face_features > 0,
     }
 
 
@@ -160,8 +161,14 @@ class Trainer:
 
     def _init_weights(self, path: Path) -> None:
         net, init = load_network(path)
-        check_model_config(init, self.cfg.model, path)
-        self.net.load_state_dict(net.state_dict())
+        state, ours = net.state_dict(), self.cfg.model
+        if net.cfg.face_features == 0 and ours.face_features > 0:
+            # same network plus placement features: start from exactly its function
+            init = {**init, "config": {**init["config"], "model": {**init["config"]["model"],
+                                       "face_features": ours.face_features}}}  # fmt: skip
+            state = widen_face_features(state, ours.face_features)
+        check_model_config(init, ours, path)
+        self.net.load_state_dict(state)
 
     def _current_obs(self) -> list[dict]:
         import pickle

@@ -99,3 +99,21 @@ def test_traced_matches_eager_across_shapes(obs_batch):
     with torch.no_grad():
         _, v = fast(obs_to_tensors(empty, prefs))
     assert torch.isfinite(v).all()
+
+
+def test_face_feature_network_needs_its_features(obs_batch):
+    import pytest
+
+    from step_sim.errors import ConfigError
+
+    obs, prefs = obs_batch
+    torch.manual_seed(0)
+    net = StepNet(ModelConfig(d_model=16, n_blocks=1, n_heads=2, face_features=2)).eval()
+    with pytest.raises(ConfigError, match="face_features"):
+        net(obs_to_tensors(obs, prefs))
+    feats = np.random.default_rng(0).integers(0, 20, (*obs["action_mask"].shape, 2))
+    with torch.no_grad():
+        a, _ = net(obs_to_tensors({**obs, "face_features": feats}, prefs))
+        b, _ = net(obs_to_tensors({**obs, "face_features": feats * 0}, prefs))
+    live = obs["action_mask"] == 1
+    assert not torch.allclose(a[torch.as_tensor(live)], b[torch.as_tensor(live)])

@@ -108,3 +108,28 @@ def test_registered_teacher_plays_valid_episodes(placement):
             break
     assert term or trunc
     assert default_waste_weight(placement) == (1.0 if placement == "contact" else WASTE_WEIGHT)
+
+
+def test_face_feature_policy_computes_missing_features_from_the_env(tmp_path):
+    from step_sim.packing.env import PackingEnv
+    from step_sim.rl.policy import StepPolicy
+
+    cfg = get_config("tiny")
+    cfg.model.face_features = 2
+    torch.manual_seed(0)
+    path = save_checkpoint(
+        tmp_path / "f.pt", {"config": config_to_dict(cfg), "model": StepNet(cfg.model).state_dict()}
+    )
+    pol = StepPolicy(checkpoint=path)
+    plain = PackingEnv(buffer_size=3, n_ems=10)
+    rich = PackingEnv(buffer_size=3, n_ems=10, face_features=True)
+    o1, _ = plain.reset(seed=2)
+    o2, _ = rich.reset(seed=2)
+    w = np.array([0.9, 0.1])
+    for _ in range(10):
+        a = pol.act(plain, o1, w)
+        assert a == pol.act(rich, o2, w)
+        o1, _, t1, *_ = plain.step(a)
+        o2, *_ = rich.step(a)
+        if t1:
+            break

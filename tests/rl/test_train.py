@@ -145,3 +145,33 @@ def test_keep_every_writes_snapshots(tmp_path):
         "policy_00002.pt",
         "policy_00004.pt",
     ]
+
+
+def test_face_feature_run_starts_from_a_plain_checkpoint(tmp_path):
+    """Widening: the new run computes exactly the old network's outputs at update 0, and
+    then trains the face-feature columns."""
+    import numpy as np
+
+    from step_sim.rl.features import obs_to_tensors, stack_obs
+
+    src = apply_overrides(get_config("tiny"), ["ppo_updates=1"])
+    a = Trainer(src, tmp_path / "a")
+    a.run(progress=False)
+    a.close()
+    cfg = apply_overrides(
+        get_config("tiny"),
+        ["ppo_updates=2", f"init_checkpoint={tmp_path / 'a' / 'policy.pt'}"],
+    )
+    cfg.model.face_features = 2
+    b = Trainer(cfg, tmp_path / "b")
+    obs = b._current_obs()
+    assert all("face_features" in o for o in obs)
+    batch = obs_to_tensors(stack_obs(obs), np.full((len(obs), 2), 0.5))
+    with torch.no_grad():
+        plain = {k: v for k, v in batch.items() if k != "face_features"}
+        la, va = a.net(plain)
+        lb, vb = b.net(batch)
+    assert torch.allclose(la, lb) and torch.allclose(va, vb)
+    b.run(progress=False)
+    b.close()
+    assert b.net.item_embed[0].weight[:, 7:].abs().sum() > 0
