@@ -18,8 +18,13 @@ RUNS = [  # label, checkpoint under assets/checkpoints (each evaluated on its tr
     ("cpu config, BC only", "ablation/step_cpu_bc.pt"),
     ("cpu config, BC + MOPPO (session 1)", "ablation/step_cpu_heuristic.pt"),
     ("cpu config, MOPPO only (no warm start)", "ablation/step_cpu_ppo_only.pt"),
-    ("cpu config, + DAgger from the contact teacher (shipped)", "step_k5.pt"),
-    ("cpu config, shipped + MOPPO (600 updates, lr 1e-4)", "ablation/step_contact_moppo.pt"),
+    ("cpu config, + DAgger from the contact teacher (step-contact)", "ablation/step_contact_bc.pt"),
+    (
+        "step-contact + DAgger from the lookahead search (step-lookahead)",
+        "ablation/step_lookahead_dagger.pt",
+    ),
+    ("step-contact + lookahead DAgger + face features (step-features, shipped)", "step_k5.pt"),
+    ("cpu config, step-contact + MOPPO (600 updates, lr 1e-4)", "ablation/step_contact_moppo.pt"),
     ("paper config (d128/3 blocks/80 EMS), DAgger from scratch", "ablation/paper_contact_bc.pt"),
     ("paper config, MOPPO only", "ablation/paper_ppo_only.pt"),
 ]

@@ -10,12 +10,12 @@ import numpy as np
 import torch
 
 
-def _env_obs(n: int, buffer_size: int, n_ems: int, seed: int) -> list[dict]:
+def _env_obs(n: int, buffer_size: int, n_ems: int, seed: int, features: bool = True) -> list[dict]:
     """Real mid-episode observations (random feasible play) for timing the network."""
     from step_sim.packing.env import PackingEnv
 
     rng = np.random.default_rng(seed)
-    env = PackingEnv(buffer_size=buffer_size, n_ems=n_ems)
+    env = PackingEnv(buffer_size=buffer_size, n_ems=n_ems, face_features=features)
     out: list[dict] = []
     obs, _ = env.reset(seed=seed)
     while len(out) < n:
@@ -84,7 +84,15 @@ def run(args) -> dict:
         "cpu_count": os.cpu_count(),
         "load_avg_1min_at_start": round(os.getloadavg()[0], 2),  # shared machine: context
     }
-    for name in ("step-cpu", "paper"):
+    from step_sim.packing.candidate_features import candidate_features
+
+    # what the face_features observation adds per decision (the cost does not depend on
+    # the height map's values, so a flat one stands in)
+    t0 = time.perf_counter()
+    for o in obs:
+        candidate_features(np.zeros((10, 10), np.int64), o["item_faces"], o["action_mask"])
+    result["face_features_ms_per_obs"] = round(1e3 * (time.perf_counter() - t0) / len(obs), 3)
+    for name in ("step-cpu", "step-features", "paper"):
         cfg = get_config(name)
         torch.manual_seed(seed)
         net = StepNet(cfg.model).eval()

@@ -176,7 +176,7 @@ def _step_lookahead() -> TrainConfig:
     paper's STEP-3 and STEP-5 rows on tuning episodes. Its preferences that matter sit lower
     (w_space 0.85-0.93), hence the wider focus range."""
     cfg = _step_contact()
-    cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
+    cfg.init_checkpoint = "assets/checkpoints/ablation/step_contact_bc.pt"
     cfg.teacher_see_next, cfg.teacher_contact_weight = False, 3.0
     cfg.pref_focus_low = 0.75
     return cfg

@@ -6,13 +6,17 @@ For each feasible item-face action the teacher steps a snapshot of the env and s
 
 where dv is the placed volume share minus penalties for the empty cells trapped under
 the item (WASTE_WEIGHT x their volume share) and for its top height (HEIGHT_PENALTY x
-top / H), r_time = -time_cost / scale, and the "future" terms
+top / H), plus, optionally, its side contact (``contact_weight`` x its cell faces' share),
+r_time = -time_cost / scale, and the "future" terms
 are the best scalarized immediate reward among the actions feasible *after* the step
 (read off the next observation, no further env steps; 0 if the episode would end, which
-is what makes the teacher avoid dead ends). The teacher sees the next arriving item (privileged
-information); that is fine for a teacher, the student only sees its own observation.
-``horizon`` > 1 repeats the search greedily along the teacher's own best path;
-``horizon`` 0 scores the immediate term only.
+is what makes the teacher avoid dead ends). ``horizon`` > 1 recurses (a full tree of that
+depth); ``horizon`` 0 scores the immediate term only.
+
+By default the lookahead sees the item that arrives after its step (privileged; the
+session-2 DAgger runs used it). ``see_next=False`` hides every arrival during the search,
+so the score depends only on what the student observes; that is the ``lookahead`` policy,
+the teacher of the shipped step-features run and the search of ``step-search``.
 """
 
 from __future__ import annotations
