@@ -5,7 +5,9 @@ from __future__ import annotations
 
 from common import (
     CHECKPOINTS,
+    HV_PREFERENCES,
     W_PAPER,
+    hypervolume_of,
     markdown_table,
     parser,
     row_values,
@@ -31,26 +33,34 @@ RUNS = [  # label, checkpoint under assets/checkpoints (each evaluated on its tr
 
 
 def main() -> None:
-    args = parser(__doc__, episodes=100).parse_args()
+    p = parser(__doc__, episodes=100)
+    p.add_argument("--hv-episodes", type=int, default=100,
+                   help="episodes per preference of the k = 5 hypervolume column")  # fmt: skip
+    args = p.parse_args()
     from step_sim.rl.checkpoint import load_checkpoint
 
     rows = []
     for label, rel in RUNS:
         path = CHECKPOINTS / rel
         if not path.exists():
-            rows.append([label, "-", "not trained", "-", "-", "-", "-", "-", "-", "-"])
+            rows.append([label, "-", "not trained", "-", "-", "-", "-", "-", "-", "-", "-"])
             continue
         data = load_checkpoint(path)
         c, placement = data["counters"], data["config"].get("placement", "heuristic")
         s = summary(run_step(path, 5, W_PAPER, args.episodes, args.seed))
-        rows.append([label, placement, *row_values(s), c["update"], c["env_steps"],
+        hv = hypervolume_of(path, 5, args.hv_episodes, args.seed)
+        rows.append([label, placement, *row_values(s), f"{hv:.3f}", c["update"], c["env_steps"],
                      f"{c['wall'] / 3600:.2f}"])  # fmt: skip
     text = (
         f"# Recipe ablation, k = 5, w = (0.95, 0.05), {args.episodes} episodes, seed {args.seed}\n\n"
         '"train wall h" = wall-clock hours of the training process on the shared 2-core machine\n'
         "(env worker processes + the learner; other jobs ran concurrently). A run started from\n"
         "another's weights counts only its own updates: the shipped run started from the\n"
-        "session-1 BC + MOPPO weights, so its cost is the sum of both rows.\n\n"
+        "session-1 BC + MOPPO weights, so its cost is the sum of both rows.\n"
+        f'"HV k=5": hypervolume (util 0.70, time 70) of the greedy sweep over w_space in\n'
+        f"{', '.join(map(str, HV_PREFERENCES))}, {args.hv_episodes} episodes each. The single\n"
+        "w = 0.95 point means different things for students of different teachers: those of\n"
+        "the lookahead search trade more time for space at the same w.\n\n"
         + markdown_table(
             [
                 "Run",
@@ -60,6 +70,7 @@ def main() -> None:
                 "Num",
                 "Time",
                 "VarTime",
+                "HV k=5",
                 "updates",
                 "env steps",
                 "train wall h",

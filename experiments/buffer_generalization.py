@@ -10,6 +10,7 @@ from common import (
     parser,
     row_values,
     run_step,
+    shown,
     summary,
     write,
 )
@@ -34,7 +35,7 @@ def main() -> None:
             rows.append([f"STEP-{k} (paper)", *PAPER[k]])
     text = (
         f"# Buffer generalization, w = (0.95, 0.05), {args.episodes} episodes, seed {args.seed}\n\n"
-        f"Checkpoint `{args.checkpoint}` (trained with k = 5 only).\n\n"
+        f"Checkpoint `{shown(args.checkpoint)}` (trained with k = 5 only).\n\n"
         + markdown_table(["Method", "Uti", "Var", "Num", "Time", "VarTime"], rows)
     )
     write(args.out, "buffer_generalization.md", text)

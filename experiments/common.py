@@ -20,6 +20,13 @@ RESULTS = ROOT / "experiments" / "results"
 W_PAPER = (0.95, 0.05)
 
 
+def shown(path) -> str:
+    """``path`` relative to the repository when inside it (tables should not name this
+    machine's directories)."""
+    p = Path(path).resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
+
+
 def parser(doc: str, episodes: int = 100) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=doc.splitlines()[0])
     p.add_argument("--episodes", type=int, default=episodes, help="episodes per row")
@@ -32,6 +39,13 @@ def run_step(
     checkpoint: Path, buffer: int, preference, episodes: int, seed: int, **env
 ) -> list[dict]:
     """Greedy STEP episodes, batched (the env options of the checkpoint's config by default)."""
+    return run_step_prefs(checkpoint, buffer, [preference], episodes, seed, **env)[0]
+
+
+def run_step_prefs(
+    checkpoint: Path, buffer: int, preferences, episodes: int, seed: int, **env
+) -> list[list[dict]]:
+    """:func:`run_step` for several preferences at once: records[pref][episode]."""
     from step_sim.rl.checkpoint import load_network
     from step_sim.rl.evaluate import evaluate_network
 
@@ -39,7 +53,22 @@ def run_step(
     cfg = data["config"]
     kw = {"buffer_size": buffer, "n_ems": cfg["n_ems"], "faces": tuple(cfg["faces"]),
           "placement": cfg.get("placement", "heuristic"), **env}  # fmt: skip
-    return evaluate_network(net, kw, np.array([preference]), episodes, seed)[0]
+    return evaluate_network(net, kw, np.asarray(preferences, np.float64), episodes, seed)
+
+
+HV_PREFERENCES = (0.0, 0.25, 0.5, 0.75, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97, 1.0)
+"""w_space of the short sweeps (search_fronts.py, the ablation's hypervolume column)."""
+
+
+def hypervolume_of(checkpoint: Path, buffer: int, episodes: int, seed: int) -> float:
+    """Hypervolume (util 0.70, time 70) of a checkpoint's greedy sweep over HV_PREFERENCES."""
+    from step_sim.packing.metrics import summarize
+    from step_sim.rl.pareto import hypervolume
+
+    prefs = [(w, 1.0 - w) for w in HV_PREFERENCES]
+    s = [summarize(r) for r in run_step_prefs(checkpoint, buffer, prefs, episodes, seed)]
+    util = np.array([x["util_mean"] for x in s]) / 100
+    return hypervolume(util, np.array([x["time_mean"] for x in s]))
 
 
 def run_policy(name: str, buffer: int, preference, episodes: int, seed: int, policy_kwargs=None,
