@@ -55,8 +55,9 @@ def main() -> None:
         f"# Recipe ablation, k = 5, w = (0.95, 0.05), {args.episodes} episodes, seed {args.seed}\n\n"
         '"train wall h" = wall-clock hours of the training process on the shared 2-core machine\n'
         "(env worker processes + the learner; other jobs ran concurrently). A run started from\n"
-        "another's weights counts only its own updates: the shipped run started from the\n"
-        "session-1 BC + MOPPO weights, so its cost is the sum of both rows.\n"
+        "another's weights counts only its own updates: the shipped weights come from session 1\n"
+        "(BC + MOPPO), then step-contact, then step-features, so their cost is the sum of\n"
+        "those three rows.\n"
         f'"HV k=5": hypervolume (util 0.70, time 70) of the greedy sweep over w_space in\n'
         f"{', '.join(map(str, HV_PREFERENCES))}, {args.hv_episodes} episodes each. The single\n"
         "w = 0.95 point means different things for students of different teachers: those of\n"

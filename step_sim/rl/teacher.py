@@ -133,38 +133,19 @@ def teacher_scores(
     return scores
 
 
-def teacher_action(
-    env,
-    obs: dict,
-    w: np.ndarray,
-    horizon: int = 1,
-    waste_weight: float = WASTE_WEIGHT,
-    see_next: bool = True,
-    contact_weight: float = 0.0,
-) -> int:
-    scores = teacher_scores(
-        env, obs, w, horizon, waste_weight, see_next, contact_weight=contact_weight
-    )
-    return int(np.argmax(scores))
+def teacher_action(env, obs: dict, w: np.ndarray, **search) -> int:
+    """The best-scoring action; ``search``: the keyword arguments of :func:`teacher_scores`."""
+    return int(np.argmax(teacher_scores(env, obs, w, **search)))
 
 
-def teacher_targets(
-    env,
-    obs: dict,
-    w: np.ndarray,
-    horizon: int = 1,
-    waste_weight: float = WASTE_WEIGHT,
-    see_next: bool = True,
-    contact_weight: float = 0.0,
-) -> np.ndarray:
-    """int8 mask of the actions tied for the best teacher score.
+def teacher_targets(env, obs: dict, w: np.ndarray, **search) -> np.ndarray:
+    """int8 mask of the actions tied for the best teacher score (``search`` as in
+    :func:`teacher_action`).
 
     Ties are common (front and back of an item place the same size; identical items),
     and a permutation-equivariant student cannot learn an index tie-break, so the BC loss
     accepts any tied action (see :func:`step_sim.rl.moppo.bc_update`)."""
-    scores = teacher_scores(
-        env, obs, w, horizon, waste_weight, see_next, contact_weight=contact_weight
-    )
+    scores = teacher_scores(env, obs, w, **search)
     return (scores >= scores.max() - 1e-9).astype(np.int8)
 
 
@@ -203,8 +184,9 @@ class TeacherPolicy:
         if ww is None:
             ww = default_waste_weight(env.placement.name)
         return teacher_action(
-            env, obs, preference, self.horizon, ww, self.see_next, self.contact_weight
-        )
+            env, obs, preference, horizon=self.horizon, waste_weight=ww,
+            see_next=self.see_next, contact_weight=self.contact_weight,
+        )  # fmt: skip
 
 
 class LookaheadPolicy(TeacherPolicy):

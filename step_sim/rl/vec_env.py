@@ -65,7 +65,15 @@ class _EnvGroup:
         from step_sim.rl.teacher import teacher_targets
 
         return [
-            teacher_targets(env, obs, w, horizon, waste_weight, see_next, contact_weight)
+            teacher_targets(
+                env,
+                obs,
+                w,
+                horizon=horizon,
+                waste_weight=waste_weight,
+                see_next=see_next,
+                contact_weight=contact_weight,
+            )  # fmt: skip
             for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
         ]
 

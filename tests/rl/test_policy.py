@@ -9,6 +9,8 @@ from step_sim.rl.networks import StepNet
 
 pytest.importorskip("step_sim.packing.env")
 
+from .helpers import play_valid_episode  # noqa: E402
+
 
 @pytest.fixture
 def ckpt(tmp_path):
@@ -27,15 +29,7 @@ def test_registry_policy_plays_valid_episodes(ckpt, k):
     pol = make_policy("step", checkpoint=ckpt, buffer_size=k, simulations=3)
     pol.reset(np.random.default_rng(0))
     env = PackingEnv(buffer_size=k, n_ems=20)
-    obs, _ = env.reset(seed=k)
-    for _ in range(200):
-        a = pol.act(env, obs, np.array([0.95, 0.05]))
-        assert obs["action_mask"][a] == 1
-        obs, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            break
-    assert term or trunc
-    assert env.record("step", [0.95, 0.05])["utilization"] > 0
+    assert play_valid_episode(env, pol, seed=k)["utilization"] > 0
 
 
 def test_sampling_mode_respects_mask(ckpt):
@@ -99,14 +93,7 @@ def test_registered_teacher_plays_valid_episodes(placement):
 
     pol = make_policy("teacher", buffer_size=2)
     env = PackingEnv(buffer_size=2, n_ems=20, placement=placement)
-    obs, _ = env.reset(seed=3)
-    for _ in range(200):
-        a = pol.act(env, obs, np.array([0.9, 0.1]))
-        assert obs["action_mask"][a] == 1
-        obs, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            break
-    assert term or trunc
+    play_valid_episode(env, pol, seed=3, w=(0.9, 0.1))
     assert default_waste_weight(placement) == (1.0 if placement == "contact" else WASTE_WEIGHT)
 
 

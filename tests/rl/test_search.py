@@ -10,6 +10,8 @@ from step_sim.packing.env import PackingEnv
 from step_sim.packing.items import ItemSampler
 from step_sim.rl.teacher import hide_arrival, teacher_scores
 
+from .helpers import play_valid_episode
+
 
 def _env_with_future(stream_seed: int) -> tuple[PackingEnv, dict]:
     """Same bin and buffer (seed 5, three steps in); the items after the buffer differ."""
@@ -80,16 +82,7 @@ def test_registered_searchers_play_valid_episodes(search_policy):
 
     for pol in (search_policy, make_policy("lookahead", buffer_size=3)):
         env = PackingEnv(buffer_size=3, n_ems=30, placement="contact")
-        obs, _ = env.reset(seed=6)
-        term = trunc = False
-        for _ in range(300):
-            a = pol.act(env, obs, np.array([0.95, 0.05]))
-            assert obs["action_mask"][a] == 1
-            obs, _, term, trunc, _ = env.step(a)
-            if term or trunc:
-                break
-        assert term or trunc
-        assert env.record(pol.name, [0.95, 0.05])["utilization"] > 0.4
+        assert play_valid_episode(env, pol, seed=6)["utilization"] > 0.4
 
 
 def test_step_search_rejects_bad_settings():

@@ -117,11 +117,16 @@ def test_resume_with_restarted_episodes(tmp_path):
     assert r.update == 3
 
 
-def test_init_checkpoint_and_placement(tmp_path):
-    src = apply_overrides(get_config("tiny"), ["ppo_updates=1"])
-    a = Trainer(src, tmp_path / "a")
+def _trained_source(tmp_path) -> Trainer:
+    """A one-update tiny run in ``tmp_path / 'a'`` to start other runs from."""
+    a = Trainer(apply_overrides(get_config("tiny"), ["ppo_updates=1"]), tmp_path / "a")
     a.run(progress=False)
     a.close()
+    return a
+
+
+def test_init_checkpoint_and_placement(tmp_path):
+    a = _trained_source(tmp_path)
     cfg = apply_overrides(
         get_config("tiny"),
         ["placement=contact", f"init_checkpoint={tmp_path / 'a' / 'policy.pt'}"],
@@ -154,10 +159,7 @@ def test_face_feature_run_starts_from_a_plain_checkpoint(tmp_path):
 
     from step_sim.rl.features import obs_to_tensors, stack_obs
 
-    src = apply_overrides(get_config("tiny"), ["ppo_updates=1"])
-    a = Trainer(src, tmp_path / "a")
-    a.run(progress=False)
-    a.close()
+    a = _trained_source(tmp_path)
     cfg = apply_overrides(
         get_config("tiny"),
         ["ppo_updates=2", f"init_checkpoint={tmp_path / 'a' / 'policy.pt'}"],
