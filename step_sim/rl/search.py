@@ -10,6 +10,11 @@ argmax of
 
 so the network both prunes the search (``top``) and breaks near-ties (``prior_weight``).
 ``top`` large and ``prior_weight`` 0 is the plain ``lookahead`` baseline.
+
+``top`` 6 was picked among 3 / 6 / 10 on 20 tuning episodes (seeds of SeedSequence(999),
+k = 5, w_space 0.97, before the contact term existed): 89.84 / 51.65, 90.45 / 51.00,
+90.10 / 51.55 (the same as the plain search). Prior weights 0.001 and 0.005 moved it to
+89.37 / 49.30 and 87.73 / 48.25 (towards the network's own choices), so the default is 0.
 """
 
 from __future__ import annotations
