@@ -57,16 +57,14 @@ def plan_trials(trials: int, seed: int, levels=DEFAULT_LEVELS) -> list[dict]:
             # paired design: the same box and target in every category and at every
             # starting level, so categories and levels are compared on equal boxes
             for cat, level in itertools.product(CATEGORIES, levels):
-                out.append(
-                    {
-                        "face": face,
-                        "category": cat,
-                        "level": int(level),
-                        "dims": dims,
-                        "position": pos,
-                    }
-                )
+                out.append(_trial(face, cat, level, dims, pos))
     return out + plan_low_trials(trials, seed)
+
+
+def _trial(face: str, category: str, level: int, dims, position, **extra) -> dict:
+    """One planned trial (the keys, in this order, are what the plan's hash covers)."""
+    return {"face": face, "category": category, "level": int(level), "dims": dims,
+            "position": position, **extra}  # fmt: skip
 
 
 def _floor_position(rng: np.random.Generator, face: str, dims) -> list[int]:
@@ -87,16 +85,7 @@ def plan_low_trials(trials: int, seed: int, level: int = LOW_LEVEL) -> list[dict
             dims = (*(int(d) for d in rng.integers(1, 6, size=2)), 1)
             pos = _floor_position(rng, face, dims)
             for cat in CATEGORIES:
-                out.append(
-                    {
-                        "face": face,
-                        "category": cat,
-                        "level": int(level),
-                        "dims": dims,
-                        "position": pos,
-                        "size_class": "low",
-                    }
-                )
+                out.append(_trial(face, cat, level, dims, pos, size_class="low"))
     return out
 
 
