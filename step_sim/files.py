@@ -1,0 +1,131 @@
+"""The one way step-sim writes a file: atomically, and only where it may.
+
+Every record, summary, cost table, report, CSV, PNG and checkpoint goes through
+:func:`atomic_writer`: the bytes go to a temporary file in the target's own folder, are
+fsync'ed, and replace the target with ``os.replace`` (atomic on POSIX). A reader sees the
+old file or the new one, never a truncated or half-written one, and a writer killed
+mid-write leaves the old file intact (and at most a ``.<name>.*.tmp`` beside it).
+
+:func:`check_writable` is the up-front check that commands run before any work starts,
+so a read-only folder fails in one line instead of after an hour of episodes.
+Pure standard library: the packing core may use it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import IO, Any
+
+from step_sim.errors import ConfigError
+
+
+@contextlib.contextmanager
+def atomic_writer(path: str | Path, mode: str = "w", newline: str | None = None) -> Iterator[IO]:
+    """Open a temporary file beside ``path``; on a clean exit it replaces ``path``.
+
+    ``mode`` is ``"w"`` (text, UTF-8) or ``"wb"``. On an exception the temporary file is
+    removed and ``path`` is untouched.
+    """
+    if mode not in ("w", "wb"):
+        raise ValueError(f"atomic_writer mode {mode!r}; allowed: w, wb")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        kwargs = {} if mode == "wb" else {"encoding": "utf-8", "newline": newline}
+        with os.fdopen(fd, mode, **kwargs) as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def write_text(path: str | Path, text: str) -> Path:
+    """Atomically write ``text`` (UTF-8) to ``path``."""
+    with atomic_writer(path) as f:
+        f.write(text)
+    return Path(path)
+
+
+def write_bytes(path: str | Path, data: bytes) -> Path:
+    """Atomically write ``data`` to ``path``."""
+    with atomic_writer(path, "wb") as f:
+        f.write(data)
+    return Path(path)
+
+
+def write_json(path: str | Path, data: Any, indent: int | None = 2, **kwargs) -> Path:
+    """Atomically write strict JSON (NaN and infinities are refused, not written)."""
+    try:
+        text = json.dumps(data, indent=indent, allow_nan=False, **kwargs)
+    except ValueError as exc:
+        raise ConfigError(f"refusing to write {str(path)!r}: {exc} ({_first_nonfinite(data)})") from None
+    return write_text(path, text + "\n")
+
+
+def save_figure(fig, path: str | Path, **kwargs) -> Path:
+    """Atomically save a matplotlib figure (format from the suffix)."""
+    path = Path(path)
+    fmt = kwargs.pop("format", path.suffix.lstrip(".") or "png")
+    with atomic_writer(path, "wb") as f:
+        fig.savefig(f, format=fmt, **kwargs)
+    return path
+
+
+def _first_nonfinite(data: Any, where: str = "") -> str:
+    """The JSON path of the first NaN / infinity in ``data`` (for the error message)."""
+    if isinstance(data, float) and not math.isfinite(data):
+        return f"{where or 'value'} is {data}"
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list | tuple) else ()
+    for key, value in items:
+        found = _first_nonfinite(value, f"{where}[{key!r}]")
+        if found:
+            return found
+    return ""
+
+
+def check_writable(path: str | Path, what: str = "output", overwrite: bool = True) -> Path:
+    """Fail now, in one line, if ``path`` (a file to be written) cannot be written.
+
+    Checks that the nearest existing ancestor folder is writable (the missing folders
+    will be created there), that ``path`` is not a folder, and, with
+    ``overwrite=False``, that it does not exist yet.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{what} {str(path)!r} is a folder; expected a file path")
+    if path.exists() and not overwrite:
+        raise ConfigError(f"{what} {str(path)!r} exists; refusing to overwrite it")
+    return check_writable_dir(path.parent, what)
+
+
+def check_writable_dir(folder: str | Path, what: str = "output folder") -> Path:
+    """Fail now if files cannot be created in ``folder`` (created later if missing)."""
+    folder = Path(folder)
+    probe = folder
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise ConfigError(f"{what} {str(folder)!r}: {str(probe)!r} is a file, not a folder")
+    try:  # a real probe: os.access says yes to root on a read-only mount
+        fd, tmp = tempfile.mkstemp(prefix=".step-sim-probe.", dir=probe)
+    except OSError as exc:
+        raise ConfigError(
+            f"{what} {str(folder)!r} is not writable ({str(probe)!r}: {exc.strerror})"
+        ) from None
+    os.close(fd)
+    os.unlink(tmp)
+    return folder
