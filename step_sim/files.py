@@ -22,7 +22,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from step_sim.errors import ConfigError
+from step_sim.errors import ConfigError, RecordError
 
 
 @contextlib.contextmanager
@@ -69,8 +69,9 @@ def write_json(path: str | Path, data: Any, indent: int | None = 2, **kwargs) ->
     """Atomically write strict JSON (NaN and infinities are refused, not written)."""
     try:
         text = json.dumps(data, indent=indent, allow_nan=False, **kwargs)
-    except ValueError as exc:
-        raise ConfigError(f"refusing to write {str(path)!r}: {exc} ({_first_nonfinite(data)})") from None
+    except ValueError:
+        where = first_nonfinite(data, "data") or "a non-finite value"
+        raise RecordError(f"refusing to write {str(path)!r}: {where} (not strict JSON)") from None
     return write_text(path, text + "\n")
 
 
@@ -83,16 +84,42 @@ def save_figure(fig, path: str | Path, **kwargs) -> Path:
     return path
 
 
-def _first_nonfinite(data: Any, where: str = "") -> str:
-    """The JSON path of the first NaN / infinity in ``data`` (for the error message)."""
-    if isinstance(data, float) and not math.isfinite(data):
-        return f"{where or 'value'} is {data}"
-    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list | tuple) else ()
-    for key, value in items:
-        found = _first_nonfinite(value, f"{where}[{key!r}]")
+def first_nonfinite(data: Any, where: str = "value") -> str | None:
+    """Where the first NaN or infinity in nested dicts / lists is (None if nowhere)."""
+    if isinstance(data, float):
+        return None if math.isfinite(data) else f"{where} is {data}"
+    if isinstance(data, dict):
+        children = data.items()
+    elif isinstance(data, list | tuple):
+        children = enumerate(data)
+    else:
+        return None
+    for key, value in children:
+        found = first_nonfinite(value, f"{where}[{key!r}]")
         if found:
             return found
-    return ""
+    return None
+
+
+def _reject_constant(name: str):
+    raise ValueError(f"{name} is not JSON (NaN and infinity are not allowed)")
+
+
+def read_json(path: str | Path, what: str, error: type[Exception] = RecordError):
+    """Strict JSON from a UTF-8 file; ``error`` names the file and the problem in one line."""
+    p = Path(path)
+    if p.is_dir():
+        raise error(f"{what} {str(p)!r} is a folder; expected a JSON file")
+    try:
+        return json.loads(p.read_bytes().decode("utf-8"), parse_constant=_reject_constant)
+    except FileNotFoundError:
+        raise error(f"{what} {str(p)!r} does not exist") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{what} {str(p)!r} is not UTF-8 text (byte {exc.start})") from None
+    except ValueError as exc:  # JSONDecodeError and the constants refused above
+        raise error(f"{what} {str(p)!r} is not valid JSON: {exc}") from None
+    except OSError as exc:
+        raise error(f"{what} {str(p)!r} cannot be read: {exc.strerror}") from None
 
 
 def check_writable(path: str | Path, what: str = "output", overwrite: bool = True) -> Path:

@@ -10,16 +10,13 @@ from step_sim.errors import ConfigError, unknown_name
 
 
 def preference(text: str) -> list[float]:
-    """Parse ``a,b`` into a preference [w_space, w_time] (non-negative, not both zero)."""
+    """``--preference a,b`` as [w_space, w_time] on the simplex (packing.preference)."""
+    from step_sim.packing.preference import parse_preference
+
     try:
-        w = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"preference {text!r} must be two numbers 'a,b'") from None
-    if len(w) != 2 or min(w) < 0 or sum(w) <= 0:
-        raise argparse.ArgumentTypeError(
-            f"preference {text!r} must be two non-negative numbers 'a,b', not both zero"
-        )
-    return w
+        return [float(w) for w in parse_preference(text)]
+    except ConfigError as exc:  # argparse prints this one line with the option's name
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_policy_args(p: argparse.ArgumentParser) -> None:

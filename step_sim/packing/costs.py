@@ -33,12 +33,12 @@ calibration trial. Unknown keys are ignored.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Protocol
 
 from step_sim.errors import ConfigError, RecordError, unknown_name
+from step_sim.files import read_json
 from step_sim.packing.faces import FACES
 from step_sim.packing.items import Item
 
@@ -91,54 +91,24 @@ class TableCost:
         faces = data.get("faces")
         if not isinstance(faces, dict) or set(faces) != set(FACES):
             raise RecordError(f"cost table 'faces' must have exactly the keys {FACES}")
-        self.means: dict[str, tuple[float, float, float]] = {}
-        for face in FACES:
-            try:
-                row = tuple(float(faces[face][str(c)]["mean"]) for c in range(3))
-            except (KeyError, TypeError, ValueError) as exc:
-                raise RecordError(
-                    f"cost table face {face!r} needs categories '0','1','2' with a numeric 'mean'"
-                ) from exc
-            if any(not math.isfinite(m) or m < 0 for m in row):
-                raise RecordError(
-                    f"cost table face {face!r} has a negative or non-finite mean {row}"
-                )
-            self.means[face] = row
-        self.size_class = data.get("size_class")
-        if self.size_class is not None:
-            edges, add = self.size_class.get("edges"), self.size_class.get("add")
-            if (
-                not isinstance(edges, list)
-                or not isinstance(add, list)
-                or len(add) != len(edges) + 1
-            ):
-                raise RecordError(
-                    "cost table 'size_class' needs 'edges' (n) and 'add' (n + 1) lists"
-                )
+        self.means: dict[str, tuple[float, float, float]] = {
+            face: tuple(_cell(faces[face], f"faces.{face}", c) for c in range(3)) for face in FACES
+        }
+        self.size_class = _size_class(data.get("size_class"))
         self.low = _low_box_faces(data.get("low_box_faces"))
-        self.distance = data.get("distance")
+        self.distance = _distance(data.get("distance"))
         self.position_dependent = self.distance is not None
-        if self.distance is not None and (
-            len(self.distance.get("origin", ())) != 2 or "per_cell" not in self.distance
-        ):
-            raise RecordError("cost table 'distance' needs 'origin' [x, y] and 'per_cell'")
         largest = max(max(r) for r in self.means.values())
-        self.scale = float(data.get("scale", largest))
-        if not self.scale > 0:
-            raise RecordError(f"cost table scale {self.scale} must be positive")
+        self.scale = _number(data.get("scale", largest), "scale", positive=True)
         self.path = path
         self.data = data
 
     @classmethod
     def from_json(cls, path: str | Path) -> TableCost:
         p = Path(path)
-        try:
-            data = json.loads(p.read_text())
-        except FileNotFoundError:
-            raise ConfigError(f"cost table {str(p)!r} does not exist") from None
-        except json.JSONDecodeError as exc:
-            raise RecordError(f"cost table {str(p)!r} is not valid JSON: {exc}") from None
-        return cls(data, path=str(p))
+        if not p.exists():
+            raise ConfigError(f"cost table {str(p)!r} does not exist")
+        return cls(read_json(p, "cost table"), path=str(p))
 
     def time_cost(self, item: Item, face: str, rotated: bool = False, position=None) -> float:
         if face not in self.means:
@@ -168,6 +138,66 @@ class TableCost:
         return out
 
 
+def _number(value, field: str, positive: bool = False) -> float:
+    """A finite number >= 0 (> 0 with ``positive``) for table field ``field``."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise RecordError(f"cost table {field} {value!r} must be a finite number")
+    if value < 0 or (positive and value == 0):
+        bound = "> 0" if positive else ">= 0"
+        raise RecordError(f"cost table {field} {value!r} must be {bound}")
+    return float(value)
+
+
+CELL_FIELDS = {"std": False, "retries": False, "speed_level": False, "n": False}
+"""Optional numeric fields of a table cell (all >= 0); ``fail_rate`` is checked to [0, 1]."""
+
+
+def _cell(cats, where: str, category: int) -> float:
+    """The checked mean of one (face, surface category) cell of a table."""
+    cell = cats.get(str(category)) if isinstance(cats, dict) else None
+    if not isinstance(cell, dict) or "mean" not in cell:
+        raise RecordError(f"cost table {where} needs categories '0','1','2', each with a 'mean'")
+    where = f"{where}.{category}"
+    for key in CELL_FIELDS:
+        if key in cell and cell[key] is not None:
+            _number(cell[key], f"{where}.{key}")
+    if cell.get("fail_rate") is not None and _number(cell["fail_rate"], f"{where}.fail_rate") > 1:
+        raise RecordError(f"cost table {where}.fail_rate {cell['fail_rate']} must be in [0, 1]")
+    return _number(cell["mean"], f"{where}.mean")
+
+
+def _size_class(block) -> dict | None:
+    """``size_class``: increasing volume ``edges`` (n, cells) and ``add`` (n + 1, >= 0 s)."""
+    if block is None:
+        return None
+    edges, add = (block.get("edges"), block.get("add")) if isinstance(block, dict) else (0, 0)
+    if not isinstance(edges, list) or not isinstance(add, list) or len(add) != len(edges) + 1:
+        raise RecordError("cost table 'size_class' needs 'edges' (n) and 'add' (n + 1) lists")
+    edges = [_number(e, f"size_class.edges[{i}]") for i, e in enumerate(edges)]
+    add = [_number(a, f"size_class.add[{i}]") for i, a in enumerate(add)]
+    if any(b <= a for a, b in zip(edges, edges[1:], strict=False)):
+        raise RecordError(f"cost table size_class.edges {edges} must increase strictly")
+    return {"edges": edges, "add": add}
+
+
+def _distance(block) -> dict | None:
+    """``distance``: ``origin`` [x, y] (cells) and ``per_cell`` (>= 0 s per cell)."""
+    if block is None:
+        return None
+    if not isinstance(block, dict) or "per_cell" not in block:
+        raise RecordError("cost table 'distance' needs 'origin' [x, y] and 'per_cell'")
+    origin = block.get("origin")
+    if not isinstance(origin, list) or len(origin) != 2:
+        raise RecordError(f"cost table distance.origin {origin!r} must be [x, y]")
+    for i, c in enumerate(origin):
+        if isinstance(c, bool) or not isinstance(c, int | float) or not math.isfinite(c):
+            raise RecordError(f"cost table distance.origin[{i}] {c!r} must be a finite number")
+    return {
+        "origin": [float(c) for c in origin],
+        "per_cell": _number(block["per_cell"], "distance.per_cell"),
+    }
+
+
 def _low_box_faces(block) -> tuple[int, dict[str, dict[int, float]]] | None:
     """``low_box_faces`` as (max_h_cells, face -> category -> mean); None if absent."""
     if block is None:
@@ -175,9 +205,14 @@ def _low_box_faces(block) -> tuple[int, dict[str, dict[int, float]]] | None:
     try:
         max_cells = int(block["max_h_cells"])
         faces = {
-            str(face): {int(c): float(e["mean"]) for c, e in cats.items()}
+            str(face): {
+                int(c): _number(e["mean"], f"low_box_faces.{face}.{c}.mean")
+                for c, e in cats.items()
+            }
             for face, cats in block["faces"].items()
         }
+    except RecordError:
+        raise
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise RecordError(
             "cost table 'low_box_faces' needs 'max_h_cells' (int) and 'faces': "

@@ -7,10 +7,9 @@ A mixin of :class:`step_sim.packing.env.PackingEnv`; it reads the env's ``_state
 
 from __future__ import annotations
 
-import numpy as np
-
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
+from step_sim.packing.preference import check_preference
 from step_sim.packing.records import RECORD_SCHEMA
 
 
@@ -104,7 +103,7 @@ class EpisodeEdits:
             "buffer_size": self.k,
             "seed": self.seed_value,
             "policy": str(policy),
-            "preference": [float(p) for p in np.asarray(preference, dtype=float).ravel()],
+            "preference": [float(p) for p in check_preference(preference)],
             "cost_model": self.cost_model.describe(),
             "items": [it.to_json() for it in st.items],
             "placements": [p.to_json() for p in st.placements],

@@ -16,11 +16,11 @@ the buffer without being placed as planned, each ``{"item", "after", "block", "t
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 from step_sim.errors import InvalidActionError, RecordError
+from step_sim.files import first_nonfinite, read_json, write_json
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import AssignedCost
 from step_sim.packing.faces import FACES, placed_size
@@ -67,10 +67,17 @@ def _check_item(j: int, it) -> Item:
     return Item(int(it["id"]), tuple(dims), dict(surf))
 
 
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
 def validate_record(rec: dict) -> None:
     """Raise RecordError if ``rec`` is not a consistent ``step-sim.episode/1`` record."""
     if not isinstance(rec, dict):
         _fail(None, f"expected a JSON object, got {type(rec).__name__}")
+    bad = first_nonfinite(rec, "record")
+    if bad:
+        _fail(None, f"{bad}: NaN and infinity are not allowed anywhere")
     if rec.get("schema") != RECORD_SCHEMA:
         _fail(None, f"schema must be {RECORD_SCHEMA!r}, got {rec.get('schema')!r}")
     for key, typ in _KEYS.items():
@@ -127,9 +134,14 @@ def validate_record(rec: dict) -> None:
         } <= set(p):
             _fail(i, "needs 'item', 'face', 'rotated', 'position', 'size', 'time_cost'")
         iid, face = p["item"], p["face"]
+        if not isinstance(p["rotated"], bool):
+            _fail(i, f"rotated {p['rotated']!r} must be true or false")
+        pos = p["position"]
+        if not isinstance(pos, list) or len(pos) != 3 or not all(_is_int(c) for c in pos):
+            _fail(i, f"position {pos!r} must be three integers [x, y, z]")
         if face not in FACES:
             _fail(i, f"unknown face {face!r}; allowed: {', '.join(FACES)}")
-        if not isinstance(iid, int) or not 0 <= iid < len(items):
+        if not _is_int(iid) or not 0 <= iid < len(items):
             _fail(i, f"item {iid!r} is not in 'items'")
         if iid in placed:
             _fail(i, f"item {iid} is placed twice")
@@ -137,7 +149,7 @@ def validate_record(rec: dict) -> None:
         window = [it.id for it in items if it.id not in placed][:k]
         if iid not in window:
             _fail(i, f"item {iid} was not in the buffer window {window}")
-        want = placed_size(items[iid].dims, face, bool(p["rotated"]))
+        want = placed_size(items[iid].dims, face, p["rotated"])
         if list(want) != list(p["size"]):
             _fail(
                 i,
@@ -177,7 +189,7 @@ def _apply_removed(r: dict, items: list[Item], consumed: set[int], k: int, bin_)
     """Check one ``removed`` entry against the replay so far and apply its obstacle."""
     where = f"removed[{r['_j']}]"
     iid = r["item"]
-    if not isinstance(iid, int) or not 0 <= iid < len(items):
+    if not _is_int(iid) or not 0 <= iid < len(items):
         _fail(None, f"{where} item {iid!r} is not in 'items'")
     if iid in consumed:
         _fail(None, f"{where} item {iid} is placed or removed twice")
@@ -201,12 +213,7 @@ def _apply_removed(r: dict, items: list[Item], consumed: set[int], k: int, bin_)
 def load_records(path: str | Path) -> list[dict]:
     """Records from a JSON file holding one record or ``{"episodes": [...]}``."""
     p = Path(path)
-    try:
-        data = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise RecordError(f"record file {str(p)!r} does not exist") from None
-    except json.JSONDecodeError as exc:
-        raise RecordError(f"record file {str(p)!r} is not valid JSON: {exc}") from None
+    data = read_json(p, "record file")
     if isinstance(data, dict) and "episodes" in data:
         eps = data["episodes"]
         if not isinstance(eps, list):
@@ -218,8 +225,6 @@ def load_records(path: str | Path) -> list[dict]:
 
 
 def write_record(path: str | Path, rec: dict | list[dict]) -> None:
-    """Write one record, or several as ``{"episodes": [...]}``."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
+    """Atomically write one record, or several as ``{"episodes": [...]}`` (strict JSON)."""
     data = {"episodes": rec} if isinstance(rec, list) else rec
-    p.write_text(json.dumps(data, indent=1) + "\n")
+    write_json(path, data, indent=1)

@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from step_sim.errors import ConfigError
+from step_sim.packing.preference import parse_preference
+
+__all__ = ["PreferenceSampler", "parse_preference", "preference_set"]
 
 
 def preference_set(n: int = 50) -> np.ndarray:
@@ -17,17 +20,6 @@ def preference_set(n: int = 50) -> np.ndarray:
         raise ConfigError(f"need at least 2 preferences, got {n}")
     w = np.linspace(0.0, 1.0, n)
     return np.stack([w, 1.0 - w], axis=1).astype(np.float32)
-
-
-def parse_preference(text: str) -> np.ndarray:
-    """'a,b' -> array([a, b]); both >= 0 and summing to 1 (within 1e-6)."""
-    try:
-        parts = [float(p) for p in text.split(",")]
-    except ValueError as exc:
-        raise ConfigError(f"preference {text!r} is not 'a,b' with numbers") from exc
-    if len(parts) != 2 or min(parts) < 0 or abs(sum(parts) - 1.0) > 1e-6:
-        raise ConfigError(f"preference {text!r} must be two non-negative weights summing to 1")
-    return np.asarray(parts, np.float32)
 
 
 class PreferenceSampler:

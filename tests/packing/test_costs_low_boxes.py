@@ -66,6 +66,6 @@ def test_old_tables_load_and_bad_blocks_are_refused():
         TableCost(bad)
     bad = _low(_table())
     bad["low_box_faces"]["faces"]["left"]["0"]["mean"] = -1.0
-    with pytest.raises(RecordError, match="non-negative"):
+    with pytest.raises(RecordError, match="must be >= 0"):
         TableCost(bad)
     assert np.isfinite(TableCost(_low(_table())).scale)
