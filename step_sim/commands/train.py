@@ -1,9 +1,19 @@
-"""`step-sim train --config NAME [--set key=value ...] --out DIR [--resume DIR]`."""
+"""`step-sim train --config NAME [--set key=value ...] --out DIR [--resume DIR | --overwrite]`.
+
+A run folder holds one run. ``--out`` into a folder that already holds files is refused
+unless ``--resume`` continues the run there, or ``--overwrite`` starts over after moving
+the old run aside to ``DIR.old-N`` (nothing is deleted). The config (named config, then
+``--set`` overrides) is range-checked and the cost model and output folder are checked
+before any worker starts.
+"""
 
 from __future__ import annotations
 
 import argparse
-import json
+import math
+from pathlib import Path
+
+from step_sim.errors import ConfigError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -11,8 +21,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--config", default="step-cpu", help="named config (step_sim.rl.configs)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config field (model.<field> for the network)")  # fmt: skip
-    p.add_argument("--out", required=True, help="run directory (log.csv, last.pt, policy.pt)")
-    p.add_argument("--resume", default=None, help="continue the run in this directory")
+    p.add_argument("--out", required=True, type=Path,
+                   help="run directory (log.csv, last.pt, policy.pt)")  # fmt: skip
+    p.add_argument("--resume", default=None, type=Path, help="continue the run in this directory")
+    p.add_argument("--overwrite", action="store_true",
+                   help="start over in a non-empty --out (the old run is moved to OUT.old-N)")  # fmt: skip
     p.add_argument("--restart-episodes", action="store_true",
                    help="on --resume, start fresh episodes instead of restoring the envs")  # fmt: skip
     p.add_argument("--updates", type=int, default=None, help="stop after this many updates")
@@ -20,20 +33,58 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def prepare_out(out: Path, resume: Path | None, overwrite: bool) -> Path | None:
+    """Check ``--out`` before work starts; returns where an old run was moved (or None)."""
+    from step_sim.files import check_writable_dir
+
+    if resume is not None and overwrite:
+        raise ConfigError("--resume and --overwrite exclude each other: continue or start over")
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {str(out)!r} is a file; expected a run folder")
+    busy = out.is_dir() and any(out.iterdir())
+    same = resume is not None and out.resolve() == resume.resolve()
+    if busy and not same and not overwrite:
+        raise ConfigError(
+            f"--out {str(out)!r} already holds a run; pass --resume {out} to continue it "
+            "or --overwrite to start over (the old run is moved aside)"
+        )
+    check_writable_dir(out.parent if not out.exists() else out, "--out")
+    if busy and overwrite:
+        n = 1
+        while out.with_name(f"{out.name}.old-{n}").exists():
+            n += 1
+        moved = out.rename(out.with_name(f"{out.name}.old-{n}"))
+        return moved
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
-    from step_sim.rl.configs import apply_overrides, config_to_dict, get_config
+    from step_sim.files import write_json
+    from step_sim.packing import make_cost_model
+    from step_sim.rl.configs import apply_overrides, check_config, config_to_dict, get_config
     from step_sim.rl.train import Trainer, resume_config
 
+    if args.updates is not None and args.updates < 1:
+        raise ConfigError(f"--updates {args.updates} must be >= 1")
     cfg = resume_config(args.resume) if args.resume else get_config(args.config)
     apply_overrides(cfg, args.set)
+    check_config(cfg)
+    make_cost_model(cfg.cost_model)  # a missing or bad table fails here, not in a worker
+    moved = prepare_out(args.out, args.resume, args.overwrite)
+    if moved is not None:
+        print(f"moved the old run in {args.out} to {moved}")
     trainer = Trainer(cfg, args.out, resume=args.resume, restart_episodes=args.restart_episodes)
-    (trainer.out / "config.json").write_text(json.dumps(config_to_dict(cfg), indent=2) + "\n")
     try:
+        write_json(trainer.out / "config.json", config_to_dict(cfg))
         rows = trainer.run(progress=not args.no_progress, stop_after=args.updates)
     finally:
         trainer.close()
     if rows:
         last = rows[-1]
-        print(json.dumps({k: last[k] for k in ("update", "phase", "env_steps", "util_mean",
-                                               "time_mean", "wall_s")}))  # fmt: skip
+        keys = ("update", "phase", "env_steps", "util_mean", "time_mean", "wall_s")
+        summary = {k: None if isinstance(last[k], float) and math.isnan(last[k]) else last[k]
+                   for k in keys}  # fmt: skip
+        import json
+
+        print(json.dumps(summary, allow_nan=False))
     return 0

@@ -20,8 +20,8 @@ Beyond the shared API contract (docs/design.md), deliberately:
 
 from __future__ import annotations
 
-import gymnasium
 
+from step_sim import ENV_ID  # registered with gymnasium by the package import
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import AssignedCost, CostModel, TableCost, make_cost_model
 from step_sim.packing.env import EnvConfig, PackingEnv, Placement
@@ -34,14 +34,6 @@ from step_sim.packing.placement import (
     make_placement,
 )
 from step_sim.packing.records import RECORD_SCHEMA, load_records, validate_record, write_record
-
-ENV_ID = "step_sim/Packing-v0"
-if ENV_ID not in gymnasium.registry:
-    # the passive checker would warn on every make() that the (vector) reward is not a
-    # float, as for any mo-gymnasium env; tests run gymnasium's full check_env instead
-    gymnasium.register(
-        ENV_ID, entry_point="step_sim.packing.env:PackingEnv", disable_env_checker=True
-    )
 
 __all__ = [
     "ENV_ID",

@@ -37,6 +37,7 @@ import math
 from pathlib import Path
 from typing import Protocol
 
+from step_sim.checks import number
 from step_sim.errors import ConfigError, RecordError, unknown_name
 from step_sim.files import read_json
 from step_sim.packing.faces import FACES
@@ -140,12 +141,7 @@ class TableCost:
 
 def _number(value, field: str, positive: bool = False) -> float:
     """A finite number >= 0 (> 0 with ``positive``) for table field ``field``."""
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise RecordError(f"cost table {field} {value!r} must be a finite number")
-    if value < 0 or (positive and value == 0):
-        bound = "> 0" if positive else ">= 0"
-        raise RecordError(f"cost table {field} {value!r} must be {bound}")
-    return float(value)
+    return number(value, f"cost table {field}", lo=0.0, lo_open=positive, error=RecordError)
 
 
 CELL_FIELDS = {"std": False, "retries": False, "speed_level": False, "n": False}

@@ -26,13 +26,17 @@ def check_preference(w, what: str = "preference") -> np.ndarray:
     except (TypeError, ValueError):
         raise ConfigError(f"{what} {w!r} must be two numbers [w_space, w_time]") from None
     if len(values) != 2:
-        raise ConfigError(f"{what} {values} must have 2 weights [w_space, w_time], got {len(values)}")
+        raise ConfigError(
+            f"{what} {values} must have 2 weights [w_space, w_time], got {len(values)}"
+        )
     if not all(math.isfinite(v) for v in values):
         raise ConfigError(f"{what} {values} must be finite (no NaN or infinity)")
     if min(values) < 0:
         raise ConfigError(f"{what} {values}: weights must be >= 0")
     if abs(sum(values) - 1.0) > SUM_TOL:
-        raise ConfigError(f"{what} {values} must sum to 1 (sums to {sum(values):g}), e.g. 0.95,0.05")
+        raise ConfigError(
+            f"{what} {values} must sum to 1 (sums to {sum(values):g}), e.g. 0.95,0.05"
+        )
     return np.asarray(values, np.float64)
 
 
@@ -41,5 +45,7 @@ def parse_preference(text: str) -> np.ndarray:
     try:
         parts = [float(p) for p in str(text).split(",")]
     except ValueError:
-        raise ConfigError(f"preference {text!r} must be two numbers 'a,b', e.g. 0.95,0.05") from None
+        raise ConfigError(
+            f"preference {text!r} must be two numbers 'a,b', e.g. 0.95,0.05"
+        ) from None
     return check_preference(parts, f"preference {text!r}")

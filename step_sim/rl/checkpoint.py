@@ -1,20 +1,25 @@
 """Atomic, self-describing checkpoints (model, optimizer, RNG states, counters, config).
 
-Written to ``<path>.tmp`` then renamed, so a run killed mid-write leaves the previous
-checkpoint intact. Loading checks the format tag and the model config, and turns any
-unreadable file into a :class:`CheckpointError` that names the path.
+Written through :mod:`step_sim.files` (temp file, fsync, rename), so a run killed
+mid-write leaves the previous checkpoint intact. A checkpoint holds only tensors, numbers,
+strings, lists, tuples and dicts, and loads with ``torch.load(weights_only=True)``: a file
+carrying any other pickled object (a crafted ``__reduce__``, a class to import) is refused
+with one line and nothing in it runs. Loading checks the format tag, the config's types
+and the model config, and turns any unreadable file into a :class:`CheckpointError` that
+names the path.
 """
 
 from __future__ import annotations
 
 import io
-import os
+import pickle
 from pathlib import Path
 from typing import Any
 
 import torch
 
 from step_sim.errors import CheckpointError
+from step_sim.files import write_bytes
 from step_sim.rl.configs import ModelConfig, config_from_dict
 from step_sim.rl.networks import StepNet
 
@@ -23,17 +28,9 @@ FORMAT = "step-sim.checkpoint/1"
 
 def save_checkpoint(path: str | Path, payload: dict[str, Any]) -> Path:
     """Atomically write ``payload`` (must hold 'model' state and 'config' dict)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     buf = io.BytesIO()
     torch.save({"format": FORMAT, **payload}, buf)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        f.write(buf.getvalue())
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-    return path
+    return write_bytes(path, buf.getvalue())
 
 
 def load_checkpoint(path: str | Path) -> dict[str, Any]:
@@ -43,18 +40,47 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     if not path.exists():
         raise CheckpointError(f"checkpoint {str(path)!r} does not exist")
     try:
-        data = torch.load(path, map_location="cpu", weights_only=False)
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as exc:
+        why = _first_line(exc)
+        if "global" in why.lower():  # a class or function to import: refused, nothing ran
+            raise CheckpointError(
+                f"checkpoint {str(path)!r} holds objects other than tensors and plain data "
+                f"and was not loaded ({why})"
+            ) from None
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} is corrupt or not a torch file: {why}"
+        ) from None
     except Exception as exc:
         raise CheckpointError(
-            f"checkpoint {str(path)!r} is corrupt or not a torch file: {exc}"
-        ) from exc
+            f"checkpoint {str(path)!r} is corrupt or not a torch file: {_first_line(exc)}"
+        ) from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         got = data.get("format") if isinstance(data, dict) else type(data).__name__
         raise CheckpointError(f"checkpoint {str(path)!r} has format {got!r}; expected {FORMAT!r}")
     for key in ("model", "config"):
         if key not in data:
             raise CheckpointError(f"checkpoint {str(path)!r} lacks {key!r}")
+    config = data["config"]
+    if not isinstance(config, dict) or not isinstance(config.get("model", {}), dict):
+        raise CheckpointError(
+            f"checkpoint {str(path)!r}: 'config' must be a dict with a dict 'model', "
+            f"got {type(config).__name__}"
+        )
+    if not isinstance(data["model"], dict):
+        raise CheckpointError(f"checkpoint {str(path)!r}: 'model' must be a state dict")
     return data
+
+
+def _first_line(exc: Exception) -> str:
+    """The informative line of torch's multi-paragraph load errors."""
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    for i, ln in enumerate(lines):
+        if "Unsupported global" in ln:
+            return ln.split(" was not an allowed global")[0]
+        if ln.endswith("WeightsUnpickler error:") and i + 1 < len(lines):
+            return lines[i + 1]
+    return lines[0] if lines else type(exc).__name__
 
 
 def load_network(path: str | Path) -> tuple[StepNet, dict[str, Any]]:
@@ -64,10 +90,10 @@ def load_network(path: str | Path) -> tuple[StepNet, dict[str, Any]]:
         cfg = config_from_dict(data["config"])
         net = StepNet(cfg.model)
         net.load_state_dict(data["model"])
-    except (TypeError, KeyError, RuntimeError) as exc:
+    except (TypeError, KeyError, RuntimeError, ValueError, AttributeError) as exc:
         raise CheckpointError(
-            f"checkpoint {str(path)!r} does not match the network: {exc}"
-        ) from exc
+            f"checkpoint {str(path)!r} does not match the network: {_first_line(exc)}"
+        ) from None
     net.eval()
     return net, data
 
@@ -76,7 +102,7 @@ def check_model_config(data: dict, model: ModelConfig, path: str | Path) -> None
     saved = data["config"].get("model")
     try:  # fields added later take their defaults in older checkpoints
         saved = vars(ModelConfig(**saved))
-    except TypeError:
+    except (TypeError, ValueError):
         pass
     if saved != vars(model):
         raise CheckpointError(

@@ -16,6 +16,7 @@ states, preferences and every RNG are part of the checkpoint.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import time
 from collections import deque
 from pathlib import Path
@@ -23,14 +24,14 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from step_sim.errors import CheckpointError
+from step_sim.errors import CheckpointError, ConfigError
 from step_sim.rl.checkpoint import (
     check_model_config,
     load_checkpoint,
     load_network,
     save_checkpoint,
 )
-from step_sim.rl.configs import TrainConfig, config_from_dict, config_to_dict
+from step_sim.rl.configs import TrainConfig, check_config, config_from_dict, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
 from step_sim.rl.gae import vector_gae
 from step_sim.rl.moppo import Batch, bc_update, ppo_update
@@ -66,6 +67,7 @@ class Trainer:
         pickled envs (needed when the packing code changed; the resumed run is then no
         longer bit-identical to an uninterrupted one)."""
         self.restart_episodes = restart_episodes
+        check_config(cfg)
         self.out = Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
         data = None
@@ -128,8 +130,8 @@ class Trainer:
                 "gen": self.gen.get_state(),
             },
             "envs": self.vec.get_state(),
-            "prefs": self.prefs,
-            "ends": list(self.ends),
+            "prefs": torch.from_numpy(np.asarray(self.prefs, np.float32)),
+            "ends": [dataclasses.asdict(e) for e in self.ends],
         }
 
     def _restore(self, data: dict, path) -> None:
@@ -149,14 +151,13 @@ class Trainer:
             if self.restart_episodes:
                 self.obs = self.vec.reset(self._seeds(self.cfg.num_envs))
             else:
-                self.vec.set_state(data["envs"])
-                self.prefs = data["prefs"]
-            self.ends = deque(data["ends"], maxlen=100)
-        except (KeyError, ValueError, RuntimeError) as exc:
+                self.obs = self.vec.set_state(data["envs"])
+                self.prefs = torch.as_tensor(data["prefs"]).numpy().astype(np.float32)
+            self.ends = deque((_episode_end(e) for e in data["ends"]), maxlen=100)
+        except (KeyError, ValueError, RuntimeError, TypeError, AttributeError) as exc:
             raise CheckpointError(
-                f"checkpoint {str(path)!r} does not match this run: {exc}"
+                f"checkpoint {str(path)!r} does not match this run: {exc!r}"
             ) from exc
-        self.obs = self._current_obs()
         self._truncate_log()
 
     def _init_weights(self, path: Path) -> None:
@@ -169,11 +170,6 @@ class Trainer:
             state = widen_face_features(state, ours.face_features)
         check_model_config(init, ours, path)
         self.net.load_state_dict(state)
-
-    def _current_obs(self) -> list[dict]:
-        import pickle
-
-        return [o for blob in self.vec.get_state() for o in pickle.loads(blob)[1]]
 
     def _truncate_log(self) -> None:
         path = self.out / "log.csv"
@@ -351,6 +347,18 @@ class Trainer:
         self.vec.close()
 
 
+def _episode_end(data: dict):
+    from step_sim.rl.vec_env import EpisodeEnd
+
+    end = EpisodeEnd(**data)
+    if end.preference is not None:
+        end.preference = tuple(end.preference)
+    return end
+
+
 def resume_config(resume: str | Path) -> TrainConfig:
     """The config stored in a run directory's checkpoint."""
-    return config_from_dict(load_checkpoint(Path(resume))["config"])
+    try:
+        return config_from_dict(load_checkpoint(Path(resume))["config"])
+    except ConfigError as exc:
+        raise CheckpointError(f"checkpoint {str(resume)!r} has a bad config: {exc}") from None

@@ -3,13 +3,20 @@
 The training process keeps the network; workers hold ``num_envs / workers`` envs each
 and only run numpy (the env and the lookahead teacher). ``workers=0`` steps the envs
 in-process (tests, debugging). Episode seeds come from the caller, so a run is
-reproducible and resumable: :meth:`get_state` / :meth:`set_state` pickle the envs.
+reproducible and resumable: :meth:`get_state` is each env's episode seed and the actions
+taken since (plain integers, no pickle: a checkpoint holds no code), and
+:meth:`set_state` rebuilds the envs by replaying them (the env is deterministic given its
+seed and actions).
+
+Workers die with their parent: on Linux the kernel sends them SIGKILL when the training
+process exits for any reason (``kill -9`` included, :func:`step_sim.workers.die_with_parent`),
+and they ignore Ctrl-C, which the parent handles by closing them.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
-import pickle
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,17 +45,24 @@ class _EnvGroup:
         self.obs: list[dict] = [None] * n
         self.time = [0.0] * n
         self.num = [0] * n
+        self.seeds = [0] * n
+        self.actions: list[list[int]] = [[] for _ in range(n)]
+
+    def _reset_one(self, i: int, seed: int) -> None:
+        self.obs[i], _ = self.envs[i].reset(seed=int(seed))
+        self.time[i], self.num[i] = 0.0, 0
+        self.seeds[i], self.actions[i] = int(seed), []
 
     def reset(self, seeds):
         for i, seed in enumerate(seeds):
-            self.obs[i], _ = self.envs[i].reset(seed=int(seed))
-            self.time[i], self.num[i] = 0.0, 0
+            self._reset_one(i, seed)
         return list(self.obs)
 
     def step(self, actions, reset_seeds):
         rewards, dones, ends = [], [], []
         for i, (a, seed) in enumerate(zip(actions, reset_seeds, strict=True)):
             obs, r, term, trunc, info = self.envs[i].step(int(a))
+            self.actions[i].append(int(a))
             self.time[i] += float(info["time_cost"])
             self.num[i] += 1
             rewards.append(np.asarray(r, np.float32))
@@ -56,9 +70,9 @@ class _EnvGroup:
             dones.append(done)
             if done:
                 ends.append((i, float(info["utilization"]), self.time[i], self.num[i]))
-                obs, _ = self.envs[i].reset(seed=int(seed))
-                self.time[i], self.num[i] = 0.0, 0
-            self.obs[i] = obs
+                self._reset_one(i, seed)
+            else:
+                self.obs[i] = obs
         return list(self.obs), np.stack(rewards), np.asarray(dones), ends
 
     def teacher(self, prefs, horizon, waste_weight, see_next=True, contact_weight=0.0):
@@ -77,16 +91,39 @@ class _EnvGroup:
             for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
         ]
 
-    def get_state(self):
-        return pickle.dumps((self.envs, self.obs, self.time, self.num))
+    def get_state(self) -> dict:
+        """Plain data: per env its episode seed, the actions since, and the episode's
+        running time and step count."""
+        return {
+            "seeds": list(self.seeds),
+            "actions": [list(a) for a in self.actions],
+            "time": list(self.time),
+            "num": list(self.num),
+        }
 
-    def set_state(self, blob):
-        self.envs, self.obs, self.time, self.num = pickle.loads(blob)
+    def set_state(self, state: dict) -> list[dict]:
+        """Rebuild the envs from :meth:`get_state` by replay; returns the observations."""
+        seeds, actions = state["seeds"], state["actions"]
+        if len(seeds) != len(self.envs) or len(actions) != len(self.envs):
+            raise ValueError(f"state holds {len(seeds)} envs, this group {len(self.envs)}")
+        for i, (seed, acts) in enumerate(zip(seeds, actions, strict=True)):
+            self._reset_one(i, int(seed))
+            for a in acts:
+                self.obs[i], *_ = self.envs[i].step(int(a))
+            self.actions[i] = [int(a) for a in acts]
+        self.time = [float(t) for t in state["time"]]
+        self.num = [int(n) for n in state["num"]]
+        return list(self.obs)
 
 
-def _worker(conn, env_kwargs, n):
+def _worker(conn, env_kwargs, n, parent_pid, inherited=()):
     import torch
 
+    from step_sim.workers import die_with_parent
+
+    die_with_parent(parent_pid)
+    for c in inherited:  # the parent's ends of earlier workers' pipes, copied by fork
+        c.close()
     torch.set_num_threads(1)
     group = _EnvGroup(env_kwargs, n)
     while True:
@@ -120,8 +157,13 @@ class VecEnv:
         self.conns, self.procs = [], []
         for s in self.slices:
             parent, child = ctx.Pipe()
-            p = ctx.Process(target=_worker, args=(child, env_kwargs, s.stop - s.start), daemon=True)
+            p = ctx.Process(
+                target=_worker,
+                args=(child, env_kwargs, s.stop - s.start, os.getpid(), (*self.conns, parent)),
+                daemon=True,
+            )
             p.start()
+            child.close()  # the worker holds it; the parent's copy would keep it open
             self.conns.append(parent)
             self.procs.append(p)
 
@@ -175,13 +217,17 @@ class VecEnv:
         )
         return np.asarray([a for part in parts for a in part], np.int64)
 
-    def get_state(self) -> list[bytes]:
+    def get_state(self) -> list[dict]:
+        """One plain-data state per worker group (see :meth:`_EnvGroup.get_state`)."""
         return self._call_each("get_state", [()] * max(1, len(self.conns)))
 
-    def set_state(self, blobs: list[bytes]) -> None:
-        if len(blobs) != max(1, len(self.conns)):
-            raise ValueError(f"state has {len(blobs)} worker groups, this VecEnv {len(self.conns)}")
-        self._call_each("set_state", [(b,) for b in blobs])
+    def set_state(self, states: list[dict]) -> list[dict]:
+        """Restore :meth:`get_state`'s states by replay; returns all observations."""
+        if len(states) != max(1, len(self.conns)):
+            raise ValueError(
+                f"state has {len(states)} worker groups, this VecEnv {len(self.conns)}"
+            )
+        return [o for part in self._call_each("set_state", [(s,) for s in states]) for o in part]
 
     def close(self) -> None:
         for conn in self.conns:

@@ -166,7 +166,7 @@ def test_face_feature_run_starts_from_a_plain_checkpoint(tmp_path):
     )
     cfg.model.face_features = 2
     b = Trainer(cfg, tmp_path / "b")
-    obs = b._current_obs()
+    obs = b.obs
     assert all("face_features" in o for o in obs)
     batch = obs_to_tensors(stack_obs(obs), np.full((len(obs), 2), 0.5))
     with torch.no_grad():
