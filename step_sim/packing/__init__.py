@@ -20,7 +20,6 @@ Beyond the shared API contract (docs/design.md), deliberately:
 
 from __future__ import annotations
 
-
 from step_sim import ENV_ID  # registered with gymnasium by the package import
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import AssignedCost, CostModel, TableCost, make_cost_model
