@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from step_sim.files import write_text
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 CHECKPOINTS = ROOT / "assets" / "checkpoints"
@@ -109,6 +111,6 @@ def markdown_table(header: list[str], rows: list[list[str]]) -> str:
 def write(out: Path, name: str, text: str) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / name
-    path.write_text(text)
+    write_text(path, text)
     print(text)
     return path

@@ -15,6 +15,8 @@ from pathlib import Path
 
 from common import RESULTS, parser, run_step, summary
 
+from step_sim.files import atomic_writer
+
 
 def main() -> None:
     p = parser(__doc__, episodes=20)
@@ -45,7 +47,7 @@ def main() -> None:
     out = Path(args.out) / "logs" if args.out == RESULTS else Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{args.name or args.run.name}_eval.csv"
-    with path.open("w", newline="") as f:
+    with atomic_writer(path, newline="") as f:
         writer = csv.DictWriter(f, list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)

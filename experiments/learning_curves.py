@@ -7,6 +7,8 @@ import csv
 
 from common import RESULTS, markdown_table, parser, write
 
+from step_sim.files import save_figure
+
 
 def _f(x: str) -> float:
     try:
@@ -63,7 +65,7 @@ def main() -> None:
         axes[3].legend(fontsize=7)
     fig.tight_layout()
     args.out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out / "learning_curves.png", dpi=120)
+    save_figure(fig, args.out / "learning_curves.png", dpi=120)
     text = (
         "# Learning curves\n\nTraining-episode statistics are rolling over the last 100 finished\n"
         "episodes with w_space >= 0.8 (behaviour policy: sampled actions, DAgger mix in BC).\n"

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from common import CHECKPOINTS, markdown_table, parser, write
 
+from step_sim.files import save_figure
+
 # paper, buffer-generalization table, w = (0.95, 0.05): (util %, time)
 PAPER = {1: (81.76, 53.84), 3: (87.45, 54.89), 5: (89.72, 53.89)}
 
@@ -56,7 +58,7 @@ def main() -> None:
     ax.legend(fontsize=8)
     fig.tight_layout()
     args.out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out / "pareto_fronts.png", dpi=130)
+    save_figure(fig, args.out / "pareto_fronts.png", dpi=130)
     text = (
         f"# Pareto fronts ({args.points} preferences, {args.episodes} episodes each, seed {args.seed})\n\n"
         "Hypervolume: reference point util 0.70 (fraction), time 70; util maximized, time minimized.\n"

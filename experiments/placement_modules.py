@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 from common import CHECKPOINTS, markdown_table, parser, row_values, summary, write
 
+from step_sim.files import write_text
+
 PAPER = {
     "TopFaceSpace-1": ("75.59", "57.87"),
     "ReorientSpace-1": ("84.05", "96.60"),
@@ -92,7 +94,7 @@ def main() -> None:
         ]  # fmt: skip
         print(done["GOPT_var1|joint"], flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    cache.write_text(json.dumps(done, indent=1) + "\n")
+    write_text(cache, json.dumps(done, indent=1) + "\n")
     rows, cols = [], ["Method", "Placement", "Uti", "Var", "Num", "Time", "VarTime", "s/episode"]
     for label, _, _ in ROWS:
         rows += [

@@ -17,6 +17,8 @@ import numpy as np
 from common import CHECKPOINTS, markdown_table, parser, run_policy, summary, write
 from pareto_fronts import PAPER
 
+from step_sim.files import write_text
+
 POLICIES = ("lookahead", "step-search")
 
 
@@ -79,7 +81,7 @@ def main() -> None:
             out = args.out / f"search_{policy}_k{k}"
             res = write_pareto(rows, out, title=f"{policy}-{k}")
             wall = time.time() - t0
-            (out / "hypervolume.json").write_text(json.dumps(
+            write_text(out / "hypervolume.json", json.dumps(
                 {**res, "policy": policy, "buffer": k, "episodes": args.episodes,
                  "seed": args.seed, "wall_s": round(wall, 1), **kwargs}, indent=2) + "\n")  # fmt: skip
 

@@ -15,6 +15,8 @@ from common import (
     write,
 )
 
+from step_sim.files import save_figure
+
 PRINCIPAL = ("top", "front", "left")
 POLICIES = [  # label, checkpoint, fallback, faces, buffer, w
     ("TopFaceSpace", "top_face_space.pt", "top-face-space", ("top",), 1, (1.0, 0.0)),
@@ -57,7 +59,7 @@ def main() -> None:
     a1.legend(fontsize=7)
     fig.tight_layout()
     args.out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out / "variability_step.png", dpi=130)
+    save_figure(fig, args.out / "variability_step.png", dpi=130)
     header = ["Policy"] + [f"{int(100 * s)} % util / time" for s in shares]
     rows = [[lab] + [f"{u:.2f} / {t:.2f}" for u, t in vals] for lab, vals in results.items()]
     srcs = ", ".join(f"{lab}: {'learned' if (CHECKPOINTS / c).exists() else 'heuristic ' + str(f)}"

@@ -27,6 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from step_sim.errors import ConfigError
+from step_sim.files import nan_to_none, write_json, write_text
+from step_sim.workers import die_with_parent
 
 FACES = ("top", "front", "back", "left", "right")
 CATEGORIES = (0, 1, 2)
@@ -148,7 +150,7 @@ def calibrate(trials: int, seed: int, workers: int = 2, levels=DEFAULT_LEVELS, l
     t0 = time.time()
     results = []
     ctx = mp.get_context("fork")
-    with ctx.Pool(workers) as pool:
+    with ctx.Pool(workers, initializer=die_with_parent) as pool:
         for k, res in enumerate(pool.imap(run_trial, plan, chunksize=2), 1):
             results.append(res)
             if k % 10 == 0 or k == len(plan):
@@ -353,7 +355,7 @@ def write_outputs(table: dict, results: list[dict], out: Path) -> tuple[Path, Pa
     out = Path(out)
     write_table(out, table)
     trials_path = out.with_name(out.stem + "_trials.json")
-    trials_path.write_text(json.dumps(results, indent=1, default=str) + "\n")
-    report = out.with_name(out.stem + "_report.md")
-    report.write_text(report_markdown(table, results))
+    dump = nan_to_none(json.loads(json.dumps(results, default=str)))  # NaN: not measured
+    write_json(trials_path, dump, indent=1)
+    report = write_text(out.with_name(out.stem + "_report.md"), report_markdown(table, results))
     return out, trials_path, report

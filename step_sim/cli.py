@@ -49,6 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     except StepSimError as exc:
         print(f"step-sim {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # workers are closed by the commands' own cleanup
+        print(f"step-sim {args.command}: interrupted", file=sys.stderr)
+        return 130
     return int(result or 0)
 
 

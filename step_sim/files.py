@@ -122,6 +122,21 @@ def read_json(path: str | Path, what: str, error: type[Exception] = RecordError)
         raise error(f"{what} {str(p)!r} cannot be read: {exc.strerror}") from None
 
 
+def nan_to_none(data: Any) -> Any:
+    """``data`` with every NaN / infinity replaced by None (JSON null: "not measured").
+
+    For measurement dumps (calibration trials) where a missing value is a fact to keep;
+    records and tables that are validated must instead never hold one.
+    """
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: nan_to_none(v) for k, v in data.items()}
+    if isinstance(data, list | tuple):
+        return [nan_to_none(v) for v in data]
+    return data
+
+
 def check_writable(path: str | Path, what: str = "output", overwrite: bool = True) -> Path:
     """Fail now, in one line, if ``path`` (a file to be written) cannot be written.
 

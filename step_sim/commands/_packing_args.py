@@ -104,6 +104,35 @@ def build(args: argparse.Namespace):
     return env, policy
 
 
+def record_stem(args: argparse.Namespace, env) -> str:
+    """A record file name that tells apart every setting that changes the episodes.
+
+    ``{policy}-k{buffer}-s{seed}``, then, where not at their defaults: the placement
+    module, the cost table (its file stem and the first 8 hex digits of its content's
+    SHA-256, so two tables never share a name), the checkpoint's stem, MCTS simulations,
+    the variable-item share, and the preference.
+    """
+    import hashlib
+    from pathlib import Path
+
+    stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
+    if env.placement.name != "heuristic":
+        stem += f"-{env.placement.name}"
+    if args.cost_model != "assigned":
+        table = Path(cost_model_spec(args.cost_model)[len("table:") :])
+        digest = hashlib.sha256(table.read_bytes()).hexdigest()[:8]
+        stem += f"-cost-{table.stem}-{digest}"
+    if args.checkpoint is not None:
+        stem += f"-ckpt-{Path(args.checkpoint).stem}"
+    if args.simulations is not None:
+        stem += f"-sims{args.simulations}"
+    if args.variable_share is not None:
+        stem += f"-var{args.variable_share:g}"
+    if list(args.preference) != [0.5, 0.5]:  # keep runs at other preferences apart
+        stem += "-w" + "-".join(f"{w:g}" for w in args.preference)
+    return stem
+
+
 def episode_seeds(seed: int, n: int) -> list[tuple[int, np.random.Generator]]:
     """(env seed, policy generator) per episode, children of SeedSequence(seed)."""
     out = []

@@ -30,7 +30,9 @@ def run(args: argparse.Namespace) -> int:
     from step_sim.calibrate import calibrate, rebuild, write_outputs
     from step_sim.control.speed import speed_level
     from step_sim.errors import ConfigError
+    from step_sim.files import check_writable
 
+    check_writable(args.out, "--out")
     if args.from_trials is not None:
         paths = rebuild(args.from_trials, args.out)
         print("rebuilt " + ", ".join(str(p) for p in paths))

@@ -9,8 +9,15 @@ import argparse
 import importlib
 from pathlib import Path
 
-from step_sim.commands._packing_args import add_policy_args, build, episode_seeds, run_episode
+from step_sim.commands._packing_args import (
+    add_policy_args,
+    build,
+    episode_seeds,
+    record_stem,
+    run_episode,
+)
 from step_sim.errors import ConfigError
+from step_sim.files import check_writable, check_writable_dir
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +38,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_writable_dir(args.out, "--out")
+    if args.video is not None:
+        check_writable(args.video, "--video")
     if args.sim:
         try:
             bridge = importlib.import_module("step_sim.bridge")
@@ -50,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     ((env_seed, rng),) = episode_seeds(args.seed, 1)
     rec = run_episode(env, policy, env_seed, rng, args.preference)
     rec["seed_root"] = args.seed
-    stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
+    stem = record_stem(args, env)
     write_record(args.out / f"{stem}.json", rec)
     png = render_record_png(rec, args.out / f"{stem}.png")
     print(

@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
-from step_sim.commands._packing_args import add_policy_args, build, episode_seeds, run_episode
+from step_sim.commands._packing_args import (
+    add_policy_args,
+    build,
+    episode_seeds,
+    record_stem,
+    run_episode,
+)
 from step_sim.errors import ConfigError
+from step_sim.files import check_writable, check_writable_dir, write_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,6 +35,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.episodes < 1:
         raise ConfigError(f"--episodes {args.episodes} must be >= 1")
+    if args.records is not None:
+        check_writable_dir(args.records, "--records")
+    if args.json is not None:
+        check_writable(args.json, "--json")
     env, policy = build(args)
     records = []
     for env_seed, rng in tqdm(
@@ -54,15 +64,9 @@ def run(args: argparse.Namespace) -> int:
     print(TABLE_HEADER)
     print(table_row(name, summary))
     if args.records is not None:
-        stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
-        if env.placement.name != "heuristic":
-            stem += f"-{env.placement.name}"
-        if list(args.preference) != [0.5, 0.5]:  # keep runs at other preferences apart
-            stem += "-w" + "-".join(f"{w:g}" for w in args.preference)
-        path = args.records / f"{stem}.json"
+        path = args.records / f"{record_stem(args, env)}.json"
         write_record(path, records)
         print(f"wrote {len(records)} records to {path}")
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(summary, indent=2) + "\n")
+        write_json(args.json, summary)
     return 0

@@ -31,8 +31,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from step_sim.files import check_writable_dir
     from step_sim.rl.sweep import pareto_sweep
 
+    check_writable_dir(args.out, "--out")
     result = pareto_sweep(
         args.checkpoint, args.buffer, args.episodes, args.out,
         points=args.points, seed=args.seed, cost_model=args.cost_model,

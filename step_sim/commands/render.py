@@ -32,6 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from step_sim import sim
     from step_sim.errors import ConfigError
+    from step_sim.files import check_writable
     from step_sim.sim.render import VideoWriter, camera_id, render_frame
     from step_sim.sim.showcase import SPOTS, pick_and_place
 
@@ -39,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--seconds and --fps must be positive, got {args.seconds}, {args.fps}")
     if args.out.suffix.lower() != ".mp4":
         raise ConfigError(f"--out must end in .mp4, got {args.out}")
+    check_writable(args.out, "--out")
     env = sim.load(args.task, seed=args.seed, n_boxes=args.boxes)
     env.reset()
     task, physics = env.task, env.physics

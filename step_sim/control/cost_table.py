@@ -14,13 +14,13 @@ the table's ``low_box_faces`` block, which the packing ``TableCost`` reads for s
 
 from __future__ import annotations
 
-import json
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
 from step_sim.errors import RecordError
+from step_sim.files import write_json
 
 SCHEMA = "step-sim.costs/1"
 FACE_NAMES = ("top", "front", "back", "left", "right")
@@ -114,7 +114,4 @@ def write_table(path: str | Path, table: dict) -> Path:
     """Write ``table`` as JSON (creating parent folders); returns the path."""
     if table.get("schema") != SCHEMA:
         raise RecordError(f"cost table schema {table.get('schema')!r}; expected {SCHEMA!r}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(table, indent=2, sort_keys=True) + "\n")
-    return path
+    return write_json(path, table, sort_keys=True)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from step_sim.files import save_figure
+
 # face -> colour, so the picture shows the grasp mix at a glance
 FACE_COLORS = {
     "top": "#4C72B0",
@@ -57,8 +59,6 @@ def render_record_png(rec: dict, path: str | Path, title: str | None = None) -> 
         loc="upper left",
         fontsize=8,
     )
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=100, bbox_inches="tight")
+    out = save_figure(fig, path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return out

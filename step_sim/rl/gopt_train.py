@@ -24,6 +24,7 @@ import numpy as np
 import torch
 
 from step_sim.errors import ConfigError, unknown_name
+from step_sim.files import atomic_writer
 from step_sim.packing.bin import BinState
 from step_sim.packing.faces import placed_size
 from step_sim.packing.items import ItemSampler
@@ -296,7 +297,7 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
         opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
         u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems, _faces(cfg))
         net.train()
-        with open(log, "w", newline="") as f:
+        with atomic_writer(log, newline="") as f:
             csv.writer(f).writerow(
                 ["update", "cpu_minutes", "samples", "greedy_util", "train_util", "note"]
             )

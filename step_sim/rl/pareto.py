@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from step_sim.errors import ConfigError
+from step_sim.files import atomic_writer, save_figure
 
 REF_UTIL = 0.70
 REF_TIME = 70.0
@@ -64,7 +65,7 @@ def write_pareto(rows: list[dict], out_dir: str | Path, title: str = "") -> dict
     front = pareto_mask(util, time)
     for r, f in zip(rows, front, strict=True):
         r["pareto"] = int(f)
-    with (out / "pareto.csv").open("w", newline="") as f:
+    with atomic_writer(out / "pareto.csv", newline="") as f:
         writer = csv.DictWriter(f, list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
@@ -83,7 +84,7 @@ def write_pareto(rows: list[dict], out_dir: str | Path, title: str = "") -> dict
     ax.set_title(f"{title} HV={hv:.3f}")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(out / "pareto.png", dpi=120)
+    save_figure(fig, out / "pareto.png", dpi=120)
     plt.close(fig)
     return {
         "hypervolume": hv,

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from step_sim.errors import ConfigError
+from step_sim.files import write_json
 from step_sim.rl.evaluate import evaluate_network
 from step_sim.rl.pareto import sweep_preferences, write_pareto
 
@@ -48,5 +48,5 @@ def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 
     res = write_pareto(rows, out_dir, title=f"STEP-{buffer}")
     res.update({"checkpoint": str(path), "buffer": buffer, "episodes": episodes, "seed": seed,
                 "placement": env_kwargs["placement"], "reference": {"util": 0.70, "time": 70.0}})  # fmt: skip
-    Path(out_dir, "hypervolume.json").write_text(json.dumps(res, indent=2) + "\n")
+    write_json(Path(out_dir, "hypervolume.json"), res)
     return res

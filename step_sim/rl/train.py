@@ -25,6 +25,7 @@ import numpy as np
 import torch
 
 from step_sim.errors import CheckpointError, ConfigError
+from step_sim.files import atomic_writer
 from step_sim.rl.checkpoint import (
     check_model_config,
     load_checkpoint,
@@ -176,8 +177,14 @@ class Trainer:
         if not path.exists():
             return
         rows = list(csv.DictReader(path.open()))
-        keep = [r for r in rows if int(r["update"]) <= self.update]
-        with path.open("w", newline="") as f:
+        # a row torn by a kill mid-append has missing fields: it is dropped with the rows
+        # past the checkpoint, which the resumed run writes again
+        keep = [
+            r
+            for r in rows
+            if None not in r.values() and r["update"].isdigit() and int(r["update"]) <= self.update
+        ]
+        with atomic_writer(path, newline="") as f:
             w = csv.DictWriter(f, LOG_FIELDS)
             w.writeheader()
             w.writerows(keep)

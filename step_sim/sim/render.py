@@ -53,16 +53,22 @@ def render_frame(
 
 
 class VideoWriter:
-    """mp4 (H.264 via imageio-ffmpeg) writer; frames are (H, W, 3) uint8."""
+    """mp4 (H.264 via imageio-ffmpeg) writer; frames are (H, W, 3) uint8.
+
+    ffmpeg writes ``.<name>.part.mp4`` beside ``path``; :meth:`close` renames it onto
+    ``path`` once the file is complete, so a killed run never leaves a torn video there
+    (the same rule as :mod:`step_sim.files`).
+    """
 
     def __init__(self, path: str | Path, fps: float = 20.0) -> None:
         import imageio.v2 as imageio  # lazy: only the render paths need ffmpeg
 
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._part = self.path.with_name(f".{self.path.stem}.part{self.path.suffix}")
         self.frames = 0
         self._writer = imageio.get_writer(
-            str(self.path), fps=fps, codec="libx264", quality=7, macro_block_size=8
+            str(self._part), fps=fps, codec="libx264", quality=7, macro_block_size=8
         )
 
     def add(self, frame: np.ndarray) -> None:
@@ -70,7 +76,11 @@ class VideoWriter:
         self.frames += 1
 
     def close(self) -> None:
+        if self._writer is None:
+            return
         self._writer.close()
+        self._writer = None
+        os.replace(self._part, self.path)
 
     def __enter__(self) -> VideoWriter:
         return self

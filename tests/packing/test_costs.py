@@ -1,4 +1,5 @@
 import json
+import re
 
 import pytest
 
@@ -73,3 +74,57 @@ def test_table_errors(tmp_path):
         make_cost_model(str(tmp_path / "bad.json"))
     with pytest.raises(UnknownNameError, match="unknown cost model 'fancy'"):
         make_cost_model("fancy")
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        ({"size_class": {"edges": [8], "add": [0.0, -0.5]}}, "size_class.add[1] -0.5 must be >= 0"),
+        ({"size_class": {"edges": ["8"], "add": [0.0, 1.0]}}, "size_class.edges[0] '8' must be"),
+        ({"size_class": {"edges": [27, 8], "add": [0, 0, 0]}}, "must increase strictly"),
+        ({"distance": {"origin": [0, 0], "per_cell": -1.0}}, "distance.per_cell -1.0 must be >= 0"),
+        ({"distance": {"origin": ["a", 0], "per_cell": 1.0}}, "distance.origin[0] 'a'"),
+        ({"scale": "abc"}, "scale 'abc' must be a finite number"),
+        ({"scale": 0}, "scale 0 must be > 0"),
+    ],
+)
+def test_table_fields_are_range_checked(extra, message):
+    with pytest.raises(RecordError, match=re.escape(message)):
+        TableCost(_table(**extra))
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("mean", -1.0, "faces.top.0.mean -1.0 must be >= 0"),
+        ("mean", "3.1", "faces.top.0.mean '3.1' must be a finite number"),
+        ("std", -0.1, "faces.top.0.std -0.1 must be >= 0"),
+        ("fail_rate", 1.5, "faces.top.0.fail_rate 1.5 must be in [0, 1]"),
+        ("n", -3, "faces.top.0.n -3 must be >= 0"),
+    ],
+)
+def test_table_cells_are_range_checked(field, value, message):
+    bad = _table()
+    bad["faces"]["top"]["0"][field] = value
+    with pytest.raises(RecordError, match=re.escape(message)):
+        TableCost(bad)
+
+
+def test_unreadable_tables_are_one_line_errors(tmp_path):
+    latin = tmp_path / "latin1.json"
+    latin.write_bytes(json.dumps(_table()).encode()[:-1] + b', "note": "caf\xe9"}')
+    with pytest.raises(RecordError, match="not UTF-8"):
+        make_cost_model(str(latin))
+    folder = tmp_path / "costs.json"
+    folder.mkdir()
+    with pytest.raises(RecordError, match="is a folder"):
+        make_cost_model(str(folder))
+
+
+def test_a_negative_table_cannot_make_a_negative_episode_time(tmp_path):
+    """The probe that found the bug: negative size_class.add gave total_time -3512."""
+    from step_sim.cli import main
+
+    path = tmp_path / "neg.json"
+    path.write_text(json.dumps(_table(size_class={"edges": [1], "add": [0.0, -100.0]})))
+    assert main(["evaluate", "--episodes", "1", "--buffer", "1", "--cost-model", str(path)]) == 2

@@ -64,6 +64,18 @@ CASES = {
     "bad surfaces": (lambda r: r["items"][0]["surfaces"].pop("top"), "surfaces"),
     "item ids": (lambda r: r["items"][1].update(id=7), "stream order"),
     "not a dict": (lambda r: r["placements"].__setitem__(0, 3), "needs 'item'"),
+    "NaN utilization": (lambda r: r.update(utilization=float("nan")), "NaN and infinity"),
+    "NaN total time": (lambda r: r.update(total_time=float("nan")), "NaN and infinity"),
+    "inf deep inside": (
+        lambda r: r["cost_model"].update(scale=float("inf")),
+        r"\['cost_model'\]\['scale'\] is inf",
+    ),
+    "float position": (
+        lambda r: r["placements"][0].update(position=[0.0, 0, 0]),
+        "three integers",
+    ),
+    "string rotated": (lambda r: r["placements"][0].update(rotated="no"), "true or false"),
+    "integer rotated": (lambda r: r["placements"][0].update(rotated=0), "true or false"),
 }
 
 
@@ -135,3 +147,16 @@ def test_extra_keys_allowed(record):
     r["sim"] = {"task": "x"}
     validate_record(r)
     assert np.isclose(r["utilization"], sum(np.prod(p["size"]) for p in r["placements"]) / 1000)
+
+
+def test_load_refuses_nan_in_the_file(tmp_path, record):
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps(record).replace('"utilization": ', '"utilization": NaN, "x": '))
+    with pytest.raises(RecordError, match="NaN is not JSON"):
+        load_records(path)
+
+
+def test_write_refuses_nan(tmp_path, record):
+    with pytest.raises(RecordError, match="not strict JSON"):
+        write_record(tmp_path / "r.json", {**record, "utilization": float("nan")})
+    assert not (tmp_path / "r.json").exists()

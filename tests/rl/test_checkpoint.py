@@ -45,3 +45,67 @@ def test_mismatched_model(tmp_path):
     save_checkpoint(tmp_path / "c.pt", payload)
     with pytest.raises(CheckpointError, match="does not match"):
         load_network(tmp_path / "c.pt")
+
+
+class _Crafted:
+    """A pickle that runs code on load: it would create ``marker``."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        import pathlib
+
+        return (pathlib.Path.touch, (pathlib.Path(self.marker),))
+
+
+def _crafted_checkpoint(tmp_path):
+    marker = tmp_path / "code-ran"
+    _, payload = _payload()
+    path = tmp_path / "evil.pt"
+    torch.save({"format": "step-sim.checkpoint/1", **payload, "x": _Crafted(marker)}, path)
+    return path, marker
+
+
+def test_a_crafted_pickle_is_refused_and_runs_nothing(tmp_path):
+    path, marker = _crafted_checkpoint(tmp_path)
+    with pytest.raises(CheckpointError, match="other than tensors and plain data") as err:
+        load_checkpoint(path)
+    assert "\n" not in str(err.value)
+    assert not marker.exists()
+
+
+def test_the_cli_refuses_a_crafted_checkpoint_before_running_it(tmp_path, capsys):
+    from step_sim.cli import main
+
+    path, marker = _crafted_checkpoint(tmp_path)
+    args = ["episode", "--policy", "step", "--checkpoint", str(path), "--out", str(tmp_path)]
+    assert main(args) == 2
+    assert "not loaded" in capsys.readouterr().err
+    assert not marker.exists()
+
+
+@pytest.mark.parametrize("config", ["step-cpu", ["a"], {"model": "d_model=64"}])
+def test_a_config_of_the_wrong_type_is_a_checkpoint_error(tmp_path, config):
+    _, payload = _payload()
+    path = save_checkpoint(tmp_path / "a.pt", {**payload, "config": config})
+    with pytest.raises(CheckpointError, match="'config' must be a dict"):
+        load_network(path)
+
+
+def test_a_config_out_of_range_is_a_checkpoint_error(tmp_path):
+    cfg, payload = _payload()
+    payload["config"]["lr"] = -1.0
+    path = save_checkpoint(tmp_path / "a.pt", payload)
+    with pytest.raises(CheckpointError, match="config field lr -1.0 must be > 0"):
+        load_network(path)
+
+
+def test_shipped_checkpoints_load_without_pickled_objects():
+    from pathlib import Path
+
+    shipped = sorted(Path("assets/checkpoints").rglob("*.pt"))
+    assert len(shipped) >= 10
+    for path in shipped:
+        data = load_checkpoint(path)  # weights_only=True inside
+        assert isinstance(data["config"], dict)

@@ -8,6 +8,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from step_sim.files import write_text
+
 HERE = Path(__file__).parent
 OUT = HERE.parent / "baselines.md"
 POLICIES = [
@@ -129,7 +131,7 @@ def main() -> None:
             NOTES,
         ]
     )
-    OUT.write_text(text)
+    write_text(OUT, text)
     print(f"wrote {OUT}")
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from step_sim.files import write_text
+
 HERE = Path(__file__).parent
 SHARES = ("0.0", "0.25", "0.5", "0.75", "1.0")
 POLICIES = (
@@ -45,7 +47,7 @@ def main() -> None:
         "another large cube; our heuristic placement also differs from the paper's GOPT.",
     ]
     out = HERE.parent / "variability.md"
-    out.write_text("\n".join(lines) + "\n")
+    write_text(out, "\n".join(lines) + "\n")
     print(f"wrote {out}")
 
 
