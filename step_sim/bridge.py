@@ -184,6 +184,7 @@ def run_physics_episode(args: argparse.Namespace) -> int:
     from step_sim import sim
     from step_sim.commands._packing_args import build, episode_seeds
     from step_sim.control.executor import Executor, PlaceTarget
+    from step_sim.control.outcome import Outcome
     from step_sim.control.physics_cell import task_cell
     from step_sim.packing import write_record
 
@@ -255,15 +256,16 @@ def run_physics_episode(args: argparse.Namespace) -> int:
                     block = obstacle_cells(
                         task.bin, grid_size, p_box, R_box, cell.box_half_extents(box), tilted
                     )
-                    m.status += (
-                        f" (in the bin: obstacle {block[0]}..{block[1]})"
+                    m.note(
+                        f"(in the bin: obstacle {block[0]}..{block[1]})"
                         if block
-                        else " (in the bin, outside the grid)"
+                        else "(in the bin, outside the grid)"
                     )
                 else:
                     # out of the bin (belt, floor, rim): the box leaves the cell
                     task.park_box(physics, box)
-                    m.status += " (outside the bin: removed from the cell)"
+                    m.outcome = Outcome.OUTSIDE
+                    m.note("(outside the bin: removed from the cell)")
                 obs, term = env.withdraw_last(
                     before, block, time_cost=round(float(m.total_s), 4), reason=m.status
                 )

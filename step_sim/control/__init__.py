@@ -7,6 +7,7 @@ Public API (numpy + mink; MuJoCo models come from ``step_sim.sim``)::
     SpeedLevel, SPEED_LADDER, speed_level, slower                   # speed.py
     IKSolver, IKResult                                              # ik.py
     MeasuredAction, GraspMonitor, FailureThresholds                 # measure.py
+    Outcome                                                         # outcome.py
     Executor, ExecutorConfig, PlaceTarget, target_rotation          # executor.py
     PhysicsCell, task_cell                                          # physics_cell.py
     build_table, write_table                                        # cost_table.py
@@ -18,6 +19,7 @@ from step_sim.control.cost_table import build_table, write_table
 from step_sim.control.executor import Executor, ExecutorConfig, PlaceTarget, target_rotation
 from step_sim.control.ik import IKResult, IKSolver
 from step_sim.control.measure import FailureThresholds, GraspMonitor, MeasuredAction
+from step_sim.control.outcome import Outcome
 from step_sim.control.physics_cell import PhysicsCell, task_cell
 from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower, speed_level
 from step_sim.control.trajectory import (
@@ -39,6 +41,7 @@ __all__ = [
     "IKSolver",
     "JointTrajectory",
     "MeasuredAction",
+    "Outcome",
     "PhysicsCell",
     "PlaceTarget",
     "SpeedLevel",

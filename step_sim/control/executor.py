@@ -34,6 +34,7 @@ from step_sim.control.grasp import (
 )
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
 from step_sim.control.motion import Mover
+from step_sim.control.outcome import Outcome
 from step_sim.control.paths import (
     UP,
     PlaceTarget,
@@ -101,6 +102,8 @@ class Executor:
         self.mover = Mover(cell)
         self.plan_failure = ""
         """Why the last pick plan failed: stage (grasp / carry) and the mover's reason."""
+        self.plan_failure_kind: Outcome | None = None
+        """The outcome the last pick plan's failure stands for (None: nothing tried)."""
 
     # ---------------------------------------------------------------- planning
     def _pick_plan(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None):
@@ -139,6 +142,7 @@ class Executor:
             first = self.mover.plan(approach + grasp, q0, box, free_first=True)
             if first is None:
                 self.plan_failure = f"grasp: {self.mover.last_failure}"
+                self.plan_failure_kind = self.mover.last_failure_kind
                 continue
             for radius in self.cfg.reorient_radii:
                 loaded = self._loaded_poses(p_b, R_b, rel, dest, face, radius)
@@ -147,6 +151,7 @@ class Executor:
                     self._radius = radius
                     return first, rest, loaded[1], g_R
                 self.plan_failure = f"carry: {self.mover.last_failure}"
+                self.plan_failure_kind = self.mover.last_failure_kind
                 if face == "top":
                     break
         return None
@@ -209,13 +214,16 @@ class Executor:
                 self._retreat(dest.clear_z)
                 settle_mm, tilt = self._settle(box, dest)
                 out.settle_mm, out.tilt_deg = settle_mm, tilt
+                out.released = True
                 if tilt > self.cfg.tipped_deg:
-                    out.status = f"placed: tipped {tilt:.0f} deg"
+                    out.outcome, out.reason = Outcome.TIPPED, f"tipped {tilt:.0f} deg"
                 elif settle_mm > self.cfg.fallen_mm:
-                    out.status = f"placed: off target by {settle_mm:.0f} mm"
+                    out.outcome = Outcome.OFF_TARGET
+                    out.reason = f"off target by {settle_mm:.0f} mm"
                 return out
             reason = res["reason"]
             self.failures.append(reason)
+            out.attempts.append(res["outcome"])
             out.retries += 1
             if first_fail is None:
                 first_fail = t_attempt
@@ -225,9 +233,9 @@ class Executor:
             level = nxt or level
         out.total_s = cell.time - t_start
         out.retry_s = cell.time - (first_fail or t_start)
-        out.status = f"failed: {reason}"
+        out.outcome, out.reason, out.released = out.attempts[-1], reason, False
         if self.failures[0] != reason:  # e.g. a drop that left the box out of reach
-            out.status += f" (first failure: {self.failures[0]})"
+            out.note(f"(first failure: {self.failures[0]})")
         p, R = cell.box_pose(box)
         out.settle_mm = float(np.linalg.norm(p - dest.pos) * 1000)
         out.tilt_deg = tilt_angle(dest.R, R)
@@ -239,14 +247,16 @@ class Executor:
         staging_s = 0.0
         q0 = cell.arm_q()
         self.plan_failure = ""
+        self.plan_failure_kind = None
         plan = self._pick_plan(box, face, dest, q0)
         if plan is None:
-            why = self.plan_failure
+            why, why_kind = self.plan_failure, self.plan_failure_kind
             t0 = cell.time
             staged = self._stage(box, face, level, dest)
             if staged is not None:
                 if staged.get("fatal") and why:
                     staged["reason"] += f" (direct plan: {why})"
+                    staged["outcome"] = why_kind or staged["outcome"]
                 return staged  # a failure while staging
             staging_s = cell.time - t0
             plan = self._pick_plan(box, face, dest, cell.arm_q())
@@ -254,6 +264,7 @@ class Executor:
                 return {
                     "ok": False,
                     "fatal": True,
+                    "outcome": self.plan_failure_kind or Outcome.NOT_GRASPABLE,
                     "reason": f"face {face} not graspable, even after staging ({self.plan_failure})",
                 }
         first, _, labels, _, dest = plan
@@ -263,7 +274,7 @@ class Executor:
         mv.hold(cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
             cell.set_vacuum(False)
-            return {"ok": False, "reason": "no cup sealed on the face"}
+            return {"ok": False, "outcome": Outcome.NO_SEAL, "reason": "no cup sealed on the face"}
         t_grasp = cell.time
         # re-plan the loaded part with the box-in-tool transform physics actually gives
         p_t, R_t = cell.tool_pose()
@@ -273,7 +284,12 @@ class Executor:
         rest = mv.plan(loaded[0], cell.arm_q(), box)
         if rest is None:
             cell.set_vacuum(False)
-            return {"ok": False, "fatal": True, "reason": "no path from the grasp to the bin"}
+            return {
+                "ok": False,
+                "fatal": True,
+                "outcome": Outcome.NO_PATH,
+                "reason": "no path from the grasp to the bin",
+            }
         monitor = GraspMonitor()
         monitor.start(p_t, R_t, p_b, R_b)
         # carry to above the target, then re-measure the box in the cups and correct the
@@ -292,7 +308,11 @@ class Executor:
         if not res.ok:
             cell.set_vacuum(False)
             mv.hold(0.8)  # the box comes to rest where physics puts it
-            return {"ok": False, "reason": f"{res.reason} at level {level.index}"}
+            return {
+                "ok": False,
+                "outcome": Outcome.SUCTION_LOST,
+                "reason": f"{res.reason} at level {level.index}",
+            }
         cell.set_vacuum(False)
         mv.hold(cfg.release_s)
         t_rel = cell.time
@@ -312,6 +332,7 @@ class Executor:
             return {
                 "ok": False,
                 "fatal": True,
+                "outcome": Outcome.NOT_GRASPABLE,
                 "reason": f"face {face} not graspable here and no staging turn makes it "
                 f"graspable{why}",
             }
@@ -356,13 +377,21 @@ class Executor:
         mv.hold(self.cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
             cell.set_vacuum(False)
-            return {"ok": False, "reason": "no cup sealed while staging"}
+            return {
+                "ok": False,
+                "outcome": Outcome.NO_SEAL,
+                "reason": "no cup sealed while staging",
+            }
         monitor = GraspMonitor()
         monitor.start(*cell.tool_pose(), *cell.box_pose(box))
         res = mv.run(mv.trajectory(cell.arm_q(), rest, labels, level), monitor, box)
         cell.set_vacuum(False)
         mv.hold(self.cfg.release_s if res.ok else 0.8)
-        return {"ok": res.ok, "reason": f"{res.reason} while staging"}
+        return {
+            "ok": res.ok,
+            "outcome": None if res.ok else Outcome.SUCTION_LOST,
+            "reason": f"{res.reason} while staging",
+        }
 
     def _retreat(self, clear_z: float | None = None) -> None:
         """Back off the face and rise; with ``clear_z`` (bin wall top) the cups end

@@ -9,9 +9,14 @@ moves with the tool.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field, fields
 
 import numpy as np
+
+from step_sim.control.outcome import Outcome, legacy_outcome, parse_outcome, status_text
+from step_sim.errors import RecordError
+
+_ROUNDED = ("reorient_s", "transport_s", "retry_s", "total_s", "settle_mm", "tilt_deg")
 
 
 @dataclass
@@ -35,16 +40,57 @@ class MeasuredAction:
     """Box centre displacement from its planned grid pose after settling (mm)."""
     tilt_deg: float = 0.0
     """Angle between the box's settled up-axis and the planned one (deg)."""
-    status: str = "placed"
-    """"placed" or "failed: <reason>"."""
+    outcome: Outcome = Outcome.PLACED
+    """How the action ended (set where it happened; the join may set ``OUTSIDE``)."""
+    reason: str = ""
+    """Free text beside the outcome ("" when placed)."""
+    released: bool | None = None
+    """The executor let go of the box at its target; None = ``outcome.released``."""
+    attempts: list[Outcome] = field(default_factory=list)
+    """Outcome of each failed attempt, in order (retries)."""
+
+    def __post_init__(self) -> None:
+        self.outcome = parse_outcome(self.outcome)
+        self.attempts = [parse_outcome(a) for a in self.attempts]
+        if self.released is None:
+            self.released = self.outcome.released
+
+    @property
+    def status(self) -> str:
+        """Legacy text: "placed", "placed: <reason>" or "failed: <reason>"."""
+        return status_text(self.outcome, self.reason, self.released)
+
+    def note(self, text: str) -> None:
+        """Append ``text`` to the reason (the join adds where the box ended)."""
+        self.reason = f"{self.reason} {text}".strip() if self.reason else text
 
     def to_record(self) -> dict:
         """The JSON-ready dict for ``record["sim"]["actions"]``."""
-        out = asdict(self)
-        for key in ("reorient_s", "transport_s", "retry_s", "total_s", "settle_mm", "tilt_deg"):
-            out[key] = round(float(out[key]), 4)
-        out["retries"] = int(out["retries"])
+        out: dict = {"item": int(self.item)}
+        for key in _ROUNDED:
+            out[key] = round(float(getattr(self, key)), 4)
+        out["retries"] = int(self.retries)
+        out["outcome"] = self.outcome.value
+        out["reason"] = self.reason
+        out["released"] = bool(self.released)
+        out["attempts"] = [a.value for a in self.attempts]
+        out["status"] = self.status
         return out
+
+    @classmethod
+    def from_record(cls, rec: dict) -> MeasuredAction:
+        """Inverse of :meth:`to_record`; a pre-enum record (``status`` only) is read
+        through :func:`~step_sim.control.outcome.legacy_outcome`."""
+        if "item" not in rec:
+            raise RecordError(f"action record without 'item': keys {sorted(rec)}")
+        known = {f.name for f in fields(cls)}
+        kw = {k: v for k, v in rec.items() if k in known}
+        if "outcome" not in rec:
+            status = str(rec.get("status", "placed"))
+            kw["outcome"] = legacy_outcome(status)
+            kw["reason"] = status.split(": ", 1)[1] if ": " in status else ""
+            kw["released"] = status.startswith("placed")
+        return cls(**kw)
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ import numpy as np
 
 from step_sim.control.cell import Cell
 from step_sim.control.measure import GraspMonitor
+from step_sim.control.outcome import Outcome
 from step_sim.control.speed import SPEED_LADDER, SpeedLevel
 from step_sim.control.trajectory import (
     IRB2600_AMAX,
@@ -92,6 +93,8 @@ class Mover:
         out = []
         first = free_first
         self.last_failure = ""
+        self.last_failure_kind: Outcome | None = None
+        """Outcome the last failed plan stands for (IK_FAILED, NO_PATH, COLLISION)."""
         for wp in waypoints:
             vias = []
             for pos, R in wp:
@@ -104,9 +107,11 @@ class Mover:
                 jump = np.abs(res.q - q).max()
                 if not res.converged:
                     self.last_failure = f"IK: {res.pos_err_m * 1000:.0f} mm / {res.rot_err_deg:.0f} deg off at {np.round(pos, 2).tolist()}"
+                    self.last_failure_kind = Outcome.IK_FAILED
                     return None
                 if jump > self.max_joint_jump and not first:
                     self.last_failure = f"branch jump {jump:.2f} rad at {np.round(pos, 2).tolist()}"
+                    self.last_failure_kind = Outcome.NO_PATH
                     return None
                 first = False
                 if self.cell.arm_collides(res.q, box):
@@ -114,6 +119,7 @@ class Mover:
                     self.last_failure = f"arm collision at {np.round(pos, 2).tolist()}" + (
                         f" ({what})" if what else ""
                     )
+                    self.last_failure_kind = Outcome.COLLISION
                     return None
                 q = res.q
                 vias.append(q)

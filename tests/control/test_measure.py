@@ -64,6 +64,10 @@ def test_measured_action_record_keys():
         "total_s",
         "settle_mm",
         "tilt_deg",
+        "outcome",
+        "reason",
+        "released",
+        "attempts",
         "status",
     }
     assert rec["total_s"] == 4.1235
