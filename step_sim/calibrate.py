@@ -131,7 +131,8 @@ def run_trial(trial: dict) -> dict:
         "reorient_s": m.reorient_s,
         "retry_s": m.retry_s,
         "retries": m.retries,
-        "placed": m.status.startswith("placed"),
+        "placed": bool(m.released),
+        "outcome": m.outcome.value,
         "status": m.status,
         "failures": list(ex.failures),
         "wall_s": time.time() - t0,
@@ -271,12 +272,21 @@ def _low_section(table: dict, results: list[dict]) -> list[str]:
                 for r in results
                 if r.get("size_class") == "low" and r["face"] == face and r["category"] == cat
             ]
-            ng = sum(1 for r in sel if "not graspable" in r["status"])
+            ng = sum(1 for r in sel if _outcome(r) == "not_graspable")
             lines.append(
                 f"| {face} | {cat} | {e['mean']:.2f} | {e['placed_rate']:.2f} | {e['n']} | "
                 f"{ng} | {table['faces'][face][str(cat)]['mean']:.2f} |"
             )
     return lines
+
+
+def _outcome(trial: dict):
+    """A trial's typed outcome (trials saved before the enum: read from their status)."""
+    from step_sim.control.outcome import legacy_outcome, parse_outcome
+
+    if "outcome" in trial:
+        return parse_outcome(trial["outcome"])
+    return legacy_outcome(trial["status"])
 
 
 def rebuild(trials_path: Path, out: Path) -> tuple[Path, Path, Path]:

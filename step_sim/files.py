@@ -70,7 +70,9 @@ def write_json(path: str | Path, data: Any, indent: int | None = 2, **kwargs) ->
     try:
         text = json.dumps(data, indent=indent, allow_nan=False, **kwargs)
     except ValueError as exc:
-        raise ConfigError(f"refusing to write {str(path)!r}: {exc} ({_first_nonfinite(data)})") from None
+        raise ConfigError(
+            f"refusing to write {str(path)!r}: {exc} ({_first_nonfinite(data)})"
+        ) from None
     return write_text(path, text + "\n")
 
 
@@ -87,7 +89,13 @@ def _first_nonfinite(data: Any, where: str = "") -> str:
     """The JSON path of the first NaN / infinity in ``data`` (for the error message)."""
     if isinstance(data, float) and not math.isfinite(data):
         return f"{where or 'value'} is {data}"
-    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list | tuple) else ()
+    items = (
+        data.items()
+        if isinstance(data, dict)
+        else enumerate(data)
+        if isinstance(data, list | tuple)
+        else ()
+    )
     for key, value in items:
         found = _first_nonfinite(value, f"{where}[{key!r}]")
         if found:

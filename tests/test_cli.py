@@ -103,14 +103,6 @@ def test_evaluate_mcts_with_simulations(tmp_path, capsys):
     assert s["simulations"] == 3 and s["preference"] == [1.0, 0.0]
 
 
-def test_sim_without_bridge_is_a_clean_error(tmp_path, capsys, monkeypatch):
-    import sys
-
-    monkeypatch.setitem(sys.modules, "step_sim.bridge", None)  # as if not built
-    assert main(["episode", "--sim", "--out", str(tmp_path)]) == 2
-    assert "step_sim.bridge" in capsys.readouterr().err
-
-
 def test_errors_are_clean(tmp_path, capsys):
     assert main(["evaluate", "--policy", "nope", "--episodes", "1"]) == 2
     assert "unknown policy 'nope'" in capsys.readouterr().err

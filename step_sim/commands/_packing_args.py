@@ -6,7 +6,13 @@ import argparse
 
 import numpy as np
 
-from step_sim.errors import ConfigError, unknown_name
+from step_sim.episodes import (  # noqa: F401 - re-exported for the commands
+    LEARNED_PLACEMENTS,
+    PLACEMENT_CHOICES,
+    cost_model_spec,
+    resolve_placement,
+)
+from step_sim.errors import ConfigError
 
 
 def preference(text: str) -> list[float]:
@@ -54,27 +60,6 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="share of variable items (variability study, dims 1..6)",
     )
-
-
-# the learned modules need torch, so they are resolved here and not in step_sim.packing
-LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
-PLACEMENT_CHOICES = ("heuristic", "contact", "heuristic-tool", "contact-tool", *LEARNED_PLACEMENTS)
-
-
-def resolve_placement(name: str):
-    """A registered packing placement name, or a learned module object (lazy torch import)."""
-    if name not in PLACEMENT_CHOICES:
-        raise unknown_name("placement module", name, PLACEMENT_CHOICES)
-    if name in LEARNED_PLACEMENTS:
-        from step_sim.rl.learned_placement import LearnedPlacement
-
-        return LearnedPlacement(key=LEARNED_PLACEMENTS[name])
-    return name
-
-
-def cost_model_spec(arg: str) -> str:
-    """``--cost-model`` as ``make_cost_model`` reads it: any non-``assigned`` value is a table path."""
-    return arg if arg == "assigned" or arg.startswith("table:") else f"table:{arg}"
 
 
 def build(args: argparse.Namespace):

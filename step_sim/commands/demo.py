@@ -4,7 +4,8 @@ Uses the learned ``step`` policy with ``assets/checkpoints/step_k5.pt`` when tha
 exists and loads, else the ``reorient-time`` baseline (and says so). The grid decisions
 use the physics-calibrated cost table ``assets/costs/measured.json`` when shipped. The
 arm executes the first ``--items`` placements in the MuJoCo cell; an mp4 and the
-record + metrics JSON are written to DIR.
+record + metrics JSON are written to DIR. The
+video is captioned per action (``step_sim.bridge.video``).
 """
 
 from __future__ import annotations
@@ -41,23 +42,21 @@ def choose_policy() -> tuple[str, str | None, str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from step_sim.bridge import run_physics_episode
+    from step_sim.commands._physics import play_and_write
+    from step_sim.episodes import EpisodeSpec
 
     policy, checkpoint, note = choose_policy()
     cost = str(TABLE) if TABLE.is_file() else "assigned"
     print(f"demo: {note}; planning costs: {cost}; {args.items} items in {args.task}")
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    ep = argparse.Namespace(
+    spec = EpisodeSpec(
         policy=policy,
-        buffer=None,
         seed=args.seed,
-        out=out,
-        task=args.task,
-        video=None if args.no_video else out / "demo.mp4",
-        preference=[0.5, 0.5],
         checkpoint=checkpoint,
         cost_model=cost,
+        task=args.task,
         max_items=args.items,
+        video=None if args.no_video else out / "demo.mp4",
     )
-    return run_physics_episode(ep)
+    play_and_write(spec, out)
+    return 0

@@ -1,12 +1,12 @@
 """`step-sim episode`: play one episode, write its record JSON and a PNG of the packed bin.
 
-With ``--sim`` the episode runs in the MuJoCo cell through ``step_sim.bridge``.
+With ``--sim`` the episode runs in the MuJoCo cell in closed loop
+(``step_sim.bridge.closed_loop``, from an ``EpisodeSpec``).
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 from pathlib import Path
 
 from step_sim.commands._packing_args import add_policy_args, build, episode_seeds, run_episode
@@ -32,15 +32,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.sim:
-        try:
-            bridge = importlib.import_module("step_sim.bridge")
-        except ModuleNotFoundError as exc:
-            if exc.name != "step_sim.bridge":
-                raise
-            raise ConfigError(
-                "--sim needs step_sim.bridge (the physics bridge), which is not built yet"
-            ) from None
-        return int(bridge.run_physics_episode(args) or 0)
+        from step_sim.commands._physics import physics_spec, play_and_write
+        from step_sim.files import check_writable
+
+        if args.video is not None:
+            check_writable(args.video, "--video")
+        play_and_write(physics_spec(args, video=args.video), args.out)
+        return 0
     if args.task is not None or args.video is not None or args.max_items is not None:
         raise ConfigError("--task, --video and --max-items need --sim")
     from step_sim.packing import write_record

@@ -31,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from step_sim import sim
+    from step_sim.bridge.cell_boxes import stream_specs
     from step_sim.errors import ConfigError
     from step_sim.sim.render import VideoWriter, camera_id, render_frame
     from step_sim.sim.showcase import SPOTS, pick_and_place
@@ -39,7 +40,9 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--seconds and --fps must be positive, got {args.seconds}, {args.fps}")
     if args.out.suffix.lower() != ".mp4":
         raise ConfigError(f"--out must end in .mp4, got {args.out}")
-    env = sim.load(args.task, seed=args.seed, n_boxes=args.boxes)
+    if args.boxes < 1:
+        raise ConfigError(f"--boxes {args.boxes} must be >= 1")
+    env = sim.load(args.task, seed=args.seed, specs=stream_specs(args.seed, args.boxes))
     env.reset()
     task, physics = env.task, env.physics
     camera_id(physics, args.camera)  # fail early on a bad camera name

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
 from dm_control import composer
 
 from step_sim.errors import ConfigError, unknown_name
@@ -22,9 +21,9 @@ class TaskConfig:
     buffer_size: int
     """Conveyor pick slots k (the packing buffer)."""
     n_boxes: int = 40
-    """Boxes built into the model when no item list is given (a stream of 30-60)."""
+    """Boxes a cell shown without an episode holds (``step-sim render``)."""
     item_low: int = 1
-    """Smallest box edge in cells when items are drawn here."""
+    """Smallest box edge in cells of such a cell's boxes."""
     item_high: int = 5
     """Largest box edge in cells (5 x 8 cm = 40 cm, the paper's 10-45 cm range)."""
 
@@ -36,35 +35,23 @@ TASKS: dict[str, TaskConfig] = {
 }
 
 
-def draw_items(seed: int, n: int, low: int = 1, high: int = 5) -> list:
-    """Seeded item stream from the packing core's ItemSampler (imported lazily)."""
-    from step_sim.packing import ItemSampler
-
-    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
-    sampler = ItemSampler(low=low, high=high, rng=rng)
-    return [sampler.next() for _ in range(n)]
-
-
 def load(
     name: str,
     seed: int = 0,
     items: Sequence | None = None,
-    n_boxes: int | None = None,
     seal: SealModel | None = None,
     layout: CellLayout = DEFAULT_LAYOUT,
     specs: Sequence[BoxSpec] | None = None,
 ) -> composer.Environment:
-    """Build a registered cell. `items`: packing-core Items (or `specs`: BoxSpecs) to
-    build boxes for, in stream order; default: draw `n_boxes` from the seeded stream."""
+    """Build a registered cell for the boxes it is given, in stream order: `specs`
+    (BoxSpecs) or `items` (duck-typed: ``id``, ``dims``, ``surfaces``). The cell draws no
+    boxes itself; the join does (``step_sim.bridge.cell_boxes``)."""
     if name not in TASKS:
         raise unknown_name("task", name, TASKS)
     cfg = TASKS[name]
     if specs is None:
         if items is None:
-            n = cfg.n_boxes if n_boxes is None else int(n_boxes)
-            if n < 1:
-                raise ConfigError(f"n_boxes must be >= 1, got {n}")
-            items = draw_items(seed, n, cfg.item_low, cfg.item_high)
+            raise ConfigError(f"task {name}: pass the cell's boxes (specs= or items=), got none")
         specs = [BoxSpec.from_item(it, layout.cell_m) for it in items]
     for s in specs:
         missing = [f for f in FACES if f not in s.surfaces]

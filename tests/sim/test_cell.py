@@ -18,8 +18,9 @@ def _warnings(physics) -> dict:
 
 @pytest.mark.parametrize("name", sim.registered())
 def test_registered_scene_compiles_and_steps_without_warnings(name: str) -> None:
-    pytest.importorskip("step_sim.packing")
-    env = sim.load(name, seed=3)
+    from step_sim.bridge.cell_boxes import stream_specs
+
+    env = sim.load(name, seed=3, specs=stream_specs(3, sim.TASKS[name].n_boxes))
     env.reset()
     physics, task = env.physics, env.task
     assert _warnings(physics) == {}
@@ -47,14 +48,6 @@ def test_unknown_task_lists_registered() -> None:
         sim.load("pack_buffer4", specs=[plain(0, (1, 1, 1))])
     for name in sim.registered():
         assert name in str(err.value)
-
-
-def test_items_from_packing_stream_are_seeded() -> None:
-    pytest.importorskip("step_sim.packing")
-    a = sim.registry.draw_items(7, 10)
-    b = sim.registry.draw_items(7, 10)
-    c = sim.registry.draw_items(8, 10)
-    assert [x.dims for x in a] == [x.dims for x in b] != [x.dims for x in c]
 
 
 def test_bin_boxes_at_rest_drift_below_2mm(stacked_cell) -> None:

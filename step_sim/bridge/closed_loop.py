@@ -1,0 +1,199 @@
+"""One physics episode in closed loop: the grid decides, the arm executes, the grid then
+holds what physics did before the next decision.
+
+* a box that settled on its planned pose (``Outcome.PLACED``: within the executor's
+  ``fallen_mm`` / ``tipped_deg``) stays as planned;
+* a box that came to rest elsewhere inside the bin is withdrawn from the grid
+  (``PackingEnv.withdraw_last``) and its world bounding box, voxelized outward, becomes an
+  obstacle (:func:`~step_sim.bridge.pose.obstacle_cells`; a tilted box blocks its columns
+  up to the bin top: nothing is stacked on a slanted face);
+* a box that ended outside the bin (never picked, dropped off the bin, left on the belt)
+  is withdrawn without an obstacle, its outcome becomes ``Outcome.OUTSIDE`` (the join sees
+  the bin, the executor does not), and it leaves the cell.
+
+No box leaves the accounting: every action is a placement or a ``"removed"`` entry of the
+record and has its ``"sim"`` action entry. The record is the env's (schema
+step-sim.episode/1, with ``"removed"``) whose ``time_cost`` are the measured ``total_s``
+(cost model "measured"), plus the ``"sim"`` extras (docs/design.md). This module neither
+prints nor writes files: :func:`run_closed_loop` returns a :class:`PhysicsEpisode`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from step_sim.bridge.cell_boxes import CELL_ITEMS, box_specs, episode_items
+from step_sim.bridge.levels import start_levels
+from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target
+from step_sim.episodes import Episode
+from step_sim.errors import SimulationError
+
+BELT_WAIT_S = 1.5
+"""Seconds the arm waits after a pick for the belt (runs 1 s after a feed) to settle."""
+WALL_CLOCK_KEYS = ("wall_s", "render")
+"""Keys of ``record["sim"]`` that depend on the machine, not on the seed."""
+
+
+@dataclass
+class PhysicsEpisode:
+    """What one closed-loop episode produced."""
+
+    record: dict
+    """The episode record (validates with ``step-sim validate``)."""
+    video: dict | None = None
+    """Video stats (path, frames, size, render_s) when one was rendered."""
+    timings: dict = field(default_factory=dict)
+    """Wall seconds: ``build`` (env, policy, cell) and ``loop`` (decisions + physics)."""
+
+
+def run_closed_loop(
+    episode: Episode, on_action: Callable[[dict], None] | None = None
+) -> PhysicsEpisode:
+    """Play ``episode`` (a physics :class:`~step_sim.episodes.EpisodeSpec`, built) in the
+    MuJoCo cell. ``on_action`` sees each action's record entry as it ends (progress)."""
+    from step_sim import sim
+    from step_sim.bridge.video import EpisodeVideo
+    from step_sim.control.executor import Executor, PlaceTarget
+    from step_sim.control.outcome import Outcome
+    from step_sim.control.physics_cell import task_cell
+
+    spec, env = episode.spec, episode.env
+    if spec.task is None:
+        raise SimulationError(f"episode spec of {spec.policy} has no physics task")
+    t0 = time.perf_counter()
+    obs = episode.reset()
+    n_actions = CELL_ITEMS if spec.max_items is None else int(spec.max_items)
+    items = episode_items(env, n_actions)
+    by_id = {it.id: it for it in items}
+    cell_env = sim.load(spec.task, episode.physics_seed, specs=box_specs(items))
+    cell_env.reset()
+    task, physics = cell_env.task, cell_env.physics
+    cell = task_cell(cell_env)
+    video = EpisodeVideo(spec.video, cell, physics) if spec.video is not None else None
+    executor = Executor(cell)
+    index = {int(b.spec.item_id): i for i, b in enumerate(task.boxes)}
+    levels = start_levels(spec.cost_model, spec.start_rule)
+    t_loop = time.perf_counter()
+    entries: list[dict] = []
+    measured: dict[int, float] = {}
+    faces: dict[str, int] = {}
+    stopped = None
+    done = not bool(obs["action_mask"].any())
+    ok = False
+    try:
+        while not done:
+            if len(entries) >= n_actions:
+                stopped = f"the cell holds {len(items)} boxes ({n_actions} actions)"
+                break
+            before = env.bin.copy()
+            action = episode.policy.act(env, obs, episode.preference)
+            planned_s = env.time_cost(action)
+            obs, _, term, trunc, info = env.step(action)
+            done = term or trunc
+            pl = info["placement"]
+            item = by_id[int(pl.item)]
+            box = index[int(pl.item)]
+            if box not in task.slots:
+                raise SimulationError(f"item {pl.item} is not on the conveyor (slots {task.slots})")
+            slot = task.slots.index(box)
+            centre, R, wall_top = placement_target(task, pl.to_json(), item.dims)
+            surface = int(item.surfaces[pl.face])
+            level = levels.get((pl.face, surface), 0)
+            if video is not None:
+                video.start_action(int(pl.item), pl.face, level)
+            m = executor.execute(
+                box, int(pl.item), pl.face, PlaceTarget(centre, R, wall_top), start_level=level
+            )
+            faces[pl.face] = faces.get(pl.face, 0) + 1
+            measured[int(pl.item)] = float(m.total_s)
+            if m.outcome is not Outcome.PLACED:
+                p_box, R_box = cell.box_pose(box)
+                block = None
+                if in_bin(task.bin, p_box):
+                    tilted = m.tilt_deg > executor.cfg.tipped_deg
+                    he = cell.box_half_extents(box)
+                    block = obstacle_cells(task.bin, env.bin.size, p_box, R_box, he, tilted)
+                    m.note(
+                        f"(in the bin: obstacle {block[0]}..{block[1]})"
+                        if block
+                        else "(in the bin, outside the grid)"
+                    )
+                else:  # out of the bin (belt, floor, rim): the box leaves the cell
+                    task.park_box(physics, box)
+                    m.outcome = Outcome.OUTSIDE
+                    m.note("(outside the bin: removed from the cell)")
+                obs, term = env.withdraw_last(
+                    before, block, time_cost=round(float(m.total_s), 4), reason=m.status
+                )
+                done = term or trunc
+            entry = m.to_record() | {
+                "face": pl.face,
+                "surface": surface,
+                "mass_kg": round(float(task.boxes[box].spec.mass), 4),
+                "level": int(level),
+                "planned_s": round(float(planned_s), 4),
+            }
+            entries.append(entry)
+            if video is not None:
+                video.end_action(int(pl.item), pl.face, level, m.total_s, m.outcome)
+            if on_action is not None:
+                on_action(entry)
+            task.advance(physics, slot)
+            # the belt brings the next box up to its stop (not part of any action's time,
+            # as in the paper); this also refreshes the poses of teleported boxes
+            executor.mover.hold(BELT_WAIT_S)
+        ok = True
+    finally:
+        if video is not None:
+            video.close(keep=ok)
+    rec = env.record(episode.policy_name, episode.preference)
+    rec["cost_model"] = {"name": "measured", "units": "s", "planning": rec["cost_model"]}
+    for p in rec["placements"]:
+        p["time_cost"] = round(measured[int(p["item"])], 4)
+    removed = rec.get("removed", [])
+    rec["total_time"] = float(
+        sum(p["time_cost"] for p in rec["placements"]) + sum(r["time_cost"] for r in removed)
+    )
+    rec["seed_root"] = spec.seed
+    # placed boxes that a later action knocked off their pose (the grid still has them)
+    disturbed = []
+    for p in rec["placements"]:
+        centre, _, _ = placement_target(task, p, by_id[int(p["item"])].dims)
+        moved_mm = np.linalg.norm(cell.box_pose(index[int(p["item"])])[0] - centre) * 1000
+        if moved_mm > executor.cfg.fallen_mm:
+            disturbed.append(int(p["item"]))
+    t_end = time.perf_counter()
+    rec["sim"] = {
+        "task": spec.task,
+        "cell_m": float(task.bin.cell_m),
+        "closed_loop": True,
+        "episode": spec.index,
+        "physics_seed": episode.physics_seed,
+        "actions": entries,
+        "outcomes": _count(entries),
+        "obstacles": sum(1 for r in removed if r["block"] is not None),
+        "outside_bin": sum(1 for r in removed if r["block"] is None),
+        "disturbed": disturbed,
+        "faces": faces,
+        "stopped": stopped,
+        "sim_s": round(float(physics.data.time), 2),
+        "wall_s": round(t_end - t0, 2),
+    }
+    stats = video.stats() if video is not None else None
+    if stats is not None:
+        rec["sim"]["render"] = stats
+    return PhysicsEpisode(rec, stats, {"build": t_loop - t0, "loop": t_end - t_loop})
+
+
+def _count(entries: list[dict]) -> dict[str, int]:
+    """Actions per outcome value, every outcome listed (zeros included)."""
+    from step_sim.control.outcome import Outcome
+
+    counts = dict.fromkeys((o.value for o in Outcome), 0)
+    for e in entries:
+        counts[e["outcome"]] += 1
+    return counts

@@ -1,0 +1,154 @@
+"""What physics episodes report, computed from their records alone (typed outcomes).
+
+* :func:`episode_metrics`: one episode's summary (``episode --sim`` prints and writes it).
+* :func:`physics_row`: many episodes as one row with 95 % intervals (``evaluate --sim``):
+  rates pooled over all actions with Wilson intervals (episodes' actions are not
+  independent, so the intervals are a lower bound on the spread between runs); means by
+  the percentile bootstrap, over actions (measured s, retries) or over episodes
+  (utilization on target, seconds per item on target).
+* :func:`action_rows`: one flat row per action for the per-action CSV.
+
+Outcomes are counted by the enum (``step_sim.control.outcome.Outcome``); a record written
+before the enum existed is read through ``MeasuredAction.from_record``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.stats import bootstrap_mean, wilson
+
+ACTION_COLUMNS = (
+    "episode",
+    "item",
+    "face",
+    "surface",
+    "mass_kg",
+    "level",
+    "planned_s",
+    "measured_s",
+    "retries",
+    "outcome",
+    "reason",
+)
+"""Columns of the per-action CSV (``planned_s`` in the planning cost model's units)."""
+
+
+def outcomes(rec: dict) -> list:
+    """The typed outcome of each action of a physics record, in order."""
+    from step_sim.control.measure import MeasuredAction
+
+    return [MeasuredAction.from_record(a).outcome for a in rec["sim"]["actions"]]
+
+
+def episode_metrics(rec: dict) -> dict:
+    """Summary of one physics episode record."""
+    from step_sim.control.outcome import Outcome
+
+    acts = rec["sim"]["actions"]
+    outs = outcomes(rec)
+    tot = np.array([a["total_s"] for a in acts], float)
+    released = [a for a, o in zip(acts, outs, strict=True) if o.released]
+    on_target = sum(1 for o in outs if o is Outcome.PLACED)
+    return {
+        "policy": rec["policy"],
+        "task": rec["sim"]["task"],
+        "seed": rec.get("seed_root"),
+        "actions": len(acts),
+        "on_target": on_target,
+        "outcomes": {o.value: sum(1 for x in outs if x is o) for o in Outcome},
+        "utilization_pct": round(100 * float(rec["utilization"]), 2),
+        "measured_s": round(float(tot.sum()), 2),
+        "s_per_action": round(float(tot.mean()), 2) if len(tot) else 0.0,
+        "s_per_item_on_target": round(float(tot.sum()) / on_target, 2) if on_target else None,
+        "retries": int(sum(a["retries"] for a in acts)),
+        "obstacles": rec["sim"].get("obstacles", 0),
+        "outside_bin": rec["sim"].get("outside_bin", 0),
+        "disturbed": len(rec["sim"].get("disturbed", [])),
+        "max_settle_mm": round(max((a["settle_mm"] for a in released), default=0.0), 1),
+        "max_tilt_deg": round(max((a["tilt_deg"] for a in released), default=0.0), 1),
+        "faces": rec["sim"].get("faces", {}),
+        "stopped": rec["sim"].get("stopped"),
+        "wall_s": rec["sim"]["wall_s"],
+        "sim_s": rec["sim"]["sim_s"],
+        "render": rec["sim"].get("render"),
+    }
+
+
+def physics_row(records: list[dict], seed: int = 0) -> dict:
+    """The physics row of many episodes: each figure a ``stats.Interval`` as JSON."""
+    from step_sim.control.outcome import Outcome
+
+    outs = [o for rec in records for o in outcomes(rec)]
+    acts = [a for rec in records for a in rec["sim"]["actions"]]
+    n = len(outs)
+    per_item = []
+    for rec in records:
+        placed = sum(1 for o in outcomes(rec) if o is Outcome.PLACED)
+        if placed:
+            per_item.append(sum(a["total_s"] for a in rec["sim"]["actions"]) / placed)
+    secs = [a["total_s"] for a in acts]
+
+    def rate(*kinds):
+        return wilson(sum(1 for o in outs if o in kinds), n).scaled(100).to_json(2)
+
+    return {
+        "episodes": len(records),
+        "actions": n,
+        "on_target_pct": rate(Outcome.PLACED),
+        "lost_pct": rate(Outcome.OUTSIDE),
+        "tipped_pct": rate(Outcome.TIPPED),
+        "util_on_target_pct": bootstrap_mean(
+            [100 * float(r["utilization"]) for r in records], seed
+        ).to_json(2),
+        "measured_s": bootstrap_mean(secs, seed).to_json(3),
+        "measured_s_std": round(float(np.std(secs, ddof=1)), 3) if n > 1 else 0.0,
+        "s_per_item": bootstrap_mean(per_item, seed).to_json(3),
+        "retries_per_action": bootstrap_mean([a["retries"] for a in acts], seed).to_json(3),
+        "outcomes": {o.value: sum(1 for x in outs if x is o) for o in Outcome},
+        "stopped_episodes": sum(1 for r in records if r["sim"].get("stopped")),
+    }
+
+
+ROW_HEADER = (
+    f"{'row':<22} {'eps':>4} {'acts':>5}  {'on target %':<22} {'lost %':<20} "
+    f"{'tipped %':<20} {'util on target %':<22} {'measured s (std)':<28} "
+    f"{'s / item':<22} {'retries':<20}"
+)
+
+
+def row_text(name: str, row: dict) -> str:
+    """One printed line of :func:`physics_row` (value [95 % interval])."""
+
+    def iv(key, fmt=".1f"):
+        d = row[key]
+        return "-" if d["n"] == 0 else f"{d['value']:{fmt}} [{d['lo']:{fmt}}, {d['hi']:{fmt}}]"
+
+    secs = f"{iv('measured_s', '.2f')} ({row['measured_s_std']:.2f})"
+    return (
+        f"{name:<22} {row['episodes']:>4} {row['actions']:>5}  {iv('on_target_pct'):<22} "
+        f"{iv('lost_pct'):<20} {iv('tipped_pct'):<20} {iv('util_on_target_pct'):<22} "
+        f"{secs:<28} {iv('s_per_item', '.2f'):<22} {iv('retries_per_action', '.2f'):<20}"
+    )
+
+
+def action_rows(rec: dict) -> list[dict]:
+    """One CSV row per action (:data:`ACTION_COLUMNS`)."""
+    out = []
+    for a, o in zip(rec["sim"]["actions"], outcomes(rec), strict=True):
+        out.append(
+            {
+                "episode": rec["sim"].get("episode", 0),
+                "item": a["item"],
+                "face": a.get("face", ""),
+                "surface": a.get("surface", ""),
+                "mass_kg": a.get("mass_kg", ""),
+                "level": a.get("level", ""),
+                "planned_s": a.get("planned_s", ""),
+                "measured_s": a["total_s"],
+                "retries": a["retries"],
+                "outcome": o.value,
+                "reason": a.get("reason", ""),
+            }
+        )
+    return out

@@ -1,0 +1,60 @@
+"""Grid <-> physical pose: where a grid placement puts a box, and which grid cells a box
+that physics left elsewhere occupies.
+
+A grid placement (position = front-left-bottom cell, size = placed size in cells, face,
+rotated) maps to the bin frame through the cell's own ``bin.placement_center`` and to an
+orientation with the grasped face on top (:func:`step_sim.control.paths.target_rotation`).
+The way back (:func:`obstacle_cells`) voxelizes a box's world bounding box outward.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.errors import SimulationError
+
+AABB_TOL_M = 0.002
+"""Slack when voxelizing a box's bounding box (m): a face within it of a cell boundary
+does not claim the next cell (the boxes' own clearance is 4 mm)."""
+
+
+def placement_target(task, placement: dict, dims) -> tuple[np.ndarray, np.ndarray, float]:
+    """(box centre, box rotation, transit clearance z) in the world for a grid placement."""
+    from step_sim.control.paths import target_rotation
+
+    R = target_rotation(np.eye(3), placement["face"], bool(placement["rotated"]))
+    size = np.asarray(placement["size"], float)
+    if not np.allclose(np.abs(R) @ np.asarray(dims, float), size):
+        raise SimulationError(
+            f"placement size {placement['size']} does not match item dims {dims} "
+            f"for face {placement['face']} (rotated={placement['rotated']})"
+        )
+    centre = np.asarray(task.bin.placement_center(placement["position"], size), float)
+    wall_top = float(task.bin.origin[2] + task.bin.inner[2])
+    return centre, R, wall_top
+
+
+def obstacle_cells(
+    bin_, grid_size, p, R, half_extents, tilted: bool
+) -> tuple[tuple[int, int, int], tuple[int, int, int]] | None:
+    """Grid block (lo, hi) covering a box at world pose (p, R), voxelized outward and clipped
+    to the grid; a ``tilted`` box blocks up to the grid top. None if it misses the grid."""
+    half = np.abs(np.asarray(R).reshape(3, 3)) @ np.asarray(half_extents, float)
+    rel_lo = (np.asarray(p) - half - bin_.origin) / bin_.cell_m
+    rel_hi = (np.asarray(p) + half - bin_.origin) / bin_.cell_m
+    tol = AABB_TOL_M / bin_.cell_m
+    size = np.asarray(grid_size, int)
+    lo = np.clip(np.floor(rel_lo + tol).astype(int), 0, size)
+    hi = np.clip(np.ceil(rel_hi - tol).astype(int), 0, size)
+    lo[2] = min(lo[2], size[2] - 1)  # resting on a stack that reaches the rim
+    if tilted:
+        hi[2] = size[2]
+    if np.any(hi <= lo):
+        return None
+    return tuple(int(v) for v in lo), tuple(int(v) for v in hi)
+
+
+def in_bin(bin_, p) -> bool:
+    """Whether a box centre lies inside the bin's walls, below their top."""
+    rel = np.asarray(p) - bin_.origin
+    return bool(np.all(rel >= 0) and np.all(rel <= bin_.inner))

@@ -1,0 +1,100 @@
+"""The mp4 of a physics episode: the overview camera every ``1 / fps`` s of control steps,
+with a caption per action (item, face, speed level while it runs; measured seconds and
+outcome once it ended), and what the rendering cost in wall time.
+
+The file is written beside its target under a temporary name and moved into place when the
+episode ends (``os.replace``), so a reader never sees a truncated video.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+VIDEO_SIZE = (640, 480)
+"""Frame width and height (px)."""
+VIDEO_FPS = 6
+"""Frames per simulated second. Software EGL on this project's 2-core CPU took 0.59 s per
+640 x 480 frame (captioned and encoded; `step-sim demo`, 264 frames at 10 fps: 155 s of
+174 s wall, the other core busy), so rendering dominates an episode with video; 6 fps
+keeps the arm's moves readable at 60 % of that cost. ``render_s`` reports each run's."""
+
+
+def overlay(frame: np.ndarray, lines: list[str]) -> np.ndarray:
+    """``frame`` with ``lines`` of text on a dark band along its top edge."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    img = Image.fromarray(np.asarray(frame, np.uint8))
+    draw = ImageDraw.Draw(img, "RGBA")
+    font = ImageFont.load_default(size=max(12, img.height // 30))
+    line_h = int(font.size * 1.3)
+    draw.rectangle([0, 0, img.width, 8 + line_h * len(lines)], fill=(0, 0, 0, 150))
+    for i, text in enumerate(lines):
+        draw.text((8, 4 + i * line_h), text, fill=(255, 255, 255, 255), font=font)
+    return np.asarray(img)
+
+
+class EpisodeVideo:
+    """Hooks the cell's control steps (``cell.on_step``) and records captioned frames."""
+
+    def __init__(self, path: Path, cell, physics, fps: int = VIDEO_FPS, size=VIDEO_SIZE):
+        from step_sim.sim.render import VideoWriter, render_frame
+
+        self.path = Path(path)
+        self._tmp = self.path.with_name(f".{self.path.stem}.partial{self.path.suffix}")
+        self._render, self._physics = render_frame, physics
+        self.writer = VideoWriter(str(self._tmp), fps)
+        self.every = max(1, int(round(1.0 / (fps * cell.control_dt))))
+        self.size, self.k = size, 0
+        self.render_s = 0.0
+        """Wall seconds spent rendering, captioning and encoding frames."""
+        self.current = ""
+        self.last = ""
+        cell.on_step = self.step
+
+    @property
+    def frames(self) -> int:
+        return self.writer.frames
+
+    def start_action(self, item: int, face: str, level: int) -> None:
+        """Caption the action now running."""
+        self.current = f"item {item}  face {face}  level {level}"
+
+    def end_action(self, item: int, face: str, level: int, measured_s: float, outcome) -> None:
+        """Caption the action that just ended (shown until the next one ends)."""
+        value = getattr(outcome, "value", outcome)
+        self.last = f"item {item} {face} L{level}: {measured_s:.2f} s, {value}"
+        self.current = "belt advancing"
+
+    def step(self) -> None:
+        self.k += 1
+        if self.k % self.every == 0:
+            t0 = time.perf_counter()
+            w, h = self.size
+            frame = self._render(self._physics, camera="overview", width=w, height=h)
+            lines = [f"t {float(self._physics.data.time):6.1f} s   {self.current}"]
+            if self.last:
+                lines.append(f"last: {self.last}")
+            self.writer.add(overlay(frame, lines))
+            self.render_s += time.perf_counter() - t0
+
+    def close(self, keep: bool = True) -> None:
+        """Finish the file; ``keep`` moves it into place, else it is removed."""
+        t0 = time.perf_counter()
+        self.writer.close()
+        self.render_s += time.perf_counter() - t0
+        if keep:
+            os.replace(self._tmp, self.path)
+        else:
+            self._tmp.unlink(missing_ok=True)
+
+    def stats(self) -> dict:
+        return {
+            "path": str(self.path),
+            "frames": self.frames,
+            "size": list(self.size),
+            "render_s": round(self.render_s, 2),
+        }

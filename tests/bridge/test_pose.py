@@ -1,0 +1,66 @@
+"""Grid placement <-> box pose in the cell, and obstacle voxelization."""
+
+import numpy as np
+import pytest
+
+from step_sim import sim
+from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target
+from step_sim.errors import SimulationError
+
+
+@pytest.fixture(scope="module")
+def task():
+    spec = sim.BoxSpec(0, (3, 2, 1), dict.fromkeys(sim.FACES, 0))
+    env = sim.load("pack_buffer1", 0, specs=[spec])
+    env.reset()
+    return env.task
+
+
+@pytest.mark.parametrize(
+    "face, rotated, size",
+    [("top", False, [3, 2, 1]), ("front", True, [1, 3, 2]), ("left", False, [2, 1, 3])],
+)
+def test_grid_to_world_pose(task, face, rotated, size):
+    centre, R, wall = placement_target(
+        task, {"face": face, "rotated": rotated, "position": [1, 2, 0], "size": size}, (3, 2, 1)
+    )
+    # world extents of the rotated box = grid size in cells
+    np.testing.assert_allclose(np.abs(R) @ [3, 2, 1], size)
+    lo = task.bin.cell_to_world(1, 2, 0)
+    np.testing.assert_allclose(centre, lo + np.array(size) * task.bin.cell_m / 2)
+    assert wall > centre[2]
+
+
+def test_size_mismatch_raises(task):
+    with pytest.raises(SimulationError, match="does not match"):
+        placement_target(
+            task,
+            {"face": "top", "rotated": False, "position": [0, 0, 0], "size": [2, 3, 1]},
+            (3, 2, 1),
+        )
+
+
+class _Bin:
+    origin = np.array([0.5, -0.56, 0.02])
+    inner = np.array([0.92, 1.12, 0.80])
+    cell_m = 0.08
+
+
+def test_obstacle_cells_voxelize_outward_and_clip():
+    b = _Bin()
+    he = np.array([0.078, 0.118, 0.038])  # a 2 x 3 x 1 box less its 4 mm clearance
+    # resting exactly on cells (1..3, 2..5, 0..1): the clearance does not spill over
+    p = b.origin + np.array([2.0, 3.5, 0.5]) * b.cell_m
+    assert obstacle_cells(b, (10, 10, 10), p, np.eye(3), he, False) == ((1, 2, 0), (3, 5, 1))
+    # shifted by a third of a cell: it covers the cells it touches
+    p2 = p + np.array([0.027, 0.0, 0.0])
+    assert obstacle_cells(b, (10, 10, 10), p2, np.eye(3), he, False) == ((1, 2, 0), (4, 5, 1))
+    # turned 90 deg about its centre: 3 x 2 cells wide, half-cell off the grid -> 4 x 3
+    Rz = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    assert obstacle_cells(b, (10, 10, 10), p, Rz, he, False) == ((0, 2, 0), (4, 5, 1))
+    # tilted: the columns are blocked to the top
+    assert obstacle_cells(b, (10, 10, 10), p, np.eye(3), he, True)[1][2] == 10
+    # beyond the 10 x 10 grid (the bin has 11 x 14 cells): clipped, or None if all outside
+    far = b.origin + np.array([10.6, 12.0, 0.5]) * b.cell_m
+    assert obstacle_cells(b, (10, 10, 10), far, np.eye(3), he, False) is None
+    assert in_bin(b, p) and not in_bin(b, p + [0.0, 0.0, 1.0]) and not in_bin(b, [-0.8, 0, 0.6])

@@ -1,0 +1,68 @@
+"""EpisodeSpec: validated on construction, seeded like `evaluate`, built once."""
+
+import numpy as np
+import pytest
+
+from step_sim.commands._packing_args import episode_seeds
+from step_sim.episodes import EpisodeSpec
+from step_sim.errors import ConfigError, UnknownNameError
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"policy": "nope"}, "unknown policy 'nope'"),
+        ({"preference": (0.0, 0.0)}, "preference"),
+        ({"preference": (1.0, -1.0)}, "preference"),
+        ({"buffer_size": 0}, "buffer size 0"),
+        ({"index": -1}, "episode index -1"),
+        ({"cost_model": "missing.json"}, "cost model 'missing.json'"),
+        ({"checkpoint": "nope.pt"}, "checkpoint 'nope.pt'"),
+        ({"placement": "best"}, "unknown placement module 'best'"),
+        ({"simulations": 0}, "simulations 0"),
+        ({"start_rule": "fastest"}, "unknown start-level rule 'fastest'"),
+        ({"max_items": 3}, "need a physics task"),
+        ({"task": "pack_buffer4"}, "unknown task 'pack_buffer4'"),
+        ({"task": "pack_buffer3", "buffer_size": 5}, "task pack_buffer3 has k=3"),
+        ({"task": "pack_buffer3", "max_items": 0}, "max_items 0"),
+    ],
+)
+def test_bad_values_fail_in_one_line(kwargs, match):
+    with pytest.raises(ConfigError, match=match) as err:
+        EpisodeSpec(**kwargs)
+    assert "\n" not in str(err.value)
+    if "unknown" in match:
+        assert isinstance(err.value, UnknownNameError)
+
+
+def test_seeds_are_the_evaluate_seeds_whatever_the_run_length():
+    for i, (env_seed, rng) in enumerate(episode_seeds(7, 4)):
+        s_env, s_rng, s_phys = EpisodeSpec(seed=7, index=i).seeds()
+        assert s_env == env_seed
+        assert s_rng.integers(1 << 30) == rng.integers(1 << 30)
+        assert s_phys != s_env
+    assert EpisodeSpec(seed=7, index=2).seeds()[0] == episode_seeds(7, 9)[2][0]
+
+
+def test_build_makes_env_and_policy_once_and_plays_the_grid_episode():
+    spec = EpisodeSpec(policy="reorient-space", buffer_size=3, seed=1)
+    a, b = spec.build().play_grid(), spec.build().play_grid()
+    assert a == b and a["buffer_size"] == 3 and a["seed_root"] == 1
+    assert a["env"]["placement"] == "heuristic"
+
+
+def test_physics_episodes_plan_with_the_tool_aware_placement():
+    def placement(**kw):
+        return EpisodeSpec(task="pack_buffer3", **kw).build().env.placement.name
+
+    assert EpisodeSpec(task="pack_buffer3").k == 3
+    assert placement(policy="top-face-space") == "heuristic-tool"
+    assert placement(policy="top-face-space", placement="contact") == "contact"  # asked wins
+    ck = "assets/checkpoints/step_k5.pt"
+    assert placement(policy="step", checkpoint=ck) == "contact-tool"  # trained on contact
+
+
+def test_preference_is_stored_as_floats():
+    spec = EpisodeSpec(preference=[1, 0])
+    assert spec.preference == (1.0, 0.0)
+    np.testing.assert_array_equal(spec.build().preference, [1.0, 0.0])
