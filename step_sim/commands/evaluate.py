@@ -18,6 +18,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--records", type=Path, default=None, help="write all records to this folder")
     p.add_argument("--json", type=Path, default=None, help="write the summary JSON here")
     p.add_argument("--name", default=None, help="row label (default: policy-k)")
+    p.add_argument(
+        "--sim", action="store_true", help="closed-loop physics episodes (a physics row)"
+    )
+    p.add_argument("--task", default=None, help="physics task (with --sim; default pack_buffer3)")
+    p.add_argument("--workers", type=int, default=1, help="parallel episode processes (--sim)")
+    p.add_argument("--video-dir", type=Path, default=None, help="an mp4 per episode (--sim)")
+    p.add_argument("--max-items", type=int, default=None, help="actions per episode (--sim)")
     p.set_defaults(func=run)
 
 
@@ -27,6 +34,12 @@ def run(args: argparse.Namespace) -> int:
     from step_sim.packing import write_record
     from step_sim.packing.metrics import TABLE_HEADER, summarize, table_row
 
+    if args.sim:
+        from step_sim.commands.evaluate_sim import run_sim
+
+        return run_sim(args)
+    if args.task or args.video_dir or args.max_items is not None or args.workers != 1:
+        raise ConfigError("--task, --workers, --video-dir and --max-items need --sim")
     if args.episodes < 1:
         raise ConfigError(f"--episodes {args.episodes} must be >= 1")
     env, policy = build(args)

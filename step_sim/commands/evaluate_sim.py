@@ -1,0 +1,160 @@
+"""`step-sim evaluate --sim`: whole closed-loop physics episodes in parallel processes,
+printed as one physics row with 95 % intervals (``step_sim.bridge.metrics.physics_row``).
+
+Episode i is ``EpisodeSpec(seed=S, index=i)``: its item stream, policy and physics seeds
+come from ``SeedSequence(S).spawn(N)[i]``, so the records do not depend on ``--workers``.
+``--workers 1`` plays in this process; more start a spawn pool whose workers die with the
+parent (Linux ``PR_SET_PDEATHSIG``) and run one episode at a time each. Every record is
+checked with ``validate_record`` before anything is written. ``--records D`` writes the
+records (one JSON list), the per-action CSV and the summary JSON into D.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+
+from step_sim.commands._physics import physics_spec
+from step_sim.episodes import EpisodeSpec
+from step_sim.errors import ConfigError
+
+
+def _die_with_parent() -> None:
+    """Pool initializer: SIGTERM this worker when its parent exits; one thread each."""
+    import ctypes
+    import signal
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:  # not Linux: the pool's own shutdown still ends the workers
+        pass
+    if os.getppid() == 1:  # the parent died before prctl took effect
+        os._exit(1)
+
+
+def play_record(spec: EpisodeSpec) -> dict:
+    """One closed-loop episode's record (runs in a worker; prints nothing)."""
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:  # pragma: no cover - torch is a dependency
+        pass
+    from step_sim.bridge.closed_loop import run_closed_loop
+    from step_sim.packing import validate_record
+
+    rec = run_closed_loop(spec.build()).record
+    validate_record(rec)
+    return rec
+
+
+def play_all(specs: list[EpisodeSpec], workers: int, log=None) -> list[dict]:
+    """Records of ``specs``, in order, played by ``workers`` processes (1: this one)."""
+    if workers == 1:
+        records = []
+        for spec in specs:
+            records.append(play_record(spec))
+            if log:
+                log(records[-1])
+        return records
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_die_with_parent) as pool:
+        futures = [pool.submit(play_record, s) for s in specs]
+        try:
+            records = []
+            for f in futures:
+                records.append(f.result())
+                if log:
+                    log(records[-1])
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    return records
+
+
+def write_actions_csv(path: Path, records: list[dict]) -> Path:
+    from step_sim.bridge.metrics import ACTION_COLUMNS, action_rows
+    from step_sim.files import atomic_writer
+
+    with atomic_writer(path, newline="") as f:
+        w = csv.DictWriter(f, fieldnames=ACTION_COLUMNS)
+        w.writeheader()
+        for rec in records:
+            w.writerows(action_rows(rec))
+    return Path(path)
+
+
+def run_sim(args: argparse.Namespace) -> int:
+    from step_sim.bridge.metrics import ROW_HEADER, physics_row, row_text
+    from step_sim.files import check_writable, check_writable_dir, write_json
+    from step_sim.packing import write_record
+
+    if args.episodes < 1:
+        raise ConfigError(f"--episodes {args.episodes} must be >= 1")
+    if args.workers < 1:
+        raise ConfigError(f"--workers {args.workers} must be >= 1")
+    t0 = time.perf_counter()
+    base = physics_spec(args)
+    stem = f"{base.policy}-{base.task}-s{base.seed}-sim"
+    for folder, what in ((args.records, "--records"), (args.video_dir, "--video-dir")):
+        if folder is not None:
+            check_writable_dir(folder, what)
+    if args.json is not None:
+        check_writable(args.json, "--json")
+    specs = [
+        replace(
+            base,
+            index=i,
+            video=None if args.video_dir is None else args.video_dir / f"{stem}-e{i}.mp4",
+        )
+        for i in range(args.episodes)
+    ]
+    specs[0].build()  # a policy or checkpoint that does not load fails here, not in a worker
+
+    def log(rec):
+        m = rec["sim"]
+        print(
+            f"episode {m['episode']}: {len(m['actions'])} actions, "
+            f"{m['outcomes']['placed']} on target, util {100 * rec['utilization']:.1f} %, "
+            f"wall {m['wall_s']:.0f} s" + (f", stopped: {m['stopped']}" if m["stopped"] else ""),
+            file=sys.stderr,
+        )
+
+    records = play_all(specs, min(args.workers, args.episodes), log)
+    row = physics_row(records, seed=base.seed)
+    name = args.name or f"{base.policy}-{base.task}"
+    summary = {
+        "name": name,
+        "policy": base.policy,
+        "task": base.task,
+        "seed": base.seed,
+        "preference": list(base.preference),
+        "cost_model": base.cost_model,
+        "placement": records[0]["env"]["placement"],
+        "max_items": base.max_items,
+        **row,
+        "wall_s": round(time.perf_counter() - t0, 2),
+        "episode_wall_s": round(sum(r["sim"]["wall_s"] for r in records), 2),
+        "workers": args.workers,
+    }
+    print(ROW_HEADER)
+    print(row_text(name, row))
+    if row["stopped_episodes"]:
+        print(f"note: {row['stopped_episodes']} episode(s) stopped at the cell's box limit")
+    if args.records is not None:
+        write_record(args.records / f"{stem}.json", records)
+        write_actions_csv(args.records / f"{stem}-actions.csv", records)
+        write_json(args.records / f"{stem}-summary.json", summary)
+        print(f"wrote {len(records)} records, actions CSV and summary to {args.records}")
+    if args.json is not None:
+        write_json(args.json, summary)
+    return 0

@@ -1,0 +1,74 @@
+"""A short closed-loop episode: valid record, typed outcomes, deterministic, never silent."""
+
+import pytest
+
+from step_sim.bridge.closed_loop import WALL_CLOCK_KEYS, run_closed_loop
+from step_sim.control.measure import MeasuredAction
+from step_sim.control.outcome import Outcome
+from step_sim.episodes import EpisodeSpec
+from step_sim.errors import SimulationError
+from step_sim.packing import validate_record
+
+# seed 0, episode 1, two actions: one box left as a grid obstacle, one outside the bin
+SPEC = EpisodeSpec(policy="top-face-space", task="pack_buffer3", seed=0, index=1, max_items=2)
+
+
+@pytest.fixture(scope="module")
+def record():
+    return run_closed_loop(SPEC.build()).record
+
+
+def _without_wall_clock(rec: dict) -> dict:
+    return rec | {"sim": {k: v for k, v in rec["sim"].items() if k not in WALL_CLOCK_KEYS}}
+
+
+def test_record_validates_and_accounts_for_every_action(record):
+    validate_record(record)
+    acts = record["sim"]["actions"]
+    entries = record["placements"] + record.get("removed", [])
+    assert len(acts) == len(entries) == 2
+    assert sorted(a["item"] for a in acts) == sorted(e["item"] for e in entries)
+    by_item = {e["item"]: e for e in entries}
+    for a in acts:
+        assert by_item[a["item"]]["time_cost"] == pytest.approx(a["total_s"], abs=1e-3)
+    assert record["cost_model"]["name"] == "measured"
+    assert record["env"]["placement"] == "heuristic-tool"  # the default of physics episodes
+
+
+def test_outcomes_round_trip_through_the_record(record):
+    acts = record["sim"]["actions"]
+    outcomes = [MeasuredAction.from_record(a).outcome for a in acts]
+    for a, o in zip(acts, outcomes, strict=True):
+        assert Outcome(a["outcome"]) is o
+        back = MeasuredAction.from_record(a).to_record()
+        assert back == {k: a[k] for k in back}
+    assert record["sim"]["outcomes"] == {o.value: outcomes.count(o) for o in Outcome}
+    # placements are exactly the on-target actions; an OUTSIDE box left no grid obstacle
+    placed = {a["item"] for a in acts if a["outcome"] == "placed"}
+    assert placed == {p["item"] for p in record["placements"]}
+    for r in record.get("removed", []):
+        a = next(a for a in acts if a["item"] == r["item"])
+        assert (r["block"] is None) == (a["outcome"] == Outcome.OUTSIDE.value)
+    assert record["sim"]["outside_bin"] == outcomes.count(Outcome.OUTSIDE)
+
+
+def test_actions_carry_what_the_csv_needs(record):
+    for a in record["sim"]["actions"]:
+        assert a["face"] in ("top", "front", "back", "left", "right")
+        assert a["surface"] in (0, 1, 2) and a["mass_kg"] > 0 and a["level"] >= 0
+        assert a["planned_s"] >= 0
+
+
+def test_an_episode_that_hits_the_box_limit_says_so(record):
+    # the cell holds k + max_items boxes; the grid could go on, so the record says why not
+    assert record["sim"]["stopped"] == "the cell holds 5 boxes (2 actions)"
+
+
+def test_the_same_physics_seed_gives_the_same_record(record):
+    again = run_closed_loop(SPEC.build()).record
+    assert _without_wall_clock(again) == _without_wall_clock(record)
+
+
+def test_a_grid_spec_is_refused():
+    with pytest.raises(SimulationError, match="no physics task"):
+        run_closed_loop(EpisodeSpec(policy="top-face-space").build())

@@ -1,0 +1,92 @@
+"""Episode metrics and the physics row count typed outcomes, from records alone."""
+
+import pytest
+
+from step_sim.bridge.metrics import (
+    ACTION_COLUMNS,
+    ROW_HEADER,
+    action_rows,
+    episode_metrics,
+    physics_row,
+    row_text,
+)
+
+
+def _action(item, outcome, total_s, retries=0, **kw):
+    return {
+        "item": item,
+        "reorient_s": 0.0,
+        "transport_s": total_s,
+        "retry_s": 0.0,
+        "retries": retries,
+        "total_s": total_s,
+        "settle_mm": 5.0,
+        "tilt_deg": 1.0,
+        "outcome": outcome,
+        "reason": "" if outcome == "placed" else "why",
+        "released": outcome in ("placed", "off_target", "tipped"),
+        "attempts": [],
+        "face": "top",
+        "surface": 0,
+        "mass_kg": 1.0,
+        "level": 1,
+        "planned_s": 2.0,
+    } | kw
+
+
+def _record(episode, actions, util, stopped=None):
+    return {
+        "policy": "p",
+        "seed_root": 0,
+        "utilization": util,
+        "sim": {
+            "task": "pack_buffer3",
+            "episode": episode,
+            "actions": actions,
+            "faces": {"top": len(actions)},
+            "stopped": stopped,
+            "wall_s": 1.0,
+            "sim_s": 2.0,
+        },
+    }
+
+
+RECORDS = [
+    _record(0, [_action(0, "placed", 4.0), _action(1, "outside", 6.0, retries=2)], 0.5),
+    _record(1, [_action(0, "placed", 3.0), _action(1, "tipped", 5.0)], 0.3, stopped="limit"),
+]
+
+
+def test_physics_row_counts_outcomes_with_intervals():
+    row = physics_row(RECORDS)
+    assert row["episodes"] == 2 and row["actions"] == 4
+    assert row["on_target_pct"]["value"] == 50.0 and row["on_target_pct"]["n"] == 4
+    assert row["lost_pct"]["value"] == 25.0 and row["tipped_pct"]["value"] == 25.0
+    assert row["on_target_pct"]["lo"] < 50.0 < row["on_target_pct"]["hi"]
+    assert row["util_on_target_pct"]["value"] == pytest.approx(40.0)
+    assert row["measured_s"]["value"] == pytest.approx(4.5)
+    # seconds per item on target: episode 0 spent 10 s for 1 box, episode 1 8 s for 1
+    assert row["s_per_item"]["value"] == pytest.approx(9.0)
+    assert row["retries_per_action"]["value"] == pytest.approx(0.5)
+    assert row["outcomes"]["placed"] == 2 and row["outcomes"]["no_path"] == 0
+    assert row["stopped_episodes"] == 1
+    line = row_text("p", row)
+    assert line.split()[0] == "p" and "50.0 [" in line and len(ROW_HEADER.split()) > 8
+
+
+def test_episode_metrics_and_csv_rows():
+    m = episode_metrics(RECORDS[0])
+    assert m["on_target"] == 1 and m["outcomes"]["outside"] == 1
+    assert m["s_per_item_on_target"] == 10.0 and m["retries"] == 2
+    rows = action_rows(RECORDS[1])
+    assert [r["outcome"] for r in rows] == ["placed", "tipped"]
+    assert all(tuple(r) == ACTION_COLUMNS for r in rows) and rows[0]["episode"] == 1
+
+
+def test_records_from_before_the_enum_are_read_from_their_status():
+    legacy = _action(0, "placed", 4.0)
+    for key in ("outcome", "reason", "released", "attempts"):
+        legacy.pop(key)
+    legacy["status"] = "failed: suction lost (slip 70 mm) at level 0"
+    row = physics_row([_record(0, [legacy], 0.0)])
+    assert row["outcomes"]["suction_lost"] == 1 and row["on_target_pct"]["value"] == 0.0
