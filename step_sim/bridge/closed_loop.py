@@ -48,6 +48,9 @@ class PhysicsEpisode:
     """Video stats (path, frames, size, render_s) when one was rendered."""
     timings: dict = field(default_factory=dict)
     """Wall seconds: ``build`` (env, policy, cell) and ``loop`` (decisions + physics)."""
+    cell_env: object = None
+    """The cell's composer environment at the end (``.physics`` to render it; it owns
+    the physics, which lives as long as this does; not picklable)."""
 
 
 def run_closed_loop(
@@ -186,7 +189,8 @@ def run_closed_loop(
     stats = video.stats() if video is not None else None
     if stats is not None:
         rec["sim"]["render"] = stats
-    return PhysicsEpisode(rec, stats, {"build": t_loop - t0, "loop": t_end - t_loop})
+    timings = {"build": t_loop - t0, "loop": t_end - t_loop}
+    return PhysicsEpisode(rec, stats, timings, cell_env)
 
 
 def _count(entries: list[dict]) -> dict[str, int]:

@@ -9,12 +9,14 @@ import sys
 from pathlib import Path
 
 from step_sim.errors import unknown_name
+from step_sim.files import check_writable, write_text
 
 # target -> module exposing ``add_arguments(parser)`` (optional) and ``run(args) -> dict``
 TARGETS = {
     "packing": "step_sim.packing.bench",
     "policy": "step_sim.rl.bench",
     "sim": "step_sim.sim.bench",
+    "physics": "step_sim.bridge.bench",
 }
 
 
@@ -30,12 +32,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.target not in TARGETS:
         raise unknown_name("bench target", args.target, TARGETS)
+    if args.json is not None:
+        check_writable(args.json, "--json")
     module = importlib.import_module(TARGETS[args.target])
     result = module.run(args)
     text = json.dumps(result, indent=2, sort_keys=True)
     print(text)
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(text + "\n")
+        write_text(args.json, text + "\n")
     sys.stdout.flush()
     return 0
