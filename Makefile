@@ -32,6 +32,7 @@ bench: $(STAMP)
 	$(BIN)/step-sim bench packing --json out/bench/packing.json
 	$(BIN)/step-sim bench policy --json out/bench/policy.json
 	$(BIN)/step-sim bench sim --json out/bench/sim.json
+	$(BIN)/step-sim bench physics --json out/bench/physics.json
 
 lint: $(STAMP)
 	$(BIN)/ruff check step_sim tests experiments

@@ -26,7 +26,7 @@ TOOL_VARIANTS = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
 (step_sim/packing/placement_tool.py: no position where the gripper plate, lowered onto the
 item's top face, meets a taller neighbour or a wall) unless ``placement`` names one."""
 START_RULES = ("fastest-mean", "no-fail")
-"""How a physics action's first speed level is chosen (``bridge.levels.start_levels``)."""
+"""How a physics action's first speed level is chosen (``bridge.setup.start_levels``)."""
 # the learned modules need torch, so they are resolved here and not in step_sim.packing
 LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
 PLACEMENT_CHOICES = ("heuristic", "contact", "heuristic-tool", "contact-tool", *LEARNED_PLACEMENTS)
@@ -76,7 +76,7 @@ class EpisodeSpec:
     task: str | None = None
     """Physics task (``step_sim.sim.TASKS``); None = a grid-only episode."""
     max_items: int | None = None
-    """Physics: stop after this many actions (None: ``bridge.cell_boxes.CELL_ITEMS``)."""
+    """Physics: stop after this many actions (None: ``bridge.setup.CELL_ITEMS``)."""
     video: Path | None = None
     """Physics: write an mp4 of the episode here (None: no rendering)."""
     start_rule: str = "fastest-mean"

@@ -2,9 +2,9 @@
 
 * :mod:`~step_sim.bridge.pose`: grid placement <-> box pose in the cell (and the grid
   cells a box that physics left elsewhere occupies);
-* :mod:`~step_sim.bridge.cell_boxes`: the box list the cell is built with (from the
-  episode's own item stream; the cell never draws boxes itself);
-* :mod:`~step_sim.bridge.levels`: the speed level each action starts at;
+* :mod:`~step_sim.bridge.setup`: the box list the cell is built with (from the
+  episode's own item stream; the cell never draws boxes itself) and the speed level
+  each action starts at;
 * :mod:`~step_sim.bridge.closed_loop`: one episode in closed loop, from an
   :class:`~step_sim.episodes.EpisodeSpec`, returning its record;
 * :mod:`~step_sim.bridge.metrics`: episode metrics and the ``evaluate --sim`` row,
@@ -14,7 +14,7 @@
 The join neither prints nor writes files; the commands do.
 """
 
-from step_sim.bridge.levels import start_levels
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target
+from step_sim.bridge.setup import start_levels
 
 __all__ = ["in_bin", "obstacle_cells", "placement_target", "start_levels"]

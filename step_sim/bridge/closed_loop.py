@@ -26,9 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from step_sim.bridge.cell_boxes import CELL_ITEMS, box_specs, episode_items
-from step_sim.bridge.levels import start_levels
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target
+from step_sim.bridge.setup import CELL_ITEMS, box_specs, episode_items, start_levels
 from step_sim.episodes import Episode
 from step_sim.errors import SimulationError
 

@@ -31,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from step_sim import sim
-    from step_sim.bridge.cell_boxes import stream_specs
+    from step_sim.bridge.setup import stream_specs
     from step_sim.errors import ConfigError
     from step_sim.sim.render import VideoWriter, camera_id, render_frame
     from step_sim.sim.showcase import SPOTS, pick_and_place

@@ -45,7 +45,7 @@ def load(
 ) -> composer.Environment:
     """Build a registered cell for the boxes it is given, in stream order: `specs`
     (BoxSpecs) or `items` (duck-typed: ``id``, ``dims``, ``surfaces``). The cell draws no
-    boxes itself; the join does (``step_sim.bridge.cell_boxes``)."""
+    boxes itself; the join does (``step_sim.bridge.setup``)."""
     if name not in TASKS:
         raise unknown_name("task", name, TASKS)
     cfg = TASKS[name]

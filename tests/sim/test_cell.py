@@ -18,7 +18,7 @@ def _warnings(physics) -> dict:
 
 @pytest.mark.parametrize("name", sim.registered())
 def test_registered_scene_compiles_and_steps_without_warnings(name: str) -> None:
-    from step_sim.bridge.cell_boxes import stream_specs
+    from step_sim.bridge.setup import stream_specs
 
     env = sim.load(name, seed=3, specs=stream_specs(3, sim.TASKS[name].n_boxes))
     env.reset()

@@ -1,0 +1,81 @@
+"""What the join decides before an episode's loop starts: which boxes the physics cell is
+built with (the join hands the cell its box list) and the speed level each action starts at.
+
+MuJoCo cannot add bodies at run time, so the cell's model holds a fixed list of boxes,
+drawn up front from the episode's own seeded item stream: the k items in the buffer at
+reset and the next :data:`CELL_ITEMS` (or the spec's ``max_items``). No open-loop grid
+episode is played to size the cell. An episode that would need more boxes than the cell
+holds stops there and says so in the record (``sim.stopped``, a non-null string), and
+``evaluate --sim`` counts such episodes in its row: it never runs out silently.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.episodes import START_RULES, cost_model_spec
+from step_sim.errors import unknown_name
+
+CELL_ITEMS = 64
+"""Actions a physics episode may take (boxes built beyond the first k). Grid-only episodes
+at k = 3 on the physics placements (seed 0, episodes 0-19) took at most 41 items
+(``reorient-space``, heuristic-tool; mean 31.9), 35 (``top-face-space``; mean 27.5) and 37
+(``step``, contact-tool; mean 30.3). Closed loop, withdrawn boxes free grid space and an
+episode may take more (the longest in experiments/results/physics_episodes.md took 52
+actions). Every box costs model build and stepping time: 500 physics steps of the cell
+took 0.075 s with 60 boxes and 0.116 s with 90 (one run each, this machine)."""
+
+
+def box_specs(items, cell_m: float = 0.08) -> list:
+    """``sim.BoxSpec`` per packing-core item (id, dims, surfaces), in stream order."""
+    from step_sim.sim.boxes import BoxSpec
+
+    return [BoxSpec.from_item(it, cell_m) for it in items]
+
+
+def episode_items(env, n: int) -> list:
+    """The buffer of a freshly reset env plus the next ``n`` items of its stream (the env's
+    own stream is not advanced: a copy is drawn from)."""
+    stream = env.sampler.copy()
+    return list(env.buffer) + [stream.next() for _ in range(n)]
+
+
+def stream_specs(seed: int, n: int, low: int = 1, high: int = 5) -> list:
+    """``n`` box specs from a seeded packing-core item stream (for cells shown without an
+    episode, e.g. ``step-sim render``)."""
+    from step_sim.packing import ItemSampler
+
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    sampler = ItemSampler(low=low, high=high, rng=rng)
+    return box_specs([sampler.next() for _ in range(n)])
+
+
+def start_levels(cost_model: str | None, rule: str = "fastest-mean") -> dict[tuple[str, int], int]:
+    """(face, surface category) -> the speed level to start an action at.
+
+    ``rule`` "fastest-mean": the level a calibrated table states as fastest on average
+    once retries are counted (``speed_level``). "no-fail": the fastest measured level
+    whose first attempts never failed in calibration (else the one failing least), for
+    closed-loop episodes, where a box torn off in the air rarely comes back (the re-pick
+    from where it fell fails) and costs more than the table's retry accounting says.
+    With the assigned cost model there is no measurement, so every action starts at the
+    fastest level (0) and retries walk down the ladder.
+    """
+    if rule not in START_RULES:
+        raise unknown_name("start-level rule", rule, START_RULES)
+    if cost_model in (None, "assigned"):
+        return {}
+    from step_sim.packing import FACES, make_cost_model
+
+    table = make_cost_model(cost_model_spec(cost_model))
+    levels = {}
+    for face in FACES:
+        for cat in range(3):
+            cell = table.data["faces"][face][str(cat)]
+            level = cell.get("speed_level")
+            per = cell.get("levels") or {}
+            if rule == "no-fail" and per:
+                level = min(per, key=lambda lv: (per[lv].get("fail_rate", 1.0), int(lv)))
+            if level is not None:
+                levels[(face, cat)] = int(float(level))
+    return levels
