@@ -16,6 +16,7 @@ TARGETS = {
     "packing": "step_sim.packing.bench",
     "policy": "step_sim.rl.bench",
     "sim": "step_sim.sim.bench",
+    "physics": "step_sim.bridge.bench",
 }
 
 

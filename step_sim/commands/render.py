@@ -31,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from step_sim import sim
+    from step_sim.bridge.setup import stream_specs
     from step_sim.errors import ConfigError
     from step_sim.files import check_writable
     from step_sim.sim.render import VideoWriter, camera_id, render_frame
@@ -41,7 +42,9 @@ def run(args: argparse.Namespace) -> int:
     if args.out.suffix.lower() != ".mp4":
         raise ConfigError(f"--out must end in .mp4, got {args.out}")
     check_writable(args.out, "--out")
-    env = sim.load(args.task, seed=args.seed, n_boxes=args.boxes)
+    if args.boxes < 1:
+        raise ConfigError(f"--boxes {args.boxes} must be >= 1")
+    env = sim.load(args.task, seed=args.seed, specs=stream_specs(args.seed, args.boxes))
     env.reset()
     task, physics = env.task, env.physics
     camera_id(physics, args.camera)  # fail early on a bad camera name
