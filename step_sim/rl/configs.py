@@ -283,6 +283,29 @@ def _step_features() -> TrainConfig:
     return cfg
 
 
+MEASURED_TABLE = "assets/costs/measured.json"
+"""The calibrated cost table (seconds) that step-measured trains on."""
+
+
+def _step_measured() -> TrainConfig:
+    """The shipped recipe (step-features: DAgger from the non-privileged lookahead search
+    with face features) on the measured cost table, in seconds, starting from the shipped
+    assigned-cost weights. The time input is normalised by the table's scale instead of the
+    assigned 7 units. Re-train after a recalibration the same way, starting from the
+    previous measured weights: ``--set init_checkpoint=assets/checkpoints/step_measured_k5.pt``."""
+    from step_sim.errors import StepSimError
+    from step_sim.packing.costs import make_cost_model
+
+    cfg = _step_features()
+    cfg.cost_model = MEASURED_TABLE
+    cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
+    try:
+        cfg.model.time_scale = float(make_cost_model(MEASURED_TABLE).scale)
+    except StepSimError:
+        pass  # run from elsewhere: the CLI reports the missing table before training
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -323,6 +346,7 @@ CONFIGS = {
     "step-ppo-only": lambda: dataclasses.replace(
         _step_cpu(), bc_updates=0, critic_warmup=0, ppo_updates=3000
     ),
+    "step-measured": _step_measured,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),

@@ -169,6 +169,11 @@ class Trainer:
             init = {**init, "config": {**init["config"], "model": {**init["config"]["model"],
                                        "face_features": ours.face_features}}}  # fmt: skip
             state = widen_face_features(state, ours.face_features)
+        if net.cfg.time_scale != ours.time_scale:
+            # the time input's normaliser follows the cost model (assigned 7 units, a table
+            # its scale in seconds): the same weights then see the same normalised costs
+            init = {**init, "config": {**init["config"], "model": {**init["config"]["model"],
+                                       "time_scale": ours.time_scale}}}  # fmt: skip
         check_model_config(init, ours, path)
         self.net.load_state_dict(state)
 
