@@ -3,10 +3,11 @@ PY ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+DIST_STAMP := $(VENV)/.installed-dist
 TORCH_WHEEL := $(wildcard /opt/wheels/torch-2.13.0+cpu-cp311-*.whl)
 export MUJOCO_GL ?= egl
 
-.PHONY: setup demo test test-slow bench lint clean
+.PHONY: setup setup-dist demo test test-slow bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -18,14 +19,22 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
+# the optional Ray backend (--ray local|ADDRESS); the test suite runs its tests too
+$(DIST_STAMP): $(STAMP)
+	$(BIN)/pip install -q -e '.[dev,dist]'
+	touch $(DIST_STAMP)
+
+setup-dist: $(DIST_STAMP)
+
 demo: $(STAMP)
 	$(BIN)/step-sim demo --out out/demo
 
-test: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2
+# loadgroup: the Ray tests share one local cluster in one worker (xdist_group "ray")
+test: $(DIST_STAMP)
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup
 
-test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 -m slow
+test-slow: $(DIST_STAMP)
+	$(BIN)/python -m pytest -q -n 2 --dist loadgroup -m slow
 
 bench: $(STAMP)
 	mkdir -p out/bench

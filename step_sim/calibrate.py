@@ -19,7 +19,6 @@ from __future__ import annotations
 import datetime
 import itertools
 import json
-import multiprocessing as mp
 import subprocess
 import time
 from pathlib import Path
@@ -28,7 +27,6 @@ import numpy as np
 
 from step_sim.errors import ConfigError
 from step_sim.files import nan_to_none, write_json, write_text
-from step_sim.workers import die_with_parent
 
 FACES = ("top", "front", "back", "left", "right")
 CATEGORIES = (0, 1, 2)
@@ -141,21 +139,27 @@ def run_trial(trial: dict) -> dict:
     }
 
 
-def calibrate(trials: int, seed: int, workers: int = 2, levels=DEFAULT_LEVELS, log=print):
-    """Run all trials (``workers`` processes) -> (table dict, trial results, wall seconds)."""
+def calibrate(trials: int, seed: int, workers: int = 2, levels=DEFAULT_LEVELS, log=print, ray=None):
+    """Run all trials (``workers`` processes, or Ray tasks with ``ray`` = "local" or an
+    address) -> (table dict, trial results, wall seconds). Results are in plan order
+    whatever the backend, so the table does not depend on it."""
     from step_sim.control.cost_table import build_table
+    from step_sim.parallel import make_runner
 
     plan = plan_trials(trials, seed, levels)
     # group equal boxes on one worker so each reuses its compiled cell
     plan.sort(key=lambda t: (t["dims"], t["category"]))
     t0 = time.time()
-    results = []
-    ctx = mp.get_context("fork")
-    with ctx.Pool(workers, initializer=die_with_parent) as pool:
-        for k, res in enumerate(pool.imap(run_trial, plan, chunksize=2), 1):
-            results.append(res)
-            if k % 10 == 0 or k == len(plan):
-                log(f"  {k}/{len(plan)} trials, {time.time() - t0:.0f} s")
+    done = 0
+
+    def progress(_i, _res):
+        nonlocal done
+        done += 1
+        if done % 10 == 0 or done == len(plan):
+            log(f"  {done}/{len(plan)} trials, {time.time() - t0:.0f} s")
+
+    # fork: each worker imports mujoco once and reuses its compiled cells across trials
+    results = make_runner(workers, ray, start="fork").map(run_trial, plan, progress)
     wall = time.time() - t0
     source = {
         "seed": seed,

@@ -13,6 +13,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, default=Path("assets/costs/measured.json"))
     p.add_argument("--workers", type=int, default=2, help="parallel worker processes")
     p.add_argument(
+        "--ray",
+        default=None,
+        metavar="local|ADDRESS",
+        help="run the jobs as Ray tasks: 'local' starts a cluster sized to --workers, "
+        "ADDRESS joins a running one (optional extra 'dist')",
+    )
+    p.add_argument(
         "--levels",
         default="0,2,4",
         help="starting speed levels to try, comma separated (0 = fastest)",
@@ -45,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         speed_level(lv)  # range check with the standard message
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
-    table, results, wall = calibrate(args.trials, args.seed, args.workers, levels)
+    table, results, wall = calibrate(args.trials, args.seed, args.workers, levels, ray=args.ray)
     paths = write_outputs(table, results, args.out)
     print(f"{len(results)} trials in {wall:.0f} s; wrote " + ", ".join(str(p) for p in paths))
     return 0

@@ -29,6 +29,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--task", default=None, help="physics task (with --sim; default pack_buffer3)")
     p.add_argument("--workers", type=int, default=1, help="parallel episode processes (--sim)")
+    p.add_argument(
+        "--ray",
+        default=None,
+        metavar="local|ADDRESS",
+        help="run the episodes as Ray tasks: 'local' starts a cluster sized to --workers, "
+        "ADDRESS joins a running one (optional extra 'dist')",
+    )
     p.add_argument("--video-dir", type=Path, default=None, help="an mp4 per episode (--sim)")
     p.add_argument("--max-items", type=int, default=None, help="actions per episode (--sim)")
     p.set_defaults(func=run)
@@ -44,8 +51,14 @@ def run(args: argparse.Namespace) -> int:
         from step_sim.commands.evaluate_sim import run_sim
 
         return run_sim(args)
-    if args.task or args.video_dir or args.max_items is not None or args.workers != 1:
-        raise ConfigError("--task, --workers, --video-dir and --max-items need --sim")
+    if (
+        args.task
+        or args.video_dir
+        or args.max_items is not None
+        or args.workers != 1
+        or args.ray is not None
+    ):
+        raise ConfigError("--task, --workers, --ray, --video-dir and --max-items need --sim")
     if args.episodes < 1:
         raise ConfigError(f"--episodes {args.episodes} must be >= 1")
     if args.records is not None:

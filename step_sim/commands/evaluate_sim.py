@@ -16,7 +16,6 @@ import csv
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -55,30 +54,14 @@ def play_record(spec: EpisodeSpec) -> dict:
     return rec
 
 
-def play_all(specs: list[EpisodeSpec], workers: int, log=None) -> list[dict]:
-    """Records of ``specs``, in order, played by ``workers`` processes (1: this one)."""
-    if workers == 1:
-        records = []
-        for spec in specs:
-            records.append(play_record(spec))
-            if log:
-                log(records[-1])
-        return records
-    import multiprocessing as mp
+def play_all(
+    specs: list[EpisodeSpec], workers: int, log=None, ray: str | None = None
+) -> list[dict]:
+    """Records of ``specs``, in order, played by ``workers`` processes (1: this one) or,
+    with ``ray``, as Ray tasks (:mod:`step_sim.parallel`)."""
+    from step_sim.parallel import make_runner
 
-    ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_die_with_parent) as pool:
-        futures = [pool.submit(play_record, s) for s in specs]
-        try:
-            records = []
-            for f in futures:
-                records.append(f.result())
-                if log:
-                    log(records[-1])
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-    return records
+    return make_runner(workers, ray).map(play_record, specs, lambda _i, rec: log and log(rec))
 
 
 def write_actions_csv(path: Path, records: list[dict]) -> Path:
@@ -129,7 +112,7 @@ def run_sim(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
 
-    records = play_all(specs, min(args.workers, args.episodes), log)
+    records = play_all(specs, min(args.workers, args.episodes), log, ray=args.ray)
     row = physics_row(records, seed=base.seed)
     name = args.name or f"{base.policy}-{base.task}"
     summary = {

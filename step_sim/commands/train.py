@@ -30,6 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="on --resume, start fresh episodes instead of restoring the envs")  # fmt: skip
     p.add_argument("--updates", type=int, default=None, help="stop after this many updates")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar")
+    p.add_argument("--ray", default=None, metavar="local|ADDRESS",
+                   help="env workers as Ray actors on a local or running cluster (extra 'dist')")  # fmt: skip
     p.set_defaults(func=run)
 
 
@@ -73,7 +75,18 @@ def run(args: argparse.Namespace) -> int:
     moved = prepare_out(args.out, args.resume, args.overwrite)
     if moved is not None:
         print(f"moved the old run in {args.out} to {moved}")
-    trainer = Trainer(cfg, args.out, resume=args.resume, restart_episodes=args.restart_episodes)
+    make_vec = None
+    if args.ray is not None:
+        from step_sim.dist import RayVecEnv, connect
+
+        connect(args.ray, num_cpus=max(1, cfg.workers) if args.ray == "local" else None)
+
+        def make_vec(kwargs, num_envs, workers):
+            return RayVecEnv(kwargs, num_envs, max(1, workers), args.ray)
+
+    trainer = Trainer(
+        cfg, args.out, resume=args.resume, restart_episodes=args.restart_episodes, make_vec=make_vec
+    )
     try:
         write_json(trainer.out / "config.json", config_to_dict(cfg))
         rows = trainer.run(progress=not args.no_progress, stop_after=args.updates)

@@ -63,10 +63,13 @@ class Trainer:
         out_dir: str | Path,
         resume: str | Path | None = None,
         restart_episodes: bool = False,
+        make_vec=None,
     ):
         """``restart_episodes``: on resume, start fresh episodes instead of restoring the
         pickled envs (needed when the packing code changed; the resumed run is then no
-        longer bit-identical to an uninterrupted one)."""
+        longer bit-identical to an uninterrupted one). ``make_vec(env_kwargs, num_envs,
+        workers)`` builds the env backend (default: forked workers,
+        :class:`~step_sim.rl.vec_env.VecEnv`; ``train --ray``: Ray actors)."""
         self.restart_episodes = restart_episodes
         check_config(cfg)
         self.out = Path(out_dir)
@@ -94,7 +97,7 @@ class Trainer:
         self.opt = torch.optim.Adam(self.net.parameters(), lr=cfg.lr)
         from step_sim.rl.vec_env import VecEnv
 
-        self.vec = VecEnv(env_kwargs(cfg), cfg.num_envs, cfg.workers)
+        self.vec = (make_vec or VecEnv)(env_kwargs(cfg), cfg.num_envs, cfg.workers)
         self.update = self.env_steps = self.episodes = 0
         self.wall = 0.0
         self.ends: deque = deque(maxlen=100)

@@ -1,0 +1,49 @@
+"""Jobs as Ray tasks: the :class:`step_sim.parallel.Runner` protocol on a cluster.
+
+Each job is one task (``max_retries``: a worker process that dies mid-job, killed or
+crashed, has its job run again elsewhere; a job is a pure function of its input, so the
+retry gives the same result). Results are gathered as they finish and returned in job
+order, so tables and records are byte-identical to the local pool's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from step_sim.dist.cluster import connect
+
+MAX_RETRIES = 3
+"""Times a task is re-run after its worker process died (Ray's system-failure retries)."""
+
+
+class RayRunner:
+    """Maps a function over jobs as Ray tasks on the cluster ``address`` connects to."""
+
+    def __init__(self, address: str, workers: int, max_retries: int = MAX_RETRIES) -> None:
+        self.ray = connect(address, num_cpus=workers if address == "local" else None)
+        self.workers = workers
+        self.max_retries = max_retries
+
+    def map(self, fn: Callable, jobs: Sequence, on_result=None) -> list:
+        ray = self.ray
+        remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(fn)
+        refs = [remote.remote(job) for job in jobs]
+        index = {ref: i for i, ref in enumerate(refs)}
+        results: list = [None] * len(jobs)
+        pending = list(refs)
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    i = index[ref]
+                    results[i] = ray.get(ref)
+                    if on_result:
+                        on_result(i, results[i])
+        except BaseException:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise
+        return results
+
+    def close(self) -> None:
+        pass
