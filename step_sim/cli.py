@@ -18,6 +18,7 @@ COMMANDS = (
     "episode",
     "evaluate",
     "validate",
+    "export",
     "bench",
     "train",
     "pareto",
