@@ -138,3 +138,23 @@ def test_the_driver_dying_leaves_no_task_worker(tmp_path):
     while time.time() < deadline and any(Path(f"/proc/{p}").exists() for p in workers):
         time.sleep(0.2)
     assert not any(Path(f"/proc/{p}").exists() for p in workers), "task workers outlived the driver"
+
+
+@pytest.mark.slow
+def test_a_physics_evaluation_matches_without_ray(cluster):
+    from step_sim.bridge.closed_loop import WALL_CLOCK_KEYS
+    from step_sim.commands.evaluate_sim import play_all
+    from step_sim.episodes import EpisodeSpec
+
+    specs = [
+        EpisodeSpec(policy="top-face-space", task="pack_buffer3", seed=0, index=i, max_items=2)
+        for i in range(2)
+    ]
+
+    def strip(recs):
+        return [
+            r | {"sim": {k: v for k, v in r["sim"].items() if k not in WALL_CLOCK_KEYS}}
+            for r in recs
+        ]
+
+    assert strip(play_all(specs, 2, ray=cluster)) == strip(play_all(specs, 1))
