@@ -144,7 +144,7 @@ def calibrate(trials: int, seed: int, workers: int = 2, levels=DEFAULT_LEVELS, l
     address) -> (table dict, trial results, wall seconds). Results are in plan order
     whatever the backend, so the table does not depend on it."""
     from step_sim.control.cost_table import build_table
-    from step_sim.parallel import make_runner
+    from step_sim.parallel import make_runner, with_progress
 
     plan = plan_trials(trials, seed, levels)
     # group equal boxes on one worker so each reuses its compiled cell
@@ -159,7 +159,11 @@ def calibrate(trials: int, seed: int, workers: int = 2, levels=DEFAULT_LEVELS, l
             log(f"  {done}/{len(plan)} trials, {time.time() - t0:.0f} s")
 
     # fork: each worker imports mujoco once and reuses its compiled cells across trials
-    results = make_runner(workers, ray, start="fork").map(run_trial, plan, progress)
+    bar = with_progress(len(plan), "calibration trials", progress)
+    try:
+        results = make_runner(workers, ray, start="fork").map(run_trial, plan, bar)
+    finally:
+        bar.bar.close()
     wall = time.time() - t0
     source = {
         "seed": seed,

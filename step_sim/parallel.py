@@ -95,6 +95,24 @@ class LocalRunner:
         pass
 
 
+def with_progress(total: int, desc: str, then: OnResult | None = None):
+    """An ``on_result`` that advances a tqdm bar (stderr) and calls ``then``; ``.close()``
+    the returned callback's ``bar`` when done."""
+    import sys
+
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit="job", file=sys.stderr, leave=False)
+
+    def on_result(i: int, result) -> None:
+        bar.update(1)
+        if then is not None:
+            then(i, result)
+
+    on_result.bar = bar
+    return on_result
+
+
 def make_runner(workers: int, ray: str | None = None, start: str = "spawn") -> Runner:
     """The runner for ``--workers`` / ``--ray`` (``ray``: None, ``"local"`` or an address)."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:

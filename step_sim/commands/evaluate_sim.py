@@ -59,9 +59,13 @@ def play_all(
 ) -> list[dict]:
     """Records of ``specs``, in order, played by ``workers`` processes (1: this one) or,
     with ``ray``, as Ray tasks (:mod:`step_sim.parallel`)."""
-    from step_sim.parallel import make_runner
+    from step_sim.parallel import make_runner, with_progress
 
-    return make_runner(workers, ray).map(play_record, specs, lambda _i, rec: log and log(rec))
+    bar = with_progress(len(specs), "episodes", lambda _i, rec: log and log(rec))
+    try:
+        return make_runner(workers, ray).map(play_record, specs, bar)
+    finally:
+        bar.bar.close()
 
 
 def write_actions_csv(path: Path, records: list[dict]) -> Path:
