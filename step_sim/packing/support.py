@@ -11,7 +11,24 @@ an integer and the hull test has no rounding.
 
 from __future__ import annotations
 
+from enum import Enum
+
 import numpy as np
+
+
+class SupportCase(str, Enum):
+    """Which part of the rule holds an item up (the first that applies, in this order)."""
+
+    FLOOR = "floor"
+    """Bottom at z = 0."""
+    FULL = "full"
+    """Every cell under the footprint supports it."""
+    MAJORITY = "majority"
+    """More than half of the footprint's cells support it."""
+    HULL = "hull"
+    """Only the footprint centre over the supporting cells' convex hull."""
+    UNSTABLE = "unstable"
+    """None: the rule rejects the placement."""
 
 
 def _cross(o, a, b) -> int:
@@ -91,3 +108,18 @@ def is_stable(heightmap: np.ndarray, size, position) -> bool:
     if 2 * int(np.count_nonzero(window == z)) > sx * sy:
         return True
     return centre_supported(window, z, (sx, sy))
+
+
+def support_case(heightmap: np.ndarray, size, position) -> SupportCase:
+    """The :class:`SupportCase` of a placement (same assumptions as :func:`is_stable`)."""
+    sx, sy, _ = size
+    x, y, z = position
+    if z == 0:
+        return SupportCase.FLOOR
+    window = heightmap[x : x + sx, y : y + sy]
+    on = int(np.count_nonzero(window == z))
+    if on == sx * sy:
+        return SupportCase.FULL
+    if 2 * on > sx * sy:
+        return SupportCase.MAJORITY
+    return SupportCase.HULL if centre_supported(window, z, (sx, sy)) else SupportCase.UNSTABLE

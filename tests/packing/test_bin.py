@@ -208,3 +208,35 @@ def test_side_contact_counts_wall_and_neighbour_cell_faces():
     h[:] = 0
     h[3:5, 3:5] = 1
     assert side_contact(h, (2, 2, 1), (3, 3, 1)) == 0
+
+
+def test_support_case_names_the_part_of_the_rule_that_holds():
+    from step_sim.packing.support import SupportCase, is_stable, support_case
+
+    hm = np.zeros((10, 10), int)
+    assert support_case(hm, (2, 2, 1), (0, 0, 0)) is SupportCase.FLOOR
+    hm[0:2, 0:2] = 1
+    assert support_case(hm, (2, 2, 1), (0, 0, 1)) is SupportCase.FULL
+    hm[0:2, 0:2] = 0
+    hm[0:2, 0:3] = 1
+    hm[1, 2] = 0  # 5 of the 6 cells under a 2 x 3 footprint
+    assert support_case(hm, (2, 3, 1), (0, 0, 1)) is SupportCase.MAJORITY
+    hm[:] = 0
+    hm[0, 0] = hm[2, 2] = 1  # two opposite corners of a 3 x 3 footprint: the diagonal
+    assert support_case(hm, (3, 3, 1), (0, 0, 1)) is SupportCase.HULL
+    hm[2, 2] = 0  # one corner only
+    assert support_case(hm, (3, 3, 1), (0, 0, 1)) is SupportCase.UNSTABLE
+    assert not is_stable(hm, (3, 3, 1), (0, 0, 1))
+
+
+def test_support_case_agrees_with_the_rule_everywhere():
+    from step_sim.packing.support import SupportCase, is_stable, support_case
+
+    rng = np.random.default_rng(3)
+    for _ in range(400):
+        hm = rng.integers(0, 3, size=(10, 10))
+        sx, sy = rng.integers(1, 5, size=2)
+        x, y = rng.integers(0, 10 - sx + 1), rng.integers(0, 10 - sy + 1)
+        z = int(hm[x : x + sx, y : y + sy].max())
+        case = support_case(hm, (sx, sy, 1), (x, y, z))
+        assert (case is not SupportCase.UNSTABLE) == is_stable(hm, (sx, sy, 1), (x, y, z))

@@ -1,0 +1,140 @@
+"""The paper's real-world comparison, in physics: STEP-3 against ReorientSpace-3.
+
+The paper's real cell (5 runs each): STEP-3 60 % utilization in 291 s, ReorientSpace-3
+63 % in 404 s (28 % less time for 3 points of utilization). Here: pack_buffer3 in closed
+loop, the same N episodes (paired: episode i of every row has the same item stream,
+policy seed and physics seed, ``EpisodeSpec(seed=S, index=i)``) for
+
+* ``step-measured``: STEP trained on the measured table (``step_measured_k5.pt``),
+* ``step-assigned``: STEP trained on the paper's assigned units (``step_k5.pt``),
+* ``reorient-space``, ``top-face-space``: the paper's heuristic baselines,
+
+all planning with the measured table. Per row: the physics row (on target, lost,
+utilization on target, measured episode seconds, with 95 % intervals); per STEP row the
+paired differences against ReorientSpace-3: time saved in % of ReorientSpace's mean
+episode time and utilization lost in points, each with a 95 % bootstrap interval over the
+pairs. The goal of issue #11: >= 25 % less time at <= 3 points utilization lost.
+
+    python experiments/real_world_table.py --episodes 20 --workers 2 [--ray local]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from step_sim.episodes import EpisodeSpec
+from step_sim.files import check_writable_dir, write_json
+from step_sim.stats import bootstrap_mean
+
+sys.path.insert(0, str(Path(__file__).parent))
+from common import markdown_table, write  # noqa: E402
+
+TABLE = "assets/costs/measured.json"
+ROWS = {
+    "step-measured": ("step", "assets/checkpoints/step_measured_k5.pt"),
+    "step-assigned": ("step", "assets/checkpoints/step_k5.pt"),
+    "reorient-space": ("reorient-space", None),
+    "top-face-space": ("top-face-space", None),
+}
+"""Row name -> (policy, checkpoint)."""
+BASELINE = "reorient-space"
+PAPER = {"step": (60.0, 291.0), "reorient-space": (63.0, 404.0)}
+"""The paper's real-cell rows: (utilization %, seconds per run)."""
+
+
+def paired(step: list[dict], base: list[dict], seed: int) -> dict:
+    """Time saved (% of the baseline's mean) and utilization lost (points), paired."""
+    t_s = np.array([r["total_time"] for r in step])
+    t_b = np.array([r["total_time"] for r in base])
+    u_s = 100 * np.array([r["utilization"] for r in step])
+    u_b = 100 * np.array([r["utilization"] for r in base])
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, len(t_s), size=(10_000, len(t_s)))
+    saved = 100 * (1 - t_s[idx].mean(1) / t_b[idx].mean(1))
+    point = 100 * (1 - t_s.mean() / t_b.mean())
+    lost = bootstrap_mean(u_b - u_s, seed)
+    return {
+        "time_saved_pct": {
+            "value": round(float(point), 2),
+            "lo": round(float(np.quantile(saved, 0.025)), 2),
+            "hi": round(float(np.quantile(saved, 0.975)), 2),
+            "n": len(t_s),
+        },
+        "util_lost_pts": lost.to_json(2),
+    }
+
+
+def main() -> None:
+    from step_sim.bridge.metrics import physics_row
+    from step_sim.commands.evaluate_sim import play_all
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--ray", default=None, help="local | ADDRESS (optional extra 'dist')")
+    ap.add_argument("--max-items", type=int, default=None, help="cap actions per episode")
+    ap.add_argument("--preference", default="0.95,0.05", help="w_space,w_time of the STEP rows")
+    ap.add_argument("--rows", default=",".join(ROWS), help=f"subset of {','.join(ROWS)}")
+    ap.add_argument("--out", type=Path, default=Path("experiments/results"))
+    args = ap.parse_args()
+    from step_sim.packing.preference import parse_preference
+
+    pref = tuple(float(w) for w in parse_preference(args.preference))
+    rows = [r.strip() for r in args.rows.split(",") if r.strip()]
+    check_writable_dir(args.out, "--out")
+    results = {}
+    for name in rows:
+        policy, ckpt = ROWS[name]
+        if ckpt is not None and not Path(ckpt).exists():
+            print(f"{name}: {ckpt} is not there yet; row skipped", file=sys.stderr)
+            continue
+        base = EpisodeSpec(policy=policy, checkpoint=ckpt, task="pack_buffer3", seed=args.seed,
+                           cost_model=TABLE, preference=pref if ckpt else (0.5, 0.5),
+                           max_items=args.max_items)  # fmt: skip
+        specs = [replace(base, index=i) for i in range(args.episodes)]
+        t0 = time.perf_counter()
+        recs = play_all(specs, min(args.workers, args.episodes), ray=args.ray)
+        row = physics_row(recs, seed=args.seed)
+        row["episode_s"] = bootstrap_mean([r["total_time"] for r in recs], args.seed).to_json(2)
+        row["wall_s"] = round(time.perf_counter() - t0, 1)
+        results[name] = {"row": row, "records": recs}
+        print(f"{name}: {row['wall_s']} s wall", file=sys.stderr)
+    table_rows = []
+    for name, res in results.items():
+        row = res["row"]
+        vs = paired(res["records"], results[BASELINE]["records"], args.seed) if (
+            name.startswith("step") and BASELINE in results) else None  # fmt: skip
+        res["vs_reorient_space"] = vs
+
+        def iv(d, f=".1f"):
+            return f"{d['value']:{f}} [{d['lo']:{f}}, {d['hi']:{f}}]"
+
+        table_rows.append([
+            name, row["episodes"], row["actions"], iv(row["on_target_pct"]), iv(row["lost_pct"]),
+            iv(row["util_on_target_pct"]), iv(row["episode_s"]),
+            iv(vs["time_saved_pct"]) if vs else "-", iv(vs["util_lost_pts"]) if vs else "-",
+        ])  # fmt: skip
+    header = ["row", "episodes", "actions", "on target %", "lost %", "util on target %",
+              "measured s / episode", "time saved vs RS-3 %", "util lost vs RS-3 pts"]  # fmt: skip
+    paper = (f"Paper (real cell, 5 runs each): STEP-3 {PAPER['step'][0]:.0f} % in "
+             f"{PAPER['step'][1]:.0f} s, ReorientSpace-3 {PAPER['reorient-space'][0]:.0f} % in "
+             f"{PAPER['reorient-space'][1]:.0f} s (28 % less time for 3 points).")  # fmt: skip
+    cmd = " ".join(["python experiments/real_world_table.py", *sys.argv[1:]])
+    text = (f"# Real-world comparison in physics (pack_buffer3, {args.episodes} paired episodes, "
+            f"seed {args.seed})\n\n{paper}\n\nCommand: `{cmd}`; planning table `{TABLE}`; "
+            f"STEP preference {list(pref)}; intervals 95 % (Wilson for rates, bootstrap over "
+            "episodes / pairs for means).\n\n" + markdown_table(header, table_rows))  # fmt: skip
+    write(args.out, "real_world_table.md", text)
+    write_json(args.out / "real_world_table.json",
+               {n: {k: v for k, v in r.items() if k != "records"} for n, r in results.items()})  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
