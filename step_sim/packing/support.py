@@ -11,12 +11,12 @@ an integer and the hull test has no rounding.
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
 
-class SupportCase(str, Enum):
+class SupportCase(StrEnum):
     """Which part of the rule holds an item up (the first that applies, in this order)."""
 
     FLOOR = "floor"
