@@ -30,6 +30,7 @@ import numpy as np
 
 from step_sim.episodes import EpisodeSpec
 from step_sim.files import check_writable_dir, write_json
+from step_sim.packing import write_record
 from step_sim.stats import bootstrap_mean
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -105,6 +106,9 @@ def main() -> None:
         row["episode_s"] = bootstrap_mean([r["total_time"] for r in recs], args.seed).to_json(2)
         row["wall_s"] = round(time.perf_counter() - t0, 1)
         results[name] = {"row": row, "records": recs}
+        write_record(
+            args.out / "real_world" / f"{name}.json", recs
+        )  # grid_vs_physics.py reads them
         print(f"{name}: {row['wall_s']} s wall", file=sys.stderr)
     table_rows = []
     for name, res in results.items():
