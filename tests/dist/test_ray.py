@@ -158,3 +158,26 @@ def test_a_physics_evaluation_matches_without_ray(cluster):
         ]
 
     assert strip(play_all(specs, 2, ray=cluster)) == strip(play_all(specs, 1))
+
+
+def test_ctrl_c_stops_a_ray_map_and_its_task_workers(tmp_path):
+    pids = tmp_path / "pids"
+    driver = _DRIVER.replace(
+        'RayRunner("local", 2).map(hang, [sys.argv[1]] * 2)',
+        'try:\n    RayRunner("local", 2).map(hang, [sys.argv[1]] * 2)\n'
+        "except KeyboardInterrupt:\n    sys.exit(130)",
+    )
+    proc = subprocess.Popen([sys.executable, "-c", driver, str(pids)], start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and (not pids.exists() or len(pids.read_text().split()) < 2):
+        time.sleep(0.2)
+    workers = [int(p) for p in pids.read_text().split()]
+    os.kill(proc.pid, signal.SIGINT)  # the driver only: Ray's own processes are its business
+    try:
+        assert proc.wait(timeout=60) == 130
+    finally:
+        proc.kill()
+    deadline = time.time() + 30
+    while time.time() < deadline and any(Path(f"/proc/{p}").exists() for p in workers):
+        time.sleep(0.2)
+    assert not any(Path(f"/proc/{p}").exists() for p in workers), "task workers outlived Ctrl-C"
