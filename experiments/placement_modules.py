@@ -121,7 +121,7 @@ def main() -> None:
         "time on a shared 2-core CPU (indicative only). GOPT_var1 "
         f"(`{Path(args.var1_checkpoint).name}`): buffer 1, three principal faces, one network "
         "choosing face and placement jointly (`step_sim/rl/gopt_var1.py`).\n\n"
-        "Training (`python -m step_sim.rl.gopt_train`, logs in `placement_modules/`): "
+        "Training (`step-sim train --config gopt-placement` / `gopt-var1`, logs in `placement_modules/`): "
         "behaviour cloning from the `contact` module's choices, then PPO on the volume "
         "reward, 1 torch thread; `gopt_placement.pt` 14.1 CPU-minutes (BC 4.2 + 260 PPO "
         "updates), `gopt_var1.pt` (`--set faces=top,front,left --set bc_episodes=300 --set "

@@ -60,6 +60,23 @@ def prepare_out(out: Path, resume: Path | None, overwrite: bool) -> Path | None:
     return None
 
 
+def run_placement(args: argparse.Namespace, gopt_train) -> int:
+    """The placement learner (``--config gopt-*``): same --set, --out and --resume rules."""
+    from step_sim.rl.configs import apply_overrides
+
+    if args.ray is not None or args.restart_episodes or args.updates is not None:
+        raise ConfigError("--ray, --restart-episodes and --updates are STEP options; "
+                          "the placement learner stops at ppo_updates or max_minutes")  # fmt: skip
+    if args.resume is not None and args.resume.resolve() != args.out.resolve():
+        raise ConfigError("the placement learner resumes in place: --resume must equal --out")
+    cfg = apply_overrides(gopt_train.CONFIGS[args.config](), args.set)
+    moved = prepare_out(args.out, args.resume, args.overwrite)
+    if moved is not None:
+        print(f"moved the old run in {args.out} to {moved}")
+    print(gopt_train.train(cfg, args.out, resume=args.resume is not None))
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     from step_sim.files import write_json
     from step_sim.packing import make_cost_model
@@ -68,6 +85,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.updates is not None and args.updates < 1:
         raise ConfigError(f"--updates {args.updates} must be >= 1")
+    from step_sim.rl import gopt_train
+
+    if args.config in gopt_train.CONFIGS:
+        return run_placement(args, gopt_train)
     cfg = resume_config(args.resume) if args.resume else get_config(args.config)
     apply_overrides(cfg, args.set)
     check_config(cfg)

@@ -358,7 +358,9 @@ CONFIGS = {
 def get_config(name: str) -> TrainConfig:
     """A fresh copy of the named config."""
     if name not in CONFIGS:
-        raise unknown_name("train config", name, CONFIGS)
+        from step_sim.rl.gopt_train import CONFIGS as PLACEMENT_CONFIGS
+
+        raise unknown_name("train config", name, [*CONFIGS, *PLACEMENT_CONFIGS])
     return CONFIGS[name]()
 
 
@@ -380,6 +382,8 @@ def _convert(text: str, current: object, key: str, annotation: str = "") -> obje
             if text.lower() in ("none", ""):
                 return None
             parts = [p for p in text.split(",") if p]
+            if current and all(isinstance(c, int) and not isinstance(c, bool) for c in current):
+                return tuple(int(p) for p in parts)  # sizes stay integers
             try:
                 return tuple(float(p) for p in parts)
             except ValueError:
@@ -391,14 +395,20 @@ def _convert(text: str, current: object, key: str, annotation: str = "") -> obje
         ) from exc
 
 
-def apply_overrides(cfg: TrainConfig, overrides: list[str]) -> TrainConfig:
-    """Apply ``key=value`` strings (``model.<field>`` for the network) to ``cfg`` in place."""
+def apply_overrides(cfg, overrides: list[str]):
+    """Apply ``key=value`` strings (``model.<field>`` for the network) to ``cfg`` in place.
+
+    The one ``--set`` parser of every training config (a dataclass with a dataclass
+    ``model`` field: :class:`TrainConfig`, ``gopt_train.GoptTrainConfig``)."""
     for item in overrides:
         if "=" not in item:
             raise ConfigError(f"--set expects key=value, got {item!r}")
         key, text = item.split("=", 1)
         target, name = (cfg.model, key[6:]) if key.startswith("model.") else (cfg, key)
-        fields = {f.name: f for f in dataclasses.fields(target)}
+        fields = {
+            f.name: f for f in dataclasses.fields(target)
+            if not dataclasses.is_dataclass(getattr(target, f.name))
+        }  # fmt: skip
         if name not in fields:
             raise unknown_name("config key", key, list(fields))
         annotation = str(fields[name].type)

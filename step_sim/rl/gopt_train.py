@@ -8,12 +8,11 @@ episode's volume return-to-go. Phase 2 (PPO): clipped PPO on the volume reward, 
 GAE, from the BC weights. Checkpoints (atomic, with optimizer, RNG states and counters)
 every ``save_every`` updates; ``--resume`` continues a killed run. Log: ``log.csv``.
 
-    python -m step_sim.rl.gopt_train --out runs/gopt [--resume] [--set key=value ...]
+    step-sim train --config gopt-placement --out runs/gopt [--resume runs/gopt] [--set k=v ...]
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 import dataclasses
 import time
@@ -23,15 +22,16 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from step_sim.errors import ConfigError, unknown_name
 from step_sim.files import atomic_writer
 from step_sim.packing.bin import BinState
 from step_sim.packing.faces import placed_size
 from step_sim.packing.items import ItemSampler
 from step_sim.packing.placement import make_placement
+from step_sim.rl.gae import vector_gae
 from step_sim.rl.gopt import GoptConfig, GoptNet
 from step_sim.rl.gopt_env import N_SLOTS, PlacementTrainEnv, candidates, stack_candidates
 from step_sim.rl.learned_placement import batch, load_gopt, save_gopt
+from step_sim.rl.moppo import clipped_surrogate
 
 
 @dataclass
@@ -85,32 +85,31 @@ class GoptTrainConfig:
     """Updates between checkpoints."""
     max_minutes: float = 14.0
     """Stop (with a checkpoint) after this much process CPU time."""
+    bin_size: tuple[int, int, int] = (10, 10, 10)
+    """Bin of the placement-only env and of the teacher episodes (cells)."""
 
 
-def _set(cfg: GoptTrainConfig, items: list[str]) -> GoptTrainConfig:
-    for kv in items:
-        key, _, val = kv.partition("=")
-        target, name = (cfg.model, key[6:]) if key.startswith("model.") else (cfg, key)
-        names = {f.name: f for f in dataclasses.fields(target)}
-        if name not in names or name == "model":
-            raise unknown_name("gopt train option", key, names)
-        typ = type(getattr(target, name))
-        try:
-            setattr(target, name, typ(val))
-        except ValueError:
-            raise ConfigError(f"{key}={val!r}: expected a {typ.__name__}") from None
-    return cfg
+CONFIGS = {
+    "gopt-placement": GoptTrainConfig,
+    # the shipped GOPT_var1 run (experiments/results/placement_modules.md)
+    "gopt-var1": lambda: GoptTrainConfig(
+        faces="top,front,left", bc_episodes=300, bc_epochs=10, max_minutes=10.0
+    ),
+}
+"""Named placement-learner configs (``step-sim train --config NAME``)."""
 
 
 def _faces(cfg: GoptTrainConfig) -> tuple[str, ...]:
     return tuple(f.strip() for f in cfg.faces.split(","))
 
 
-def greedy_utilization(net: GoptNet, seeds, n_ems: int, faces=("top",)) -> float:
+def greedy_utilization(
+    net: GoptNet, seeds, n_ems: int, faces=("top",), bin_size=(10, 10, 10)
+) -> float:
     """Mean utilization of greedy episodes in the placement-only env."""
     utils = []
     for s in seeds:
-        env = PlacementTrainEnv(n_ems=n_ems, faces=faces)
+        env = PlacementTrainEnv(n_ems=n_ems, faces=faces, bin_size=bin_size)
         c = env.reset(np.random.default_rng(s))
         while c is not None:
             with torch.inference_mode():
@@ -120,11 +119,11 @@ def greedy_utilization(net: GoptNet, seeds, n_ems: int, faces=("top",)) -> float
     return float(np.mean(utils))
 
 
-def teacher_utilization(name: str, seeds) -> float:
+def teacher_utilization(name: str, seeds, bin_size=(10, 10, 10)) -> float:
     """The same episodes placed by a registered module (unrestricted positions)."""
     mod, utils = make_placement(name), []
     for s in seeds:
-        b = BinState((10, 10, 10))
+        b = BinState(tuple(bin_size))
         sampler = ItemSampler(1, 5, rng=np.random.default_rng(s), bin_size=b.size)
         while True:
             p = mod.propose(b, tuple(int(d) for d in sampler.next().dims))
@@ -140,7 +139,7 @@ def collect_bc(cfg: GoptTrainConfig, rng: np.random.Generator):
     teacher, faces = make_placement(cfg.teacher), _faces(cfg)
     data, skipped = [], 0
     for _ in range(cfg.bc_episodes):
-        b = BinState((10, 10, 10))
+        b = BinState(tuple(cfg.bin_size))
         sampler = ItemSampler(1, 5, rng=np.random.default_rng(rng.integers(2**31)), bin_size=b.size)
         ep = []
         while True:
@@ -194,7 +193,8 @@ class _Rollout:
     def __init__(self, cfg: GoptTrainConfig, rng: np.random.Generator) -> None:
         self.cfg, self.rng = cfg, rng
         self.envs = [
-            PlacementTrainEnv(n_ems=cfg.model.n_ems, faces=_faces(cfg)) for _ in range(cfg.n_envs)
+            PlacementTrainEnv(n_ems=cfg.model.n_ems, faces=_faces(cfg), bin_size=cfg.bin_size)
+            for _ in range(cfg.n_envs)
         ]
         self.obs = [self._reset(e) for e in self.envs]
         self.finished: list[float] = []
@@ -228,20 +228,14 @@ class _Rollout:
                 self.obs[j] = c
         with torch.inference_mode():
             vals[T] = net(*batch(self.obs))[1].numpy()
-        adv, last = np.zeros((T, N)), np.zeros(N)
-        for t in reversed(range(T)):
-            nonterm = 1.0 - dones[t]
-            delta = rews[t] + cfg.gamma * vals[t + 1] * nonterm - vals[t]
-            last = delta + cfg.gamma * cfg.lam * nonterm * last
-            adv[t] = last
+        adv, ret = vector_gae(rews, vals[:T], dones, vals[T], cfg.gamma, cfg.lam)
         flat = [c for step in obs for c in step]
-        ret = torch.tensor((adv + vals[:T]).ravel(), dtype=torch.float32)
         return (
             flat,
             torch.cat(acts),
             torch.cat(logps),
-            torch.tensor(adv.ravel(), dtype=torch.float32),
-            ret,
+            torch.from_numpy(adv.ravel()),
+            torch.from_numpy(ret.ravel()),
         )
 
 
@@ -253,9 +247,7 @@ def _ppo_update(net, opt, cfg: GoptTrainConfig, roll, gen: torch.Generator) -> d
         for idx in torch.randperm(len(flat), generator=gen).split(cfg.minibatch):
             logits, v = net(*batch([flat[i] for i in idx.tolist()]))
             dist = torch.distributions.Categorical(logits=logits)
-            ratio = (dist.log_prob(acts[idx]) - logp_old[idx]).exp()
-            a = adv[idx]
-            pl = -torch.min(ratio * a, ratio.clamp(1 - cfg.clip, 1 + cfg.clip) * a).mean()
+            pl, _ = clipped_surrogate(dist.log_prob(acts[idx]), logp_old[idx], adv[idx], cfg.clip)
             vl = ((v - ret[idx]) ** 2).mean()
             ent = dist.entropy().mean()
             opt.zero_grad()
@@ -295,7 +287,7 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
         ce = _bc(net, cfg, data, gen)
         update, cpu_used = 0, (time.process_time() - cpu0) / 60
         opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
-        u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems, _faces(cfg))
+        u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems, _faces(cfg), cfg.bin_size)
         net.train()
         with atomic_writer(log, newline="") as f:
             csv.writer(f).writerow(
@@ -328,7 +320,9 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
         update += 1
         row = None
         if update % cfg.eval_every == 0 or update == cfg.ppo_updates:
-            u = greedy_utilization(net.eval(), eval_seeds, cfg.model.n_ems, _faces(cfg))
+            u = greedy_utilization(
+                net.eval(), eval_seeds, cfg.model.n_ems, _faces(cfg), cfg.bin_size
+            )
             net.train()
             tu = np.mean(roll.finished[-50:]) if roll.finished else float("nan")
             row = [update, f"{cpu_base + (time.process_time() - cpu0) / 60:.2f}",
@@ -340,18 +334,3 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
                 csv.writer(f).writerow(row)
     save()
     return ckpt
-
-
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="train the learned placement network")
-    p.add_argument("--out", type=Path, required=True)
-    p.add_argument("--resume", action="store_true")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    args = p.parse_args(argv)
-    cfg = _set(GoptTrainConfig(), args.set)
-    print(train(cfg, args.out, args.resume))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -40,6 +40,14 @@ class Batch:
         return out
 
 
+def clipped_surrogate(logp, old_logp, adv, clip: float):
+    """PPO's clipped policy loss ``-E[min(r A, clip(r, 1 - e, 1 + e) A)]`` and the ratio r
+    (the one definition, for MOPPO and the placement learner)."""
+    ratio = torch.exp(logp - old_logp)
+    clipped = torch.clamp(ratio, 1 - clip, 1 + clip)
+    return -torch.min(ratio * adv, clipped * adv).mean(), ratio
+
+
 def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg, policy=True):
     """Returns (loss, stats). ``cfg`` is a TrainConfig; ``policy=False`` trains the critic only."""
     logits, values = net(mb)
@@ -47,9 +55,7 @@ def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg, p
     logp = dist.log_prob(actions)
     adv = (adv_vec * mb["preference"]).sum(-1)  # scalarize: w^T A
     adv = (adv - adv.mean()) / (adv.std() + 1e-8) if len(adv) > 1 else adv
-    ratio = torch.exp(logp - old_logp)
-    clipped = torch.clamp(ratio, 1 - cfg.clip, 1 + cfg.clip)
-    policy_loss = -torch.min(ratio * adv, clipped * adv).mean()
+    policy_loss, ratio = clipped_surrogate(logp, old_logp, adv, cfg.clip)
     scale = torch.tensor([1.0, cfg.time_value_scale])
     value_loss = (((values - returns) * scale) ** 2).sum(-1).mean()
     entropy = dist.entropy().mean()
