@@ -25,7 +25,7 @@ from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError
 
 
-def _die_with_parent() -> None:
+def _die_with_parent(parent: int) -> None:
     """Pool initializer: SIGTERM this worker when its parent exits; one thread each."""
     import ctypes
     import signal
@@ -35,7 +35,7 @@ def _die_with_parent() -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
     except OSError:  # not Linux: the pool's own shutdown still ends the workers
         pass
-    if os.getppid() == 1:  # the parent died before prctl took effect
+    if os.getppid() != parent:  # the parent died before prctl took effect
         os._exit(1)
 
 
@@ -67,7 +67,10 @@ def play_all(specs: list[EpisodeSpec], workers: int, log=None) -> list[dict]:
     import multiprocessing as mp
 
     ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_die_with_parent) as pool:
+    pool = ProcessPoolExecutor(
+        workers, mp_context=ctx, initializer=_die_with_parent, initargs=(os.getpid(),)
+    )
+    with pool:
         futures = [pool.submit(play_record, s) for s in specs]
         try:
             records = []
