@@ -62,7 +62,7 @@ class EpisodeSpec:
     index: int = 0
     """Which child of ``SeedSequence(seed)`` this episode is (0 for a single episode)."""
     preference: tuple[float, float] = (0.5, 0.5)
-    """[w_space, w_time], non-negative, not both zero."""
+    """[w_space, w_time] on the simplex (``packing.preference.check_preference``)."""
     cost_model: str = "assigned"
     """``assigned`` or the path of a ``step-sim.costs/1`` table (optionally ``table:PATH``)."""
     checkpoint: str | None = None
@@ -87,11 +87,9 @@ class EpisodeSpec:
 
         if self.policy not in POLICIES:
             raise unknown_name("policy", self.policy, POLICIES)
-        w = tuple(float(v) for v in self.preference)
-        if len(w) != 2 or min(w) < 0 or sum(w) <= 0 or not np.all(np.isfinite(w)):
-            raise ConfigError(
-                f"preference {self.preference} must be two non-negative numbers, not both zero"
-            )
+        from step_sim.packing.preference import check_preference
+
+        w = tuple(float(v) for v in check_preference(self.preference))
         object.__setattr__(self, "preference", w)
         if self.index < 0:
             raise ConfigError(f"episode index {self.index} must be >= 0")

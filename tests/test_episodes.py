@@ -12,8 +12,8 @@ from step_sim.errors import ConfigError, UnknownNameError
     "kwargs, match",
     [
         ({"policy": "nope"}, "unknown policy 'nope'"),
-        ({"preference": (0.0, 0.0)}, "preference"),
-        ({"preference": (1.0, -1.0)}, "preference"),
+        ({"preference": (0.0, 0.0)}, "must sum to 1"),
+        ({"preference": (1.5, -0.5)}, "weights must be >= 0"),
         ({"buffer_size": 0}, "buffer size 0"),
         ({"index": -1}, "episode index -1"),
         ({"cost_model": "missing.json"}, "cost model 'missing.json'"),

@@ -2,13 +2,12 @@
 with a caption per action (item, face, speed level while it runs; measured seconds and
 outcome once it ended), and what the rendering cost in wall time.
 
-The file is written beside its target under a temporary name and moved into place when the
-episode ends (``os.replace``), so a reader never sees a truncated video.
+``sim.render.VideoWriter`` writes beside the target under a temporary name and moves the
+file into place when the episode ends, so a reader never sees a truncated video.
 """
 
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
 
@@ -44,9 +43,8 @@ class EpisodeVideo:
         from step_sim.sim.render import VideoWriter, render_frame
 
         self.path = Path(path)
-        self._tmp = self.path.with_name(f".{self.path.stem}.partial{self.path.suffix}")
         self._render, self._physics = render_frame, physics
-        self.writer = VideoWriter(str(self._tmp), fps)
+        self.writer = VideoWriter(self.path, fps)
         self.every = max(1, int(round(1.0 / (fps * cell.control_dt))))
         self.size, self.k = size, 0
         self.render_s = 0.0
@@ -81,15 +79,11 @@ class EpisodeVideo:
             self.writer.add(overlay(frame, lines))
             self.render_s += time.perf_counter() - t0
 
-    def close(self, keep: bool = True) -> None:
-        """Finish the file; ``keep`` moves it into place, else it is removed."""
+    def close(self) -> None:
+        """Finish the file and move it into place (also after a failed episode)."""
         t0 = time.perf_counter()
         self.writer.close()
         self.render_s += time.perf_counter() - t0
-        if keep:
-            os.replace(self._tmp, self.path)
-        else:
-            self._tmp.unlink(missing_ok=True)
 
     def stats(self) -> dict:
         return {

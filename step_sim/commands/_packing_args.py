@@ -16,16 +16,13 @@ from step_sim.errors import ConfigError
 
 
 def preference(text: str) -> list[float]:
-    """Parse ``a,b`` into a preference [w_space, w_time] (non-negative, not both zero)."""
+    """``--preference a,b`` as [w_space, w_time] on the simplex (packing.preference)."""
+    from step_sim.packing.preference import parse_preference
+
     try:
-        w = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"preference {text!r} must be two numbers 'a,b'") from None
-    if len(w) != 2 or min(w) < 0 or sum(w) <= 0:
-        raise argparse.ArgumentTypeError(
-            f"preference {text!r} must be two non-negative numbers 'a,b', not both zero"
-        )
-    return w
+        return [float(w) for w in parse_preference(text)]
+    except ConfigError as exc:  # argparse prints this one line with the option's name
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_policy_args(p: argparse.ArgumentParser) -> None:
@@ -90,6 +87,35 @@ def build(args: argparse.Namespace):
     if hasattr(policy, "bind"):
         policy.bind(env)
     return env, policy
+
+
+def record_stem(args: argparse.Namespace, env) -> str:
+    """A record file name that tells apart every setting that changes the episodes.
+
+    ``{policy}-k{buffer}-s{seed}``, then, where not at their defaults: the placement
+    module, the cost table (its file stem and the first 8 hex digits of its content's
+    SHA-256, so two tables never share a name), the checkpoint's stem, MCTS simulations,
+    the variable-item share, and the preference.
+    """
+    import hashlib
+    from pathlib import Path
+
+    stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
+    if env.placement.name != "heuristic":
+        stem += f"-{env.placement.name}"
+    if args.cost_model != "assigned":
+        table = Path(cost_model_spec(args.cost_model)[len("table:") :])
+        digest = hashlib.sha256(table.read_bytes()).hexdigest()[:8]
+        stem += f"-cost-{table.stem}-{digest}"
+    if args.checkpoint is not None:
+        stem += f"-ckpt-{Path(args.checkpoint).stem}"
+    if args.simulations is not None:
+        stem += f"-sims{args.simulations}"
+    if args.variable_share is not None:
+        stem += f"-var{args.variable_share:g}"
+    if list(args.preference) != [0.5, 0.5]:  # keep runs at other preferences apart
+        stem += "-w" + "-".join(f"{w:g}" for w in args.preference)
+    return stem
 
 
 def episode_seeds(seed: int, n: int) -> list[tuple[int, np.random.Generator]]:

@@ -36,6 +36,27 @@ def physics_spec(args: argparse.Namespace, **overrides) -> EpisodeSpec:
     return EpisodeSpec(**fields)
 
 
+def physics_stem(spec: EpisodeSpec, env) -> str:
+    """Output file stem of a physics run: ``{policy}-{task}-s{seed}``, the settings that
+    ``record_stem`` adds for grid runs (placement, cost table + hash, checkpoint, ...),
+    then ``-sim``."""
+    from step_sim.commands._packing_args import record_stem
+
+    args = argparse.Namespace(
+        policy=spec.policy,
+        buffer=spec.k,
+        seed=spec.seed,
+        cost_model=spec.cost_model,
+        checkpoint=spec.checkpoint,
+        simulations=spec.simulations,
+        variable_share=spec.variable_share,
+        preference=list(spec.preference),
+    )
+    stem = record_stem(args, env)
+    head = f"{spec.policy}-k{spec.k}-s{spec.seed}"
+    return f"{spec.policy}-{spec.task}-s{spec.seed}{stem[len(head) :]}-sim"
+
+
 def action_line(a: dict) -> str:
     """One printed line per executed action."""
     return (
@@ -60,7 +81,7 @@ def play_and_write(spec: EpisodeSpec, out: Path, verbose: bool = True) -> dict:
     result = run_closed_loop(episode, (lambda a: print(action_line(a))) if verbose else None)
     rec = result.record
     validate_record(rec)
-    stem = f"{rec['policy']}-{spec.task}-s{spec.seed}-sim"
+    stem = physics_stem(spec, episode.env)
     write_record(out / f"{stem}.json", rec)
     metrics = episode_metrics(rec)
     write_json(out / f"{stem}-metrics.json", metrics)

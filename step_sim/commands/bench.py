@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         check_writable(args.json, "--json")
     module = importlib.import_module(TARGETS[args.target])
     result = module.run(args)
-    text = json.dumps(result, indent=2, sort_keys=True)
+    text = json.dumps(result, indent=2, sort_keys=True, allow_nan=False)
     print(text)
     if args.json is not None:
         write_text(args.json, text + "\n")

@@ -9,8 +9,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from step_sim.commands._packing_args import add_policy_args, build, episode_seeds, run_episode
+from step_sim.commands._packing_args import (
+    add_policy_args,
+    build,
+    episode_seeds,
+    record_stem,
+    run_episode,
+)
 from step_sim.errors import ConfigError
+from step_sim.files import check_writable, check_writable_dir
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,12 +38,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_writable_dir(args.out, "--out")
+    if args.video is not None:
+        check_writable(args.video, "--video")
     if args.sim:
         from step_sim.commands._physics import physics_spec, play_and_write
-        from step_sim.files import check_writable
 
-        if args.video is not None:
-            check_writable(args.video, "--video")
         play_and_write(physics_spec(args, video=args.video), args.out)
         return 0
     if args.task is not None or args.video is not None or args.max_items is not None:
@@ -48,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     ((env_seed, rng),) = episode_seeds(args.seed, 1)
     rec = run_episode(env, policy, env_seed, rng, args.preference)
     rec["seed_root"] = args.seed
-    stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
+    stem = record_stem(args, env)
     write_record(args.out / f"{stem}.json", rec)
     png = render_record_png(rec, args.out / f"{stem}.png")
     print(

@@ -4,7 +4,7 @@ printed as one physics row with 95 % intervals (``step_sim.bridge.metrics.physic
 Episode i is ``EpisodeSpec(seed=S, index=i)``: its item stream, policy and physics seeds
 come from ``SeedSequence(S).spawn(N)[i]``, so the records do not depend on ``--workers``.
 ``--workers 1`` plays in this process; more start a spawn pool whose workers die with the
-parent (Linux ``PR_SET_PDEATHSIG``) and run one episode at a time each. Every record is
+parent (``step_sim.workers.die_with_parent``) and run one episode at a time each. Every record is
 checked with ``validate_record`` before anything is written. ``--records D`` writes the
 records (one JSON list), the per-action CSV and the summary JSON into D.
 """
@@ -20,23 +20,10 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
-from step_sim.commands._physics import physics_spec
+from step_sim.commands._physics import physics_spec, physics_stem
 from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError
-
-
-def _die_with_parent(parent: int) -> None:
-    """Pool initializer: SIGTERM this worker when its parent exits; one thread each."""
-    import ctypes
-    import signal
-
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:  # not Linux: the pool's own shutdown still ends the workers
-        pass
-    if os.getppid() != parent:  # the parent died before prctl took effect
-        os._exit(1)
+from step_sim.workers import die_with_parent
 
 
 def play_record(spec: EpisodeSpec) -> dict:
@@ -68,7 +55,7 @@ def play_all(specs: list[EpisodeSpec], workers: int, log=None) -> list[dict]:
 
     ctx = mp.get_context("spawn")
     pool = ProcessPoolExecutor(
-        workers, mp_context=ctx, initializer=_die_with_parent, initargs=(os.getpid(),)
+        workers, mp_context=ctx, initializer=die_with_parent, initargs=(os.getpid(),)
     )
     with pool:
         futures = [pool.submit(play_record, s) for s in specs]
@@ -107,7 +94,8 @@ def run_sim(args: argparse.Namespace) -> int:
         raise ConfigError(f"--workers {args.workers} must be >= 1")
     t0 = time.perf_counter()
     base = physics_spec(args)
-    stem = f"{base.policy}-{base.task}-s{base.seed}-sim"
+    first = base.build()  # a policy or checkpoint that does not load fails here, not in a worker
+    stem = physics_stem(base, first.env)
     for folder, what in ((args.records, "--records"), (args.video_dir, "--video-dir")):
         if folder is not None:
             check_writable_dir(folder, what)
@@ -121,7 +109,6 @@ def run_sim(args: argparse.Namespace) -> int:
         )
         for i in range(args.episodes)
     ]
-    specs[0].build()  # a policy or checkpoint that does not load fails here, not in a worker
 
     def log(rec):
         m = rec["sim"]

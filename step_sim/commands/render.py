@@ -33,6 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from step_sim import sim
     from step_sim.bridge.setup import stream_specs
     from step_sim.errors import ConfigError
+    from step_sim.files import check_writable
     from step_sim.sim.render import VideoWriter, camera_id, render_frame
     from step_sim.sim.showcase import SPOTS, pick_and_place
 
@@ -42,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--out must end in .mp4, got {args.out}")
     if args.boxes < 1:
         raise ConfigError(f"--boxes {args.boxes} must be >= 1")
+    check_writable(args.out, "--out")
     env = sim.load(args.task, seed=args.seed, specs=stream_specs(args.seed, args.boxes))
     env.reset()
     task, physics = env.task, env.physics

@@ -11,7 +11,7 @@ from step_sim.bridge.metrics import ACTION_COLUMNS
 from step_sim.cli import main
 from step_sim.packing import load_records
 
-STEM = "top-face-space-pack_buffer3-s0-sim"
+STEM = "top-face-space-pack_buffer3-s0-heuristic-tool-sim"
 
 
 def _evaluate(out, episodes, workers, max_items=1):

@@ -7,7 +7,7 @@ import pytest
 from step_sim.cli import main
 from step_sim.packing import load_records
 
-STEM = "top-face-space-pack_buffer3-s3-sim"
+STEM = "top-face-space-pack_buffer3-s3-heuristic-tool-sim"
 
 
 def _episode(out, *extra):
@@ -44,4 +44,4 @@ def test_episode_video_is_640x480_with_its_render_cost(tmp_path):
     assert metrics["render"]["frames"] > 0 and metrics["render"]["render_s"] > 0
     frame = iio.imread(video, index=0)
     assert frame.shape == (480, 640, 3)
-    assert not list(tmp_path.glob(".*partial*"))  # moved into place
+    assert not list(tmp_path.glob(".*part*"))  # moved into place
