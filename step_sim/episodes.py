@@ -120,6 +120,8 @@ class EpisodeSpec:
             raise ConfigError(f"buffer size {self.buffer_size}: task {self.task} has k={k}")
         if self.max_items is not None and self.max_items < 1:
             raise ConfigError(f"max_items {self.max_items} must be >= 1")
+        if self.video is not None and Path(self.video).suffix.lower() != ".mp4":
+            raise ConfigError(f"video {str(self.video)!r} must end in .mp4")
 
     @property
     def physics(self) -> bool:

@@ -25,6 +25,7 @@ from step_sim.errors import ConfigError, UnknownNameError
         ({"task": "pack_buffer4"}, "unknown task 'pack_buffer4'"),
         ({"task": "pack_buffer3", "buffer_size": 5}, "task pack_buffer3 has k=3"),
         ({"task": "pack_buffer3", "max_items": 0}, "max_items 0"),
+        ({"task": "pack_buffer3", "video": "v.avi"}, "must end in .mp4"),
     ],
 )
 def test_bad_values_fail_in_one_line(kwargs, match):
