@@ -110,14 +110,20 @@ def physics_row(records: list[dict], seed: int = 0) -> dict:
     }
 
 
-ROW_HEADER = (
-    f"{'row':<22} {'eps':>4} {'acts':>5}  {'on target %':<22} {'lost %':<20} "
-    f"{'tipped %':<20} {'util on target %':<22} {'measured s (std)':<28} "
-    f"{'s / item':<22} {'retries':<20}"
-)
+NAME_WIDTH = 28
+"""Width of the row label column (longer labels widen it)."""
 
 
-def row_text(name: str, row: dict) -> str:
+def row_header(name_width: int = NAME_WIDTH) -> str:
+    """The header line above :func:`row_text` lines."""
+    return (
+        f"{'row':<{name_width}} {'eps':>4} {'acts':>5}  {'on target %':<22} {'lost %':<20} "
+        f"{'tipped %':<20} {'util on target %':<22} {'measured s (std)':<28} "
+        f"{'s / item':<22} {'retries':<20}"
+    ).rstrip()
+
+
+def row_text(name: str, row: dict, name_width: int = NAME_WIDTH) -> str:
     """One printed line of :func:`physics_row` (value [95 % interval])."""
 
     def iv(key, fmt=".1f"):
@@ -126,10 +132,11 @@ def row_text(name: str, row: dict) -> str:
 
     secs = f"{iv('measured_s', '.2f')} ({row['measured_s_std']:.2f})"
     return (
-        f"{name:<22} {row['episodes']:>4} {row['actions']:>5}  {iv('on_target_pct'):<22} "
-        f"{iv('lost_pct'):<20} {iv('tipped_pct'):<20} {iv('util_on_target_pct'):<22} "
-        f"{secs:<28} {iv('s_per_item', '.2f'):<22} {iv('retries_per_action', '.2f'):<20}"
-    )
+        f"{name:<{name_width}} {row['episodes']:>4} {row['actions']:>5}  "
+        f"{iv('on_target_pct'):<22} {iv('lost_pct'):<20} {iv('tipped_pct'):<20} "
+        f"{iv('util_on_target_pct'):<22} {secs:<28} {iv('s_per_item', '.2f'):<22} "
+        f"{iv('retries_per_action', '.2f'):<20}"
+    ).rstrip()
 
 
 def action_rows(rec: dict) -> list[dict]:

@@ -6,7 +6,8 @@ come from ``SeedSequence(S).spawn(N)[i]``, so the records do not depend on ``--w
 ``--workers 1`` plays in this process; more start a spawn pool whose workers die with the
 parent (``step_sim.workers.die_with_parent``) and run one episode at a time each. Every record is
 checked with ``validate_record`` before anything is written. ``--records D`` writes the
-records (one JSON list), the per-action CSV and the summary JSON into D.
+records (one JSON list) and the per-action CSV into D (so ``step-sim validate D`` checks
+every JSON there); ``--json F`` writes the summary (the row with its intervals).
 """
 
 from __future__ import annotations
@@ -84,7 +85,7 @@ def write_actions_csv(path: Path, records: list[dict]) -> Path:
 
 
 def run_sim(args: argparse.Namespace) -> int:
-    from step_sim.bridge.metrics import ROW_HEADER, physics_row, row_text
+    from step_sim.bridge.metrics import NAME_WIDTH, physics_row, row_header, row_text
     from step_sim.files import check_writable, check_writable_dir, write_json
     from step_sim.packing import write_record
 
@@ -136,15 +137,16 @@ def run_sim(args: argparse.Namespace) -> int:
         "episode_wall_s": round(sum(r["sim"]["wall_s"] for r in records), 2),
         "workers": args.workers,
     }
-    print(ROW_HEADER)
-    print(row_text(name, row))
+    width = max(NAME_WIDTH, len(name))
+    print(row_header(width))
+    print(row_text(name, row, width))
     if row["stopped_episodes"]:
         print(f"note: {row['stopped_episodes']} episode(s) stopped at the cell's box limit")
     if args.records is not None:
         write_record(args.records / f"{stem}.json", records)
         write_actions_csv(args.records / f"{stem}-actions.csv", records)
-        write_json(args.records / f"{stem}-summary.json", summary)
-        print(f"wrote {len(records)} records, actions CSV and summary to {args.records}")
+        print(f"wrote {len(records)} records and the per-action CSV to {args.records}")
     if args.json is not None:
         write_json(args.json, summary)
+        print(f"wrote the summary to {args.json}")
     return 0

@@ -4,10 +4,10 @@ import pytest
 
 from step_sim.bridge.metrics import (
     ACTION_COLUMNS,
-    ROW_HEADER,
     action_rows,
     episode_metrics,
     physics_row,
+    row_header,
     row_text,
 )
 
@@ -71,7 +71,10 @@ def test_physics_row_counts_outcomes_with_intervals():
     assert row["outcomes"]["placed"] == 2 and row["outcomes"]["no_path"] == 0
     assert row["stopped_episodes"] == 1
     line = row_text("p", row)
-    assert line.split()[0] == "p" and "50.0 [" in line and len(ROW_HEADER.split()) > 8
+    assert line.split()[0] == "p" and "50.0 [" in line
+    # the columns line up under the header, also for a label longer than the default
+    head, long = row_header(40), row_text("x" * 40, row, 40)
+    assert head.index("eps") + 3 == long.index(" 2 ") + 2
 
 
 def test_episode_metrics_and_csv_rows():

@@ -18,6 +18,7 @@ def _evaluate(out, episodes, workers, max_items=1):
     argv = ["evaluate", "--sim", "--task", "pack_buffer3", "--policy", "top-face-space"]
     argv += ["--episodes", str(episodes), "--seed", "0", "--workers", str(workers)]
     argv += ["--max-items", str(max_items), "--records", str(out)]
+    argv += ["--json", str(out.parent / f"{out.name}-summary.json")]
     assert main(argv) == 0
     return load_records(out / f"{STEM}.json")
 
@@ -29,15 +30,15 @@ def _strip(recs):
 
 
 def test_one_episode_writes_valid_records_csv_and_summary(tmp_path, capsys):
-    (rec,) = _evaluate(tmp_path, 1, 1)
+    (rec,) = _evaluate(tmp_path / "recs", 1, 1)
     out = capsys.readouterr().out
     assert "on target %" in out and "top-face-space-pack_buffer3" in out
-    assert main(["validate", str(tmp_path / f"{STEM}.json")]) == 0
-    with open(tmp_path / f"{STEM}-actions.csv", newline="") as f:
+    assert main(["validate", str(tmp_path / "recs")]) == 0  # every JSON there is a record
+    with open(tmp_path / "recs" / f"{STEM}-actions.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert tuple(rows[0]) == ACTION_COLUMNS and len(rows) == len(rec["sim"]["actions"]) == 1
     assert rows[0]["outcome"] == rec["sim"]["actions"][0]["outcome"]
-    summary = json.loads((tmp_path / f"{STEM}-summary.json").read_text())
+    summary = json.loads((tmp_path / "recs-summary.json").read_text())
     assert summary["episodes"] == 1 and summary["actions"] == 1
     assert set(summary["on_target_pct"]) == {"value", "lo", "hi", "n"}
     assert summary["stopped_episodes"] == 1  # max-items 1: the box limit is reported
