@@ -16,10 +16,12 @@ import numpy as np
 VIDEO_SIZE = (640, 480)
 """Frame width and height (px)."""
 VIDEO_FPS = 6
-"""Frames per simulated second. Software EGL on this project's 2-core CPU took 0.59 s per
-640 x 480 frame (captioned and encoded; `step-sim demo`, 264 frames at 10 fps: 155 s of
-174 s wall, the other core busy), so rendering dominates an episode with video; 6 fps
-keeps the arm's moves readable at 60 % of that cost. ``render_s`` reports each run's."""
+"""Frames per simulated second. Software EGL on this project's shared 2-core machine took
+0.59 s per captioned, encoded 640 x 480 frame in `step-sim demo` (264 frames at 10 fps:
+155 s of 174 s wall) and 0.94-1.0 s per rendered and captioned frame in `step-sim bench
+physics` (both with other jobs on the cores), so rendering dominates an episode with video;
+6 fps keeps the arm's moves readable at 60 % of the 10 fps cost. ``render_s`` reports each
+run's own figure."""
 
 
 def overlay(frame: np.ndarray, lines: list[str]) -> np.ndarray:
