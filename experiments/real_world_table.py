@@ -73,7 +73,7 @@ def paired(step: list[dict], base: list[dict], seed: int) -> dict:
 
 def main() -> None:
     from step_sim.bridge.metrics import physics_row
-    from step_sim.commands.evaluate_sim import play_all
+    from step_sim.bridge.play import play_all
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=20)

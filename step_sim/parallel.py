@@ -57,11 +57,11 @@ class InProcessRunner:
         pass
 
 
-def _init_worker() -> None:
+def _init_worker(parent_pid: int) -> None:
     from step_sim.workers import die_with_parent
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    die_with_parent()
+    die_with_parent(parent_pid)
 
 
 class LocalRunner:
@@ -76,7 +76,10 @@ class LocalRunner:
     def map(self, fn: Callable, jobs: Sequence, on_result: OnResult | None = None) -> list:
         ctx = mp.get_context(self.start)
         results: list = [None] * len(jobs)
-        with ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_init_worker) as pool:
+        pool = ProcessPoolExecutor(
+            self.workers, mp_context=ctx, initializer=_init_worker, initargs=(os.getpid(),)
+        )
+        with pool:
             pending = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
             try:
                 while pending:

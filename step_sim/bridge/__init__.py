@@ -7,6 +7,8 @@
   each action starts at;
 * :mod:`~step_sim.bridge.closed_loop`: one episode in closed loop, from an
   :class:`~step_sim.episodes.EpisodeSpec`, returning its record;
+* :mod:`~step_sim.bridge.play`: many episodes on a backend (this process, a pool, Ray),
+  records in order;
 * :mod:`~step_sim.bridge.metrics`: episode metrics and the ``evaluate --sim`` row,
   counted by the typed outcome;
 * :mod:`~step_sim.bridge.video`: the captioned mp4.

@@ -85,7 +85,6 @@ def run_closed_loop(
     faces: dict[str, int] = {}
     stopped = None
     done = not bool(obs["action_mask"].any())
-    ok = False
     try:
         while not done:
             if len(entries) >= n_actions:
@@ -148,10 +147,9 @@ def run_closed_loop(
             # the belt brings the next box up to its stop (not part of any action's time,
             # as in the paper); this also refreshes the poses of teleported boxes
             executor.mover.hold(BELT_WAIT_S)
-        ok = True
     finally:
         if video is not None:
-            video.close(keep=ok)
+            video.close()
     rec = env.record(episode.policy_name, episode.preference)
     rec["cost_model"] = {"name": "measured", "units": "s", "planning": rec["cost_model"]}
     for p in rec["placements"]:

@@ -4,66 +4,36 @@ printed as one physics row with 95 % intervals (``step_sim.bridge.metrics.physic
 Episode i is ``EpisodeSpec(seed=S, index=i)``: its item stream, policy and physics seeds
 come from ``SeedSequence(S).spawn(N)[i]``, so the records do not depend on ``--workers``.
 ``--workers 1`` plays in this process; more start a spawn pool whose workers die with the
-parent (Linux ``PR_SET_PDEATHSIG``) and run one episode at a time each. Every record is
+parent (``step_sim.workers.die_with_parent``) and run one episode at a time each. Every record is
 checked with ``validate_record`` before anything is written. ``--records D`` writes the
-records (one JSON list), the per-action CSV and the summary JSON into D.
+records (one JSON list) and the per-action CSV into D (so ``step-sim validate D`` checks
+every JSON there); ``--json F`` writes the summary (the row with its intervals).
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
-import os
 import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 
-from step_sim.commands._physics import physics_spec
+from step_sim.commands._physics import physics_spec, physics_stem
 from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError
-
-
-def _die_with_parent() -> None:
-    """Pool initializer: SIGTERM this worker when its parent exits; one thread each."""
-    import ctypes
-    import signal
-
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    try:
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:  # not Linux: the pool's own shutdown still ends the workers
-        pass
-    if os.getppid() == 1:  # the parent died before prctl took effect
-        os._exit(1)
-
-
-def play_record(spec: EpisodeSpec) -> dict:
-    """One closed-loop episode's record (runs in a worker; prints nothing)."""
-    try:
-        import torch
-
-        torch.set_num_threads(1)
-    except ImportError:  # pragma: no cover - torch is a dependency
-        pass
-    from step_sim.bridge.closed_loop import run_closed_loop
-    from step_sim.packing import validate_record
-
-    rec = run_closed_loop(spec.build()).record
-    validate_record(rec)
-    return rec
 
 
 def play_all(
     specs: list[EpisodeSpec], workers: int, log=None, ray: str | None = None
 ) -> list[dict]:
-    """Records of ``specs``, in order, played by ``workers`` processes (1: this one) or,
-    with ``ray``, as Ray tasks (:mod:`step_sim.parallel`)."""
-    from step_sim.parallel import make_runner, with_progress
+    """``bridge.play.play_all`` with a progress bar and ``log(record)`` per episode."""
+    from step_sim.bridge.play import play_all as play
+    from step_sim.parallel import with_progress
 
     bar = with_progress(len(specs), "episodes", lambda _i, rec: log and log(rec))
     try:
-        return make_runner(workers, ray).map(play_record, specs, bar)
+        return play(specs, workers, bar, ray=ray)
     finally:
         bar.bar.close()
 
@@ -81,7 +51,7 @@ def write_actions_csv(path: Path, records: list[dict]) -> Path:
 
 
 def run_sim(args: argparse.Namespace) -> int:
-    from step_sim.bridge.metrics import ROW_HEADER, physics_row, row_text
+    from step_sim.bridge.metrics import NAME_WIDTH, physics_row, row_header, row_text
     from step_sim.files import check_writable, check_writable_dir, write_json
     from step_sim.packing import write_record
 
@@ -91,7 +61,8 @@ def run_sim(args: argparse.Namespace) -> int:
         raise ConfigError(f"--workers {args.workers} must be >= 1")
     t0 = time.perf_counter()
     base = physics_spec(args)
-    stem = f"{base.policy}-{base.task}-s{base.seed}-sim"
+    first = base.build()  # a policy or checkpoint that does not load fails here, not in a worker
+    stem = physics_stem(base, first.env)
     for folder, what in ((args.records, "--records"), (args.video_dir, "--video-dir")):
         if folder is not None:
             check_writable_dir(folder, what)
@@ -105,7 +76,6 @@ def run_sim(args: argparse.Namespace) -> int:
         )
         for i in range(args.episodes)
     ]
-    specs[0].build()  # a policy or checkpoint that does not load fails here, not in a worker
 
     def log(rec):
         m = rec["sim"]
@@ -133,15 +103,16 @@ def run_sim(args: argparse.Namespace) -> int:
         "episode_wall_s": round(sum(r["sim"]["wall_s"] for r in records), 2),
         "workers": args.workers,
     }
-    print(ROW_HEADER)
-    print(row_text(name, row))
+    width = max(NAME_WIDTH, len(name))
+    print(row_header(width))
+    print(row_text(name, row, width))
     if row["stopped_episodes"]:
         print(f"note: {row['stopped_episodes']} episode(s) stopped at the cell's box limit")
     if args.records is not None:
         write_record(args.records / f"{stem}.json", records)
         write_actions_csv(args.records / f"{stem}-actions.csv", records)
-        write_json(args.records / f"{stem}-summary.json", summary)
-        print(f"wrote {len(records)} records, actions CSV and summary to {args.records}")
+        print(f"wrote {len(records)} records and the per-action CSV to {args.records}")
     if args.json is not None:
         write_json(args.json, summary)
+        print(f"wrote the summary to {args.json}")
     return 0

@@ -5,7 +5,7 @@ Workloads (the real job functions, not stand-ins):
 * calibration trials: the first ``TRIALS`` trials of ``calibrate.plan_trials(1, seed)``
   (``calibrate.run_trial``), as trials per wall minute;
 * physics episodes: ``EPISODES`` closed-loop pack_buffer3 episodes of ``top-face-space``
-  capped at ``MAX_ITEMS`` actions (``evaluate_sim.play_record``), as episodes per hour;
+  capped at ``MAX_ITEMS`` actions (``bridge.play.play_record``), as episodes per hour;
 * scheduling overhead: ``NOOP_TASKS`` empty Ray tasks, seconds per task.
 
 Each (workload, backend, workers) runs once; the local backend at 1 worker is the
@@ -58,7 +58,7 @@ def speedup(nodes: int, cpus: int, job_s: float, overhead_s: float, jobs: int = 
 
 def run(args) -> dict:
     from step_sim.calibrate import plan_trials, run_trial
-    from step_sim.commands.evaluate_sim import play_record
+    from step_sim.bridge.play import play_record
     from step_sim.dist.cluster import connect, shutdown
     from step_sim.dist.runner import RayRunner
     from step_sim.parallel import InProcessRunner, LocalRunner

@@ -143,7 +143,7 @@ def test_the_driver_dying_leaves_no_task_worker(tmp_path):
 @pytest.mark.slow
 def test_a_physics_evaluation_matches_without_ray(cluster):
     from step_sim.bridge.closed_loop import WALL_CLOCK_KEYS
-    from step_sim.commands.evaluate_sim import play_all
+    from step_sim.bridge.play import play_all
     from step_sim.episodes import EpisodeSpec
 
     specs = [
