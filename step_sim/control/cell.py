@@ -47,6 +47,18 @@ class Cell(Protocol):
         """Number of cups touching ``box``."""
         ...
 
+    def cup_forces(self) -> np.ndarray:
+        """(n_cups,) holding force (N) each cup's vacuum achieves now (0: leaking)."""
+        ...
+
+    def cup_positions(self) -> np.ndarray:
+        """(n_cups, 2) cup centres in the suction-site frame (m)."""
+        ...
+
+    def box_mass(self, box: int) -> float:
+        """Mass of ``box`` (kg)."""
+        ...
+
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Suction-site pose."""
         ...

@@ -26,12 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from step_sim.control.cell import Cell
-from step_sim.control.grasp import (
-    FACE_NORMALS,
-    grasp_pose,
-    plate_overhang,
-    rot_z,
-)
+from step_sim.control.cups import grasp_candidates
+from step_sim.control.grasp import FACE_NORMALS, grasp_pose, rot_z
+from step_sim.control.load import SAFETY_FACTOR, Grip, LevelChoice, choose_level
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
 from step_sim.control.motion import Mover
 from step_sim.control.outcome import Outcome
@@ -84,6 +81,15 @@ class ExecutorConfig:
     """Settled displacement beyond which a box counts as fallen / misplaced."""
     retreat_clear_m: float = 0.10
     """Cup lips above the bin wall top at the end of the retreat from the bin (m)."""
+    load_speed: bool = True
+    """Carry each grasp at the fastest level whose seal load (m (g + a) and the peel
+    moment, on the cups that sealed) meets ``safety_factor`` (control/load.py); the
+    level asked for is then a lower bound on the index."""
+    safety_factor: float = SAFETY_FACTOR
+    """Vacuum-gripper safety factor (Schmalz / Piab practice: 2)."""
+    blend: bool = True
+    """Run the loaded carry (lift, reorient, transport) as one blended time-optimal
+    trajectory (control/blend.py) instead of rest-to-rest segments."""
     shift_grasps: bool = False
     """Also try grasps shifted off the face centre when no centred one plans (a plate
     larger than the face, flush with its edge on the wall's or the neighbour's side).
@@ -157,20 +163,14 @@ class Executor:
         return None
 
     def _grasp_variants(self, face: str, p_b, R_b, he):
-        """(yaw_flip, across, shift) to try, centred grasps first; then, where the plate
-        is larger than the face, grasps shifted so that it ends flush with the face's edge
-        on one side (``shift_grasps``), for targets next to a wall or a neighbour."""
-        turns = ((False, False), (True, False), (False, True), (True, True))
-        for flip, across in turns:
-            yield flip, across, (0.0, 0.0)
-        if not self.cfg.shift_grasps:
-            return
-        for flip, across in turns[::2]:  # a yaw flip only mirrors the shifts
-            _, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across)
-            ox, oy = plate_overhang(face, R_b, he, g_R)
-            shifts = {(sx * ox, sy * oy) for sx in (-1, 0, 1) for sy in (-1, 0, 1)}
-            for shift in sorted(shifts - {(0.0, 0.0)}, key=lambda v: (abs(v[0]) + abs(v[1]), v)):
-                yield flip, across, shift
+        """(yaw_flip, across, shift) to try, most cups on the face first, centred before
+        shifted (control/cups.py); without ``shift_grasps`` only the shifts that put more
+        cups on the face than a centred grasp (a face smaller than the plate)."""
+        cands = grasp_candidates(face, R_b, he)
+        best = max(c.cups for c in cands if c.shift == (0.0, 0.0))
+        for c in cands:
+            if self.cfg.shift_grasps or c.shift == (0.0, 0.0) or c.cups > best:
+                yield c.yaw_flip, c.across, c.shift
 
     def _loaded_poses(
         self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0
@@ -210,6 +210,9 @@ class Executor:
                 out.retry_s = 0.0 if first_fail is None else t_attempt - first_fail
                 out.transport_s = res["transport_s"]
                 out.reorient_s = res["reorient_s"]
+                out.level = res["level"]
+                out.safety_factor = res.get("safety_factor", 0.0)
+                out.slowed = bool(res.get("slowed", False))
                 out.total_s = res["t_release"] - t_start
                 self._retreat(dest.clear_z)
                 settle_mm, tilt = self._settle(box, dest)
@@ -227,6 +230,7 @@ class Executor:
             out.retries += 1
             if first_fail is None:
                 first_fail = t_attempt
+            level = res.get("level_used") or level
             nxt = slower(level) if level is not None else None
             if res.get("fatal") or out.retries > self.cfg.retry_limit:
                 break
@@ -290,11 +294,13 @@ class Executor:
                 "outcome": Outcome.NO_PATH,
                 "reason": "no path from the grasp to the bin",
             }
+        choice = self._load_level(box, rel, loaded[0], level)
+        level = choice.level if choice is not None else level
         monitor = GraspMonitor()
         monitor.start(p_t, R_t, p_b, R_b)
         # carry to above the target, then re-measure the box in the cups and correct the
         # descent for what it shifted on the way (a camera check in a real cell)
-        traj = mv.trajectory(cell.arm_q(), rest[:-1], loaded[1][:-1], level)
+        traj = mv.trajectory(cell.arm_q(), rest[:-1], loaded[1][:-1], level, cfg.blend)
         res = mv.run(traj, monitor, box)
         if res.ok:
             rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
@@ -303,6 +309,7 @@ class Executor:
             fix = mv.plan(place, cell.arm_q(), box) or rest[-1:]
             res2 = mv.run(mv.trajectory(cell.arm_q(), fix, ["place"], level), monitor, box)
             res.ok, res.reason = res2.ok, res2.reason
+            res.slowed = res.slowed or res2.slowed
             for k, v in res2.by_label.items():
                 res.by_label[k] = res.by_label.get(k, 0.0) + v
         if not res.ok:
@@ -312,6 +319,7 @@ class Executor:
                 "ok": False,
                 "outcome": Outcome.SUCTION_LOST,
                 "reason": f"{res.reason} at level {level.index}",
+                "level_used": level,
             }
         cell.set_vacuum(False)
         mv.hold(cfg.release_s)
@@ -321,7 +329,26 @@ class Executor:
             "t_release": t_rel,
             "transport_s": t_rel - t_grasp,
             "reorient_s": res.by_label.get("reorient", 0.0) + staging_s,
+            "level": level.index,
+            "safety_factor": choice.factor if choice is not None else 0.0,
+            "slowed": res.slowed,
         }
+
+    def _load_level(self, box: int, rel, tool_wps, level: SpeedLevel) -> LevelChoice | None:
+        """The level to carry ``box`` at from the load on the cups that sealed (None: the
+        check is off). ``rel`` is the box-in-tool pose, ``tool_wps`` the loaded path."""
+        if not self.cfg.load_speed or not hasattr(self.cell, "cup_forces"):
+            return None
+        cell = self.cell
+        force = np.asarray(cell.cup_forces(), float)
+        on = force > 0
+        grip = Grip(cell.box_mass(box), np.asarray(rel[0]), cell.cup_positions()[on], force[on])
+        rots = [R for wp in tool_wps for _, R in wp]
+        step = max(1, len(rots) // 12)
+        self.load_choice = choose_level(
+            grip, rots[::step] + rots[-1:], self.cfg.safety_factor, start=level.index
+        )
+        return self.load_choice
 
     def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> dict | None:
         """Move the box to the staging table so ``face`` becomes graspable; None = done."""
@@ -382,6 +409,9 @@ class Executor:
                 "outcome": Outcome.NO_SEAL,
                 "reason": "no cup sealed while staging",
             }
+        rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
+        choice = self._load_level(box, rel, [[(p, R)] for p, R in self._fk_poses(rest)], level)
+        level = choice.level if choice is not None else level
         monitor = GraspMonitor()
         monitor.start(*cell.tool_pose(), *cell.box_pose(box))
         res = mv.run(mv.trajectory(cell.arm_q(), rest, labels, level), monitor, box)
@@ -392,6 +422,10 @@ class Executor:
             "outcome": None if res.ok else Outcome.SUCTION_LOST,
             "reason": f"{res.reason} while staging",
         }
+
+    def _fk_poses(self, joint_wps) -> list:
+        """Tool poses at the joint waypoints' ends (for the load check of a staging carry)."""
+        return [self.cell.ik.fk(np.asarray(w)[-1]) for w in joint_wps]
 
     def _retreat(self, clear_z: float | None = None) -> None:
         """Back off the face and rise; with ``clear_z`` (bin wall top) the cups end

@@ -40,6 +40,12 @@ class MeasuredAction:
     """Box centre displacement from its planned grid pose after settling (mm)."""
     tilt_deg: float = 0.0
     """Angle between the box's settled up-axis and the planned one (deg)."""
+    level: int = 0
+    """Speed level of the successful attempt's loaded motion (0 = fastest)."""
+    safety_factor: float = 0.0
+    """Seal safety factor that level reaches (control/load.py; 0 = not computed)."""
+    slowed: bool = False
+    """A slip began during the successful attempt and the mover slowed down."""
     outcome: Outcome = Outcome.PLACED
     """How the action ended (set where it happened; the join may set ``OUTSIDE``)."""
     reason: str = ""
@@ -70,6 +76,9 @@ class MeasuredAction:
         for key in _ROUNDED:
             out[key] = round(float(getattr(self, key)), 4)
         out["retries"] = int(self.retries)
+        out["level"] = int(self.level)
+        out["safety_factor"] = round(float(self.safety_factor), 3)
+        out["slowed"] = bool(self.slowed)
         out["outcome"] = self.outcome.value
         out["reason"] = self.reason
         out["released"] = bool(self.released)
@@ -111,6 +120,14 @@ class FailureThresholds:
     patience: int = 10
     """Consecutive physics steps a symptom must persist (filters single-step contact
     flicker)."""
+    onset_slip_m: float = 0.015
+    """Slip (m) that counts as the onset of a loss: a quarter of ``slip_m``, well above
+    the few mm of soft-contact creep of a held box."""
+    onset_lag_mps: float = 0.10
+    """Box-to-tool speed (m/s) that counts as onset: three times the ~35 mm/s creep of a
+    held box at the fastest level, a third of ``lag_mps``."""
+    onset_patience: int = 5
+    """Consecutive steps an onset symptom must persist."""
 
 
 def relative_pose(p_tool, R_tool, p_box, R_box) -> tuple[np.ndarray, np.ndarray]:
@@ -141,12 +158,17 @@ class GraspMonitor:
         self._ref: tuple[np.ndarray, np.ndarray] | None = None
         self._count: dict[str, int] = {}
         self.max_slip_m = 0.0
+        self.onset = False
+        """Set once slip or lag passed the onset thresholds (the mover slows down)."""
+        self._onset_count = 0
 
     def start(self, p_tool, R_tool, p_box, R_box) -> None:
         """Record the box-in-tool pose at the moment the grasp is established."""
         self._ref = relative_pose(p_tool, R_tool, p_box, R_box)
         self._count = {}
         self.max_slip_m = 0.0
+        self.onset = False
+        self._onset_count = 0
 
     def update(self, p_tool, R_tool, p_box, R_box, n_cups: int, v_tool, v_box) -> str | None:
         """One physics step of a held box. Returns a reason once a symptom persists.
@@ -161,6 +183,10 @@ class GraspMonitor:
         turn = rotation_angle(self._ref[1].T @ R_rel)
         lag = float(np.linalg.norm(np.asarray(v_box) - np.asarray(v_tool)))
         self.max_slip_m = max(self.max_slip_m, slip)
+        early = slip > self.th.onset_slip_m or lag > self.th.onset_lag_mps
+        self._onset_count = self._onset_count + 1 if early else 0
+        if self._onset_count >= self.th.onset_patience:
+            self.onset = True
         symptoms = {
             f"slip {slip * 1000:.0f} mm": slip > self.th.slip_m,
             f"slip {np.rad2deg(turn):.0f} deg": turn > self.th.slip_rad,

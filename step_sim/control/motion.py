@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from step_sim.control.blend import blended_parametrize
 from step_sim.control.cell import Cell
 from step_sim.control.measure import GraspMonitor
 from step_sim.control.outcome import Outcome
@@ -26,6 +27,10 @@ from step_sim.control.trajectory import (
 )
 
 Pose = tuple[np.ndarray, np.ndarray]
+ONSET_OVERRIDE = 0.4
+"""Speed override after a slip onset: the inertial load falls to 0.4^2 = 16 %."""
+ONSET_RAMP_S = 0.3
+"""Time over which the override comes down (s)."""
 
 
 @dataclass
@@ -40,6 +45,8 @@ class MoveOutcome:
     """Simulated seconds spent (trajectory plus final settle)."""
     by_label: dict[str, float] = field(default_factory=dict)
     """Simulated seconds per segment label."""
+    slowed: bool = False
+    """The grasp monitor saw a slip begin and the speed override came down."""
 
 
 def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
@@ -147,9 +154,26 @@ class Mover:
         joint_wps: list[np.ndarray],
         labels: list[str],
         level: SpeedLevel | None,
+        blend: bool = False,
     ) -> JointTrajectory:
-        """Timed trajectory; ``level`` None = unloaded (joint limits and level-0 tool limits)."""
+        """Timed trajectory; ``level`` None = unloaded (joint limits and level-0 tool limits).
+
+        ``blend``: one time-optimal trajectory through all waypoints (control/blend.py),
+        at rest only at the ends; rest-to-rest segments where TOPP-RA finds none."""
         lv = level or SPEED_LADDER[0]
+        if blend:
+            traj = blended_parametrize(
+                [np.asarray(q_start)] + joint_wps,
+                IRB2600_VMAX,
+                IRB2600_AMAX,
+                a_tool=lv.a_tool,
+                v_tool=lv.v_tool,
+                fk=self.cell.ik.fk_pos,
+                labels=labels,
+                joint_scale=lv.joint_scale,
+            )
+            if traj is not None:
+                return traj
         return time_parametrize(
             [np.asarray(q_start)] + joint_wps,
             IRB2600_VMAX,
@@ -168,7 +192,12 @@ class Mover:
         box: int | None = None,
         settle_max: float = 0.4,
     ) -> MoveOutcome:
-        """Track ``traj`` with the servos; stops early if the monitor reports a loss."""
+        """Track ``traj`` with the servos; stops early if the monitor reports a loss.
+
+        Once the monitor sees a slip begin (``monitor.onset``), the speed override comes
+        down from 1 to ``ONSET_OVERRIDE`` over ``ONSET_RAMP_S`` (an industrial
+        controller's override: the same path, slower, the inertial load on the seal
+        falling with the override squared) and stays there to the end of the move."""
         cell = self.cell
         dt = cell.control_dt
         t0 = cell.time
@@ -177,13 +206,25 @@ class Mover:
         q_end = traj.sample(traj.duration)[0]
         times = np.minimum(np.arange(1, n + 1) * dt, traj.duration)
         q_all, qd_all, _ = traj.sample(times) if n else (None, None, None)
-        for k in range(n):
-            cell.step(q_all[k], qd_all[k])
-            lab = traj.label_at(times[k] - 0.5 * dt)
+        tau, rate, slowed, k = 0.0, 1.0, False, 0
+        while tau < traj.duration - 1e-12:
+            if slowed:
+                rate = max(ONSET_OVERRIDE, rate - dt * (1.0 - ONSET_OVERRIDE) / ONSET_RAMP_S)
+            tau = min(traj.duration, tau + rate * dt)
+            if rate < 1.0:
+                q_ref, qd_ref, _ = traj.sample(tau)
+                qd_ref = qd_ref * rate
+            else:
+                q_ref, qd_ref = q_all[min(k, n - 1)], qd_all[min(k, n - 1)]
+            k += 1
+            cell.step(q_ref, qd_ref)
+            lab = traj.label_at(tau - 0.5 * rate * dt)
             by_label[lab] = by_label.get(lab, 0.0) + dt
             reason = self._check(monitor, box)
             if reason:
-                return MoveOutcome(False, reason, cell.time - t0, by_label)
+                return MoveOutcome(False, reason, cell.time - t0, by_label, slowed)
+            if monitor is not None and monitor.onset and not slowed:
+                slowed = True
         # let the servos catch up before the next waypoint (counted as time, too)
         t_hold = 0.0
         while t_hold < settle_max and np.abs(cell.arm_q() - q_end).max() > self.tolerance:
@@ -194,7 +235,7 @@ class Mover:
                 return MoveOutcome(False, reason, cell.time - t0, by_label)
         last = traj.labels[-1] if traj.labels else ""
         by_label[last] = by_label.get(last, 0.0) + t_hold
-        return MoveOutcome(True, None, cell.time - t0, by_label)
+        return MoveOutcome(True, None, cell.time - t0, by_label, slowed)
 
     def hold(self, seconds: float, q: np.ndarray | None = None) -> None:
         """Hold a configuration (default: the current one) for ``seconds``."""

@@ -118,6 +118,22 @@ class PhysicsCell:
         one box is held."""
         return int(np.count_nonzero(self.d.ctrl[self._vac] > 0.0))
 
+    def cup_forces(self) -> np.ndarray:
+        """(6,) holding force (N) each cup's vacuum achieves now: the seal model's ctrl
+        (seal efficiency of the face under the cup, 0 off the face) times the actuator's
+        ideal force (a per-cup vacuum switch in a real cell)."""
+        return self.d.ctrl[self._vac] * self.m.actuator_gainprm[self._vac, 0]
+
+    def cup_positions(self) -> np.ndarray:
+        """(6, 2) cup centres in the suction-site frame (x, y; m), from the model."""
+        p, R = self.tool_pose()
+        ids = [int(self.physics.bind(s).element_id) for s in self.gripper.cup_sites]
+        return ((self.d.site_xpos[ids] - p) @ R)[:, :2]
+
+    def box_mass(self, box: int) -> float:
+        """Mass of ``box`` (kg), as a real cell knows it (order data or payload check)."""
+        return float(self.m.body_mass[self._box_body[box]])
+
     def cup_contacts(self, box: int) -> int:
         target = self.boxes[box]
         return sum(

@@ -56,7 +56,12 @@ def test_weak_seal_fails_at_fastest_level_and_retry_succeeds():
     # (The former 4x4x4 labeled case only came through on its 4th re-pick, from where the
     # box had fallen; that outcome flipped with 1e-16 rad changes of the swing path.)
     m, ex, _ = run_action(
-        (5, 4, 3), "top", 1, level=0, position=(3, 4, 0), config=ExecutorConfig(retry_limit=4)
+        (5, 4, 3),
+        "top",
+        1,
+        level=0,
+        position=(3, 4, 0),
+        config=ExecutorConfig(retry_limit=4, load_speed=False),  # retries, not load choice
     )
     assert m.retries >= 1, m
     assert any("suction lost" in f for f in ex.failures), ex.failures

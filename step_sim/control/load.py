@@ -1,0 +1,150 @@
+"""Speed from the load: the fastest speed level at which a grip holds with a safety factor.
+
+The load on the seal of a held box of mass m is the force m (g + a) at the box's centre
+of mass, a being the tool acceleration (bounded by the level's ``a_tool``). Split at the
+cups' centroid into
+
+- a pull normal to the plate, shared by the sealed cups, plus the **peel moment** of the
+  force about the centroid (an off-centre grip, or a side grip with the centre of mass
+  half the box depth away from the face), distributed linearly over the cups, so the cup
+  on the far side carries more (the lever rule used for suction-gripper design);
+- a shear in the plate plane, held by friction mu * (vacuum force - pull).
+
+A level passes when, for every acceleration direction and every tool orientation of the
+loaded path, ``S * (cup load) <= cup force`` for each cup and ``S * shear <= mu * (total
+force - pull)``, with the vendor safety factor ``S``: Schmalz ("Vacuum Components"
+catalogue, design of vacuum grippers, load cases I-III) and Piab both require S >= 1.5
+and recommend **S = 2** for horizontal gripping, more for porous or rough surfaces and
+for vertical gripping (shear, load case III). Cardboard is porous and side faces are held
+in shear, so S = 2 is the default here and the friction coefficient is the catalogue's
+0.5 for rough dry surfaces (below the simulated rubber-on-board 0.8, a margin of its own).
+
+The cup forces are what the vacuum actually achieves on each cup (``per-cup vacuum
+switches`` in a real cell: the seal model's force per cup), so a face that seals on
+fewer cups, or a labelled face that leaks, gets a slower level. Where no level reaches S
+the slowest one is used and :attr:`LevelChoice.factor` says what it reaches.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from step_sim.control.speed import SPEED_LADDER, SpeedLevel
+from step_sim.errors import ConfigError
+
+G = np.array([0.0, 0.0, -9.81])
+"""Gravity (m/s^2), world frame."""
+SAFETY_FACTOR = 2.0
+"""Schmalz / Piab vacuum-gripper design practice: S >= 1.5, 2 recommended (see above)."""
+FRICTION_MU = 0.5
+"""Cup-on-cardboard friction used for planning (Schmalz: ~0.5 for rough, dry surfaces)."""
+
+CUP_LIP_RADIUS_M = 0.020
+"""Lip radius of the 40 mm cups (assets/suction_gripper/suction_gripper.xml)."""
+
+_DIRECTIONS = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)], float)
+_DIRECTIONS /= np.linalg.norm(_DIRECTIONS, axis=1, keepdims=True)
+"""26 acceleration directions (faces, edges and corners of a cube) as the worst-case set."""
+
+
+@dataclass(frozen=True)
+class Grip:
+    """A box held by the plate, in the tool (suction-site) frame: +z out of the cups."""
+
+    mass_kg: float
+    """Box mass."""
+    com: np.ndarray
+    """Box centre of mass in the tool frame (m)."""
+    cups_xy: np.ndarray
+    """(n, 2) positions of the sealed cups in the tool frame (m)."""
+    cup_force_n: np.ndarray
+    """(n,) holding force of each sealed cup (N): ideal force times seal efficiency."""
+
+    def __post_init__(self) -> None:
+        if self.mass_kg <= 0:
+            raise ConfigError(f"box mass must be positive, got {self.mass_kg}")
+        if len(self.cups_xy) != len(self.cup_force_n):
+            raise ConfigError(
+                f"{len(self.cups_xy)} cup positions but {len(self.cup_force_n)} cup forces"
+            )
+
+
+def margin(grip: Grip, R_tool: np.ndarray, accel: np.ndarray, factor: float) -> np.ndarray:
+    """Smallest spare force (N) of the grip under each acceleration of ``accel`` ((3,) or
+    (k, 3), world, m/s^2) at tool orientation ``R_tool``; negative = the safety factor is
+    not met (-inf: no cup sealed)."""
+    acc = np.atleast_2d(np.asarray(accel, float))
+    n = len(grip.cup_force_n)
+    if n == 0:
+        return np.full(len(acc), -np.inf)
+    # the cups apply m (a - g) to the box; the box exerts the opposite on the plate
+    f = -(grip.mass_kg * (acc - G)) @ np.asarray(R_tool)  # rows: R^T load, tool frame
+    xy = np.asarray(grip.cups_xy, float)
+    c = xy.mean(axis=0)
+    pull = f[:, 2]  # the plate is pulled off along +z (out of the cups, into the box)
+    arm = np.asarray(grip.com, float) - np.array([c[0], c[1], 0.0])
+    moment = np.cross(arm, f)  # about the cup centroid
+    d = xy - c
+    # lever rule: cup tensions t_i = pull / n + alpha d_x + beta d_y balance the moment;
+    # each lip is a ring of radius CUP_LIP_RADIUS_M (second moment r^2 / 2 per unit force),
+    # so one cup or one row still resists a moment, by its own lip
+    ring = n * CUP_LIP_RADIUS_M**2 / 2.0
+    jx, jy = float((d[:, 0] ** 2).sum()) + ring, float((d[:, 1] ** 2).sum()) + ring
+    alpha, beta = -moment[:, 1:2] / jx, moment[:, 0:1] / jy
+    per_cup = pull[:, None] / n + alpha * d[:, 0] + beta * d[:, 1]
+    per_cup += CUP_LIP_RADIUS_M * np.hypot(alpha, beta)
+    cap = np.asarray(grip.cup_force_n, float)
+    normal_spare = (cap - factor * np.maximum(per_cup, 0.0)).min(axis=1)
+    shear = np.hypot(f[:, 0], f[:, 1])
+    shear_spare = FRICTION_MU * (cap.sum() - factor * np.maximum(pull, 0.0)) - factor * shear
+    return np.minimum(normal_spare, shear_spare)
+
+
+def holds(grip: Grip, orientations: Sequence[np.ndarray], a_tool: float, factor: float) -> float:
+    """Worst :func:`margin` (N) over the orientations and 26 directions of ``a_tool``."""
+    return float(min(margin(grip, R, a_tool * _DIRECTIONS, factor).min() for R in orientations))
+
+
+@dataclass(frozen=True)
+class LevelChoice:
+    """The level a grip is carried at and why."""
+
+    level: SpeedLevel
+    """Fastest level whose worst case meets the factor (or the slowest level)."""
+    factor: float
+    """Safety factor the chosen level reaches (the largest S with margin >= 0)."""
+    static_factor: float
+    """Safety factor at rest (gravity only)."""
+
+
+def reached_factor(grip: Grip, orientations: Sequence[np.ndarray], a_tool: float) -> float:
+    """Largest safety factor (0..10) at which the grip holds under ``a_tool``."""
+    lo, hi = 0.0, 10.0
+    if holds(grip, orientations, a_tool, hi) >= 0:
+        return hi
+    for _ in range(14):  # to 1e-3
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if holds(grip, orientations, a_tool, mid) >= 0 else (lo, mid)
+    return lo
+
+
+def choose_level(
+    grip: Grip,
+    orientations: Sequence[np.ndarray],
+    factor: float = SAFETY_FACTOR,
+    start: int = 0,
+    ladder: Sequence[SpeedLevel] = SPEED_LADDER,
+) -> LevelChoice:
+    """Fastest level at index >= ``start`` whose worst case meets ``factor``."""
+    if not 0 <= start < len(ladder):
+        raise ConfigError(f"start level {start} out of range; allowed: 0..{len(ladder) - 1}")
+    static = reached_factor(grip, orientations, 0.0)
+    for lv in ladder[start:]:
+        if holds(grip, orientations, lv.a_tool, factor) >= 0:
+            return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)
+    lv = ladder[-1]
+    return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)

@@ -1,0 +1,68 @@
+"""Speed from the load (control/load.py): the lever-rule seal check and the level choice."""
+
+import numpy as np
+import pytest
+
+from step_sim.control.load import Grip, choose_level, margin
+from step_sim.errors import ConfigError
+
+CUPS = np.array([[x, y] for y in (-0.04, 0.04) for x in (-0.07, 0.0, 0.07)])
+DOWN = np.diag([1.0, -1.0, -1.0])  # tool z straight down
+SIDE = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # tool z along +x
+
+
+def lift_limit(grip, R=DOWN):
+    """Vertical lift acceleration at which the grip lets go (safety factor 1)."""
+    lo, hi = 0.0, 200.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if margin(grip, R, np.array([0, 0, mid]), 1.0)[0] >= 0 else (lo, mid)
+    return lo
+
+
+def test_vertical_lift_limit_is_force_over_mass_minus_g():
+    # 5x5x5 cells, 12.4 kg, labelled top (a third of 75.4 N per cup): the suction rig
+    # measured 2.4 m/s^2 (sim/gripper.py table); the centred pull alone gives the same
+    grip = Grip(12.4, np.array([0, 0, 0.198]), CUPS, np.full(6, 75.4 * 0.33))
+    assert lift_limit(grip) == pytest.approx(6 * 75.4 * 0.33 / 12.4 - 9.81, abs=0.05)
+
+
+def test_off_centre_grip_peels_before_a_centred_one():
+    centred = Grip(6.0, np.array([0.0, 0, 0.15]), CUPS, np.full(6, 75.4))
+    offset = Grip(6.0, np.array([0.10, 0, 0.15]), CUPS, np.full(6, 75.4))
+    assert lift_limit(offset) < 0.8 * lift_limit(centred)
+
+
+def test_side_grip_is_weaker_than_top_grip():
+    grip = Grip(6.3, np.array([0, 0, 0.158]), CUPS, np.full(6, 75.4))
+    top = choose_level(grip, [DOWN])
+    side = choose_level(grip, [SIDE])
+    assert side.static_factor < top.static_factor
+    assert side.level.index >= top.level.index
+
+
+def test_heavier_and_leakier_boxes_get_slower_levels():
+    def level(mass, eff, n=6):
+        grip = Grip(mass, np.array([0, 0, 0.1]), CUPS[:n], np.full(n, 75.4 * eff))
+        return choose_level(grip, [DOWN]).level.index
+
+    assert level(1.0, 1.0) == 0
+    assert level(1.0, 1.0) <= level(6.0, 1.0) <= level(6.0, 0.45)
+    assert level(6.0, 1.0, n=6) <= level(6.0, 1.0, n=2)
+    assert level(6.0, 1.0) < level(6.0, 0.45)
+
+
+def test_chosen_level_meets_the_factor_and_the_start_is_a_floor():
+    grip = Grip(2.6, np.array([0, 0, 0.118]), CUPS, np.full(6, 75.4))
+    c = choose_level(grip, [DOWN], factor=2.0)
+    assert c.factor >= 2.0 - 1e-3
+    assert choose_level(grip, [DOWN], start=3).level.index >= 3
+    with pytest.raises(ConfigError, match="0..4"):
+        choose_level(grip, [DOWN], start=7)
+
+
+def test_no_level_meets_an_impossible_load_and_says_so():
+    grip = Grip(12.4, np.array([0, 0, 0.198]), CUPS[:2], np.full(2, 75.4 * 0.33))
+    c = choose_level(grip, [DOWN])
+    assert c.level.index == 4 and c.factor < 1.0 and c.static_factor < 1.0
+    assert margin(Grip(1.0, np.zeros(3), CUPS[:0], np.zeros(0)), DOWN, np.zeros(3), 2)[0] < 0

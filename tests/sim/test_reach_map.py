@@ -1,0 +1,68 @@
+"""The collision-aware reach map: every bin cell and conveyor slot the grid may use is
+reached tool-down by a descent on which neither arm nor gripper touches the cell."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+
+from step_sim import sim
+from step_sim.sim.boxes import BoxSpec
+from step_sim.sim.layout import DEFAULT_LAYOUT
+from step_sim.sim.reach_map import KNOWN_UNREACHABLE, collision_reach_map, write_reach_map
+
+# the columns where reach is tight: near corners and edges, far corners, far middle
+HARD_COLUMNS = [(0, 0), (1, 0), (0, 1), (1, 1), (0, 13), (1, 12), (10, 0), (10, 13), (10, 7)]
+
+
+ASSETS = Path(__file__).resolve().parents[2] / "assets" / "reach"
+
+
+def _env(layout=DEFAULT_LAYOUT):
+    env = sim.load("pack_buffer3", 0, specs=[BoxSpec(0, (1, 1, 1))], layout=layout)
+    env.reset()
+    return env
+
+
+@pytest.fixture(scope="module")
+def hard_map():
+    return collision_reach_map(_env(), DEFAULT_LAYOUT, 3, columns=HARD_COLUMNS)
+
+
+def test_hard_columns_and_slots_reachable_but_the_known_corner_cells(hard_map):
+    # any cell newly unreachable (a layout, gripper or arm change) fails here; the known
+    # ones are the bottom layers of the four near corners (reach_map.KNOWN_UNREACHABLE)
+    assert set(hard_map["unreachable_cells"]) <= set(KNOWN_UNREACHABLE)
+    assert hard_map["unreachable_slots"] == []
+
+
+def test_shipped_map_matches_the_layout():
+    shipped = json.loads((ASSETS / "reach_map.json").read_text())
+    assert shipped["layout"] == json.loads(json.dumps(dataclasses.asdict(DEFAULT_LAYOUT)))
+    assert shipped["unreachable_cells"] == sorted(KNOWN_UNREACHABLE)
+
+
+@pytest.mark.slow
+def test_every_cell_and_slot_the_grid_may_choose_is_reachable():
+    rmap = collision_reach_map(_env(), DEFAULT_LAYOUT, 3)
+    nx, ny, nz = DEFAULT_LAYOUT.bin_grid
+    assert len(rmap["cells"]) == nx * ny * nz
+    assert set(rmap["unreachable_cells"]) <= set(KNOWN_UNREACHABLE)
+    assert rmap["unreachable_slots"] == []
+
+
+def test_map_writes_json_and_png(hard_map, tmp_path):
+    js, png = write_reach_map(hard_map, tmp_path)
+    back = json.loads(js.read_text())
+    assert back["schema"] == "step-sim.reach/1" and back["cells"] == hard_map["cells"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_map_flags_a_bin_the_arm_cannot_serve():
+    # the bin pushed 0.5 m farther out: its far columns are beyond the 1.65 m reach
+    far = dataclasses.replace(DEFAULT_LAYOUT, bin_origin=(1.0, -0.56, 0.02))
+    rmap = collision_reach_map(_env(far), far, 3, columns=[(10, 0)])
+    assert {f"10,0,{k}" for k in range(10)} <= set(rmap["unreachable_cells"])
