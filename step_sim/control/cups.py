@@ -24,7 +24,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from step_sim.control.grasp import FACE_NORMALS, PLATE_HALF_M, grasp_pose
-from step_sim.sim.gripper import CUP_PITCH_M, CUP_POSITIONS, LIP_EDGE_TOLERANCE_M
+from step_sim.sim.gripper import CUP_FORCE_N, CUP_PITCH_M, CUP_POSITIONS, LIP_EDGE_TOLERANCE_M
+
+__all__ = [
+    "CUP_FORCE_N",
+    "CUP_POSITIONS",
+    "GraspCandidate",
+    "cups_on_face",
+    "face_half_in_tool",
+    "grasp_candidates",
+]
 
 TURNS = ((False, False), (True, False), (False, True), (True, True))
 """(yaw_flip, across) of the four plate turns, in the executor's historic order."""

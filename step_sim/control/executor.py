@@ -26,7 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from step_sim.control.cell import Cell
-from step_sim.control.cups import grasp_candidates
+from step_sim.control.cups import (
+    CUP_FORCE_N,
+    CUP_POSITIONS,
+    cups_on_face,
+    face_half_in_tool,
+    grasp_candidates,
+)
 from step_sim.control.grasp import FACE_NORMALS, grasp_pose, rot_z
 from step_sim.control.load import SAFETY_FACTOR, Grip, LevelChoice, choose_level
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
@@ -90,13 +96,14 @@ class ExecutorConfig:
     blend: bool = True
     """Run the loaded carry (lift, reorient, transport) as one blended time-optimal
     trajectory (control/blend.py) instead of rest-to-rest segments."""
-    shift_grasps: bool = False
-    """Also try grasps shifted off the face centre when no centred one plans (a plate
-    larger than the face, flush with its edge on the wall's or the neighbour's side).
-    Off by default: it rescues single actions next to a wall (tests/control/test_plans.py)
-    but the fewer cups on the face slip more often; over six closed-loop episodes (step and
-    top-face-space, seeds 0-2) boxes on target went 113 -> 107 and utilization 51.7 ->
-    43.9 % (experiments/results/physics_episodes.md)."""
+    shift_grasps: bool = True
+    """Also try grasps shifted off the face centre (control/cups.py: plate flush with a
+    face edge, half or whole cup pitch) after the centred ones, in the order of the
+    speed level the load check predicts for them, when no centred one plans (a plate
+    larger than the face next to a wall or a neighbour, a low side face on the belt or
+    the staging table). Off until round 4 (boxes on fewer cups slipped more often: six
+    episodes, 113 -> 107 on target); with speed from the load a grasp on fewer cups is
+    carried slower instead (experiments/results/physics_episodes.md, round 4)."""
 
 
 class Executor:
@@ -129,6 +136,7 @@ class Executor:
         where it is now (used to choose how to set it down on the staging table).
         """
         cfg, cell = self.cfg, self.cell
+        self._box = box
         p_b, R_b = cell.box_pose(box) if pose is None else pose
         he = cell.box_half_extents(box)
         n_world = R_b @ FACE_NORMALS[face]
@@ -163,14 +171,41 @@ class Executor:
         return None
 
     def _grasp_variants(self, face: str, p_b, R_b, he):
-        """(yaw_flip, across, shift) to try, most cups on the face first, centred before
-        shifted (control/cups.py); without ``shift_grasps`` only the shifts that put more
-        cups on the face than a centred grasp (a face smaller than the plate)."""
+        """(yaw_flip, across, shift) to try: the candidates of control/cups.py (without
+        ``shift_grasps`` only the shifts that put more cups on the face than a centred
+        grasp), ordered by the speed level the load check predicts for them (with the
+        cups on the face at full seal, the box mass, held at the grasp and tool down),
+        then most cups, smallest shift and the highest safety factor: of two plate turns
+        on a side face, the one that peels less is tried first."""
         cands = grasp_candidates(face, R_b, he)
         best = max(c.cups for c in cands if c.shift == (0.0, 0.0))
-        for c in cands:
-            if self.cfg.shift_grasps or c.shift == (0.0, 0.0) or c.cups > best:
-                yield c.yaw_flip, c.across, c.shift
+        keep = [c for c in cands if self.cfg.shift_grasps or c.shift == (0.0, 0.0) or c.cups > best]
+        scored = []
+        for rank, c in enumerate(keep):
+            level, factor = self._predicted_level(face, p_b, R_b, he, c)
+            scored.append((level, -c.cups, abs(c.shift[0]) + abs(c.shift[1]), -factor, rank, c))
+        for *_, c in sorted(scored, key=lambda t: t[:5]):
+            yield c.yaw_flip, c.across, c.shift
+
+    def _predicted_level(self, face, p_b, R_b, he, cand) -> tuple[int, float]:
+        """(level index, safety factor) the load check predicts for a grasp candidate."""
+        if not self.cfg.load_speed or not hasattr(self.cell, "box_mass"):
+            return 0, 0.0
+        g_p, g_R = grasp_pose(face, p_b, R_b, he, cand.yaw_flip, cand.across, cand.shift)
+        rel_p, _ = relative_pose(g_p, g_R, p_b, R_b)
+        half = face_half_in_tool(face, R_b, he, g_R)
+        on = cups_on_face(half, cand.shift)
+        if not on.any():
+            return len(SPEED_LADDER), 0.0
+        grip = Grip(
+            self.cell.box_mass(self._box),
+            rel_p,
+            CUP_POSITIONS[on],
+            np.full(int(on.sum()), CUP_FORCE_N),
+        )
+        down = np.diag([1.0, -1.0, -1.0])
+        choice = choose_level(grip, [g_R, down], self.cfg.safety_factor)
+        return choice.level.index, choice.factor
 
     def _loaded_poses(
         self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0

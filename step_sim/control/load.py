@@ -138,13 +138,43 @@ def choose_level(
     factor: float = SAFETY_FACTOR,
     start: int = 0,
     ladder: Sequence[SpeedLevel] = SPEED_LADDER,
+    continuous: bool = True,
 ) -> LevelChoice:
-    """Fastest level at index >= ``start`` whose worst case meets ``factor``."""
+    """Fastest level at index >= ``start`` whose worst case meets ``factor``.
+
+    ``continuous``: where a rung passes and the faster rung above it (still >= ``start``)
+    does not, the tool acceleration is raised between the two to the largest value that
+    still meets the factor (bisection), with the speed and joint scale interpolated in
+    log acceleration; the level keeps the slower rung's index (retries step down from
+    there). A load-tailored speed, not the ladder's fixed halvings, so a box that just
+    misses a rung is not carried at half its safe acceleration.
+    """
     if not 0 <= start < len(ladder):
         raise ConfigError(f"start level {start} out of range; allowed: 0..{len(ladder) - 1}")
     static = reached_factor(grip, orientations, 0.0)
-    for lv in ladder[start:]:
-        if holds(grip, orientations, lv.a_tool, factor) >= 0:
-            return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)
+    for idx in range(start, len(ladder)):
+        lv = ladder[idx]
+        if holds(grip, orientations, lv.a_tool, factor) < 0:
+            continue
+        if continuous and idx > start:
+            lv = _between(grip, orientations, factor, ladder[idx - 1], lv)
+        return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)
     lv = ladder[-1]
     return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)
+
+
+def _between(grip, orientations, factor, fast: SpeedLevel, slow: SpeedLevel) -> SpeedLevel:
+    """The fastest level between two rungs (``slow`` passes, ``fast`` does not)."""
+    lo, hi = np.log(slow.a_tool), np.log(fast.a_tool)
+    for _ in range(10):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (
+            (mid, hi) if holds(grip, orientations, float(np.exp(mid)), factor) >= 0 else (lo, mid)
+        )
+    f = (lo - np.log(slow.a_tool)) / (np.log(fast.a_tool) - np.log(slow.a_tool))
+    return SpeedLevel(
+        slow.index,
+        float(np.exp(lo)),
+        slow.v_tool + f * (fast.v_tool - slow.v_tool),
+        slow.joint_scale + f * (fast.joint_scale - slow.joint_scale),
+    )

@@ -66,3 +66,36 @@ def test_no_level_meets_an_impossible_load_and_says_so():
     c = choose_level(grip, [DOWN])
     assert c.level.index == 4 and c.factor < 1.0 and c.static_factor < 1.0
     assert margin(Grip(1.0, np.zeros(3), CUPS[:0], np.zeros(0)), DOWN, np.zeros(3), 2)[0] < 0
+
+
+def test_side_face_grasp_is_ranked_by_its_peel():
+    # a 4 x 4 x 4 cell box (6.3 kg) held by a vertical face: with the plate's long axis
+    # (cup pitch 70 mm, three cups) vertical the peel moment of the box hanging 158 mm off
+    # the face spreads over a longer lever than with the 80 mm pitch rows vertical, so the
+    # executor tries that turn first
+    from step_sim.control.executor import Executor
+    from step_sim.control.grasp import grasp_pose
+
+    class MassOnly:
+        def box_mass(self, box):
+            return 6.3
+
+    ex = Executor(MassOnly())
+    ex._box = 0
+    he = (np.array((4, 4, 4)) * 0.08 - 0.004) / 2
+    R_b = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    flip, across, shift = next(ex._grasp_variants("front", np.zeros(3), R_b, he))
+    _, g_R = grasp_pose("front", np.zeros(3), R_b, he, flip, across, shift)
+    assert abs(g_R[2, 0]) == pytest.approx(1.0)  # plate x (70 mm pitch) vertical
+
+
+def test_continuous_choice_sits_between_rungs_at_the_factor():
+    from step_sim.control.speed import SPEED_LADDER
+
+    grip = Grip(6.3, np.array([0, 0, 0.158]), CUPS, np.full(6, 75.4))
+    rung = choose_level(grip, [DOWN], continuous=False)
+    fine = choose_level(grip, [DOWN])
+    assert fine.level.index == rung.level.index > 0
+    faster = SPEED_LADDER[rung.level.index - 1]
+    assert rung.level.a_tool <= fine.level.a_tool < faster.a_tool
+    assert fine.factor == pytest.approx(2.0, abs=0.05)  # as fast as the factor allows
