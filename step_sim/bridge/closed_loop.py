@@ -135,12 +135,12 @@ def run_closed_loop(
                 "face": pl.face,
                 "surface": surface,
                 "mass_kg": round(float(task.boxes[box].spec.mass), 4),
-                "level": int(level),
+                "start_level": int(level),
                 "planned_s": round(float(planned_s), 4),
             }
             entries.append(entry)
             if video is not None:
-                video.end_action(int(pl.item), pl.face, level, m.total_s, m.outcome)
+                video.end_action(int(pl.item), pl.face, m.level, m.total_s, m.outcome)
             if on_action is not None:
                 on_action(entry)
             task.advance(physics, slot)

@@ -55,7 +55,8 @@ def test_outcomes_round_trip_through_the_record(record):
 def test_actions_carry_what_the_csv_needs(record):
     for a in record["sim"]["actions"]:
         assert a["face"] in ("top", "front", "back", "left", "right")
-        assert a["surface"] in (0, 1, 2) and a["mass_kg"] > 0 and a["level"] >= 0
+        assert a["surface"] in (0, 1, 2) and a["mass_kg"] > 0
+        assert a["level"] >= 0 and a["start_level"] >= 0
         assert a["planned_s"] >= 0
 
 
