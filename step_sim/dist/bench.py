@@ -8,7 +8,9 @@ Workloads (the real job functions, not stand-ins):
   capped at ``MAX_ITEMS`` actions (``bridge.play.play_record``), as episodes per hour;
 * scheduling overhead: ``NOOP_TASKS`` empty Ray tasks, seconds per task.
 
-Each (workload, backend, workers) runs once; the local backend at 1 worker is the
+Each (workload, backend, workers) runs once after an untimed warm-up (this process and
+the Ray workers import and compile first, as a running cluster's workers would have);
+the local backend at 1 worker is the
 in-process loop, at 2 a spawn pool (episodes) or a fork pool (trials), as the commands
 use them. Ray runs on a local cluster with 2 CPUs started for the benchmark (its start-up
 is reported apart, not inside the rates). The scaling model extrapolates the measured
@@ -57,8 +59,8 @@ def speedup(nodes: int, cpus: int, job_s: float, overhead_s: float, jobs: int = 
 
 
 def run(args) -> dict:
-    from step_sim.calibrate import plan_trials, run_trial
     from step_sim.bridge.play import play_record
+    from step_sim.calibrate import plan_trials, run_trial
     from step_sim.dist.cluster import connect, shutdown
     from step_sim.dist.runner import RayRunner
     from step_sim.parallel import InProcessRunner, LocalRunner
@@ -72,6 +74,12 @@ def run(args) -> dict:
     ray_start_s = time.perf_counter() - t0
     out: dict = {"cpus": os.cpu_count(), "ray_start_s": round(ray_start_s, 2), "workload": q}
     try:
+        # warm-up, untimed: this process and two Ray workers import and compile once (a
+        # running cluster's workers are warm); the local pools start fresh per command
+        InProcessRunner().map(run_trial, trials[:1])
+        InProcessRunner().map(play_record, episodes[:1])
+        RayRunner("local", 2).map(run_trial, trials[:2])
+        RayRunner("local", 2).map(play_record, episodes[:2])
         overhead = _timed_map(RayRunner("local", 2), _noop, list(range(q["noop"]))) / q["noop"]
         out["ray_overhead_s_per_task"] = round(overhead, 5)
         rates: dict = {}
