@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from step_sim.commands._ray import add_ray_argument
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("calibrate", help="measure per-face/category action times in the cell")
@@ -12,13 +14,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=Path("assets/costs/measured.json"))
     p.add_argument("--workers", type=int, default=2, help="parallel worker processes")
-    p.add_argument(
-        "--ray",
-        default=None,
-        metavar="local|ADDRESS",
-        help="run the jobs as Ray tasks: 'local' starts a cluster sized to --workers, "
-        "ADDRESS joins a running one (optional extra 'dist')",
-    )
+    add_ray_argument(p, "the trials as Ray tasks")
     p.add_argument(
         "--levels",
         default="0,2,4",

@@ -13,6 +13,7 @@ from step_sim.commands._packing_args import (
     record_stem,
     run_episode,
 )
+from step_sim.commands._ray import add_ray_argument
 from step_sim.errors import ConfigError
 from step_sim.files import check_writable, check_writable_dir, write_json
 
@@ -29,13 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--task", default=None, help="physics task (with --sim; default pack_buffer3)")
     p.add_argument("--workers", type=int, default=1, help="parallel episode processes (--sim)")
-    p.add_argument(
-        "--ray",
-        default=None,
-        metavar="local|ADDRESS",
-        help="run the episodes as Ray tasks: 'local' starts a cluster sized to --workers, "
-        "ADDRESS joins a running one (optional extra 'dist')",
-    )
+    add_ray_argument(p, "the episodes as Ray tasks (--sim)")
     p.add_argument("--video-dir", type=Path, default=None, help="an mp4 per episode (--sim)")
     p.add_argument("--max-items", type=int, default=None, help="actions per episode (--sim)")
     p.set_defaults(func=run)

@@ -13,6 +13,7 @@ import argparse
 import math
 from pathlib import Path
 
+from step_sim.commands._ray import add_ray_argument
 from step_sim.errors import ConfigError
 
 
@@ -30,8 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="on --resume, start fresh episodes instead of restoring the envs")  # fmt: skip
     p.add_argument("--updates", type=int, default=None, help="stop after this many updates")
     p.add_argument("--no-progress", action="store_true", help="no tqdm bar")
-    p.add_argument("--ray", default=None, metavar="local|ADDRESS",
-                   help="env workers as Ray actors on a local or running cluster (extra 'dist')")  # fmt: skip
+    add_ray_argument(p, "the env workers as Ray actors")
     p.set_defaults(func=run)
 
 
@@ -80,7 +80,8 @@ def run_placement(args: argparse.Namespace, gopt_train) -> int:
 def run(args: argparse.Namespace) -> int:
     from step_sim.files import write_json
     from step_sim.packing import make_cost_model
-    from step_sim.rl.configs import apply_overrides, check_config, config_to_dict, get_config
+    from step_sim.rl.config_checks import check_config
+    from step_sim.rl.configs import apply_overrides, config_to_dict, get_config
     from step_sim.rl.train import Trainer, resume_config
 
     if args.updates is not None and args.updates < 1:

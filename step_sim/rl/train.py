@@ -32,7 +32,8 @@ from step_sim.rl.checkpoint import (
     load_network,
     save_checkpoint,
 )
-from step_sim.rl.configs import TrainConfig, check_config, config_from_dict, config_to_dict
+from step_sim.rl.config_checks import check_config
+from step_sim.rl.configs import TrainConfig, config_from_dict, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
 from step_sim.rl.gae import vector_gae
 from step_sim.rl.moppo import Batch, bc_update, ppo_update
