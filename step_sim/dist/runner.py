@@ -1,6 +1,7 @@
 """Jobs as Ray tasks: the :class:`step_sim.parallel.Runner` protocol on a cluster.
 
-Each job is one task (``max_retries``: a worker process that dies mid-job, killed or
+Each job is one task, with at most ``workers`` in flight (``--workers`` means the same
+with and without Ray; on a cluster, pass the cluster's CPU count) (``max_retries``: a worker process that dies mid-job, killed or
 crashed, has its job run again elsewhere; a job is a pure function of its input, so the
 retry gives the same result). Results are gathered as they finish and returned in job
 order, so tables and records are byte-identical to the local pool's.
@@ -27,15 +28,24 @@ class RayRunner:
     def map(self, fn: Callable, jobs: Sequence, on_result=None) -> list:
         ray = self.ray
         remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(fn)
-        refs = [remote.remote(job) for job in jobs]
-        index = {ref: i for i, ref in enumerate(refs)}
         results: list = [None] * len(jobs)
-        pending = list(refs)
+        index: dict = {}
+        pending: list = []
+        queue = iter(enumerate(jobs))
         try:
-            while pending:
+            while True:
+                # at most ``workers`` jobs in flight: --workers means the same on every backend
+                for i, job in queue:
+                    ref = remote.remote(job)
+                    index[ref] = i
+                    pending.append(ref)
+                    if len(pending) >= self.workers:
+                        break
+                if not pending:
+                    break
                 done, pending = ray.wait(pending, num_returns=1)
                 for ref in done:
-                    i = index[ref]
+                    i = index.pop(ref)
                     results[i] = ray.get(ref)
                     if on_result:
                         on_result(i, results[i])
