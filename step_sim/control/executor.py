@@ -21,8 +21,6 @@ the successful attempt's start. The retreat and the settle wait are not counted.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from step_sim.control.cell import Cell
@@ -33,8 +31,9 @@ from step_sim.control.cups import (
     face_half_in_tool,
     grasp_candidates,
 )
+from step_sim.control.executor_config import ExecutorConfig
 from step_sim.control.grasp import FACE_NORMALS, grasp_pose, rot_z
-from step_sim.control.load import SAFETY_FACTOR, Grip, LevelChoice, choose_level
+from step_sim.control.load import Grip, LevelChoice, choose_level
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
 from step_sim.control.motion import Mover
 from step_sim.control.outcome import Outcome
@@ -48,65 +47,12 @@ from step_sim.control.paths import (
     yaw_twin,
 )
 from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower
+from step_sim.control.staging import StagingMixin
 
 __all__ = ["Executor", "ExecutorConfig", "PlaceTarget", "target_rotation"]
 
 
-@dataclass(frozen=True)
-class ExecutorConfig:
-    """Geometry and timing of the pick-and-place routine."""
-
-    standoff_m: float = 0.08
-    """Pre-grasp distance from the face along its normal (m)."""
-    press_m: float = 0.003
-    """How far past the face plane the cup lips are driven (bellows compliance, m)."""
-    lift_m: float = 0.10
-    """Straight lift after the grasp (m)."""
-    clearance_m: float = 0.05
-    """Box bottom above walls / placed boxes while crossing (m)."""
-    drop_m: float = 0.004
-    """Box bottom above its target at release (m)."""
-    vacuum_s: float = 0.15
-    """Dwell for the vacuum to build before lifting (ejector cups evacuate in ~0.1-0.3 s)."""
-    release_s: float = 0.1
-    """Dwell after vacuum off before retreating (s)."""
-    settle_max_s: float = 1.0
-    """Longest wait for a released box to come to rest (s)."""
-    retry_limit: int = 4
-    """Failed attempts after which the action is reported failed (4: from level 0 the
-    last try runs at the bottom of the ladder)."""
-    reorient_radii: tuple[float, ...] = (1.0, 1.2, 0.85)
-    """Distances from the base axis (m) at which side-face reorientations are tried."""
-    via_step_m: float = 0.04
-    """Spacing of via poses on straight tool moves (m)."""
-    descent_step_m: float = 0.12
-    """Via spacing of the long descent into the bin (sparser = a smoother spline)."""
-    tipped_deg: float = 15.0
-    """Settled tilt beyond which a box counts as tipped."""
-    fallen_mm: float = 50.0
-    """Settled displacement beyond which a box counts as fallen / misplaced."""
-    retreat_clear_m: float = 0.10
-    """Cup lips above the bin wall top at the end of the retreat from the bin (m)."""
-    load_speed: bool = True
-    """Carry each grasp at the fastest level whose seal load (m (g + a) and the peel
-    moment, on the cups that sealed) meets ``safety_factor`` (control/load.py); the
-    level asked for is then a lower bound on the index."""
-    safety_factor: float = SAFETY_FACTOR
-    """Vacuum-gripper safety factor (Schmalz / Piab practice: 2)."""
-    blend: bool = True
-    """Run the loaded carry (lift, reorient, transport) as one blended time-optimal
-    trajectory (control/blend.py) instead of rest-to-rest segments."""
-    shift_grasps: bool = True
-    """Also try grasps shifted off the face centre (control/cups.py: plate flush with a
-    face edge, half or whole cup pitch) after the centred ones, in the order of the
-    speed level the load check predicts for them, when no centred one plans (a plate
-    larger than the face next to a wall or a neighbour, a low side face on the belt or
-    the staging table). Off until round 4 (boxes on fewer cups slipped more often: six
-    episodes, 113 -> 107 on target); with speed from the load a grasp on fewer cups is
-    carried slower instead (experiments/results/physics_episodes.md, round 4)."""
-
-
-class Executor:
+class Executor(StagingMixin):
     """Runs actions on a cell; one instance per cell."""
 
     def __init__(self, cell: Cell, config: ExecutorConfig | None = None):
@@ -384,79 +330,6 @@ class Executor:
             grip, rots[::step] + rots[-1:], self.cfg.safety_factor, start=level.index
         )
         return self.load_choice
-
-    def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> dict | None:
-        """Move the box to the staging table so ``face`` becomes graspable; None = done."""
-        self.plan_failure = ""
-        staged = self._stage_plan(box, face, final)
-        if staged is None:
-            why = f" (staging: {self.plan_failure})" if self.plan_failure else ""
-            return {
-                "ok": False,
-                "fatal": True,
-                "outcome": Outcome.NOT_GRASPABLE,
-                "reason": f"face {face} not graspable here and no staging turn makes it "
-                f"graspable{why}",
-            }
-        plan, dest = staged
-        res = self._run_plan(box, plan, dest, level)
-        if not res["ok"]:
-            return res
-        self._retreat()
-        self.mover.hold(0.3)
-        return None
-
-    def _stage_plan(self, box: int, face: str, final: PlaceTarget):
-        """(pick plan to the staging table, its target) or None.
-
-        The box is picked by the face that points up now and set down turned about the
-        vertical; of the turns, the first is taken whose follow-up pick of ``face`` (to
-        ``final``) plans, so the detour is only made when it leads somewhere.
-        """
-        cell = self.cell
-        p_s, _ = cell.staging_pose()
-        p_b, R_b = cell.box_pose(box)
-        up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
-        for turn in (0.0, np.pi, np.pi / 2, -np.pi / 2):
-            R_new = rot_z(turn) @ R_b
-            z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he) + 0.002
-            dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, p_s[2])
-            after = self._pick_plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, R_new))
-            if after is None:
-                continue
-            plan = self._pick_plan(box, up_face, dest, cell.arm_q())
-            if plan is None:
-                continue
-            return plan, dest
-        return None
-
-    def _run_plan(self, box: int, plan, dest: PlaceTarget, level: SpeedLevel) -> dict:
-        """Execute an already checked pick plan (used for the staging detour)."""
-        cell, mv = self.cell, self.mover
-        first, rest, labels, _, dest = plan
-        mv.run(mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None))
-        cell.set_vacuum(True)
-        mv.hold(self.cfg.vacuum_s)
-        if cell.cup_contacts(box) == 0:
-            cell.set_vacuum(False)
-            return {
-                "ok": False,
-                "outcome": Outcome.NO_SEAL,
-                "reason": "no cup sealed while staging",
-            }
-        rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
-        choice = self._load_level(box, rel, [[(p, R)] for p, R in self._fk_poses(rest)], level)
-        level = choice.level if choice is not None else level
-        monitor = GraspMonitor()
-        monitor.start(*cell.tool_pose(), *cell.box_pose(box))
-        res = mv.run(mv.trajectory(cell.arm_q(), rest, labels, level), monitor, box)
-        cell.set_vacuum(False)
-        mv.hold(self.cfg.release_s if res.ok else 0.8)
-        return {
-            "ok": res.ok,
-            "outcome": None if res.ok else Outcome.SUCTION_LOST,
-            "reason": f"{res.reason} while staging",
-        }
 
     def _fk_poses(self, joint_wps) -> list:
         """Tool poses at the joint waypoints' ends (for the load check of a staging carry)."""

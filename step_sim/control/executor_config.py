@@ -1,0 +1,61 @@
+"""Geometry and timing of the executor's pick-and-place routine (:class:`ExecutorConfig`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from step_sim.control.load import SAFETY_FACTOR
+
+
+@dataclass(frozen=True)
+class ExecutorConfig:
+    """Geometry and timing of the pick-and-place routine."""
+
+    standoff_m: float = 0.08
+    """Pre-grasp distance from the face along its normal (m)."""
+    press_m: float = 0.003
+    """How far past the face plane the cup lips are driven (bellows compliance, m)."""
+    lift_m: float = 0.10
+    """Straight lift after the grasp (m)."""
+    clearance_m: float = 0.05
+    """Box bottom above walls / placed boxes while crossing (m)."""
+    drop_m: float = 0.004
+    """Box bottom above its target at release (m)."""
+    vacuum_s: float = 0.15
+    """Dwell for the vacuum to build before lifting (ejector cups evacuate in ~0.1-0.3 s)."""
+    release_s: float = 0.1
+    """Dwell after vacuum off before retreating (s)."""
+    settle_max_s: float = 1.0
+    """Longest wait for a released box to come to rest (s)."""
+    retry_limit: int = 4
+    """Failed attempts after which the action is reported failed (4: from level 0 the
+    last try runs at the bottom of the ladder)."""
+    reorient_radii: tuple[float, ...] = (1.0, 1.2, 0.85)
+    """Distances from the base axis (m) at which side-face reorientations are tried."""
+    via_step_m: float = 0.04
+    """Spacing of via poses on straight tool moves (m)."""
+    descent_step_m: float = 0.12
+    """Via spacing of the long descent into the bin (sparser = a smoother spline)."""
+    tipped_deg: float = 15.0
+    """Settled tilt beyond which a box counts as tipped."""
+    fallen_mm: float = 50.0
+    """Settled displacement beyond which a box counts as fallen / misplaced."""
+    retreat_clear_m: float = 0.10
+    """Cup lips above the bin wall top at the end of the retreat from the bin (m)."""
+    load_speed: bool = True
+    """Carry each grasp at the fastest level whose seal load (m (g + a) and the peel
+    moment, on the cups that sealed) meets ``safety_factor`` (control/load.py); the
+    level asked for is then a lower bound on the index."""
+    safety_factor: float = SAFETY_FACTOR
+    """Vacuum-gripper safety factor (Schmalz / Piab practice: 2)."""
+    blend: bool = True
+    """Run the loaded carry (lift, reorient, transport) as one blended time-optimal
+    trajectory (control/blend.py) instead of rest-to-rest segments."""
+    shift_grasps: bool = True
+    """Also try grasps shifted off the face centre (control/cups.py: plate flush with a
+    face edge, half or whole cup pitch) after the centred ones, in the order of the
+    speed level the load check predicts for them, when no centred one plans (a plate
+    larger than the face next to a wall or a neighbour, a low side face on the belt or
+    the staging table). Off until round 4 (boxes on fewer cups slipped more often: six
+    episodes, 113 -> 107 on target); with speed from the load a grasp on fewer cups is
+    carried slower instead (experiments/results/physics_episodes.md, round 4)."""

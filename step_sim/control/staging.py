@@ -1,0 +1,96 @@
+"""The regrasp detour through the staging table, as a mixin of the executor.
+
+A face that cannot be grasped where the box stands (IK fails, a joint limit, the arm would
+hit the conveyor) is reached by picking the box by the face that points up now, setting it
+down on the staging table turned about the vertical so that the wanted face becomes
+reachable, and picking it again. Of the turns, the first is taken whose follow-up pick
+plans, so the detour is only made when it leads somewhere. The methods use the
+executor's cell, mover, plan helpers and load check (:class:`~step_sim.control.executor.Executor`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.control.grasp import FACE_NORMALS, rot_z
+from step_sim.control.measure import GraspMonitor, relative_pose
+from step_sim.control.outcome import Outcome
+from step_sim.control.paths import UP, PlaceTarget
+from step_sim.control.speed import SpeedLevel
+
+
+class StagingMixin:
+    """``_stage``, ``_stage_plan`` and ``_run_plan`` of :class:`Executor`."""
+
+    def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> dict | None:
+        """Move the box to the staging table so ``face`` becomes graspable; None = done."""
+        self.plan_failure = ""
+        staged = self._stage_plan(box, face, final)
+        if staged is None:
+            why = f" (staging: {self.plan_failure})" if self.plan_failure else ""
+            return {
+                "ok": False,
+                "fatal": True,
+                "outcome": Outcome.NOT_GRASPABLE,
+                "reason": f"face {face} not graspable here and no staging turn makes it "
+                f"graspable{why}",
+            }
+        plan, dest = staged
+        res = self._run_plan(box, plan, dest, level)
+        if not res["ok"]:
+            return res
+        self._retreat()
+        self.mover.hold(0.3)
+        return None
+
+    def _stage_plan(self, box: int, face: str, final: PlaceTarget):
+        """(pick plan to the staging table, its target) or None.
+
+        The box is picked by the face that points up now and set down turned about the
+        vertical; of the turns, the first is taken whose follow-up pick of ``face`` (to
+        ``final``) plans, so the detour is only made when it leads somewhere.
+        """
+        cell = self.cell
+        p_s, _ = cell.staging_pose()
+        p_b, R_b = cell.box_pose(box)
+        up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
+        for turn in (0.0, np.pi, np.pi / 2, -np.pi / 2):
+            R_new = rot_z(turn) @ R_b
+            z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he) + 0.002
+            dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, p_s[2])
+            after = self._pick_plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, R_new))
+            if after is None:
+                continue
+            plan = self._pick_plan(box, up_face, dest, cell.arm_q())
+            if plan is None:
+                continue
+            return plan, dest
+        return None
+
+    def _run_plan(self, box: int, plan, dest: PlaceTarget, level: SpeedLevel) -> dict:
+        """Execute an already checked pick plan (used for the staging detour)."""
+        cell, mv = self.cell, self.mover
+        first, rest, labels, _, dest = plan
+        mv.run(mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None))
+        cell.set_vacuum(True)
+        mv.hold(self.cfg.vacuum_s)
+        if cell.cup_contacts(box) == 0:
+            cell.set_vacuum(False)
+            return {
+                "ok": False,
+                "outcome": Outcome.NO_SEAL,
+                "reason": "no cup sealed while staging",
+            }
+        rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
+        choice = self._load_level(box, rel, [[(p, R)] for p, R in self._fk_poses(rest)], level)
+        level = choice.level if choice is not None else level
+        monitor = GraspMonitor()
+        monitor.start(*cell.tool_pose(), *cell.box_pose(box))
+        res = mv.run(mv.trajectory(cell.arm_q(), rest, labels, level), monitor, box)
+        cell.set_vacuum(False)
+        mv.hold(self.cfg.release_s if res.ok else 0.8)
+        return {
+            "ok": res.ok,
+            "outcome": None if res.ok else Outcome.SUCTION_LOST,
+            "reason": f"{res.reason} while staging",
+        }
