@@ -109,3 +109,17 @@ def test_shipped_checkpoints_load_without_pickled_objects():
     for path in shipped:
         data = load_checkpoint(path)  # weights_only=True inside
         assert isinstance(data["config"], dict)
+
+
+def test_a_run_with_finished_episodes_checkpoints_plain_data(tmp_path):
+    """Finished episodes (``ends``) once carried numpy ints, which weights_only refuses."""
+    from step_sim.rl.configs import apply_overrides
+    from step_sim.rl.train import Trainer
+
+    cfg = apply_overrides(get_config("tiny"), ["ppo_updates=12", "workers=2", "rollout_steps=6"])
+    t = Trainer(cfg, tmp_path)
+    t.run(progress=False)
+    t.close()
+    data = load_checkpoint(tmp_path / "last.pt")
+    assert data["ends"], "no episode finished: the test would not cover ends"
+    assert all(type(e["env_index"]) is int for e in data["ends"])
