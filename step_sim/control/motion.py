@@ -161,29 +161,14 @@ class Mover:
         ``blend``: one time-optimal trajectory through all waypoints (control/blend.py),
         at rest only at the ends; rest-to-rest segments where TOPP-RA finds none."""
         lv = level or SPEED_LADDER[0]
+        args = ([np.asarray(q_start)] + joint_wps, IRB2600_VMAX, IRB2600_AMAX)
+        limits = {"a_tool": lv.a_tool, "v_tool": lv.v_tool, "fk": self.cell.ik.fk_pos,
+                  "labels": labels, "joint_scale": lv.joint_scale}  # fmt: skip
         if blend:
-            traj = blended_parametrize(
-                [np.asarray(q_start)] + joint_wps,
-                IRB2600_VMAX,
-                IRB2600_AMAX,
-                a_tool=lv.a_tool,
-                v_tool=lv.v_tool,
-                fk=self.cell.ik.fk_pos,
-                labels=labels,
-                joint_scale=lv.joint_scale,
-            )
+            traj = blended_parametrize(*args, **limits)
             if traj is not None:
                 return traj
-        return time_parametrize(
-            [np.asarray(q_start)] + joint_wps,
-            IRB2600_VMAX,
-            IRB2600_AMAX,
-            a_tool=lv.a_tool,
-            v_tool=lv.v_tool,
-            fk=self.cell.ik.fk_pos,
-            labels=labels,
-            joint_scale=lv.joint_scale,
-        )
+        return time_parametrize(*args, **limits)
 
     def run(
         self,
