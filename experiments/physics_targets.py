@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import physics_store as store  # noqa: E402
 from common import markdown_table, write  # noqa: E402
 
+from step_sim.bridge.metrics import lost_boxes, util_on_target  # noqa: E402
 from step_sim.stats import bootstrap_mean, wilson  # noqa: E402
 
 POLICIES = ("step", "reorient-space", "top-face-space")
@@ -52,7 +53,7 @@ def tabulate(row: str, recs: list[dict], seed: int) -> tuple[list, Counter]:
     n = len(acts)
     outs = Counter(a["outcome"] for a in acts)
     grid = [grid_record(row, seed, r["sim"]["episode"]) for r in recs]
-    util_phys = np.array([100 * r["utilization"] for r in recs])
+    util_phys = np.array([100 * util_on_target(r) for r in recs])
     util_grid = np.array([100 * g["utilization"] for g in grid])
     gap = bootstrap_mean(util_grid - util_phys, seed)
     faces_p = Counter(a["face"] for a in acts)
@@ -70,7 +71,7 @@ def tabulate(row: str, recs: list[dict], seed: int) -> tuple[list, Counter]:
         return f"{100 * w.value:.1f} [{100 * w.lo:.1f}, {100 * w.hi:.1f}]"
 
     line = [
-        row, len(recs), n, rate(outs["placed"]), rate(outs["outside"]), rate(outs["tipped"]),
+        row, len(recs), n, rate(outs["placed"]), rate(sum(lost_boxes(r) for r in recs)), rate(outs["tipped"]),
         f"{util_phys.mean():.1f}", f"{util_grid.mean():.1f}",
         f"{gap.value:.1f} [{gap.lo:.1f}, {gap.hi:.1f}]",
         f"{side_share(faces_p):.1f} / {side_share(faces_g):.1f}", rejected, diverted,

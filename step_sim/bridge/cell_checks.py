@@ -1,6 +1,8 @@
 """What the join checks in the cell around an action: whether a failed action left the box
 untouched on the belt (so the grid may decide again), which placed boxes a later action
-knocked off their cells, which placed boxes a blocked target met, and the outcome counts.
+knocked off their cells, where placed boxes really lie when physics moved them (the grid
+then holds them as obstacles there), which placed boxes a blocked target met, and the
+outcome counts.
 """
 
 from __future__ import annotations
@@ -20,6 +22,16 @@ episode 0). The executor plans the next decision from the box's actual pose, and
 conveyor's slot pitch is far larger than this bound."""
 STILL_DEG = 5.0
 """Box tilt (deg) below which it counts as untouched."""
+SLANT_DEG = 5.0
+"""Tilt (deg) of a placed box above which nothing is stacked on it: its columns become an
+obstacle up to the grid top (a slanted top tips what lands on it). A box settled 12 deg
+tilted still counts as on target (``ExecutorConfig.tipped_deg`` 15 deg) but rises into its
+neighbours' cells: in reorient-space round 9 episode 1 every later target beside one such
+box was "blocked" and 24 boxes were diverted, because the grid still held it flat."""
+MOVED_TOL_M = 0.010
+"""A placed box claims a neighbouring grid cell only where it reaches more than this into
+it (m): up to that the executor nudges the next box's target clear
+(``control.pick_plan.NUDGE_M``, 10 mm)."""
 
 
 def _pose_error(task, cell, p, by_id, index) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -38,6 +50,32 @@ def disturbed(placements, task, cell, by_id, index, cfg) -> list[int]:
         err, _, _ = _pose_error(task, cell, p, by_id, index)
         if np.linalg.norm(err) * 1000 > cfg.fallen_mm:
             out.append(int(p.item))
+    return out
+
+
+def moved_blocks(placements, task, cell, by_id, index, grid_size) -> list[tuple[int, tuple | None]]:
+    """(item, block) for each placed box whose real pose claims grid cells beyond its
+    planned block (:func:`~step_sim.bridge.pose.obstacle_cells` with ``MOVED_TOL_M``;
+    tilted past ``SLANT_DEG``: to the grid top); block None: the box lies outside the bin."""
+    from step_sim.bridge.pose import in_bin, obstacle_cells
+    from step_sim.control.measure import tilt_angle
+
+    out = []
+    for p in placements:
+        box = index[int(p.item)]
+        _, R, R_now = _pose_error(task, cell, p, by_id, index)
+        pos = cell.box_pose(box)[0]
+        if not in_bin(task.bin, pos):
+            out.append((int(p.item), None))
+            continue
+        tilted = tilt_angle(R, R_now) > SLANT_DEG
+        he = cell.box_half_extents(box)
+        real = obstacle_cells(task.bin, grid_size, pos, R_now, he, tilted, MOVED_TOL_M)
+        lo, hi = np.asarray(p.position), np.asarray(p.position) + np.asarray(p.size)
+        if real is not None and (
+            np.any(np.asarray(real[0]) < lo) or np.any(np.asarray(real[1]) > hi)
+        ):
+            out.append((int(p.item), real))
     return out
 
 

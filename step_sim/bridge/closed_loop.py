@@ -9,7 +9,11 @@ holds what physics did before the next decision.
   up to the bin top: nothing is stacked on a slanted face);
 * a box that ended outside the bin (never picked, dropped off the bin, left on the belt)
   is withdrawn without an obstacle, its outcome becomes ``Outcome.OUTSIDE`` (the join sees
-  the bin, the executor does not), and it leaves the cell.
+  the bin, the executor does not), and it leaves the cell;
+* a box placed earlier that physics moved since (knocked by a later action, or settled
+  tilted) stays placed in the grid and also becomes an obstacle where it really lies
+  (:func:`~step_sim.bridge.cell_checks.moved_blocks`, ``PackingEnv.obstruct``); one
+  pushed out of the bin is listed in ``sim.moved_outside``.
 
 No box leaves the accounting: every action is a placement or a ``"removed"`` entry of the
 record and has its ``"sim"`` action entry. The record is the env's (schema
@@ -26,7 +30,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from step_sim.bridge.cell_checks import blockers, count_outcomes, disturbed, never_moved
+from step_sim.bridge.cell_checks import (
+    blockers,
+    count_outcomes,
+    disturbed,
+    moved_blocks,
+    never_moved,
+)
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
 from step_sim.bridge.setup import CELL_ITEMS, box_specs, episode_items, start_levels
 from step_sim.episodes import Episode
@@ -93,6 +103,7 @@ def run_closed_loop(
     measured: dict[int, float] = {}
     faces: dict[str, int] = {}
     stopped = None
+    moved: dict[int, tuple | None] = {}  # item -> the obstacle block its real pose claims
     done = not bool(obs["action_mask"].any())
     try:
         while not done:
@@ -185,13 +196,17 @@ def run_closed_loop(
             # the belt brings the next box up to its stop (not part of any action's time,
             # as in the paper); this also refreshes the poses of teleported boxes
             executor.mover.hold(BELT_WAIT_S)
-            knocked = disturbed(env.placements, task, cell, by_id, index, executor.cfg)
-            if knocked:
-                # the grid still holds these boxes where they were placed: its next plans
-                # would aim at cells they now block (seen: one knocked box made every later
-                # target "blocked" and 62 boxes were diverted)
-                stopped = f"placed boxes {knocked} were knocked off their cells"
-                break
+            # placed boxes physics moved (knocked, settled tilted) become obstacles where
+            # they really lie; otherwise the next plans aim at the space they took (seen:
+            # one such box made every later target "blocked" and 62 boxes were diverted)
+            for moved_item, block in moved_blocks(
+                env.placements, task, cell, by_id, index, env.bin.size
+            ):
+                if moved.get(moved_item, ()) == block:
+                    continue
+                moved[moved_item] = block
+                if block is not None:
+                    obs, done = env.obstruct(block, moved_item, "moved after its placement")
     finally:
         if video is not None:
             video.close()
@@ -231,6 +246,7 @@ def run_closed_loop(
         "obstacles": sum(1 for r in removed if r["block"] is not None),
         "outside_bin": sum(1 for r in removed if r["block"] is None and r["item"] not in diverted),
         "disturbed": knocked_off,
+        "moved_outside": sorted(i for i, b in moved.items() if b is None),
         "faces": faces,
         "stopped": stopped,
         "sim_s": round(float(physics.data.time), 2),

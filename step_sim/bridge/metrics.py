@@ -41,6 +41,30 @@ def outcomes(rec: dict) -> list:
     return [MeasuredAction.from_record(a).outcome for a in rec["sim"]["actions"]]
 
 
+def util_on_target(rec: dict) -> float:
+    """Utilization (0..1) of the boxes that end on their cells: the record's (the grid's
+    placed volume) less the volume of placed boxes a later action knocked off their cells
+    (``sim.disturbed``; the grid keeps them placed, physics does not)."""
+    knocked = set(rec["sim"].get("disturbed", []))
+    if not knocked:
+        return float(rec["utilization"])
+    dims = {int(it["id"]): it["dims"] for it in rec["items"]}
+    lost = sum(
+        int(np.prod(dims[int(p["item"])])) for p in rec["placements"] if p["item"] in knocked
+    )
+    return float(rec["utilization"]) - lost / float(np.prod(rec["bin_size"]))
+
+
+def lost_boxes(rec: dict) -> int:
+    """Boxes that end outside the bin: actions with ``Outcome.OUTSIDE`` plus placed boxes a
+    later action pushed out (``sim.moved_outside``)."""
+    from step_sim.control.outcome import Outcome
+
+    return sum(1 for o in outcomes(rec) if o is Outcome.OUTSIDE) + len(
+        rec["sim"].get("moved_outside", [])
+    )
+
+
 def episode_metrics(rec: dict) -> dict:
     """Summary of one physics episode record."""
     from step_sim.control.outcome import Outcome
@@ -58,6 +82,8 @@ def episode_metrics(rec: dict) -> dict:
         "on_target": on_target,
         "outcomes": {o.value: sum(1 for x in outs if x is o) for o in Outcome},
         "utilization_pct": round(100 * float(rec["utilization"]), 2),
+        "util_on_target_pct": round(100 * util_on_target(rec), 2),
+        "lost_boxes": lost_boxes(rec),
         "measured_s": round(float(tot.sum()), 2),
         "s_per_action": round(float(tot.mean()), 2) if len(tot) else 0.0,
         "s_per_item_on_target": round(float(tot.sum()) / on_target, 2) if on_target else None,
@@ -96,10 +122,10 @@ def physics_row(records: list[dict], seed: int = 0) -> dict:
         "episodes": len(records),
         "actions": n,
         "on_target_pct": rate(Outcome.PLACED),
-        "lost_pct": rate(Outcome.OUTSIDE),
+        "lost_pct": wilson(sum(lost_boxes(r) for r in records), n).scaled(100).to_json(2),
         "tipped_pct": rate(Outcome.TIPPED),
         "util_on_target_pct": bootstrap_mean(
-            [100 * float(r["utilization"]) for r in records], seed
+            [100 * util_on_target(r) for r in records], seed
         ).to_json(2),
         "measured_s": bootstrap_mean(secs, seed).to_json(3),
         "measured_s_std": round(float(np.std(secs, ddof=1)), 3) if n > 1 else 0.0,

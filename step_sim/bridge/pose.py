@@ -60,14 +60,15 @@ def _side_blocked(hm: np.ndarray, pos, sz, axis: int, col: int) -> bool:
 
 
 def obstacle_cells(
-    bin_, grid_size, p, R, half_extents, tilted: bool
+    bin_, grid_size, p, R, half_extents, tilted: bool, tol_m: float = AABB_TOL_M
 ) -> tuple[tuple[int, int, int], tuple[int, int, int]] | None:
-    """Grid block (lo, hi) covering a box at world pose (p, R), voxelized outward and clipped
-    to the grid; a ``tilted`` box blocks up to the grid top. None if it misses the grid."""
+    """Grid block (lo, hi) covering a box at world pose (p, R), voxelized outward (a face
+    within ``tol_m`` of a cell boundary does not claim the next cell) and clipped to the
+    grid; a ``tilted`` box blocks up to the grid top. None if it misses the grid."""
     half = np.abs(np.asarray(R).reshape(3, 3)) @ np.asarray(half_extents, float)
     rel_lo = (np.asarray(p) - half - bin_.origin) / bin_.cell_m
     rel_hi = (np.asarray(p) + half - bin_.origin) / bin_.cell_m
-    tol = AABB_TOL_M / bin_.cell_m
+    tol = tol_m / bin_.cell_m
     size = np.asarray(grid_size, int)
     lo = np.clip(np.floor(rel_lo + tol).astype(int), 0, size)
     hi = np.clip(np.ceil(rel_hi - tol).astype(int), 0, size)

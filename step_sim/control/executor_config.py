@@ -34,9 +34,9 @@ class ExecutorConfig:
     """Dwell after vacuum off before retreating (s)."""
     settle_max_s: float = 1.0
     """Longest wait for a released box to come to rest (s)."""
-    retry_limit: int = 4
-    """Failed attempts after which the action is reported failed (4: from level 0 the
-    last try runs at the bottom of the ladder)."""
+    retry_limit: int = 5
+    """Failed attempts after which the action is reported failed (5: from level 0 the
+    last try runs at the bottom of the six-rung ladder)."""
     reorient_radii: tuple[float, ...] = (1.0, 1.2, 0.85)
     """Distances from the base axis (m) at which side-face reorientations are tried."""
     via_step_m: float = 0.04

@@ -164,7 +164,10 @@ def choose_level(
     ladder: Sequence[SpeedLevel] = SPEED_LADDER,
     continuous: bool = True,
 ) -> LevelChoice:
-    """Fastest level at index >= ``start`` whose worst case meets ``factor``.
+    """Fastest level at index >= ``start`` whose worst case meets ``factor``, of the
+    ladder's rungs but the bottom one; where none does, the slowest of them if the grip
+    reaches ``MIN_CARRY_FACTOR`` there, else the bottom rung (a reserve for heavy boxes
+    held far above their centre of mass; ``start`` at it: the bottom rung).
 
     ``continuous``: where a rung passes and the faster rung above it (still >= ``start``)
     does not, the tool acceleration is raised between the two to the largest value that
@@ -176,14 +179,25 @@ def choose_level(
     if not 0 <= start < len(ladder):
         raise ConfigError(f"start level {start} out of range; allowed: 0..{len(ladder) - 1}")
     static = reached_factor(grip, orientations, 0.0)
-    for idx in range(start, len(ladder)):
+    # the bottom rung is a reserve, not a rung to reach the factor on: otherwise a box
+    # that just misses the factor at the rung above would crawl while a heavier one,
+    # missing it at every rung, ran at the rung above
+    regular = len(ladder) - 1 if len(ladder) > 1 else len(ladder)
+    for idx in range(start, regular):
         lv = ladder[idx]
         if holds(grip, orientations, lv.a_tool, factor) < 0:
             continue
         if continuous and idx > start:
             lv = _between(grip, orientations, factor, ladder[idx - 1], lv)
         return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)
+    # no regular rung meets the factor: the slowest regular one where the grip still
+    # reaches MIN_CARRY_FACTOR, else the reserve (~4 s more a carry)
     lv = ladder[-1]
+    if (
+        start < regular
+        and holds(grip, orientations, ladder[regular - 1].a_tool, MIN_CARRY_FACTOR) >= 0
+    ):
+        lv = ladder[regular - 1]
     return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)
 
 

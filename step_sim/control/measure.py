@@ -127,8 +127,13 @@ class FailureThresholds:
     """Consecutive physics steps a symptom must persist (filters single-step contact
     flicker)."""
     onset_slip_m: float = 0.015
-    """Slip (m) that counts as the onset of a loss: a quarter of ``slip_m``, well above
-    the few mm of soft-contact creep of a held box."""
+    """Slip (m) that counts as the onset of a loss: a quarter of ``slip_m``. Held boxes
+    creep steadily in the soft contacts under a fast carry, and half of the placed
+    calibration trials cross it (20 of 39 in one sample of 40, 12.8 s a trial against
+    11.2 s with no slip onset, where peak creep reached 56 mm, near ``slip_m``). At 30 mm
+    the creep of a light box carried at level 0 to a corner went on into a loss (lag
+    0.35 m/s) that the override at 15 mm prevents (tests/control/test_executor.py), so
+    the early threshold stays."""
     onset_lag_mps: float = 0.10
     """Box-to-tool speed (m/s) that counts as onset: three times the ~35 mm/s creep of a
     held box at the fastest level, a third of ``lag_mps``."""

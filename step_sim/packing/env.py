@@ -119,6 +119,7 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         self._keys = np.full(n, _NONE, np.int64)
         self._costs = np.zeros(n)
         self._withdrawn: list[dict] = []
+        self._obstacles: list[dict] = []
         self._forbidden: set[tuple[int, str]] = set()
 
     # ---- public state ----------------------------------------------------------------
@@ -188,6 +189,7 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         )
         self._state = _State(bin=BinState(cfg.bin_size), buffer=[])
         self._withdrawn = []
+        self._obstacles = []
         self._forbidden = set()
         for _ in range(self.k):
             self._draw()

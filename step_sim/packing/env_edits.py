@@ -1,8 +1,10 @@
 """What the packing env offers beyond gymnasium's reset/step: snapshots for search,
-withdrawing a placement that physics did not keep (the closed loop), and the episode record.
+withdrawing a placement that physics did not keep and obstacles where physics moved a placed
+item (the closed loop), and the episode record.
 
 A mixin of :class:`step_sim.packing.env.PackingEnv`; it reads the env's ``_state``,
-``_sampler``, proposal arrays and ``_withdrawn`` list, and calls its ``_refresh`` / ``_obs``.
+``_sampler``, proposal arrays and ``_withdrawn`` / ``_obstacles`` lists, and calls its
+``_refresh`` / ``_obs``.
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ from step_sim.packing.records import RECORD_SCHEMA
 
 
 class EpisodeEdits:
-    """Snapshot / restore, withdraw_last and record (see module docstring)."""
+    """Snapshot / restore, withdraw_last, obstruct, forbid, divert and record (see module
+    docstring)."""
 
     def withdraw_last(
         self, bin_before: BinState, block=None, time_cost: float | None = None, reason: str = ""
@@ -51,6 +54,28 @@ class EpisodeEdits:
                 "reason": str(reason),
             }
         )
+        self._refresh()
+        return self._obs(), not bool(self._mask.any())
+
+    def obstruct(self, block, item_id: int, reason: str = ""):
+        """Mark the cells ``block = (lo, hi)`` occupied by an obstacle now, for a placed item
+        that physics moved after its placement (knocked, or settled tilted): the grid keeps
+        the item placed as planned (its volume counts, its cells stay full) and also holds
+        where it really is, so later plans do not aim at the space it took. The record
+        lists it under ``"obstacles"`` (``{"item", "after", "block", "reason"}``). Returns
+        ``(observation, terminated)``. Not part of snapshots."""
+        st = self._state
+        placed = {p.item for p in st.placements}
+        if int(item_id) not in placed:
+            raise InvalidActionError(
+                f"item {item_id} is not placed; obstruct takes a placed item ({sorted(placed)})"
+            )
+        lo, hi = block
+        st.bin.block(lo, hi)
+        self._obstacles.append(
+            {"item": int(item_id), "after": len(st.placements),
+             "block": [[int(v) for v in lo], [int(v) for v in hi]], "reason": str(reason)}
+        )  # fmt: skip
         self._refresh()
         return self._obs(), not bool(self._mask.any())
 
@@ -157,6 +182,8 @@ class EpisodeEdits:
                 "variable_share": cfg.variable_share,
             },
         }
+        if self._obstacles:
+            rec["obstacles"] = [dict(o) for o in self._obstacles]
         if self._withdrawn:
             rec["removed"] = self.withdrawn
             rec["total_time"] = st.total_time + sum(w["time_cost"] for w in self._withdrawn)

@@ -12,6 +12,11 @@ the buffer without being placed as planned, each ``{"item", "after", "block", "t
 "reason"}``: it left after ``after`` placements, ``block`` is the grid obstacle
 ``[[x0, y0, z0], [x1, y1, z1]]`` it became (``null``: none, e.g. it left the bin), and its
 ``time_cost`` counts in ``total_time``; its volume does not count in ``utilization``.
+
+Optional ``"obstacles"`` (physics episodes, ``PackingEnv.obstruct``): placed items that
+physics moved after their placement, each ``{"item", "after", "block", "reason"}``: after
+``after`` placements the block ``[[x0, y0, z0], [x1, y1, z1]]`` where the item really lies
+became an obstacle; the item stays placed (its volume counts).
 """
 
 from __future__ import annotations
@@ -114,12 +119,21 @@ def validate_record(rec: dict) -> None:
     n_pl = len(rec["placements"])
     events = sorted(range(len(removed)), key=lambda j: _removed_after(j, removed[j], n_pl))
     queue = [removed[j] | {"_j": j} for j in events]
+    obstacles = rec.get("obstacles", [])
+    if not isinstance(obstacles, list):
+        _fail(None, f"key 'obstacles' has type {type(obstacles).__name__}")
+    order = sorted(
+        range(len(obstacles)), key=lambda j: _removed_after(j, obstacles[j], n_pl, "obstacles")
+    )
+    moved = [obstacles[j] | {"_j": j} for j in order]
 
     def withdraw_until(n: int) -> float:
         spent = 0.0
         while queue and queue[0]["after"] <= n:
             r = queue.pop(0)
             spent += _apply_removed(r, items, placed, k, bin_)
+        while moved and moved[0]["after"] <= n:
+            _apply_obstacle(moved.pop(0), placed, bin_)
         return spent
 
     for i, p in enumerate(rec["placements"]):
@@ -175,10 +189,11 @@ def validate_record(rec: dict) -> None:
         _fail(None, f"total_time {rec['total_time']} but placements sum to {total}")
 
 
-def _removed_after(j: int, r, n_placements: int) -> int:
-    where = f"removed[{j}]"
-    if not isinstance(r, dict) or not {"item", "after", "block", "time_cost"} <= set(r):
-        _fail(None, f"{where} needs 'item', 'after', 'block', 'time_cost'")
+def _removed_after(j: int, r, n_placements: int, key: str = "removed") -> int:
+    where = f"{key}[{j}]"
+    need = ("item", "after", "block", "time_cost")[: 4 if key == "removed" else 3]
+    if not isinstance(r, dict) or not set(need) <= set(r):
+        _fail(None, f"{where} needs {', '.join(repr(n) for n in need)}")
     a = r["after"]
     if not isinstance(a, int) or isinstance(a, bool) or not 0 <= a <= n_placements:
         _fail(None, f"{where} after {a!r} must be an integer in 0..{n_placements}")
@@ -208,6 +223,18 @@ def _apply_removed(r: dict, items: list[Item], consumed: set[int], k: int, bin_)
         _fail(None, f"{where} time_cost {cost!r} must be a finite number")
     consumed.add(iid)
     return float(cost)
+
+
+def _apply_obstacle(o: dict, placed: set[int], bin_) -> None:
+    """Check one ``obstacles`` entry (its item placed before it) and apply its block."""
+    where = f"obstacles[{o['_j']}]"
+    if o["item"] not in placed:
+        _fail(None, f"{where} item {o['item']!r} was not placed before it")
+    try:
+        lo, hi = o["block"]
+        bin_.block(lo, hi)
+    except (InvalidActionError, TypeError, ValueError) as exc:
+        _fail(None, f"{where} block {o['block']!r}: {exc}")
 
 
 def load_records(path: str | Path) -> list[dict]:

@@ -93,3 +93,14 @@ def test_records_from_before_the_enum_are_read_from_their_status():
     legacy["status"] = "failed: suction lost (slip 70 mm) at level 0"
     row = physics_row([_record(0, [legacy], 0.0)])
     assert row["outcomes"]["suction_lost"] == 1 and row["on_target_pct"]["value"] == 0.0
+
+
+def test_knocked_boxes_leave_the_utilization_and_pushed_out_ones_count_as_lost():
+    rec = _record(0, [_action(0, "placed", 4.0), _action(1, "placed", 3.0)], 0.012)
+    rec |= {"bin_size": [10, 10, 10], "items": [{"id": 0, "dims": [2, 2, 2]},
+            {"id": 1, "dims": [1, 2, 2]}], "placements": [{"item": 0}, {"item": 1}]}  # fmt: skip
+    rec["sim"] |= {"disturbed": [0], "moved_outside": [0]}
+    m = episode_metrics(rec)
+    assert m["utilization_pct"] == 1.2 and m["util_on_target_pct"] == pytest.approx(0.4)
+    assert m["lost_boxes"] == 1
+    assert physics_row([rec])["lost_pct"]["value"] == 50.0

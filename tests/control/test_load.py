@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from step_sim.control.load import Grip, choose_level, margin
+from step_sim.control.speed import SPEED_LADDER
 from step_sim.errors import ConfigError
 
 CUPS = np.array([[x, y] for y in (-0.04, 0.04) for x in (-0.07, 0.0, 0.07)])
@@ -57,14 +58,14 @@ def test_chosen_level_meets_the_factor_and_the_start_is_a_floor():
     c = choose_level(grip, [DOWN], factor=2.0)
     assert c.factor >= 2.0 - 1e-3
     assert choose_level(grip, [DOWN], start=3).level.index >= 3
-    with pytest.raises(ConfigError, match="0..4"):
+    with pytest.raises(ConfigError, match="0..5"):
         choose_level(grip, [DOWN], start=7)
 
 
 def test_no_level_meets_an_impossible_load_and_says_so():
     grip = Grip(12.4, np.array([0, 0, 0.198]), CUPS[:2], np.full(2, 75.4 * 0.33))
     c = choose_level(grip, [DOWN])
-    assert c.level.index == 4 and c.factor < 1.0 and c.static_factor < 1.0
+    assert c.level.index == len(SPEED_LADDER) - 1 and c.factor < 1.0 and c.static_factor < 1.0
     assert margin(Grip(1.0, np.zeros(3), CUPS[:0], np.zeros(0)), DOWN, np.zeros(3), 2)[0] < 0
 
 
@@ -90,8 +91,6 @@ def test_side_face_grasp_is_ranked_by_its_peel():
 
 
 def test_continuous_choice_sits_between_rungs_at_the_factor():
-    from step_sim.control.speed import SPEED_LADDER
-
     grip = Grip(6.3, np.array([0, 0, 0.158]), CUPS, np.full(6, 75.4))
     rung = choose_level(grip, [DOWN], continuous=False)
     fine = choose_level(grip, [DOWN])
@@ -99,3 +98,29 @@ def test_continuous_choice_sits_between_rungs_at_the_factor():
     faster = SPEED_LADDER[rung.level.index - 1]
     assert rung.level.a_tool <= fine.level.a_tool < faster.a_tool
     assert fine.factor == pytest.approx(2.0, abs=0.05)  # as fast as the factor allows
+
+
+def test_the_bottom_rung_carries_a_heavy_box_held_far_above_its_centre():
+    # 5x5x4 cells, 9.9 kg, taped top (45 % seal): below factor 1 at 1.9 m/s^2 (the peel
+    # of a sideways acceleration 158 mm below the plate), carried at the 0.95 m/s^2 rung
+    from step_sim.control.load import MIN_CARRY_FACTOR, holds
+
+    grip = Grip(9.9, np.array([0, 0, 0.158]), CUPS, np.full(6, 75.4 * 0.45))
+    assert SPEED_LADDER[-1].a_tool < SPEED_LADDER[-2].a_tool
+    assert holds(grip, [DOWN], SPEED_LADDER[-2].a_tool, MIN_CARRY_FACTOR) < 0
+    assert holds(grip, [DOWN], SPEED_LADDER[-1].a_tool, MIN_CARRY_FACTOR) >= 0
+    c = choose_level(grip, [DOWN])
+    assert c.level.index == len(SPEED_LADDER) - 1 and MIN_CARRY_FACTOR <= c.factor < 2.0
+
+
+def test_the_reserve_rung_is_not_used_to_reach_the_design_factor():
+    # 6 kg on the same grip: factor 1.58 at 1.9 m/s^2, 2 only below it; it runs at the
+    # rung above the reserve, as a heavier box that misses 2 everywhere does
+    light, heavy = (
+        Grip(m, np.array([0, 0, 0.158]), CUPS, np.full(6, 75.4 * 0.45)) for m in (6.0, 7.0)
+    )
+    assert (
+        choose_level(light, [DOWN]).level == choose_level(heavy, [DOWN]).level == SPEED_LADDER[-2]
+    )
+    # a retry that starts at the reserve stays there
+    assert choose_level(light, [DOWN], start=len(SPEED_LADDER) - 1).level == SPEED_LADDER[-1]

@@ -116,3 +116,60 @@ def test_without_withdrawals_record_is_unchanged():
     obs, _ = env.reset(seed=2)
     env.step(int(np.flatnonzero(obs["action_mask"])[0]))
     assert "removed" not in env.record("x", [1.0, 0.0])
+
+
+def _play_with_obstacles(seed=2, every=4):
+    """An episode in which after every ``every``-th placement the last placed item is
+    'found moved': the column beside it becomes an obstacle up to the bin top."""
+    env = PackingEnv(buffer_size=3)
+    obs, _ = env.reset(seed=seed)
+    pol = ReorientSpacePolicy()
+    done, n, blocks = False, 0, []
+    while not done:
+        obs, _, term, trunc, info = env.step(pol.act(env, obs, None))
+        done = term or trunc
+        n += 1
+        if n % every == 0 and not done:
+            pl = info["placement"]
+            x = min(pl.position[0] + pl.size[0], env.bin.size[0] - 1)
+            block = ((x, pl.position[1], 0), (x + 1, pl.position[1] + 1, env.bin.size[2]))
+            volume = env.bin.placed_volume
+            obs, done = env.obstruct(block, pl.item, "test")
+            assert env.bin.heightmap[x, pl.position[1]] == env.bin.size[2]
+            assert env.bin.placed_volume == volume  # the item stays placed, nothing added
+            blocks.append(block)
+    return env, blocks
+
+
+def test_obstruct_is_recorded_and_replayed():
+    env, blocks = _play_with_obstacles()
+    rec = env.record("reorient-space", [1.0, 0.0])
+    assert len(rec["obstacles"]) == len(blocks) > 0
+    assert rec["obstacles"][0]["block"] == [list(blocks[0][0]), list(blocks[0][1])]
+    validate_record(rec)
+    # the replay applies them: one moved under the last placement's cells breaks it
+    bad = copy.deepcopy(rec)
+    last = bad["placements"][-1]
+    x, y, _ = last["position"]
+    n = len(bad["placements"]) - 1
+    bad["obstacles"][0] |= {"after": n, "block": [[x, y, 0], [x + 1, y + 1, 10]]}
+    with pytest.raises(RecordError, match=f"placement {n}"):
+        validate_record(bad)
+
+
+def test_obstacle_before_its_item_is_placed_is_rejected():
+    env, _ = _play_with_obstacles()
+    rec = env.record("reorient-space", [1.0, 0.0])
+    rec["obstacles"][0]["after"] = 0
+    with pytest.raises(RecordError, match=r"obstacles\[0\] item .* was not placed before it"):
+        validate_record(rec)
+    rec["obstacles"][0] = {"item": 0}
+    with pytest.raises(RecordError, match=r"obstacles\[0\] needs 'item', 'after', 'block'"):
+        validate_record(rec)
+
+
+def test_obstruct_takes_a_placed_item():
+    env = PackingEnv(buffer_size=3)
+    env.reset(seed=0)
+    with pytest.raises(InvalidActionError, match="item 0 is not placed"):
+        env.obstruct(((0, 0, 0), (1, 1, 1)), 0)
