@@ -23,6 +23,7 @@ from step_sim.control.trajectory import (
     IRB2600_AMAX,
     IRB2600_VMAX,
     JointTrajectory,
+    override_schedule,
     time_parametrize,
 )
 
@@ -250,14 +251,18 @@ class Mover:
         times = np.minimum(np.arange(1, n + 1) * dt, traj.duration)
         q_all, qd_all, _ = traj.sample(times) if n else (None, None, None)
         tau, rate, slowed, k = 0.0, 1.0, False, 0
+        k_slow, slow = 0, None  # the step of the onset; the override's schedule from it
         while tau < traj.duration - 1e-12:
             if slowed:
-                rate = max(ONSET_OVERRIDE, rate - dt * (1.0 - ONSET_OVERRIDE) / ONSET_RAMP_S)
-            tau = min(traj.duration, tau + rate * dt)
-            if rate < 1.0:
-                q_ref, qd_ref, _ = traj.sample(tau)
-                qd_ref = qd_ref * rate
+                if slow is None:
+                    k_slow = k
+                    slow = override_schedule(traj, tau, rate, dt, ONSET_OVERRIDE, ONSET_RAMP_S)
+                rates, taus, q_slow, qd_slow = slow
+                j = k - k_slow
+                rate, tau = rates[j], taus[j]
+                q_ref, qd_ref = q_slow[j], qd_slow[j] * rate
             else:
+                tau = min(traj.duration, tau + dt)
                 q_ref, qd_ref = q_all[min(k, n - 1)], qd_all[min(k, n - 1)]
             k += 1
             cell.step(q_ref, qd_ref)

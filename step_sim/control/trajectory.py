@@ -265,3 +265,20 @@ def time_parametrize(
         points = np.vstack([prev[-1:], nxt])
         segments.append(_segment(points, vmax, amax, a_tool, v_tool, fk))
     return JointTrajectory(segments, labels)
+
+
+def override_schedule(
+    traj: JointTrajectory, tau: float, rate: float, dt: float, floor: float, ramp_s: float
+) -> tuple[list[float], list[float], np.ndarray, np.ndarray]:
+    """The rest of ``traj`` under a speed override that comes down from ``rate`` at path
+    time ``tau`` to ``floor`` over ``ramp_s`` (from 1): per control step of ``dt`` the
+    rate and the path time, and the reference q and qd (at full rate) there, sampled in
+    one vectorized evaluation rather than one per step."""
+    rates, taus = [], []
+    while tau < traj.duration - 1e-12:
+        rate = max(floor, rate - dt * (1.0 - floor) / ramp_s)
+        tau = min(traj.duration, tau + rate * dt)
+        rates.append(rate)
+        taus.append(tau)
+    q, qd, _ = traj.sample(np.asarray(taus))
+    return rates, taus, q, qd

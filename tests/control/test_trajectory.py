@@ -2,7 +2,12 @@ import numpy as np
 import pytest
 
 from step_sim.control.speed import SPEED_LADDER, slower, speed_level
-from step_sim.control.trajectory import IRB2600_AMAX, IRB2600_VMAX, time_parametrize
+from step_sim.control.trajectory import (
+    IRB2600_AMAX,
+    IRB2600_VMAX,
+    override_schedule,
+    time_parametrize,
+)
 from step_sim.errors import ConfigError
 
 
@@ -109,3 +114,18 @@ def test_via_points_smooth_and_within_limits(seed):
         k = np.argmin(np.linalg.norm(q - v, axis=1))
         assert np.linalg.norm(q[k] - v) < 2e-3
         assert np.linalg.norm(qd[k]) > 1e-2
+
+
+def test_override_schedule_ramps_down_and_matches_step_by_step_sampling():
+    traj = time_parametrize([np.zeros(6), np.full(6, 0.8), np.array([0.2, 0.5, 0.1, 0, 0, 1])])
+    dt, tau0 = 0.002, 0.3 * traj.duration
+    rates, taus, q, qd = override_schedule(traj, tau0, 1.0, dt, 0.4, 0.3)
+    assert rates[0] == pytest.approx(1.0 - dt * 0.6 / 0.3) and min(rates) == 0.4
+    assert np.all(np.diff(rates) <= 0) and np.all(np.diff(taus) > 0)
+    assert taus[-1] == traj.duration and taus[-2] < traj.duration - 1e-12
+    # 150 steps to come down to 40 %, then 40 % of real time for the rest
+    assert rates[149] == pytest.approx(0.4) and rates[148] > 0.4
+    for j in (0, 77, len(taus) - 1):
+        q1, qd1, _ = traj.sample(taus[j])
+        np.testing.assert_array_equal(q[j], q1)
+        np.testing.assert_array_equal(qd[j], qd1)
