@@ -35,11 +35,21 @@
       <!-- cup lips: rubber on carton, mu ~ 0.8 (nitrile/silicone on corrugated board).
            Stiff contact (solref 0.004 = 2 timesteps, solimp 0.95-0.99): with MuJoCo's default
            soft contact a light box pulled in by the full vacuum force sank 4-6 mm into the
-           lips and rocked loose at 35 m/s^2 (measured in suction_rig); now it holds. -->
+           lips and rocked loose at 35 m/s^2 (measured in suction_rig); now it holds.
+           solmix 10: MuJoCo averages the contact parameters of the two geoms, weighted by
+           solmix, and the boxes keep MuJoCo's defaults (solref 0.02, solimp 0.9-0.95), so at
+           equal weights a lip-box contact got solref 0.012 instead of the lip's 0.004. The
+           friction rows are damped with the same time constant, and a held box slid across
+           the lips at about a * timeconst / 2 under a sustained acceleration a (35 mm/s at
+           the 6.4 m/s^2 of a 2.5 m/s swing at 1 m radius, far inside the friction cone:
+           0.3 N tangential of 14 N per contact point), up to 45 mm in one carry; impratio,
+           solimp and solver iterations did not change it. At 10:1 (solref 0.0055) peak
+           creep over 40 calibration trials fell from a median of 19 to 7 mm. -->
       <default class="cup_lip">
         <geom type="cylinder" size="0.020 0.006" pos="0 0 0.104" contype="2" conaffinity="1"
               group="3" mass="0.02" friction="0.8 0.01 0.001" margin="0" gap="0.004"
-              condim="4" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1"/>
+              condim="4" solref="0.004 1" solimp="0.95 0.99 0.001" solmix="10"
+              rgba="0.1 0.1 0.1 1"/>
       </default>
       <default class="vacuum">
         <adhesion ctrlrange="0 1" gain="75.4"/>

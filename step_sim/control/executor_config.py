@@ -13,8 +13,12 @@ class ExecutorConfig:
 
     standoff_m: float = 0.08
     """Pre-grasp distance from the face along its normal (m)."""
-    press_m: float = 0.003
-    """How far past the face plane the cup lips are driven (bellows compliance, m)."""
+    press_m: float = 0.0
+    """How far past the face plane the cup lips are driven (m). The vacuum pulls across
+    the lips' last 4 mm (``gap`` in the gripper model), so the lips stop at the face: with
+    the lip contact at its own stiffness (``solmix``), driving them 3 mm in pushed light
+    boxes standing on a side face off along the belt (22 "no cup sealed" attempts in 40
+    calibration trials, none at 0 mm)."""
     lift_m: float = 0.10
     """Straight lift after the grasp (m)."""
     clearance_m: float = 0.05

@@ -70,10 +70,15 @@ class SealModel:
     ==============  ======  =====  =======
     box             smooth  taped  labeled
     ==============  ======  =====  =======
-    3x3x3  2.6 kg   80      51.9   37.6
-    4x4x4  6.3 kg   51.3    20.8   13.3
-    5x5x5  12.4 kg  24.5    6.7    2.4
+    3x3x3  2.6 kg   80      57.9   42.0
+    4x4x4  6.3 kg   54.4    21.4   13.3
+    5x5x5  12.4 kg  25.4    6.7    2.4
     ==============  ======  =====  =======
+
+    (With the lip-box contact at equal solmix weights, before the lips took their own
+    contact parameters: 80 / 51.9 / 37.6, 51.3 / 20.8 / 13.3, 24.5 / 6.7 / 2.4; the
+    seal efficiencies and the cup force are unchanged. The weight-limited rows did not
+    move; the stiffer contact holds the lighter boxes through more acceleration.)
 
     Order smooth > taped > labeled (the paper: smooth 3 s, taped/plastic 6 s, labeled
     10 s); the force is fixed, so heavier boxes need slower levels.

@@ -46,23 +46,29 @@ def test_smooth_box_at_slow_level_transfers_without_failure():
 
 
 def test_measured_time_decreases_with_speed_level_without_failures():
-    times = []
+    times, slowed = [], []
     for level in (4, 2, 0):
         m, ex, _ = run_action((2, 2, 2), "top", 0, level=level)
         assert m.status == "placed" and m.retries == 0, (level, ex.failures)
         times.append(m.total_s)
-    assert times[0] > times[1] > times[2], times
+        slowed.append(m.slowed)
+    assert times[0] > times[1] and times[0] > times[2], times
+    # the fastest level is faster still, unless the slip onset brought the override down
+    # (the box creeps 15 mm in the cups at 30 m/s^2; then it costs a few tenths of a second)
+    assert times[1] > times[2] or slowed[2], (times, slowed)
 
 
 @pytest.mark.slow
 def test_weak_seal_fails_at_fastest_level_and_retry_succeeds():
-    # 5x4x3 cells, taped top: torn off at 30 m/s^2, holds at the next level (measured).
-    # (The former 4x4x4 labeled case only came through on its 4th re-pick, from where the
-    # box had fallen; that outcome flipped with 1e-16 rad changes of the swing path.)
+    # 5x4x3 cells, labelled top: torn off at 30 and 15 m/s^2, placed on a later re-pick
+    # (measured; with the lip contact at its own stiffness the taped top of the same box
+    # holds at 30 m/s^2). (A former 4x4x4 labeled case only came through on its 4th
+    # re-pick, from where the box had fallen; that outcome flipped with 1e-16 rad changes
+    # of the swing path.)
     m, ex, _ = run_action(
         (5, 4, 3),
         "top",
-        1,
+        2,
         level=0,
         position=(3, 4, 0),
         config=ExecutorConfig(retry_limit=4, load_speed=False),  # retries, not load choice
