@@ -39,10 +39,15 @@ def calibrate(
     ray=None,
     low_trials: int = DEFAULT_LOW_TRIALS,
     quick: bool = False,
+    checkpoint: Path | None = None,
+    resume: bool = False,
 ):
     """Run the plan (``quick``: :func:`~step_sim.calibrate.plan.quick_plan`) -> (table
-    dict, trial results, wall seconds)."""
+    dict, trial results, wall seconds). ``checkpoint``: append each finished trial there
+    (:mod:`.checkpoint`; not for ``quick``); ``resume``: run only the trials it lacks."""
+    from step_sim.calibrate import checkpoint as ckpt
     from step_sim.control.cost_table import build_table
+    from step_sim.errors import ConfigError
     from step_sim.parallel import make_runner, with_progress
 
     if quick:
@@ -54,21 +59,43 @@ def calibrate(
     # the code the trials run is the checkout's now (workers import it on their first
     # trial); a commit made while a long run goes on must not be credited with it
     code_commit = _commit()
+    finished: dict[str, dict] = {}
+    writer = None
+    if checkpoint is not None and not quick:
+        if resume:
+            if code_commit.endswith("-dirty"):
+                raise ConfigError(
+                    f"cannot resume on a checkout with uncommitted changes ({code_commit}): "
+                    "the checkpoint's trials could not be matched to the code they ran"
+                )
+            finished = ckpt.load(checkpoint, code_commit, plan)
+        elif Path(checkpoint).exists():
+            raise ConfigError(
+                f"a calibration checkpoint exists at {str(checkpoint)!r}: pass --resume to "
+                "go on from it, or delete it to start afresh"
+            )
+        writer = ckpt.Writer(checkpoint, code_commit, plan, resume)
+    todo = [t for t in plan if ckpt.trial_key(t) not in finished]
+    if finished:
+        log(f"  resuming: {len(finished)} of {len(plan)} trials from {checkpoint}")
     t0 = time.time()
     done = 0
 
-    def progress(_i, _res):
+    def progress(i, res):
         nonlocal done
         done += 1
-        if done % 10 == 0 or done == len(plan):
-            log(f"  {done}/{len(plan)} trials, {time.time() - t0:.0f} s")
+        if writer is not None:
+            writer.add(todo[i], res)
+        if done % 10 == 0 or done == len(todo):
+            log(f"  {done}/{len(todo)} trials, {time.time() - t0:.0f} s")
 
     # fork: each worker imports mujoco once and reuses its compiled cells across trials
-    bar = with_progress(len(plan), "calibration trials", progress)
+    bar = with_progress(len(todo), "calibration trials", progress)
     try:
-        results = make_runner(workers, ray, start="fork").map(run_trial, plan, bar)
+        fresh = iter(make_runner(workers, ray, start="fork").map(run_trial, todo, bar))
     finally:
         bar.bar.close()
+    results = [finished.get(ckpt.trial_key(t)) or next(fresh) for t in plan]
     wall = time.time() - t0
     source = {
         "seed": seed,
@@ -76,6 +103,7 @@ def calibrate(
         "levels": list(levels),
         "low_trials": low_trials,
         "n_trials": len(results),
+        "resumed_trials": len(finished),
         "cell_m": 0.08,
         "task": TASK,
         "wall_s": round(wall, 1),

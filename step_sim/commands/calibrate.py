@@ -41,6 +41,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="smoke run for CI: 3 small-box top-face trials, a partial table (< 60 s)",
     )
     p.add_argument(
+        "--resume",
+        action="store_true",
+        help="go on from the checkpoint of an interrupted run (<out stem>_partial.jsonl)",
+    )
+    p.add_argument(
         "--from-trials",
         type=Path,
         default=None,
@@ -51,6 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from step_sim.calibrate import calibrate, check_plan, parse_levels, rebuild, write_outputs
+    from step_sim.calibrate.checkpoint import checkpoint_path
     from step_sim.errors import ConfigError
     from step_sim.files import check_writable
 
@@ -62,10 +68,12 @@ def run(args: argparse.Namespace) -> int:
     levels = check_plan(args.trials, parse_levels(args.levels), args.low_trials)
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
+    checkpoint = checkpoint_path(args.out)
     table, results, wall = calibrate(
         args.trials, args.seed, args.workers, levels, ray=args.ray,
-        low_trials=args.low_trials, quick=args.quick,
+        low_trials=args.low_trials, quick=args.quick, checkpoint=checkpoint, resume=args.resume,
     )  # fmt: skip
     paths = write_outputs(table, results, args.out)
+    checkpoint.unlink(missing_ok=True)  # the table holds every trial now
     print(f"{len(results)} trials in {wall:.0f} s; wrote " + ", ".join(str(p) for p in paths))
     return 0
