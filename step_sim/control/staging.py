@@ -18,6 +18,21 @@ from step_sim.control.outcome import Outcome
 from step_sim.control.paths import UP, PlaceTarget
 from step_sim.control.speed import SpeedLevel
 
+TURNS = (0.0, np.pi, np.pi / 2, -np.pi / 2)
+"""Turns about the vertical the staging set-down tries."""
+
+
+def presenting_turns(R_b, face: str, staging_pos, base_pos) -> list[float]:
+    """``TURNS`` ordered by how squarely each presents ``face`` to the robot base (its
+    horizontal normal toward the base first): a face turned away from the robot was
+    accepted when its follow-up pick just planned from the predicted pose, and then missed
+    by 56-93 mm in IK from where the box really stood (round 10, left faces at
+    y = -1.07 and -1.19, the table centre at y = -0.95)."""
+    to_base = np.asarray(base_pos, float)[:2] - np.asarray(staging_pos, float)[:2]
+    to_base /= max(float(np.linalg.norm(to_base)), 1e-9)
+    normal = np.asarray(R_b) @ FACE_NORMALS[face]
+    return sorted(TURNS, key=lambda t: -float((rot_z(t) @ normal)[:2] @ to_base))
+
 
 class StagingMixin:
     """``_stage``, ``_stage_plan`` and ``_run_plan`` of :class:`Executor`."""
@@ -54,7 +69,7 @@ class StagingMixin:
         p_s, _ = cell.staging_pose()
         p_b, R_b = cell.box_pose(box)
         up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
-        for turn in (0.0, np.pi, np.pi / 2, -np.pi / 2):
+        for turn in presenting_turns(R_b, face, p_s, self.cell.ik.base_pos):
             R_new = rot_z(turn) @ R_b
             z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he) + 0.002
             dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, p_s[2])
