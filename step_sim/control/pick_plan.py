@@ -46,7 +46,9 @@ NUDGES = [np.zeros(3)] + [
 class PickPlanner:
     """``_pick_plan`` and its helpers of :class:`Executor`."""
 
-    def _pick_plan(self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None):
+    def _pick_plan(
+        self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None, twin=True
+    ):
         """Joint plan (approach, grasp, lift, reorient, transport, place) or None, to
         ``dest`` or else its twin turned 180 deg about the vertical (same footprint; the
         arm may reach one and not the other, e.g. the forearm clears a bin wall).
@@ -55,11 +57,12 @@ class PickPlanner:
         Grasp candidates are tried in :meth:`_grasp_variants` order; each one's approach
         is planned once and then carried to either target. ``pose`` (position, rotation)
         plans for the box at a predicted pose instead of where it is now (used to choose
-        how to set it down on the staging table).
+        how to set it down on the staging table). ``twin`` False: ``dest`` only (a staging
+        set-down, where the twin would turn the wanted face away from the robot).
         """
         cfg, cell = self.cfg, self.cell
         self._box = box
-        dests = (dest, replace(dest, R=rot_z(np.pi) @ dest.R))
+        dests = (dest, replace(dest, R=rot_z(np.pi) @ dest.R)) if twin else (dest,)
         p_b, R_b = cell.box_pose(box) if pose is None else pose
         he = cell.box_half_extents(box)
         n_world = R_b @ FACE_NORMALS[face]

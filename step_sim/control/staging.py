@@ -24,10 +24,7 @@ TURNS = (0.0, np.pi, np.pi / 2, -np.pi / 2)
 
 def presenting_turns(R_b, face: str, staging_pos, base_pos) -> list[float]:
     """``TURNS`` ordered by how squarely each presents ``face`` to the robot base (its
-    horizontal normal toward the base first): a face turned away from the robot was
-    accepted when its follow-up pick just planned from the predicted pose, and then missed
-    by 56-93 mm in IK from where the box really stood (round 10, left faces at
-    y = -1.07 and -1.19, the table centre at y = -0.95)."""
+    horizontal normal toward the base first): the most reachable set-down is tried first."""
     to_base = np.asarray(base_pos, float)[:2] - np.asarray(staging_pos, float)[:2]
     to_base /= max(float(np.linalg.norm(to_base)), 1e-9)
     normal = np.asarray(R_b) @ FACE_NORMALS[face]
@@ -72,11 +69,14 @@ class StagingMixin:
         for turn in presenting_turns(R_b, face, p_s, self.cell.ik.base_pos):
             R_new = rot_z(turn) @ R_b
             z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he) + 0.002
-            dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, p_s[2])
+            # the set-down's transit clears the bin walls too: from the conveyor the base
+            # swings over the bin to reach the table (joint 1 stays within +-180 deg)
+            dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, max(p_s[2], final.clear_z))
             after = self._pick_plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, R_new))
             if after is None:
                 continue
-            plan = self._pick_plan(box, up_face, dest, cell.arm_q())
+            # not the 180 deg twin: it would turn the face just checked away again
+            plan = self._pick_plan(box, up_face, dest, cell.arm_q(), twin=False)
             if plan is None:
                 continue
             return plan, dest

@@ -60,7 +60,14 @@ def test_left_face_against_the_stop_is_regrasped_through_staging(cell3):
     ex._he = cell.box_half_extents(box)
     final = ex._twin(box, _target(env, (1, 5, 4), "left", (4, 0, 0)))
     assert ex._pick_plan(box, "left", final, cell.arm_q()) is None
-    assert ex._stage_plan(box, "left", final) is not None, ex.plan_failure
+    staged = ex._stage_plan(box, "left", final)
+    assert staged is not None, ex.plan_failure
+    # the set-down is the turn whose follow-up pick was checked, never its 180 deg twin
+    # (that turned the left face away from the robot: "IK 56-93 mm off even after staging")
+    plan, dest = staged
+    np.testing.assert_allclose(plan[4].R, dest.R)
+    left = dest.R @ np.array([-1.0, 0.0, 0.0])
+    assert left[:2] @ -(dest.pos[:2] / np.linalg.norm(dest.pos[:2])) > 0.5  # toward the base
 
 
 def test_shifted_grasp_places_a_narrow_box_against_the_left_wall():
