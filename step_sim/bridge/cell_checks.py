@@ -1,5 +1,5 @@
 """What the join checks in the cell around an action: whether a failed action left the box
-untouched on the belt (so the grid may decide again), which placed boxes a later action
+on its conveyor slot (so the grid may decide again, or it is diverted if it tipped), which placed boxes a later action
 knocked off their cells, where placed boxes really lie when physics moved them (the grid
 then holds them as obstacles there), which placed boxes a blocked target met, and the
 outcome counts.
@@ -7,21 +7,14 @@ outcome counts.
 
 from __future__ import annotations
 
+from enum import Enum
+
 import numpy as np
 
 from step_sim.bridge.pose import placement_target
 
-STILL_M = 0.06
-"""Box displacement (m) below which a box whose plans all failed counts as untouched: it
-still stands in its conveyor slot. The vacuum pulls a light box into the cups before
-the carry is re-planned, and a grip found too weak after the grasp lets it go again; it
-drops back slightly off (with a 10 mm / 2 deg bound, two such boxes, 0.37 and 1.9 kg, of
-top-face-space episode 0 were counted as outside the bin, though they stood on the belt;
-at 30 mm a 1.1 kg box let go after a weak-grip check still was, reorient-space round 7
-episode 0). The executor plans the next decision from the box's actual pose, and the
-conveyor's slot pitch is far larger than this bound."""
 STILL_DEG = 5.0
-"""Box tilt (deg) below which it counts as untouched."""
+"""Box tilt (deg) below which a box left on its slot counts as upright."""
 SLANT_DEG = 5.0
 """Tilt (deg) of a placed box above which nothing is stacked on it: its columns become an
 obstacle up to the grid top (a slanted top tips what lands on it). A box settled 12 deg
@@ -98,14 +91,45 @@ def blockers(cell, box: int, placements, task, by_id, index) -> list[dict]:
     return out
 
 
-def never_moved(m, start: tuple, end: tuple) -> bool:
-    """Every attempt of ``m`` failed in planning and the box stands where it stood."""
+class OnBelt(Enum):
+    """Where a box whose every attempt failed before it was carried ended."""
+
+    NO = "no"
+    """Carried, or off its conveyor slot: the action stands as executed."""
+    UPRIGHT = "upright"
+    """Still on its slot, upright: the grid may decide again (the executor plans from the
+    box's actual pose)."""
+    TIPPED = "tipped"
+    """Still on its slot but tipped (its faces are not the grid's any more): diverted."""
+
+
+def on_its_slot(task, slot: int, p) -> bool:
+    """Whether a box centre ``p`` lies over conveyor slot ``slot``: on the belt across it,
+    within half a slot pitch along it, and less than 0.5 m above the belt top."""
+    centre, _ = task.conveyor.slot_pose(slot)
+    lay = task.conveyor.layout
+    rel = np.asarray(p, float) - centre
+    return bool(
+        abs(rel[0]) < lay.conveyor_width / 2
+        and abs(rel[1]) < lay.slot_pitch / 2
+        and 0 < rel[2] < 0.5
+    )
+
+
+def left_on_belt(m, start: tuple, end: tuple, task, slot: int) -> OnBelt:
+    """Whether every attempt of ``m`` failed before the box was carried (a plan, a seal,
+    a grip found too weak after the grasp) and the box is still on its slot, and how it
+    stands. The vacuum pulls a box into the cups before the grip is checked and lets it
+    go again; it drops back off its pose (seen: 40-100 mm, and tall boxes tipped), but
+    it is still on the belt, not lost (before, a box more than 60 mm off its start was
+    counted outside the bin)."""
     from step_sim.control.measure import tilt_angle
 
     if not m.outcome.planning or not all(a.planning for a in m.attempts):
-        return False
-    moved_m = float(np.linalg.norm(np.asarray(end[0]) - np.asarray(start[0])))
-    return moved_m < STILL_M and tilt_angle(start[1], end[1]) < STILL_DEG
+        return OnBelt.NO
+    if not on_its_slot(task, slot, end[0]):
+        return OnBelt.NO
+    return OnBelt.UPRIGHT if tilt_angle(start[1], end[1]) < STILL_DEG else OnBelt.TIPPED
 
 
 def count_outcomes(entries: list[dict]) -> dict[str, int]:

@@ -31,11 +31,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from step_sim.bridge.cell_checks import (
+    OnBelt,
     blockers,
     count_outcomes,
     disturbed,
+    left_on_belt,
     moved_blocks,
-    never_moved,
 )
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
 from step_sim.bridge.setup import CELL_ITEMS, box_specs, episode_items, start_levels
@@ -133,11 +134,17 @@ def run_closed_loop(
             if video is not None:
                 video.start_action(int(pl.item), pl.face, level)
             m = executor.execute(box, int(pl.item), pl.face, target, start_level=level)
-            if REPLAN and never_moved(m, start_pose, cell.box_pose(box)):
+            belt = left_on_belt(m, start_pose, cell.box_pose(box), task, slot)
+            if REPLAN and belt is not OnBelt.NO:
                 # the cell cannot do this item-face where the box stands: the grid
-                # decides again without it (the box stays on the belt, nothing is lost)
+                # decides again without it (the box stays on the belt, nothing is lost);
+                # a box that tipped on the belt goes down the reject lane
                 env.restore(snap)
-                obs, done = env.forbid(int(pl.item), pl.face)
+                if belt is OnBelt.TIPPED:
+                    for f in env.config.faces:
+                        obs, done = env.forbid(int(pl.item), f)
+                else:
+                    obs, done = env.forbid(int(pl.item), pl.face)
                 pending_s += float(m.total_s)
                 refusal = {"item": int(pl.item), "face": pl.face, "outcome": m.outcome.value,
                            "reason": m.reason, "sim_s": round(float(m.total_s), 4)}  # fmt: skip
@@ -149,7 +156,10 @@ def run_closed_loop(
                     task.park_box(physics, box)
                     task.advance(physics, slot)
                     executor.mover.hold(BELT_WAIT_S)
-                    obs, done = env.divert(int(pl.item), "diverted: no face the cell can do")
+                    why = (
+                        "tipped on the belt" if belt is OnBelt.TIPPED else "no face the cell can do"
+                    )
+                    obs, done = env.divert(int(pl.item), f"diverted: {why}")
                     diverted.append(int(pl.item))
                 continue
             m.total_s += pending_s  # time the arm spent on rejected plans before this one

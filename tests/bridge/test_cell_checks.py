@@ -3,50 +3,69 @@
 import numpy as np
 import pytest
 
-from step_sim.bridge.cell_checks import moved_blocks, never_moved
+from step_sim.bridge.cell_checks import OnBelt, left_on_belt, moved_blocks
 from step_sim.control.measure import MeasuredAction
 from step_sim.control.outcome import Outcome
 from step_sim.packing.env_types import Placement
 from step_sim.packing.items import Item
+from step_sim.sim.layout import CellLayout
 
 CELL = 0.08
+
+
+def _rot_x(deg):
+    c, s = np.cos(np.deg2rad(deg)), np.sin(np.deg2rad(deg))
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
 def _action(outcome, attempts):
     return MeasuredAction(item=0, outcome=outcome, attempts=attempts)
 
 
-STILL = (np.zeros(3), np.eye(3))
+class _Conveyor:
+    """Slot 0 centred at (-0.8, 0, 0.55) on a 0.5 m belt, 0.46 m slot pitch."""
+
+    layout = CellLayout()
+
+    def slot_pose(self, slot):
+        return np.array([-0.8, 0.0, 0.55]), np.pi / 2
+
+
+class _BeltTask:
+    conveyor = _Conveyor()
+
+
+ON_SLOT = (np.array([-0.8, 0.0, 0.63]), np.eye(3))
+
+
+def _moved(dx=0.0, dy=0.0, dz=0.0, R=None):
+    return ON_SLOT[0] + np.array([dx, dy, dz]), np.eye(3) if R is None else R
 
 
 @pytest.mark.parametrize(
     "m, end, expected",
     [
-        (_action(Outcome.WEAK_GRIP, [Outcome.WEAK_GRIP]), STILL, True),
-        (_action(Outcome.NOT_GRASPABLE, [Outcome.IK_FAILED]), STILL, True),
-        (_action(Outcome.NOT_GRASPABLE, [Outcome.NOT_GRASPABLE]), STILL, True),
+        (_action(Outcome.WEAK_GRIP, [Outcome.WEAK_GRIP]), ON_SLOT, OnBelt.UPRIGHT),
+        (_action(Outcome.NOT_GRASPABLE, [Outcome.IK_FAILED]), ON_SLOT, OnBelt.UPRIGHT),
+        (_action(Outcome.NOT_GRASPABLE, [Outcome.NOT_GRASPABLE]), ON_SLOT, OnBelt.UPRIGHT),
         # a box that was carried and lost before the plan failed is not re-decided
         (
             _action(Outcome.NOT_GRASPABLE, [Outcome.SUCTION_LOST, Outcome.NOT_GRASPABLE]),
-            STILL,
-            False,
+            ON_SLOT,
+            OnBelt.NO,
         ),
-        (
-            _action(Outcome.COLLISION, [Outcome.COLLISION]),
-            (np.array([0.0, 0.08, 0.0]), np.eye(3)),
-            False,
-        ),
-        # let go after a weak-grip check, it dropped back 40 mm off: still on the belt
-        (
-            _action(Outcome.WEAK_GRIP, [Outcome.WEAK_GRIP]),
-            (np.array([0.04, 0.0, 0.0]), np.eye(3)),
-            True,
-        ),
-        (_action(Outcome.SUCTION_LOST, [Outcome.SUCTION_LOST]), STILL, False),
+        (_action(Outcome.SUCTION_LOST, [Outcome.SUCTION_LOST]), ON_SLOT, OnBelt.NO),
+        # let go after a weak-grip check, it dropped back 100 mm off: still on its slot
+        (_action(Outcome.WEAK_GRIP, [Outcome.WEAK_GRIP]), _moved(dx=0.1), OnBelt.UPRIGHT),
+        # pushed along the belt past half the slot pitch, or off the belt: not on its slot
+        (_action(Outcome.COLLISION, [Outcome.COLLISION]), _moved(dy=0.25), OnBelt.NO),
+        (_action(Outcome.NO_SEAL, [Outcome.NO_SEAL]), _moved(dz=-0.6), OnBelt.NO),
+        # tipped over on the belt: its faces are not the grid's any more
+        (_action(Outcome.WEAK_GRIP, [Outcome.WEAK_GRIP]), _moved(R=_rot_x(30.0)), OnBelt.TIPPED),
     ],
 )
-def test_only_untouched_plan_failures_are_re_decided(m, end, expected):
-    assert never_moved(m, STILL, end) is expected
+def test_only_plan_failures_left_on_their_slot_are_re_decided(m, end, expected):
+    assert left_on_belt(m, ON_SLOT, end, _BeltTask(), 0) is expected
 
 
 class _Bin:
@@ -73,11 +92,6 @@ class _Cell:
 
     def box_half_extents(self, box):
         return np.array([0.078, 0.078, 0.038])
-
-
-def _rot_x(deg):
-    c, s = np.cos(np.deg2rad(deg)), np.sin(np.deg2rad(deg))
-    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
 
 
 PLACED = Placement(0, "top", False, (2, 3, 0), (2, 2, 1), 1.0)
