@@ -92,15 +92,16 @@ def blockers(cell, box: int, placements, task, by_id, index) -> list[dict]:
 
 
 class OnBelt(Enum):
-    """Where a box whose every attempt failed before it was carried ended."""
+    """Where a box whose every attempt failed before it was carried to its target ended."""
 
     NO = "no"
-    """Carried, or off its conveyor slot: the action stands as executed."""
+    """Carried and lost, or off its slot and the staging table: the action stands."""
     UPRIGHT = "upright"
-    """Still on its slot, upright: the grid may decide again (the executor plans from the
-    box's actual pose)."""
+    """On its conveyor slot or the staging table, upright: the grid may decide again (the
+    executor plans from the box's actual pose)."""
     TIPPED = "tipped"
-    """Still on its slot but tipped (its faces are not the grid's any more): diverted."""
+    """On its slot or the table but tipped (its faces are not the grid's any more):
+    diverted."""
 
 
 def on_its_slot(task, slot: int, p) -> bool:
@@ -116,10 +117,19 @@ def on_its_slot(task, slot: int, p) -> bool:
     )
 
 
+def on_staging_table(task, p) -> bool:
+    """Whether a box centre ``p`` lies over the staging table, less than 0.5 m above its
+    top (a box the staging detour set down, then found too weak a grip on)."""
+    top = np.asarray(task.staging_top_center, float)
+    half = np.asarray(task.conveyor.layout.staging_size, float) / 2
+    rel = np.asarray(p, float) - top
+    return bool(np.all(np.abs(rel[:2]) < half) and 0 < rel[2] < 0.5)
+
+
 def left_on_belt(m, start: tuple, end: tuple, task, slot: int) -> OnBelt:
     """Whether every attempt of ``m`` failed before the box was carried (a plan, a seal,
-    a grip found too weak after the grasp) and the box is still on its slot, and how it
-    stands. The vacuum pulls a box into the cups before the grip is checked and lets it
+    a grip found too weak after the grasp) and the box is still on its slot or on the
+    staging table (set down there by the detour), and how it stands. The vacuum pulls a box into the cups before the grip is checked and lets it
     go again; it drops back off its pose (seen: 40-100 mm, and tall boxes tipped), but
     it is still on the belt, not lost (before, a box more than 60 mm off its start was
     counted outside the bin)."""
@@ -127,7 +137,7 @@ def left_on_belt(m, start: tuple, end: tuple, task, slot: int) -> OnBelt:
 
     if not m.outcome.planning or not all(a.planning for a in m.attempts):
         return OnBelt.NO
-    if not on_its_slot(task, slot, end[0]):
+    if not (on_its_slot(task, slot, end[0]) or on_staging_table(task, end[0])):
         return OnBelt.NO
     return OnBelt.UPRIGHT if tilt_angle(start[1], end[1]) < STILL_DEG else OnBelt.TIPPED
 

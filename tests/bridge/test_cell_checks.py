@@ -33,6 +33,7 @@ class _Conveyor:
 
 class _BeltTask:
     conveyor = _Conveyor()
+    staging_top_center = np.array([0.05, -0.95, 0.55])
 
 
 ON_SLOT = (np.array([-0.8, 0.0, 0.63]), np.eye(3))
@@ -60,6 +61,12 @@ def _moved(dx=0.0, dy=0.0, dz=0.0, R=None):
         # pushed along the belt past half the slot pitch, or off the belt: not on its slot
         (_action(Outcome.COLLISION, [Outcome.COLLISION]), _moved(dy=0.25), OnBelt.NO),
         (_action(Outcome.NO_SEAL, [Outcome.NO_SEAL]), _moved(dz=-0.6), OnBelt.NO),
+        # set down on the staging table by the detour, then too weak a grip there
+        (
+            _action(Outcome.WEAK_GRIP, [Outcome.WEAK_GRIP]),
+            (np.array([0.05, -0.95, 0.63]), np.eye(3)),
+            OnBelt.UPRIGHT,
+        ),
         # tipped over on the belt: its faces are not the grid's any more
         (_action(Outcome.WEAK_GRIP, [Outcome.WEAK_GRIP]), _moved(R=_rot_x(30.0)), OnBelt.TIPPED),
     ],
