@@ -1,8 +1,8 @@
 """What the join checks in the cell around an action: whether a failed action left the box
-on its conveyor slot (so the grid may decide again, or it is diverted if it tipped), which placed boxes a later action
-knocked off their cells, where placed boxes really lie when physics moved them (the grid
-then holds them as obstacles there), which placed boxes a blocked target met, and the
-outcome counts.
+on its conveyor slot or the staging table (so the grid may decide again, or it is
+diverted if it tipped), which placed boxes a later action knocked off their cells, where
+placed boxes really lie when physics moved them (the grid then holds them as obstacles
+there), which placed boxes a blocked target met, and the outcome counts.
 """
 
 from __future__ import annotations
