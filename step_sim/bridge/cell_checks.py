@@ -129,10 +129,10 @@ def on_staging_table(task, p) -> bool:
 def left_on_belt(m, start: tuple, end: tuple, task, slot: int) -> OnBelt:
     """Whether every attempt of ``m`` failed before the box was carried (a plan, a seal,
     a grip found too weak after the grasp) and the box is still on its slot or on the
-    staging table (set down there by the detour), and how it stands. The vacuum pulls a box into the cups before the grip is checked and lets it
-    go again; it drops back off its pose (seen: 40-100 mm, and tall boxes tipped), but
-    it is still on the belt, not lost (before, a box more than 60 mm off its start was
-    counted outside the bin)."""
+    staging table (set down there by the detour), and how it stands. The vacuum pulls a
+    box into the cups before the grip is checked and lets it go again; it drops back off
+    its pose (seen: 40-100 mm, and tall boxes tipped), but it is still on the belt, not
+    lost (before, a box more than 60 mm off its start was counted outside the bin)."""
     from step_sim.control.measure import tilt_angle
 
     if not m.outcome.planning or not all(a.planning for a in m.attempts):

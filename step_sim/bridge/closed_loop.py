@@ -140,10 +140,7 @@ def run_closed_loop(
                 # decides again without it (the box stays on the belt, nothing is lost);
                 # a box that tipped on the belt goes down the reject lane
                 env.restore(snap)
-                if belt is OnBelt.TIPPED:
-                    for f in env.config.faces:
-                        obs, done = env.forbid(int(pl.item), f)
-                else:
+                if belt is OnBelt.UPRIGHT:
                     obs, done = env.forbid(int(pl.item), pl.face)
                 pending_s += float(m.total_s)
                 refusal = {"item": int(pl.item), "face": pl.face, "outcome": m.outcome.value,
@@ -151,7 +148,9 @@ def run_closed_loop(
                 if executor.blocked:
                     refusal["blockers"] = blockers(cell, box, env.placements, task, by_id, index)
                 rejected.append(refusal)
-                if all((int(pl.item), f) in env.forbidden for f in env.config.faces):
+                if belt is OnBelt.TIPPED or all(
+                    (int(pl.item), f) in env.forbidden for f in env.config.faces
+                ):
                     # no face works: the box goes down the reject lane, the belt moves up
                     task.park_box(physics, box)
                     task.advance(physics, slot)
