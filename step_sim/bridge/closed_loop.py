@@ -41,7 +41,7 @@ from step_sim.bridge.cell_checks import (
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
 from step_sim.bridge.setup import CELL_ITEMS, box_specs, episode_items, start_levels
 from step_sim.episodes import Episode
-from step_sim.errors import SimulationError
+from step_sim.errors import ConfigError, SimulationError
 from step_sim.packing.support import support_case
 
 BELT_WAIT_S = 1.5
@@ -91,6 +91,11 @@ def run_closed_loop(
     cell_env = sim.load(spec.task, episode.physics_seed, specs=box_specs(items))
     cell_env.reset()
     task, physics = cell_env.task, cell_env.physics
+    if tuple(env.config.bin_size) != tuple(task.bin.grid):
+        raise ConfigError(
+            f"packing bin {tuple(env.config.bin_size)} is not the cell's grid "
+            f"{tuple(task.bin.grid)} (CellLayout.grid)"
+        )
     cell = task_cell(cell_env)
     video = EpisodeVideo(spec.video, cell, physics) if spec.video is not None else None
     executor = Executor(cell)
@@ -127,7 +132,9 @@ def run_closed_loop(
             slot = task.slots.index(box)
             start_pose = cell.box_pose(box)
             centre, R, wall_top = placement_target(task, pl.to_json(), item.dims)
-            slide = slide_direction(before.heightmap, pl.position, pl.size)
+            slide = slide_direction(
+                before.heightmap, pl.position, pl.size, task.bin.layout.wall_gaps
+            )
             target = PlaceTarget(centre, R, wall_top, slide)
             surface = int(item.surfaces[pl.face])
             level = levels.get((pl.face, surface), 0)

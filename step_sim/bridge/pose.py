@@ -34,26 +34,35 @@ def placement_target(task, placement: dict, dims) -> tuple[np.ndarray, np.ndarra
     return centre, R, wall_top
 
 
-def slide_direction(heightmap, position, size) -> tuple[float, float]:
+EDGE_OPEN_M = 0.03
+"""A grid edge at least this far (m) from its bin wall is open floor for
+:func:`slide_direction`: above the 25 mm of creep in the cups measured over a carry."""
+
+
+def slide_direction(
+    heightmap, position, size, wall_gaps_m=(0.0, 0.0, 0.0, 0.0)
+) -> tuple[float, float]:
     """Side (world x, y; -1, 0 or 1 each) from which a placement's box comes down
     (``PlaceTarget.slide``): along an axis with a wall or a column taller than the box's
     bottom on one side only, it comes in from the other side; 0 where both sides are open
-    or both are blocked. ``heightmap`` is the grid's before the placement (cells)."""
+    or both are blocked. ``heightmap`` is the grid's before the placement (cells);
+    ``wall_gaps_m`` (x-, x+, y-, y+; ``CellLayout.wall_gaps``) say how far the bin walls
+    stand off the grid's edges: an edge at least ``EDGE_OPEN_M`` from its wall is open."""
     hm = np.asarray(heightmap)
     pos, sz = [int(v) for v in position], [int(v) for v in size]
     out = []
     for axis in range(2):
-        low = _side_blocked(hm, pos, sz, axis, pos[axis] - 1)
-        high = _side_blocked(hm, pos, sz, axis, pos[axis] + sz[axis])
+        low = _side_blocked(hm, pos, sz, axis, pos[axis] - 1, wall_gaps_m[2 * axis])
+        high = _side_blocked(hm, pos, sz, axis, pos[axis] + sz[axis], wall_gaps_m[2 * axis + 1])
         out.append(float(low) - float(high))
     return out[0], out[1]
 
 
-def _side_blocked(hm: np.ndarray, pos, sz, axis: int, col: int) -> bool:
-    """Whether grid line ``col`` along ``axis`` beside a placement is a wall or holds a
-    column taller than the placement's bottom."""
+def _side_blocked(hm: np.ndarray, pos, sz, axis: int, col: int, wall_gap_m: float) -> bool:
+    """Whether grid line ``col`` along ``axis`` beside a placement is a wall closer than
+    ``EDGE_OPEN_M`` or holds a column taller than the placement's bottom."""
     if col < 0 or col >= hm.shape[axis]:
-        return True
+        return wall_gap_m < EDGE_OPEN_M
     other = slice(pos[1 - axis], pos[1 - axis] + sz[1 - axis])
     line = hm[col, other] if axis == 0 else hm[other, col]
     return bool(line.max() > pos[2])
@@ -66,8 +75,8 @@ def obstacle_cells(
     within ``tol_m`` of a cell boundary does not claim the next cell) and clipped to the
     grid; a ``tilted`` box blocks up to the grid top. None if it misses the grid."""
     half = np.abs(np.asarray(R).reshape(3, 3)) @ np.asarray(half_extents, float)
-    rel_lo = (np.asarray(p) - half - bin_.origin) / bin_.cell_m
-    rel_hi = (np.asarray(p) + half - bin_.origin) / bin_.cell_m
+    rel_lo = (np.asarray(p) - half - bin_.grid_origin) / bin_.cell_m
+    rel_hi = (np.asarray(p) + half - bin_.grid_origin) / bin_.cell_m
     tol = tol_m / bin_.cell_m
     size = np.asarray(grid_size, int)
     lo = np.clip(np.floor(rel_lo + tol).astype(int), 0, size)

@@ -63,8 +63,8 @@ def run_trial(trial: dict) -> dict:
         "size": size.tolist(),
     }
     centre, R, wall = placement_target(task, placement, trial["dims"])
-    grid = np.round(np.asarray(task.bin.inner[:2]) / task.bin.cell_m).astype(int)
-    slide = slide_direction(np.zeros(grid, int), trial["position"], size)  # an empty bin
+    empty = np.zeros(task.bin.grid[:2], int)
+    slide = slide_direction(empty, trial["position"], size, task.bin.layout.wall_gaps)
     ex = Executor(cell)
     target = PlaceTarget(centre, R, wall, slide)
     m = ex.execute(0, 0, trial["face"], target, start_level=trial["level"])

@@ -1,8 +1,8 @@
 """The 92 x 112 x 80 cm bin: floor and four walls as static collision geometry.
 
 Bin frame = world axes translated to the inner front-left-bottom corner
-(`CellLayout.bin_origin`); grid cell (i, j, k) spans [i, i+1) * cell_m along x, etc.
-(DESIGN.md). The wall on the robot's side (bin x = 0) is the "front".
+(`CellLayout.bin_origin`). The packing grid stands centred on the bin floor: grid cell
+(i, j, k) spans [i, i+1) * cell_m along x, etc. from `CellLayout.grid_origin` (DESIGN.md). The wall on the robot's side (bin x = 0) is the "front".
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ class Bin(composer.Entity):
     def _build(self, layout: CellLayout) -> None:
         self.layout = layout
         self.origin = np.array(layout.bin_origin, float)
+        self.grid_origin = np.array(layout.grid_origin, float)
         self.inner = np.array(layout.bin_inner, float)
         self.cell_m = layout.cell_m
         self._mjcf_root = mjcf.RootElement(model="bin")
@@ -57,11 +58,11 @@ class Bin(composer.Entity):
 
     @property
     def grid(self) -> tuple[int, int, int]:
-        return self.layout.bin_grid
+        return self.layout.grid
 
     def cell_to_world(self, i: float, j: float, k: float) -> np.ndarray:
         """World position of the front-left-bottom corner of grid cell (i, j, k)."""
-        return self.origin + np.array([i, j, k], float) * self.cell_m
+        return self.grid_origin + np.array([i, j, k], float) * self.cell_m
 
     def placement_center(self, position, size) -> np.ndarray:
         """World centre of a box of grid size `size` whose FLB cell is `position`."""

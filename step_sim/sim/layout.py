@@ -2,8 +2,16 @@
 
 Chosen with a reachability sweep (tests/sim/test_reach.py): with the robot base on a
 0.60 m pedestal and the bin's inner near wall 0.50 m in front of the base axis, every
-cell of the 11 x 14 x 10 grid is reachable by the suction site pointing straight down
-(numpy IK within the datasheet joint ranges), and so is every conveyor pick slot. The
+cell of the packing grid is reachable by the suction site pointing straight down
+(numpy IK within the datasheet joint ranges), and so is every conveyor pick slot.
+
+The 10 x 10 x 10 packing grid (80 cm cube) stands centred on the bin floor
+(:attr:`CellLayout.grid_origin`), 60 mm clear of the front and back walls and 160 mm
+of the side walls, as a palletizing integrator centres a pattern on its pallet or in its
+cage: a box at the grid's edge is not set down flush against a wall. Flush, with the
+boxes' 2 mm of clearance a side, the few mm of creep in the cups and of tracking lag
+caught the wall's top edge on the way down (round-15 store: all 6 of reorient-space's
+first-attempt suction losses were at cells against the front or left wall). The
 conveyor runs behind the robot (world -x) along world y so that up to five 0.46 m slots
 stay within reach; the regrasp staging table stands on the robot's right (world -y).
 """
@@ -24,7 +32,10 @@ class CellLayout:
     """Geometry of the packing cell."""
 
     cell_m: float = 0.08
-    """Grid cell edge (m): the bin holds an 11 x 14 x 10 grid of them."""
+    """Grid cell edge (m)."""
+    grid: tuple[int, int, int] = (10, 10, 10)
+    """The packing grid (cells along world x, y, z), centred on the bin floor; the
+    join checks that it is the packing env's bin size."""
     base_height: float = 0.60
     """Pedestal height: world z of the robot base frame (m)."""
     bin_inner: tuple[float, float, float] = (0.92, 1.12, 0.80)
@@ -51,11 +62,32 @@ class CellLayout:
     def __post_init__(self) -> None:
         if self.cell_m <= 0:
             raise ConfigError(f"cell_m must be positive, got {self.cell_m}")
+        fits = [int(np.floor(d / self.cell_m + 1e-9)) for d in self.bin_inner]
+        if len(self.grid) != 3 or any(
+            not 1 <= int(g) <= f for g, f in zip(self.grid, fits, strict=True)
+        ):
+            raise ConfigError(
+                f"grid {self.grid} does not fit the bin: 1..{fits[0]} x 1..{fits[1]} x "
+                f"1..{fits[2]} cells of {self.cell_m} m"
+            )
 
     @property
-    def bin_grid(self) -> tuple[int, int, int]:
-        """Whole cells that fit in the bin."""
-        return tuple(int(np.floor(d / self.cell_m + 1e-9)) for d in self.bin_inner)
+    def grid_origin(self) -> tuple[float, float, float]:
+        """World position of the packing grid's front-left-bottom corner (m): centred on
+        the bin floor."""
+        return tuple(
+            float(o + (d - g * self.cell_m) / 2) if a < 2 else float(o)
+            for a, (o, d, g) in enumerate(
+                zip(self.bin_origin, self.bin_inner, self.grid, strict=True)
+            )
+        )
+
+    @property
+    def wall_gaps(self) -> tuple[float, float, float, float]:
+        """Distance (m) from the grid's edge to the bin wall: x-, x+, y-, y+."""
+        gx = (self.bin_inner[0] - self.grid[0] * self.cell_m) / 2
+        gy = (self.bin_inner[1] - self.grid[1] * self.cell_m) / 2
+        return (gx, gx, gy, gy)
 
     def slot_y(self, k: int) -> np.ndarray:
         """World y of the k slot centres, centred on y = 0; slot 0 is downstream (-y end)."""

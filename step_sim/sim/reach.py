@@ -54,8 +54,8 @@ def solve_down(p_world: np.ndarray, layout: CellLayout, q_start=None) -> tuple[n
 
 
 def bin_targets(layout: CellLayout) -> dict[tuple[int, int, int], np.ndarray]:
-    origin, c = np.array(layout.bin_origin), layout.cell_m
-    nx, ny, nz = layout.bin_grid
+    origin, c = np.array(layout.grid_origin), layout.cell_m
+    nx, ny, nz = layout.grid
     return {
         (i, j, k): origin + [(i + 0.5) * c, (j + 0.5) * c, (k + 1) * c]
         for k, j, i in itertools.product(range(nz), range(ny), range(nx))

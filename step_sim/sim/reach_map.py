@@ -30,16 +30,12 @@ from step_sim.sim.gripper import tool_transform
 from step_sim.sim.layout import DEFAULT_LAYOUT, CellLayout
 from step_sim.sim.reach import SEEDS, bin_targets, solve_down, tool_down_target
 
-KNOWN_UNREACHABLE = tuple(
-    f"{i},{j},{k}"
-    for i, j in ((0, 0), (1, 0), (0, 1), (1, 1), (0, 13), (1, 13), (0, 12), (1, 12))
-    for k in (0, 1)
-)
-"""Cells of DEFAULT_LAYOUT no clean tool-down descent reaches (16 of 1,540): the two
-bottom layers of the 2 x 2 columns at each near corner, where the forearm's wrist housing
-(link4) meets the side wall. Measured alternatives (same map): a taller pedestal makes
-it worse (0.70 m: three layers), the bin 4 cm farther out with a 0.55 m pedestal leaves
-the bottom layer only, 6 cm farther loses the far corners' bottom cells to reach."""
+KNOWN_UNREACHABLE: tuple[str, ...] = ()
+"""Cells of DEFAULT_LAYOUT no clean tool-down descent reaches: none. With the grid in
+the bin's front-left corner (before it was centred, ``CellLayout.grid_origin``) the two
+bottom layers of the 2 x 2 columns at each near corner of the 11 x 14 cells that fit were
+out of reach, the forearm's wrist housing (link4) meeting the side wall; the centred
+10 x 10 grid starts 160 mm in from the side walls, past those columns."""
 PLATE_HALF_M = (0.105, 0.065)
 """Cup plate half sizes along the suction site's x and y (assets/suction_gripper)."""
 WALL_GAP_M = 0.005
@@ -149,7 +145,7 @@ def collision_reach_map(env, layout: CellLayout = DEFAULT_LAYOUT, k: int = 3, co
     conveyor slot, the top-down pick of the smallest and the largest box. ``columns``
     (bin (i, j) pairs) restricts the bin part to those columns."""
     model = CollisionModel.from_env(env)
-    nx, ny, _ = layout.bin_grid
+    nx, ny, _ = layout.grid
     wanted = list(itertools.product(range(nx), range(ny))) if columns is None else columns
     targets = {key: p for key, p in bin_targets(layout).items() if (key[0], key[1]) in set(wanted)}
     columns = {}
@@ -198,7 +194,7 @@ def plot(rmap: dict, layout: CellLayout = DEFAULT_LAYOUT):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    nx, ny, nz = layout.bin_grid
+    nx, ny, nz = layout.grid
     grid = np.zeros((ny, nx))
     for key, v in rmap["cells"].items():
         i, j, _ = (int(t) for t in key.split(","))

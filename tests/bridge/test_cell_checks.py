@@ -79,6 +79,7 @@ class _Bin:
     """A 10x10x10 grid of 80 mm cells with its corner at the world origin."""
 
     origin, inner, cell_m, grid = np.zeros(3), np.full(3, 0.8), CELL, (10, 10, 10)
+    grid_origin = origin
 
     def placement_center(self, position, size):
         return (np.asarray(position, float) + np.asarray(size, float) / 2) * CELL

@@ -43,6 +43,7 @@ def test_size_mismatch_raises(task):
 class _Bin:
     origin = np.array([0.5, -0.56, 0.02])
     inner = np.array([0.92, 1.12, 0.80])
+    grid_origin = origin + np.array([0.06, 0.16, 0.0])  # the grid centred on the floor
     cell_m = 0.08
 
 
@@ -50,7 +51,7 @@ def test_obstacle_cells_voxelize_outward_and_clip():
     b = _Bin()
     he = np.array([0.078, 0.118, 0.038])  # a 2 x 3 x 1 box less its 4 mm clearance
     # resting exactly on cells (1..3, 2..5, 0..1): the clearance does not spill over
-    p = b.origin + np.array([2.0, 3.5, 0.5]) * b.cell_m
+    p = b.grid_origin + np.array([2.0, 3.5, 0.5]) * b.cell_m
     assert obstacle_cells(b, (10, 10, 10), p, np.eye(3), he, False) == ((1, 2, 0), (3, 5, 1))
     # shifted by a third of a cell: it covers the cells it touches
     p2 = p + np.array([0.027, 0.0, 0.0])
@@ -60,8 +61,9 @@ def test_obstacle_cells_voxelize_outward_and_clip():
     assert obstacle_cells(b, (10, 10, 10), p, Rz, he, False) == ((0, 2, 0), (4, 5, 1))
     # tilted: the columns are blocked to the top
     assert obstacle_cells(b, (10, 10, 10), p, np.eye(3), he, True)[1][2] == 10
-    # beyond the 10 x 10 grid (the bin has 11 x 14 cells): clipped, or None if all outside
-    far = b.origin + np.array([10.6, 12.0, 0.5]) * b.cell_m
+    # beyond the 10 x 10 grid, in the bin's margin: clipped, or None if all outside
+    far = b.grid_origin + np.array([10.6, 11.6, 0.5]) * b.cell_m
+    assert in_bin(b, far)
     assert obstacle_cells(b, (10, 10, 10), far, np.eye(3), he, False) is None
     assert in_bin(b, p) and not in_bin(b, p + [0.0, 0.0, 1.0]) and not in_bin(b, [-0.8, 0, 0.6])
 
@@ -84,3 +86,19 @@ def test_slide_comes_in_from_the_open_side():
     # boxed in on both x sides: no slide along x
     hm[6, 4] = 1
     assert slide_direction(hm, (4, 4, 0), (2, 2, 1)) == (0.0, 0.0)
+
+
+def test_a_grid_edge_far_from_its_wall_is_open():
+    from step_sim.bridge.pose import EDGE_OPEN_M, slide_direction
+    from step_sim.sim.layout import DEFAULT_LAYOUT
+
+    hm = np.zeros((10, 10), int)
+    gaps = DEFAULT_LAYOUT.wall_gaps
+    assert min(gaps) >= EDGE_OPEN_M
+    # the centred grid's corner is open floor on both sides: straight down
+    assert slide_direction(hm, (0, 0, 0), (3, 3, 1), gaps) == (0.0, 0.0)
+    # a taller neighbour on the grid side still sends it in from the edge's side
+    hm[3, 0] = 2
+    assert slide_direction(hm, (0, 0, 0), (3, 3, 1), gaps) == (-1.0, 0.0)
+    # a wall 1 cm off the edge is still a wall
+    assert slide_direction(hm * 0, (0, 0, 0), (3, 3, 1), (0.01, 0.06, 0.16, 0.16)) == (1.0, 0.0)

@@ -46,7 +46,7 @@ def test_top_pick_from_middle_slot_plans_to_the_far_side_of_the_bin(cell3):
     ex = Executor(cell)
     box = env.task.slots[1]  # 2x2x2 against the middle stop: centre y = -0.15 m (az -169 deg)
     ex._he = cell.box_half_extents(box)
-    dest = ex._twin(box, _target(env, (2, 2, 2), "top", (2, 9, 0)))  # bin y = +0.24 m
+    dest = ex._twin(box, _target(env, (2, 2, 2), "top", (2, 8, 0)))  # world y = +0.32 m
     assert ex._pick_plan(box, "top", dest, cell.arm_q()) is not None, ex.plan_failure
 
 

@@ -71,14 +71,26 @@ def test_face_poses_on_the_conveyor_front_faces_robot() -> None:
 def test_bin_helpers() -> None:
     env = sim.load("pack_buffer1", specs=[BoxSpec(0, (1, 1, 1))])
     b = env.task.bin
-    assert b.grid == (11, 14, 10)
-    np.testing.assert_allclose(b.cell_to_world(0, 0, 0), sim.DEFAULT_LAYOUT.bin_origin)
+    assert b.grid == (10, 10, 10)
+    # the grid stands centred on the bin floor: 60 mm from the front and back walls,
+    # 160 mm from the side walls
+    lay = sim.DEFAULT_LAYOUT
     np.testing.assert_allclose(
-        b.cell_to_world(11, 14, 10) - b.cell_to_world(0, 0, 0), [0.88, 1.12, 0.8]
+        b.cell_to_world(0, 0, 0) - np.array(lay.bin_origin), [0.06, 0.16, 0.0], atol=1e-12
     )
+    far = np.array(lay.bin_origin) + lay.bin_inner - b.cell_to_world(10, 10, 10)
+    np.testing.assert_allclose(far, [0.06, 0.16, 0.0], atol=1e-12)
+    assert lay.wall_gaps == pytest.approx((0.06, 0.06, 0.16, 0.16))
     np.testing.assert_allclose(b.placement_center((1, 2, 3), (2, 2, 2)), b.cell_to_world(2, 3, 4))
     with pytest.raises(ConfigError):
         b.placement_center((10, 0, 0), (2, 1, 1))
+
+
+def test_layout_refuses_a_grid_that_does_not_fit() -> None:
+    from step_sim.sim.layout import CellLayout
+
+    with pytest.raises(ConfigError, match="does not fit the bin"):
+        CellLayout(grid=(12, 10, 10))
 
 
 def test_queue_advances_in_stream_order() -> None:

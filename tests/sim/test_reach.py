@@ -12,11 +12,11 @@ from step_sim.sim.reach import bin_targets, sweep_bin, sweep_slots
 
 def test_every_bin_cell_reachable_tool_down() -> None:
     fails, sols = sweep_bin(DEFAULT_LAYOUT)
-    assert len(sols) == 11 * 14 * 10
+    assert len(sols) == 10 * 10 * 10
     assert fails == []
     base = np.array([0, 0, DEFAULT_LAYOUT.base_height])
     targets = bin_targets(DEFAULT_LAYOUT)
-    for key in [(0, 0, 0), (10, 13, 0), (10, 0, 9), (0, 13, 9), (5, 7, 4)]:
+    for key in [(0, 0, 0), (9, 9, 0), (9, 0, 9), (0, 9, 9), (5, 7, 4)]:
         q = sols[key]
         assert np.all(q >= kin.JOINT_RANGES[:, 0]) and np.all(q <= kin.JOINT_RANGES[:, 1])
         t = kin.fk(q, tool_transform())

@@ -15,7 +15,7 @@ from step_sim.sim.layout import DEFAULT_LAYOUT
 from step_sim.sim.reach_map import KNOWN_UNREACHABLE, collision_reach_map, write_reach_map
 
 # the columns where reach is tight: near corners and edges, far corners, far middle
-HARD_COLUMNS = [(0, 0), (1, 0), (0, 1), (1, 1), (0, 13), (1, 12), (10, 0), (10, 13), (10, 7)]
+HARD_COLUMNS = [(0, 0), (1, 0), (0, 1), (1, 1), (0, 9), (1, 8), (9, 0), (9, 9), (9, 5)]
 
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets" / "reach"
@@ -33,8 +33,8 @@ def hard_map():
 
 
 def test_hard_columns_and_slots_reachable_but_the_known_corner_cells(hard_map):
-    # any cell newly unreachable (a layout, gripper or arm change) fails here; the known
-    # ones are the bottom layers of the four near corners (reach_map.KNOWN_UNREACHABLE)
+    # any cell newly unreachable (a layout, gripper or arm change) fails here
+    # (reach_map.KNOWN_UNREACHABLE: none)
     assert set(hard_map["unreachable_cells"]) <= set(KNOWN_UNREACHABLE)
     assert hard_map["unreachable_slots"] == []
 
@@ -48,7 +48,7 @@ def test_shipped_map_matches_the_layout():
 @pytest.mark.slow
 def test_every_cell_and_slot_the_grid_may_choose_is_reachable():
     rmap = collision_reach_map(_env(), DEFAULT_LAYOUT, 3)
-    nx, ny, nz = DEFAULT_LAYOUT.bin_grid
+    nx, ny, nz = DEFAULT_LAYOUT.grid
     assert len(rmap["cells"]) == nx * ny * nz
     assert set(rmap["unreachable_cells"]) <= set(KNOWN_UNREACHABLE)
     assert rmap["unreachable_slots"] == []
@@ -64,5 +64,5 @@ def test_map_writes_json_and_png(hard_map, tmp_path):
 def test_map_flags_a_bin_the_arm_cannot_serve():
     # the bin pushed 0.5 m farther out: its far columns are beyond the 1.65 m reach
     far = dataclasses.replace(DEFAULT_LAYOUT, bin_origin=(1.0, -0.56, 0.02))
-    rmap = collision_reach_map(_env(far), far, 3, columns=[(10, 0)])
-    assert {f"10,0,{k}" for k in range(10)} <= set(rmap["unreachable_cells"])
+    rmap = collision_reach_map(_env(far), far, 3, columns=[(9, 0)])
+    assert {f"9,0,{k}" for k in range(10)} <= set(rmap["unreachable_cells"])
