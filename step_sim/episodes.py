@@ -82,6 +82,10 @@ class EpisodeSpec:
     """Physics: write an mp4 of the episode here (None: no rendering)."""
     start_rule: str = "wilson"
     """Physics: the first speed level of each action, one of :data:`START_RULES`."""
+    cell_faces: bool = True
+    """Physics: the grid masks the item-faces the cell's cups cannot hold at any speed
+    (``bridge.face_filter``), in the closed loop and in its grid-only twin; False: the
+    grid plans every face and the cell refuses those (the ablation)."""
 
     def __post_init__(self) -> None:
         from step_sim.policies import POLICIES
@@ -165,12 +169,18 @@ class EpisodeSpec:
             name = TOOL_VARIANTS.get(name, name)
         # a policy that chooses placements itself (GOPT_var1) brings its own module
         placement = getattr(policy, "placement", None) or resolve_placement(name)
+        face_filter = None
+        if self.physics and self.cell_faces:
+            from step_sim.bridge.face_filter import CellGripFilter
+
+            face_filter = CellGripFilter()
         env = PackingEnv(
             buffer_size=self.k,
             cost_model=cost_model_spec(self.cost_model),
             faces=tuple(getattr(policy, "faces", FACES)),
             variable_share=self.variable_share,
             placement=placement,
+            face_filter=face_filter,
         )
         if hasattr(policy, "bind"):
             policy.bind(env)

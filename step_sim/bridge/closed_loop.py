@@ -256,11 +256,16 @@ def run_closed_loop(
         "actions": entries,
         "rejected": rejected,
         "diverted": diverted,
+        "filtered": env.filtered,
         "rejected_s": round(sum(r["sim_s"] for r in rejected), 4),
         "unassigned_s": round(pending_s, 4),
         "outcomes": count_outcomes(entries),
         "obstacles": sum(1 for r in removed if r["block"] is not None),
-        "outside_bin": sum(1 for r in removed if r["block"] is None and r["item"] not in diverted),
+        "outside_bin": sum(
+            1
+            for r in removed
+            if r["block"] is None and r["item"] not in diverted and r["item"] not in env.filtered
+        ),
         "disturbed": knocked_off,
         "moved_outside": sorted(i for i, b in moved.items() if b is None),
         "faces": faces,

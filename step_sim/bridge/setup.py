@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from step_sim.episodes import START_RULES, cost_model_spec
-from step_sim.errors import unknown_name
+from step_sim.errors import ConfigError, unknown_name
 
 CELL_ITEMS = 64
 """Actions a physics episode may take (boxes built beyond the first k). Grid-only episodes
@@ -34,10 +34,21 @@ def box_specs(items, cell_m: float = 0.08) -> list:
 
 
 def episode_items(env, n: int) -> list:
-    """The buffer of a freshly reset env plus the next ``n`` items of its stream (the env's
-    own stream is not advanced: a copy is drawn from)."""
+    """The buffer of a freshly reset env plus the next ``n`` items of its stream that it
+    will take into its buffer (the env's own stream is not advanced: a copy is drawn from;
+    items its ``face_filter`` sends down the reject lane on arrival never reach the cell)."""
+    from step_sim.packing.env import MAX_DIVERTED_IN_A_ROW
+
     stream = env.sampler.copy()
-    return list(env.buffer) + [stream.next() for _ in range(n)]
+    out, refused = list(env.buffer), 0
+    while len(out) < len(env.buffer) + n:
+        item = stream.next()
+        if env.cell_faces(item):
+            out.append(item)
+            refused = 0
+        elif (refused := refused + 1) >= MAX_DIVERTED_IN_A_ROW:
+            raise ConfigError(f"the cell can carry none of {refused} items in a row")
+    return out
 
 
 def stream_specs(seed: int, n: int, low: int = 1, high: int = 5) -> list:

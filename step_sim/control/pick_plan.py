@@ -14,15 +14,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from step_sim.control.cups import (
-    CUP_FORCE_N,
-    CUP_POSITIONS,
-    cups_on_face,
-    face_half_in_tool,
-    grasp_candidates,
-)
+from step_sim.control.cups import grasp_candidates
 from step_sim.control.grasp import FACE_NORMALS, grasp_pose, rot_z
-from step_sim.control.load import MIN_CARRY_FACTOR, Grip, first_level, holds
+from step_sim.control.grip_check import candidate_grip, carriable
+from step_sim.control.load import MIN_CARRY_FACTOR, first_level
 from step_sim.control.measure import relative_pose
 from step_sim.control.outcome import Outcome
 from step_sim.control.paths import UP, PlaceTarget, line, loaded_path, place_descent, yaw_twin
@@ -212,30 +207,20 @@ class PickPlanner:
     def _predicted_level(self, face, p_b, R_b, he, cand) -> tuple[int, float, bool]:
         """(level index, spare force N, carriable) the load check predicts for a grasp
         candidate, with the cups on the face at the seal the face's surface gives;
-        carriable: the grip meets ``MIN_CARRY_FACTOR`` at the slowest level."""
+        carriable: the grip meets ``MIN_CARRY_FACTOR`` at the slowest level
+        (:mod:`step_sim.control.grip_check`)."""
         if not self.cfg.load_speed or not hasattr(self.cell, "box_mass"):
             return 0, 0.0, True
-        g_p, g_R = grasp_pose(face, p_b, R_b, he, cand.yaw_flip, cand.across, cand.shift)
-        rel_p, _ = relative_pose(g_p, g_R, p_b, R_b)
-        half = face_half_in_tool(face, R_b, he, g_R)
-        on = cups_on_face(half, cand.shift)
-        if not on.any():
-            return len(SPEED_LADDER), 0.0, False
         eff = (
             self.cell.seal_efficiency(self._box, face)
             if hasattr(self.cell, "seal_efficiency")
             else 1.0
         )
-        grip = Grip(
-            self.cell.box_mass(self._box),
-            rel_p,
-            CUP_POSITIONS[on],
-            np.full(int(on.sum()), CUP_FORCE_N * eff),
-        )
-        rots = [g_R, np.diag([1.0, -1.0, -1.0])]
-        level, spare = first_level(grip, rots, self.cfg.safety_factor)
-        carriable = holds(grip, rots, SPEED_LADDER[-1].a_tool, MIN_CARRY_FACTOR) >= 0
-        return level, spare, carriable
+        g = candidate_grip(face, p_b, R_b, he, cand, self.cell.box_mass(self._box), eff)
+        if g is None:
+            return len(SPEED_LADDER), 0.0, False
+        level, spare = first_level(*g, self.cfg.safety_factor)
+        return level, spare, carriable(*g)
 
     def _loaded_poses(
         self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0

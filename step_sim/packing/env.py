@@ -41,6 +41,11 @@ from step_sim.packing.placement import HeuristicPlacement, Proposal, make_placem
 __all__ = ["EnvConfig", "PackingEnv", "Placement"]
 
 _NONE = np.iinfo(np.int64).max
+MAX_DIVERTED_IN_A_ROW = 1000
+"""Items a ``face_filter`` may send down the reject lane in a row before the env says the
+filter refuses everything (a ConfigError, not an endless draw)."""
+FILTERED_REASON = "diverted: no face the cell can carry"
+"""The ``"removed"`` reason of an item a ``face_filter`` sent down the reject lane."""
 
 
 @dataclass
@@ -237,13 +242,37 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
 
     # ---- internals -----------------------------------------------------------------------
     def _draw(self) -> None:
-        item = self._sampler.next()
-        info = self._info.get(item.dims)
-        if info is None:
-            check_item_fits(item.dims, self.config.bin_size, self.config.faces)
-            info = self._info[item.dims] = [placed_size(item.dims, f) for f in FACES]
-        self._state.items.append(item)
-        self._state.buffer.append(item)
+        """The stream's next item joins the buffer; with a ``face_filter``, items the cell
+        can carry by no allowed face go down the reject lane instead."""
+        for _ in range(MAX_DIVERTED_IN_A_ROW):
+            item = self._sampler.next()
+            info = self._info.get(item.dims)
+            if info is None:
+                check_item_fits(item.dims, self.config.bin_size, self.config.faces)
+                info = self._info[item.dims] = [placed_size(item.dims, f) for f in FACES]
+            self._state.items.append(item)
+            if self.cell_faces(item):
+                self._state.buffer.append(item)
+                return
+            self._withdrawn.append(
+                {"item": int(item.id), "after": len(self._state.placements), "block": None,
+                 "time_cost": 0.0, "reason": FILTERED_REASON}
+            )  # fmt: skip
+        raise ConfigError(
+            f"face filter {self.config.face_filter.name!r} refused every face of "
+            f"{MAX_DIVERTED_IN_A_ROW} items in a row"
+        )
+
+    @property
+    def filtered(self) -> list[int]:
+        """Items the ``face_filter`` sent down the reject lane as they arrived."""
+        return [int(w["item"]) for w in self._withdrawn if w["reason"] == FILTERED_REASON]
+
+    def cell_faces(self, item: Item) -> frozenset[str]:
+        """The allowed faces of ``item`` the cell can carry (all of them without a filter)."""
+        allowed = frozenset(self.config.faces)
+        filt = self.config.face_filter
+        return allowed if filt is None else allowed & filt.allowed(item)
 
     def _check_action(self, action) -> int:
         try:
@@ -289,10 +318,11 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         keys = keys_u[uidx]
         present = uidx >= 0
         mask = present & self._allowed & (keys != _NONE)
-        if self._forbidden:
+        if self._forbidden or self.config.face_filter is not None:
             for slot, item in enumerate(st.buffer):
+                ok = self.cell_faces(item)
                 for fi, face in enumerate(FACES):
-                    if (item.id, face) in self._forbidden:
+                    if (item.id, face) in self._forbidden or face not in ok:
                         mask[slot * N_FACES + fi] = False
         keys[~mask] = _NONE
         cm = self.cost_model

@@ -45,15 +45,18 @@ class EpisodeEdits:
             new.block(*block)
         st.bin = new
         cost = float(pl.time_cost if time_cost is None else time_cost)
-        self._withdrawn.append(
-            {
-                "item": pl.item,
-                "after": len(st.placements),
-                "block": None if block is None else [[int(v) for v in c] for c in block],
-                "time_cost": cost,
-                "reason": str(reason),
-            }
-        )
+        n = len(st.placements)
+        entry = {
+            "item": pl.item,
+            "after": n,
+            "block": None if block is None else [[int(v) for v in c] for c in block],
+            "time_cost": cost,
+            "reason": str(reason),
+        }
+        # items a face filter diverted as they arrived in the withdrawn step came after
+        # this item left: they follow its entry, at the same count of placements
+        late = [dict(w, after=n) for w in self._withdrawn if w["after"] > n]
+        self._withdrawn = [w for w in self._withdrawn if w["after"] <= n] + [entry] + late
         self._refresh()
         return self._obs(), not bool(self._mask.any())
 
@@ -138,11 +141,13 @@ class EpisodeEdits:
             self._mask,
             self._costs,
             self._item_mask,
+            len(self._withdrawn),
         )
 
     def restore(self, snap: tuple) -> None:
-        b, buf, n_items, n_pl, total, sampler, rows, keys, mask, costs, imask = snap
+        b, buf, n_items, n_pl, total, sampler, rows, keys, mask, costs, imask, n_out = snap
         st = self._state
+        del self._withdrawn[n_out:]  # items a face filter diverted as they arrived
         st.bin = b.copy()
         st.buffer = list(buf)
         del st.items[n_items:]
@@ -182,6 +187,8 @@ class EpisodeEdits:
                 "variable_share": cfg.variable_share,
             },
         }
+        if cfg.face_filter is not None:
+            rec["env"]["face_filter"] = str(cfg.face_filter.name)
         if self._obstacles:
             rec["obstacles"] = [dict(o) for o in self._obstacles]
         if self._withdrawn:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from gymnasium import spaces
@@ -10,6 +11,18 @@ from gymnasium import spaces
 from step_sim.packing.costs import CostModel
 from step_sim.packing.faces import FACES
 from step_sim.packing.placement import PlacementModule
+
+
+class FaceFilter(Protocol):
+    """The faces an executing cell can carry an item by (the physics join's grip check,
+    ``step_sim.bridge.face_filter``); the packing core only asks."""
+
+    name: str
+    """Recorded in the episode record's ``env`` block."""
+
+    def allowed(self, item) -> frozenset[str]:
+        """Faces of ``item`` (a :class:`~step_sim.packing.items.Item`) the cell can carry."""
+        ...
 
 
 @dataclass
@@ -39,6 +52,10 @@ class EnvConfig:
     face_features: bool = False
     """Add the observation ``face_features`` (5k, 2): hollow cells under and side contact
     of each item-face's proposed placement (step_sim.packing.candidate_features)."""
+    face_filter: FaceFilter | None = None
+    """The item-faces the executing cell can carry (None: every face of ``faces``): the
+    others are masked, and an item with none left goes down the reject lane as it
+    arrives (a ``"removed"`` entry, as :meth:`PackingEnv.divert`)."""
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,88 @@
+"""EnvConfig.face_filter: the item-faces an executing cell can carry mask the others, and an
+item with none goes down the reject lane as it arrives; records stay valid."""
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from step_sim.errors import ConfigError
+from step_sim.packing import FACES, PackingEnv, validate_record
+from step_sim.packing.baselines import ReorientSpacePolicy
+from step_sim.packing.env import FILTERED_REASON
+from step_sim.packing.faces import N_FACES
+
+
+@dataclass
+class _EveryFourth:
+    """Refuses every face of items 0, 4, 8, ...; the others only by top and left."""
+
+    name: str = "test-filter"
+
+    def allowed(self, item) -> frozenset[str]:
+        return frozenset() if item.id % 4 == 0 else frozenset({"top", "left"})
+
+
+def _play(env, seed=3, withdraw_every=None):
+    obs, _ = env.reset(seed=seed)
+    pol = ReorientSpacePolicy()
+    done, n = False, 0
+    while not done:
+        mask = obs["action_mask"].reshape(-1, N_FACES).astype(bool)
+        for slot, item in enumerate(env.buffer):
+            assert item.id % 4 != 0
+            assert {FACES[f] for f in np.flatnonzero(mask[slot])} <= {"top", "left"}
+        before = env.bin.copy()
+        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
+        done, n = term or trunc, n + 1
+        if withdraw_every and n % withdraw_every == 0:
+            obs, term = env.withdraw_last(before, None, time_cost=1.0, reason="test")
+            done = term or trunc
+    return env
+
+
+@pytest.mark.parametrize("withdraw_every", [None, 2])
+def test_filtered_items_go_down_the_reject_lane_and_the_record_validates(withdraw_every):
+    env = _play(
+        PackingEnv(buffer_size=3, face_filter=_EveryFourth()), withdraw_every=withdraw_every
+    )
+    rec = env.record("reorient-space", [0.5, 0.5])
+    filtered = [r["item"] for r in rec["removed"] if r["reason"] == FILTERED_REASON]
+    assert filtered == env.filtered and len(filtered) >= 3
+    assert all(i % 4 == 0 for i in filtered)
+    assert {p["face"] for p in rec["placements"]} <= {"top", "left"}
+    assert rec["env"]["face_filter"] == "test-filter"
+    validate_record(rec)
+
+
+def test_restore_takes_back_the_items_a_step_filtered():
+    env = PackingEnv(buffer_size=3, face_filter=_EveryFourth())
+    obs, _ = env.reset(seed=3)
+    pol = ReorientSpacePolicy()
+    n0 = len(env.filtered)
+    while True:
+        snap = env.snapshot()
+        obs, *_ = env.step(pol.act(env, obs, None))
+        if len(env.filtered) > n0:
+            break
+        n0 = len(env.filtered)
+    env.restore(snap)
+    assert len(env.filtered) == n0
+
+
+def test_without_a_filter_every_allowed_face_stays():
+    env = PackingEnv(buffer_size=3)
+    env.reset(seed=3)
+    assert env.filtered == [] and env.cell_faces(env.buffer[0]) == frozenset(FACES)
+
+
+def test_a_filter_that_refuses_everything_is_an_error_not_an_endless_draw():
+    @dataclass
+    class _Nothing:
+        name: str = "nothing"
+
+        def allowed(self, item):
+            return frozenset()
+
+    with pytest.raises(ConfigError, match="refused every face"):
+        PackingEnv(buffer_size=3, face_filter=_Nothing()).reset(seed=0)
