@@ -34,11 +34,13 @@ POLICIES = ("step", "reorient-space", "top-face-space")
 SIDE = ("front", "back", "left", "right")
 
 
-def grid_record(row: str, seed: int, index: int) -> dict:
-    """The same episode (k = 3, the cell's tool-aware placement, same seeds) on the grid."""
+def grid_record(row: str, seed: int, index: int, cell_faces: bool = True) -> dict:
+    """The same episode (k = 3, the cell's tool-aware placement, same seeds) on the grid;
+    ``cell_faces`` False: without the mask of item-faces the cell's cups cannot hold."""
     from dataclasses import replace
 
-    return replace(store.row_spec(row, seed), index=index).build().play_grid()
+    spec = replace(store.row_spec(row, seed), index=index, cell_faces=cell_faces)
+    return spec.build().play_grid()
 
 
 def side_share(faces: Counter) -> float:
@@ -53,11 +55,14 @@ def tabulate(row: str, recs: list[dict], seed: int) -> tuple[list, Counter]:
     n = len(acts)
     outs = Counter(a["outcome"] for a in acts)
     grid = [grid_record(row, seed, r["sim"]["episode"]) for r in recs]
+    free = [grid_record(row, seed, r["sim"]["episode"], cell_faces=False) for r in recs]
     util_phys = np.array([100 * util_on_target(r) for r in recs])
     util_grid = np.array([100 * g["utilization"] for g in grid])
     gap = bootstrap_mean(util_grid - util_phys, seed)
     faces_p = Counter(a["face"] for a in acts)
     faces_g = Counter(p["face"] for g in grid for p in g["placements"])
+    faces_f = Counter(p["face"] for g in free for p in g["placements"])
+    util_free = np.array([100 * g["utilization"] for g in free])
     rejected = sum(len(r["sim"].get("rejected", [])) for r in recs)
     diverted = sum(len(r["sim"].get("diverted", [])) for r in recs)
     causes: Counter = Counter()
@@ -74,7 +79,9 @@ def tabulate(row: str, recs: list[dict], seed: int) -> tuple[list, Counter]:
         row, len(recs), n, rate(outs["placed"]), rate(sum(lost_boxes(r) for r in recs)), rate(outs["tipped"]),
         f"{util_phys.mean():.1f}", f"{util_grid.mean():.1f}",
         f"{gap.value:.1f} [{gap.lo:.1f}, {gap.hi:.1f}]",
-        f"{side_share(faces_p):.1f} / {side_share(faces_g):.1f}", rejected, diverted,
+        f"{side_share(faces_p):.1f} / {side_share(faces_g):.1f}",
+        f"{util_free.mean():.1f} / {side_share(faces_f):.1f}",
+        sum(len(r["sim"].get("filtered", [])) for r in recs), rejected, diverted,
         f"{np.mean([sum(x['total_s'] for x in r['sim']['actions']) for r in recs]):.0f}",
     ]  # fmt: skip
     return line, causes
@@ -98,7 +105,8 @@ def main() -> None:
         all_causes.update(causes)
     header = ["policy", "episodes", "actions", "on target % [95 %]", "outside % [95 %]",
               "tipped % [95 %]", "util on target %", "grid util %", "grid - physics pts [95 %]",
-              "front+side % physics / grid", "plans refused", "diverted", "measured s / episode",
+              "front+side % physics / grid", "grid without the cell mask: util % / front+side %",
+              "items no face holds", "plans refused", "diverted", "measured s / episode",
               "commits"]  # fmt: skip
     cause_rows = [[f"{a} -> {b}", c] for (a, b), c in all_causes.most_common()]
     text = (
@@ -106,8 +114,10 @@ def main() -> None:
         f"Command: `python experiments/physics_targets.py --episodes {args.episodes} "
         f"--seed {args.seed}`; table `{store.TABLE}`; records in `{args.store}`. Grid "
         "utilization: the same spec played on the grid only (same item stream and policy "
-        "seed). Intervals: Wilson over actions for rates, bootstrap over episodes for the "
-        "utilization gap.\n\n"
+        "seed), with the mask of item-faces the cell's cups cannot hold (bridge/face_filter.py) "
+        "as in physics; the grid without that mask is shown beside it. Items no face holds "
+        "go down the reject lane on arrival. Intervals: Wilson over actions for rates, "
+        "bootstrap over episodes for the utilization gap.\n\n"
         + markdown_table(header, lines)
         + "\n\nActions not on target, by first failed attempt -> final outcome:\n\n"
         + markdown_table(["first attempt -> outcome", "actions"], cause_rows)
