@@ -22,12 +22,16 @@ from step_sim.control.measure import relative_pose
 from step_sim.control.outcome import Outcome
 from step_sim.control.paths import UP, PlaceTarget, line, loaded_path, place_descent, yaw_twin
 from step_sim.control.speed import SPEED_LADDER
+from step_sim.errors import ConfigError
 
 APPROACH_CLEAR_M = 0.25
 """Height (m) above the box top of the via pose of the fallback approach: the cup plate's
 half diagonal (0.125 m) twice, so the wrist can turn the plate over the box."""
 
 
+STAGING_REACH_M = 0.35
+"""A box whose centre is this close (m, horizontally) to the staging table's centre is on
+the table (its top is 0.5 x 0.5 m: the half diagonal)."""
 NUDGE_M = (0.005, 0.010)
 """Horizontal offsets (m) of the fallback targets, where the exact target cannot be
 reached (the corrected descent) or is blocked by a neighbour a few mm into its cell (the
@@ -228,9 +232,24 @@ class PickPlanner:
         """Tool waypoints of the loaded part: lift, [reorient], transport, place."""
         wps, labels, self._transit_z = loaded_path(
             self.cfg, self.cell.ik.base_pos, self._he, p_b, R_b, rel, dest, face,
-            reorient_radius, self._neighbour_top(p_b),
+            reorient_radius, self._lift_clear_z(p_b, dest),
         )  # fmt: skip
         return wps, labels
+
+    def _lift_clear_z(self, p_b, dest: PlaceTarget) -> float | None:
+        """World z the straight lift must clear before the box moves sideways: the belt
+        neighbours' tops, and for a pick from the staging table also ``dest.clear_z``
+        (the bin rim). The table stands 0.4 m from the bin's near corner, a quarter of
+        the swing's climb (``paths.CLIMB_SHARE``) from the bin: a 1 x 5 x 3 box picked
+        there by its top scraped wall_left's top edge, still climbing, and tore off."""
+        top = self._neighbour_top(p_b)
+        try:
+            centre, _ = self.cell.staging_pose()
+        except (AttributeError, ConfigError):  # a cell without a staging table
+            return top
+        if np.linalg.norm(np.asarray(p_b)[:2] - np.asarray(centre)[:2]) <= STAGING_REACH_M:
+            top = dest.clear_z if top is None else max(top, dest.clear_z)
+        return top
 
     def _neighbour_top(self, p_b) -> float | None:
         """Highest top (world z) of the other boxes within ``cfg.neighbour_m`` of the

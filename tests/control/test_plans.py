@@ -84,3 +84,26 @@ def test_shifted_grasp_places_a_narrow_box_against_the_left_wall():
     m, ex, _ = run_action((1, 1, 3), "top", 0, level=2, position=(4, 0, 0))
     assert m.status == "placed", (m, ex.failures)
     assert m.retries == 0 and m.settle_mm < 20.0 and m.tilt_deg < 5.0
+
+
+def test_a_pick_from_the_staging_table_lifts_above_the_bin_rim_before_it_swings(cell3):
+    # the table stands 0.4 m from the bin's near corner: a box picked there by its top
+    # climbed over the first part of the swing and scraped wall_left's top edge
+    env, cell = cell3
+    ex = Executor(cell)
+    box = env.task.slots[0]  # a 2 x 2 x 2 box
+    he = cell.box_half_extents(box)
+    ex._box, ex._he = box, he
+    dest = _target(env, (2, 2, 2), "top", (0, 0, 0))
+    rel = (np.array([0.0, 0.0, he[2]]), np.diag([1.0, -1.0, -1.0]))
+    centre, _ = cell.staging_pose()
+    on_table = np.asarray(centre, float) + [0.0, 0.0, he[2]]
+    wps, labels = ex._loaded_poses(on_table, np.eye(3), rel, dest, "top", 1.0)
+    lift_end = wps[labels.index("lift")][-1][0]  # tool position at the top of the lift
+    box_bottom = lift_end[2] - rel[0][2] - he[2]
+    assert box_bottom >= dest.clear_z + ex.cfg.clearance_m - 1e-6
+    # from the belt, far from the bin, the lift only clears the belt neighbours
+    p_belt, R_belt = cell.box_pose(box)
+    wps, labels = ex._loaded_poses(p_belt, R_belt, rel, dest, "top", 1.0)
+    lift_end = wps[labels.index("lift")][-1][0]
+    assert lift_end[2] - rel[0][2] - he[2] < dest.clear_z + ex.cfg.clearance_m
