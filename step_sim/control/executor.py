@@ -158,8 +158,7 @@ class Executor(PickPlanner, StagingMixin):
                     "reason": f"face {face} not graspable, even after staging ({self.plan_failure})",
                 }
         first, rest_pred, labels_pred, _, dest = plan
-        traj = mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None)
-        mv.run(traj)
+        self._approach_and_grasp(first)
         cell.set_vacuum(True)
         mv.hold(cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
@@ -219,6 +218,22 @@ class Executor(PickPlanner, StagingMixin):
             "safety_factor": choice.factor if choice is not None else 0.0,
             "slowed": res.slowed,
         }
+
+    def _approach_and_grasp(self, first) -> None:
+        """Run a pick plan's unloaded part: the approach (its joint waypoints but the last)
+        at level 0, then the straight move onto the face at ``cfg.grasp_v_m_s``."""
+        cell, mv, cfg = self.cell, self.mover, self.cfg
+        if cfg.grasp_v_m_s is None:
+            mv.run(
+                mv.trajectory(
+                    cell.arm_q(), first, ["approach"] * (len(first) - 1) + ["grasp"], None
+                )
+            )
+            return
+        if len(first) > 1:
+            mv.run(mv.trajectory(cell.arm_q(), first[:-1], ["approach"] * (len(first) - 1), None))
+        gentle = SpeedLevel(0, cfg.grasp_a_m_s2, cfg.grasp_v_m_s, 1.0)
+        mv.run(mv.trajectory(cell.arm_q(), first[-1:], ["grasp"], gentle))
 
     def _carry(self, box: int, rest, labels, dest: PlaceTarget, level, monitor) -> MoveOutcome:
         """Run the loaded plan ``rest`` (its last waypoint the place descent) to above the

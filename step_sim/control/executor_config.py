@@ -19,6 +19,15 @@ class ExecutorConfig:
     the lip contact at its own stiffness (``solmix``), driving them 3 mm in pushed light
     boxes standing on a side face off along the belt (22 "no cup sealed" attempts in 40
     calibration trials, none at 0 mm)."""
+    grasp_v_m_s: float | None = 0.25
+    """Tool speed bound (m/s) of the last straight move onto the face, from the standoff
+    (None: the unloaded level-0 bounds, as the approach). Palletizing cells come onto a
+    case slowly (a reduced approach speed for the last centimetres): at level 0 the cups
+    reached a free-standing 3 x 1 x 5 slab on the staging table fast enough to push it
+    9 and 17 mm off (past the vacuum's 4 mm reach, no seal) and the third try toppled it
+    off the table (r17 reorient-space e1)."""
+    grasp_a_m_s2: float = 2.5
+    """Tool acceleration bound (m/s^2) of that move."""
     lift_m: float = 0.10
     """Straight lift after the grasp (m)."""
     clearance_m: float = 0.05

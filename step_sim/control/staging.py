@@ -86,7 +86,7 @@ class StagingMixin:
         """Execute an already checked pick plan (used for the staging detour)."""
         cell, mv = self.cell, self.mover
         first, rest, labels, _, dest = plan
-        mv.run(mv.trajectory(cell.arm_q(), first, ["approach", "grasp"], None))
+        self._approach_and_grasp(first)
         cell.set_vacuum(True)
         mv.hold(self.cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:

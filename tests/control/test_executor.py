@@ -120,9 +120,51 @@ def test_a_light_box_on_a_narrow_face_stays_sealed_through_the_carry():
 
 
 def test_a_box_for_a_corner_comes_down_off_the_walls():
-    # 3 x 4 x 1 cells against two walls (2 mm of clearance each): straight down, a few mm
-    # of creep caught its bottom edge on a wall top and tore it off the cups; it now
-    # comes down 12 mm off both walls and moves across last
+    # 3 x 4 x 1 cells against two walls (2 mm of clearance each; here the grid's edges
+    # count as walls, as for a bin without the centred grid's margins): straight down, a
+    # few mm of creep caught its bottom edge on a wall top and tore it off the cups; it
+    # now comes down 12 mm off both walls and moves across last
     m, ex, _ = run_action((3, 4, 1), "top", 0, level=0, position=(7, 0, 0), slide=True)
     assert m.status == "placed", (m, ex.failures)
     assert m.retries == 0 and m.settle_mm < 20.0 and m.tilt_deg < 5.0
+
+
+@pytest.mark.parametrize("gentle", [True, pytest.param(False, marks=pytest.mark.slow)])
+def test_a_slab_on_the_staging_table_is_grasped_without_being_pushed_off(gentle, monkeypatch):
+    # a free-standing 2 x 1 x 4 slab (76 mm thick, 316 mm tall) picked by its broad front
+    # face: at the unloaded level-0 speed the cups pushed it 14 and 29 mm off (past the
+    # vacuum's 4 mm reach: no seal) before a grasp held; the gentle last move does not
+    import dataclasses
+
+    import step_sim.control.motion as motion
+
+    spec = sim.BoxSpec(0, (2, 1, 4), dict.fromkeys(sim.FACES, 0))
+    env = sim.load("pack_buffer1", 0, specs=[spec], seal=SEAL)
+    env.reset()
+    cell = task_cell(env)
+    centre, _ = cell.staging_pose()
+    he = cell.box_half_extents(0)
+    env.task.teleport_box(env.physics, 0, np.asarray(centre) + [0.0, 0.0, he[2] + 0.001])
+    for _ in range(50):
+        env.physics.step()
+    p = {"face": "front", "rotated": False, "position": [3, 3, 0], "size": [2, 4, 1]}
+    target = PlaceTarget(*placement_target(env.task, p, (2, 1, 4)))
+    cfg = dataclasses.replace(ExecutorConfig(), grasp_v_m_s=0.25 if gentle else None)
+    ex = Executor(cell, cfg)
+    pushed = []
+    run = motion.Mover.run
+
+    def timed_run(self, traj, *a, **k):
+        p0 = self.cell.box_pose(0)[0]
+        out = run(self, traj, *a, **k)
+        if "grasp" in traj.labels:
+            pushed.append(float(np.linalg.norm(self.cell.box_pose(0)[0][:2] - p0[:2])))
+        return out
+
+    monkeypatch.setattr(motion.Mover, "run", timed_run)
+    m = ex.execute(0, 7, "front", target)
+    if gentle:
+        assert m.status == "placed" and ex.failures == [], (m, ex.failures)
+        assert max(pushed) < 0.003
+    else:  # the contrast that makes the test mean something
+        assert "no cup sealed on the face" in ex.failures and max(pushed) > 0.004
