@@ -238,29 +238,34 @@ class PickPlanner:
 
     def _lift_clear_z(self, p_b, dest: PlaceTarget) -> float | None:
         """World z the straight lift must clear before the box moves sideways: the belt
-        neighbours' tops, and for a pick from the staging table also ``dest.clear_z``
-        (the bin rim). The table stands 0.4 m from the bin's near corner, a quarter of
-        the swing's climb (``paths.CLIMB_SHARE``) from the bin: a 1 x 5 x 3 box picked
-        there by its top scraped wall_left's top edge, still climbing, and tore off."""
-        top = self._neighbour_top(p_b)
+        neighbours' tops, the top of a box waiting on the staging table (the swing from
+        the belt's downstream slot passes over the table: a stick picked there hit a
+        3 x 5 x 4 box left on the table and tore off, r17 reorient-space e5), and for a
+        pick from the table ``dest.clear_z`` (the bin rim): the table stands 0.4 m from
+        the bin's near corner, inside the swing's climb (``paths.CLIMB_SHARE``), and a
+        1 x 5 x 3 box picked there by its top scraped wall_left's top edge."""
+        tops = [self._neighbour_top(p_b)]
         try:
-            centre, _ = self.cell.staging_pose()
+            centre = np.asarray(self.cell.staging_pose()[0], float)
         except (AttributeError, ConfigError):  # a cell without a staging table
-            return top
-        if np.linalg.norm(np.asarray(p_b)[:2] - np.asarray(centre)[:2]) <= STAGING_REACH_M:
-            top = dest.clear_z if top is None else max(top, dest.clear_z)
-        return top
+            return tops[0]
+        tops.append(self._neighbour_top(centre, STAGING_REACH_M))
+        if np.linalg.norm(np.asarray(p_b)[:2] - centre[:2]) <= STAGING_REACH_M:
+            tops.append(dest.clear_z)
+        tops = [t for t in tops if t is not None]
+        return max(tops) if tops else None
 
-    def _neighbour_top(self, p_b) -> float | None:
-        """Highest top (world z) of the other boxes within ``cfg.neighbour_m`` of the
-        pick position, horizontally (the belt neighbours); None when there are none."""
+    def _neighbour_top(self, p_b, radius: float | None = None) -> float | None:
+        """Highest top (world z) of the other boxes within ``radius`` (default
+        ``cfg.neighbour_m``) of ``p_b``, horizontally; None when there are none."""
         boxes = getattr(self.cell, "boxes", ())
+        reach = self.cfg.neighbour_m if radius is None else radius
         top = None
         for other in range(len(boxes)):
             if other == self._box:
                 continue
             p, R = self.cell.box_pose(other)
-            if np.linalg.norm(p[:2] - np.asarray(p_b)[:2]) > self.cfg.neighbour_m:
+            if np.linalg.norm(p[:2] - np.asarray(p_b)[:2]) > reach:
                 continue
             z = float(p[2] + np.abs(R[2]) @ self.cell.box_half_extents(other))
             top = z if top is None else max(top, z)

@@ -107,3 +107,29 @@ def test_a_pick_from_the_staging_table_lifts_above_the_bin_rim_before_it_swings(
     wps, labels = ex._loaded_poses(p_belt, R_belt, rel, dest, "top", 1.0)
     lift_end = wps[labels.index("lift")][-1][0]
     assert lift_end[2] - rel[0][2] - he[2] < dest.clear_z + ex.cfg.clearance_m
+
+
+def test_the_lift_clears_a_box_waiting_on_the_staging_table(cell3):
+    # the swing from the belt passes over the staging table: a box picked on the belt
+    # hit a tall box left on the table and tore off the cups
+    env, cell = cell3
+    ex = Executor(cell)
+    box, other = env.task.slots[0], env.task.slots[2]  # a 2 x 2 x 2 box, the 1 x 5 x 4 one
+    he = cell.box_half_extents(box)
+    ex._box, ex._he = box, he
+    dest = _target(env, (2, 2, 2), "top", (0, 0, 0))
+    rel = (np.array([0.0, 0.0, he[2]]), np.diag([1.0, -1.0, -1.0]))
+    p_belt, R_belt = cell.box_pose(box)
+    saved = cell.box_pose(other)[0].copy()
+    centre, _ = cell.staging_pose()
+    he_o = cell.box_half_extents(other)
+    env.task.teleport_box(env.physics, other, np.asarray(centre) + [0.0, 0.0, he_o[2] + 0.001])
+    env.physics.forward()
+    try:
+        wps, labels = ex._loaded_poses(p_belt, R_belt, rel, dest, "top", 1.0)
+        lift_end = wps[labels.index("lift")][-1][0]
+        table_box_top = cell.box_pose(other)[0][2] + he_o[2]
+        assert lift_end[2] - rel[0][2] - he[2] >= table_box_top + ex.cfg.clearance_m - 1e-6
+    finally:
+        env.task.teleport_box(env.physics, other, saved)
+        env.physics.forward()
