@@ -247,6 +247,7 @@ def run_closed_loop(
     rec["seed_root"] = spec.seed
     knocked_off = disturbed(env.placements, task, cell, by_id, index, executor.cfg)
     t_end = time.perf_counter()
+    lane = set(diverted) | set(env.filtered)  # the reject lane, not lost boxes
     rec["sim"] = {
         "task": spec.task,
         "cell_m": float(task.bin.cell_m),
@@ -261,11 +262,7 @@ def run_closed_loop(
         "unassigned_s": round(pending_s, 4),
         "outcomes": count_outcomes(entries),
         "obstacles": sum(1 for r in removed if r["block"] is not None),
-        "outside_bin": sum(
-            1
-            for r in removed
-            if r["block"] is None and r["item"] not in diverted and r["item"] not in env.filtered
-        ),
+        "outside_bin": sum(1 for r in removed if r["block"] is None and r["item"] not in lane),
         "disturbed": knocked_off,
         "moved_outside": sorted(i for i, b in moved.items() if b is None),
         "faces": faces,

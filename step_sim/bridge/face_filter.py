@@ -8,8 +8,8 @@ episode's env masks those item-faces (``EnvConfig.face_filter``) and plans only 
 cell can do, as an integrator's pattern planner knows its gripper. Without the mask the
 grid chose such faces and the cell refused them (round-15 store: 86 refusals of this
 kind in 30 episodes; the check agrees with the executor on 85 of them and on all 586
-executed actions, ``tests/bridge/test_face_filter.py``), and the physics face mix fell
-16 points below the grid's own.
+executed actions; ``tests/bridge/test_face_filter.py`` compares the two on boxes on the
+belt), and the physics face mix fell 16 points below the grid's own.
 
 The grid-only episode of a physics spec (``Episode.play_grid``) uses the same filter, so
 grid and physics are compared on the same problem.
