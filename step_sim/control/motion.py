@@ -56,6 +56,9 @@ class MoveOutcome:
     """The grasp monitor saw a slip begin and the speed override came down."""
 
 
+TRANSIT_JOINTS = [1, 2]
+"""Joints (shoulder, elbow) a free move's transit route sets to the reference posture's."""
+
 SWEEP_DT_S = 0.02
 """Sampling step (s) of :meth:`Mover.sweep_collides`: at the fastest level's 2.5 m/s tool
 speed bound (control/speed.py) at most 50 mm between checks, under the 80 mm cell."""
@@ -159,6 +162,11 @@ class Mover:
                     carried = box if held is not None else None
                     hit = self._free_move_collides(q_from, res.q, carried, held)
                     where = "arm collision on the free move to"
+                    if hit:
+                        transit = self._transit(q_from, res.q, carried, held)
+                        if transit is not None:
+                            vias.extend(transit)
+                            hit = False
                 if hit:
                     what = getattr(self.cell, "last_collision", "")
                     self.last_failure = f"{where} {np.round(pos, 2).tolist()}" + (
@@ -191,6 +199,33 @@ class Mover:
         if n < 2 or self.cell.arm_collides(q0, box, held):
             return False
         return any(self.cell.arm_collides(q0 + (q1 - q0) * (k / n), box, held) for k in range(1, n))
+
+    def _transit(self, q0, q1, box, held) -> list[np.ndarray] | None:
+        """Via configurations of a free move q0 -> q1 routed through the transit height, or
+        None if that route touches the cell too.
+
+        The direct joint interpolation from a posture low in the bin to the far side of the
+        conveyor swings the forearm through a bin wall (measured: every approach refused,
+        the arm stuck after 12 actions). An industrial cell's program then moves through a
+        raised posture: shoulder and elbow go to the reference posture's (the ``home``
+        keyframe: upper arm up, forearm level, tool 1.67 m above the floor) while the base
+        and wrist stay, the base and wrist turn at that height, and the arm comes down to
+        q1. The vias follow those three joint lines every ``FREE_CHECK_RAD`` (dense, so the
+        spline through them stays on the lines), each line checked like a direct move."""
+        ref = np.asarray(self.cell.ik.posture, float)
+        up0, up1 = np.array(q0, float), np.array(q1, float)
+        up0[TRANSIT_JOINTS] = ref[TRANSIT_JOINTS]
+        up1[TRANSIT_JOINTS] = ref[TRANSIT_JOINTS]
+        corners = [np.asarray(q0, float), up0, up1, np.asarray(q1, float)]
+        if any(self.cell.arm_collides(q, box, held) for q in (up0, up1)):
+            return None
+        vias: list[np.ndarray] = []
+        for a, b in zip(corners[:-1], corners[1:], strict=True):
+            if self._free_move_collides(a, b, box, held):
+                return None
+            n = max(1, int(np.ceil(np.abs(b - a).max() / FREE_CHECK_RAD)))
+            vias.extend(a + (b - a) * (k / n) for k in range(1, n + 1))
+        return vias[:-1]  # q1 itself is the move's own end
 
     def _seeds(self, q: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
         """Initial guesses for a free move: the current posture and the reference posture,

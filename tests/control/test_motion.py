@@ -68,3 +68,41 @@ def test_sweep_finds_a_collision_between_the_vias():
     )
     assert Mover(_Cell()).sweep_collides(traj, 0, None)
     assert not Mover(_Cell(wall=(5.0, 6.0))).sweep_collides(traj, 0, None)
+
+
+class _LowCell(_Cell):
+    """Joint 1 at 1.0 rad holds the arm low; low, everything with joint 0 in ``wall`` is
+    in collision (a bin wall the forearm sweeps through), high (joint 1 at the reference
+    posture's 0) nothing is."""
+
+    def __init__(self, wall=(0.9, 1.1)):
+        super().__init__(wall)
+
+        def solve(pos, R, *a, **k):
+            q = np.zeros(6)
+            q[0], q[1] = pos[0], 1.0
+            return SimpleNamespace(q=q, converged=True, pos_err_m=0.0, rot_err_deg=0.0)
+
+        self.ik.solve = solve
+        self.ik.solve_multi = lambda pos, R, seeds: solve(pos, R)
+
+    def arm_collides(self, q, box, held=None):
+        self.checked.append(float(q[0]))
+        return bool(self.wall[0] < q[0] < self.wall[1] and q[1] > 0.5)
+
+
+def test_a_free_move_through_a_wall_low_down_goes_over_it_at_the_transit_height():
+    cell = _LowCell()
+    start = np.array([0.0, 1.0, 0, 0, 0, 0])
+    plan = Mover(cell).plan([[_pose(1.5)]], start, free_first=True)
+    assert plan is not None
+    q = np.vstack([start, plan[0]])
+    assert np.allclose(q[-1], [1.5, 1.0, 0, 0, 0, 0])
+    # every step is short, and the arm is up (joint 1 at the posture's 0) past the wall
+    assert np.abs(np.diff(q, axis=0)).max() <= FREE_CHECK_RAD + 1e-9
+    assert not any(cell.arm_collides(c, None) for c in q)
+    assert q[:, 1].min() == 0.0
+    # where the raised route is blocked too, the move is refused
+    blocked = _LowCell()
+    blocked.arm_collides = lambda q, box, held=None: bool(0.9 < q[0] < 1.1)
+    assert Mover(blocked).plan([[_pose(1.5)]], start, free_first=True) is None
