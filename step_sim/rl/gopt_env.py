@@ -22,7 +22,7 @@ top-face utilization against the ``contact`` teacher's 66.8% on the same 20 eval
 episodes).
 
 :class:`PlacementTrainEnv` is the issue's training setting: one top-face item at a time,
-10x10x10 bin, dims 1..5, reward = item volume / bin volume, episode over when no
+a :data:`DEFAULT_BIN` (10x10x10) bin unless told otherwise, dims 1..5, reward = item volume / bin volume, episode over when no
 candidate is feasible.
 """
 
@@ -36,6 +36,9 @@ from step_sim.packing.bin import BinState
 from step_sim.packing.faces import placed_size
 from step_sim.packing.items import ItemSampler
 
+DEFAULT_BIN = (10, 10, 10)
+"""Bin of the placement-only env unless its caller (the training config's ``bin_size``)
+says otherwise (cells)."""
 N_SLOTS = 8
 """Candidates per EMS: 4 bottom corners (front-left, back-left, front-right, back-right,
 i.e. x at x1 or x2 - sx, y at y1 or y2 - sy) x 2 rotations; slot = corner * 2 + rotation."""
@@ -169,7 +172,7 @@ class PlacementTrainEnv:
 
     def __init__(
         self,
-        bin_size=(10, 10, 10),
+        bin_size=DEFAULT_BIN,
         n_ems: int = 80,
         low: int = 1,
         high: int = 5,

@@ -1,6 +1,6 @@
-"""MOPPO update: PPO clipped objective on the preference-scalarized vector advantage, a
-vector (2-objective) value loss, an entropy bonus; plus the behaviour-cloning loss used
-for the warm start."""
+"""MOPPO update: the PPO core's clipped objective (:mod:`step_sim.rl.ppo_core`) on the
+preference-scalarized vector advantage, a vector (2-objective) value loss, an entropy
+bonus; plus the behaviour-cloning loss used for the warm start."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import numpy as np
 import torch
 
 from step_sim.rl.networks import StepNet, masked_distribution
+from step_sim.rl.ppo_core import PPOSettings, mean_stats, ppo_epochs, ppo_objective
 from step_sim.rl.sgd import minibatch_epochs
 
 
@@ -41,35 +42,24 @@ class Batch:
         return out
 
 
-def clipped_surrogate(logp, old_logp, adv, clip: float):
-    """PPO's clipped policy loss ``-E[min(r A, clip(r, 1 - e, 1 + e) A)]`` and the ratio r
-    (the one definition, for MOPPO and the placement learner)."""
-    ratio = torch.exp(logp - old_logp)
-    clipped = torch.clamp(ratio, 1 - clip, 1 + clip)
-    return -torch.min(ratio * adv, clipped * adv).mean(), ratio
+def ppo_settings(cfg) -> PPOSettings:
+    """The PPO core's settings from a :class:`~step_sim.rl.configs.TrainConfig`."""
+    return PPOSettings(
+        clip=cfg.clip, value_coef=cfg.value_coef, entropy_coef=cfg.entropy_coef,
+        epochs=cfg.ppo_epochs, batch_size=cfg.batch_size, max_grad_norm=cfg.max_grad_norm,
+        gamma=cfg.gamma, lam=cfg.gae_lambda,
+    )  # fmt: skip
 
 
 def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg, policy=True):
     """Returns (loss, stats). ``cfg`` is a TrainConfig; ``policy=False`` trains the critic only."""
     logits, values = net(mb)
-    dist = masked_distribution(logits)
-    logp = dist.log_prob(actions)
     adv = (adv_vec * mb["preference"]).sum(-1)  # scalarize: w^T A
     adv = (adv - adv.mean()) / (adv.std() + 1e-8) if len(adv) > 1 else adv
-    policy_loss, ratio = clipped_surrogate(logp, old_logp, adv, cfg.clip)
     scale = torch.tensor([1.0, cfg.time_value_scale])
     value_loss = (((values - returns) * scale) ** 2).sum(-1).mean()
-    entropy = dist.entropy().mean()
-    loss = cfg.value_coef * value_loss
-    if policy:
-        loss = loss + policy_loss - cfg.entropy_coef * entropy
-    stats = {
-        "policy_loss": float(policy_loss.detach()),
-        "value_loss": float(value_loss.detach()),
-        "entropy": float(entropy.detach()),
-        "clip_frac": float(((ratio - 1).abs() > cfg.clip).float().mean()),
-    }
-    return loss, stats
+    dist = masked_distribution(logits)
+    return ppo_objective(dist, actions, old_logp, adv, value_loss, ppo_settings(cfg), policy)
 
 
 def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator, policy=True) -> dict:
@@ -87,11 +77,7 @@ def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator, poli
             policy,
         )
 
-    stats = minibatch_epochs(
-        net, optimizer, len(batch), cfg.ppo_epochs, cfg.batch_size, rng.permutation, loss,
-        cfg.max_grad_norm,
-    )  # fmt: skip
-    return {k: float(np.mean([s[k] for s in stats])) for k in stats[0]}
+    return ppo_epochs(net, optimizer, len(batch), ppo_settings(cfg), rng.permutation, loss)
 
 
 def bc_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> dict:
@@ -109,4 +95,4 @@ def bc_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator) -> di
     stats = minibatch_epochs(
         net, optimizer, len(batch), cfg.bc_epochs, cfg.batch_size, rng.permutation, loss, 1.0
     )
-    return {k: float(np.mean([s[k] for s in stats])) for k in stats[0]}
+    return mean_stats(stats)

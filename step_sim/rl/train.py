@@ -1,4 +1,9 @@
-"""Training loop: behaviour-cloning warm start from the lookahead teacher, then MOPPO.
+"""STEP training loop: behaviour-cloning warm start from the lookahead teacher, then MOPPO.
+
+What is STEP's own lives here: its env (:class:`~step_sim.rl.vec_env.VecEnv`), network,
+preferences and batches. The rollout, GAE and PPO update are the shared core's
+(:mod:`step_sim.rl.ppo_core`, configured through :func:`step_sim.rl.moppo.ppo_settings`),
+and so are the log and checkpoint bookkeeping (:mod:`step_sim.rl.run_files`).
 
 Deviation from the paper (documented): the paper trains MOPPO from scratch for millions
 of env steps on a GPU. On 2 CPU cores we first clone a cheap lookahead teacher
@@ -15,7 +20,6 @@ states, preferences and every RNG are part of the checkpoint.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import time
 from collections import deque
@@ -25,7 +29,6 @@ import numpy as np
 import torch
 
 from step_sim.errors import CheckpointError, ConfigError
-from step_sim.files import atomic_writer
 from step_sim.rl.checkpoint import (
     check_model_config,
     load_checkpoint,
@@ -35,10 +38,11 @@ from step_sim.rl.checkpoint import (
 from step_sim.rl.config_checks import check_config
 from step_sim.rl.configs import TrainConfig, config_from_dict, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
-from step_sim.rl.gae import vector_gae
 from step_sim.rl.moppo import Batch, bc_update, ppo_update
 from step_sim.rl.networks import StepNet, masked_distribution, widen_face_features
+from step_sim.rl.ppo_core import collect_rollout
 from step_sim.rl.preferences import PreferenceSampler
+from step_sim.rl.run_files import CsvLog, checkpoint_due, restore_rngs, rng_states
 
 LOG_FIELDS = [
     "update", "phase", "env_steps", "episodes", "util_mean", "time_mean", "num_mean",
@@ -101,6 +105,7 @@ class Trainer:
         self.vec = (make_vec or VecEnv)(env_kwargs(cfg), cfg.num_envs, cfg.workers)
         self.update = self.env_steps = self.episodes = 0
         self.wall = 0.0
+        self.log = CsvLog(self.out / "log.csv", LOG_FIELDS)
         self.ends: deque = deque(maxlen=100)
         self.prefs = np.stack([self.pref.sample() for _ in range(cfg.num_envs)])
         self.obs = self.vec.reset(self._seeds(cfg.num_envs))
@@ -115,6 +120,13 @@ class Trainer:
         return self.cfg.bc_updates + self.cfg.ppo_updates
 
     # --- checkpointing -------------------------------------------------------------
+    def _rngs(self) -> dict:
+        """The run's generators by checkpoint key (plus torch's global one, saved apart)."""
+        return {
+            "env": self.env_rng, "pref": self.pref.rng, "sgd": self.sgd_rng,
+            "mix": self.mix_rng, "gen": self.gen,
+        }  # fmt: skip
+
     def state(self) -> dict:
         return {
             "config": config_to_dict(self.cfg),
@@ -126,14 +138,7 @@ class Trainer:
                 "episodes": self.episodes,
                 "wall": self.wall,
             },  # fmt: skip
-            "rng": {
-                "env": self.env_rng.bit_generator.state,
-                "pref": self.pref.rng.bit_generator.state,
-                "sgd": self.sgd_rng.bit_generator.state,
-                "mix": self.mix_rng.bit_generator.state,
-                "torch": torch.get_rng_state(),
-                "gen": self.gen.get_state(),
-            },
+            "rng": {**rng_states(self._rngs()), "torch": torch.get_rng_state()},
             "envs": self.vec.get_state(),
             "prefs": torch.from_numpy(np.asarray(self.prefs, np.float32)),
             "ends": [dataclasses.asdict(e) for e in self.ends],
@@ -146,13 +151,8 @@ class Trainer:
             c = data["counters"]
             self.update, self.env_steps = c["update"], c["env_steps"]
             self.episodes, self.wall = c["episodes"], c["wall"]
-            r = data["rng"]
-            self.env_rng.bit_generator.state = r["env"]
-            self.pref.rng.bit_generator.state = r["pref"]
-            self.sgd_rng.bit_generator.state = r["sgd"]
-            self.mix_rng.bit_generator.state = r["mix"]
-            torch.set_rng_state(r["torch"])
-            self.gen.set_state(r["gen"])
+            restore_rngs(self._rngs(), data["rng"])
+            torch.set_rng_state(data["rng"]["torch"])
             if self.restart_episodes:
                 self.obs = self.vec.reset(self._seeds(self.cfg.num_envs))
             else:
@@ -163,7 +163,7 @@ class Trainer:
             raise CheckpointError(
                 f"checkpoint {str(path)!r} does not match this run: {exc!r}"
             ) from exc
-        self._truncate_log()
+        self.log.truncate(self.update)
 
     def _init_weights(self, path: Path) -> None:
         net, init = load_network(path)
@@ -180,23 +180,6 @@ class Trainer:
                                        "time_scale": ours.time_scale}}}  # fmt: skip
         check_model_config(init, ours, path)
         self.net.load_state_dict(state)
-
-    def _truncate_log(self) -> None:
-        path = self.out / "log.csv"
-        if not path.exists():
-            return
-        rows = list(csv.DictReader(path.open()))
-        # a row torn by a kill mid-append has missing fields: it is dropped with the rows
-        # past the checkpoint, which the resumed run writes again
-        keep = [
-            r
-            for r in rows
-            if None not in r.values() and r["update"].isdigit() and int(r["update"]) <= self.update
-        ]
-        with atomic_writer(path, newline="") as f:
-            w = csv.DictWriter(f, LOG_FIELDS)
-            w.writeheader()
-            w.writerows(keep)
 
     def save(self) -> None:
         state = self.state()
@@ -250,27 +233,20 @@ class Trainer:
         )  # fmt: skip
 
     def _ppo_batch(self) -> Batch:
-        T, n = self.cfg.rollout_steps, self.cfg.num_envs
-        obs_l, prefs, acts, logps, vals, rews, dones = [], [], [], [], [], [], []
-        for _ in range(T):
-            a, lp, v = self._policy(self.obs, self.prefs)
-            obs_l += self.obs
-            prefs.append(self.prefs.copy())
-            acts.append(a)
-            logps.append(lp)
-            vals.append(v)
-            r, d = self._step(a)
-            rews.append(r)
-            dones.append(d)
-        _, _, last_v = self._policy(self.obs, self.prefs)
-        adv, ret = vector_gae(
-            np.stack(rews), np.stack(vals), np.stack(dones), last_v,
-            self.cfg.gamma, self.cfg.gae_lambda,
-        )  # fmt: skip
+        c = self.cfg
+        roll = collect_rollout(
+            c.rollout_steps,
+            act=lambda: self._policy(self.obs, self.prefs),
+            observe=lambda: (self.obs, self.prefs.copy()),
+            step=self._step,
+            bootstrap=lambda: self._policy(self.obs, self.prefs)[2],
+            gamma=c.gamma,
+            lam=c.gae_lambda,
+        )
         return Batch(
-            stack_obs(obs_l), np.concatenate(prefs), np.concatenate(acts),
-            np.concatenate(logps).astype(np.float32),
-            adv.reshape(T * n, 2), ret.reshape(T * n, 2),
+            stack_obs([o for obs, _ in roll.observed for o in obs]),
+            np.concatenate([prefs for _, prefs in roll.observed]),
+            roll.flat_actions(), roll.flat_logp(), roll.advantages, roll.returns,
         )  # fmt: skip
 
     # --- main loop -----------------------------------------------------------------------
@@ -317,8 +293,6 @@ class Trainer:
         """Train to ``total_updates`` (or ``stop_after`` more updates); returns the log rows."""
         from tqdm import tqdm
 
-        path = self.out / "log.csv"
-        new = not path.exists()
         rows = []
         end = (
             self.total_updates
@@ -332,28 +306,24 @@ class Trainer:
             tb = SummaryWriter(str(self.out / "tb"))
         except ImportError:
             tb = None
-        with path.open("a", newline="") as f:
-            writer = csv.DictWriter(f, LOG_FIELDS)
-            if new:
-                writer.writeheader()
-            while self.update < end:
-                row = self.train_one()
-                rows.append(row)
-                if self.update % self.cfg.log_every == 0:
-                    writer.writerow(row)
-                    f.flush()
-                    if tb is not None:
-                        for key, val in row.items():
-                            if isinstance(val, int | float):
-                                tb.add_scalar(key, val, self.update)
-                if self.update % self.cfg.checkpoint_every == 0 or self.update == end:
-                    self.save()
-                if self.cfg.keep_every and self.update % self.cfg.keep_every == 0:
-                    self.save_policy(f"policy_{self.update:05d}.pt")
-                if self.update == self.cfg.bc_updates:  # keep the warm start for the ablation
-                    self.save_policy("bc_policy.pt")
-                bar.update(1)
-                bar.set_postfix(phase=row["phase"], util=f"{row['util_mean']:.3f}")
+        self.log.ensure()
+        while self.update < end:
+            row = self.train_one()
+            rows.append(row)
+            if self.update % self.cfg.log_every == 0:
+                self.log.append(row)
+                if tb is not None:
+                    for key, val in row.items():
+                        if isinstance(val, int | float):
+                            tb.add_scalar(key, val, self.update)
+            if checkpoint_due(self.update, self.cfg.checkpoint_every, end):
+                self.save()
+            if self.cfg.keep_every and self.update % self.cfg.keep_every == 0:
+                self.save_policy(f"policy_{self.update:05d}.pt")
+            if self.update == self.cfg.bc_updates:  # keep the warm start for the ablation
+                self.save_policy("bc_policy.pt")
+            bar.update(1)
+            bar.set_postfix(phase=row["phase"], util=f"{row['util_mean']:.3f}")
         bar.close()
         if tb is not None:
             tb.close()

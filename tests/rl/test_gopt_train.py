@@ -38,3 +38,36 @@ def test_bad_options_are_one_line_errors(tmp_path, capsys):
     assert _train(tmp_path / "x", "--set", "model=3") == 2
     assert main(["train", "--config", "gopt-nope", "--out", str(tmp_path / "y")]) == 2
     assert "gopt-placement" in capsys.readouterr().err  # the allowed names include both learners
+
+
+def test_resume_continues_the_counters_and_the_log(tmp_path):
+    import csv
+
+    assert _train(tmp_path / "a") == 0  # ppo_updates=2
+    more = ["--set", "ppo_updates=4", "--resume", str(tmp_path / "a")]
+    assert _train(tmp_path / "a", *more) == 0
+    state = torch.load(tmp_path / "a" / "last.pt", weights_only=True)["state"]
+    assert state["update"] == 4 and state["cpu_minutes"] > 0
+    with open(tmp_path / "a" / "log.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["update"] for r in rows] == ["0", "2", "4"]
+    assert [r["samples"] for r in rows[1:]] == ["16", "32"]  # n_envs 2 x rollout 4 per update
+
+
+def test_bin_size_comes_from_the_config():
+    import numpy as np
+
+    from step_sim.rl.gopt_configs import GoptTrainConfig
+    from step_sim.rl.gopt_train import _Rollout, collect_bc
+
+    cfg = GoptTrainConfig(bin_size=(6, 7, 8), bc_episodes=2, n_envs=2)
+    roll = _Rollout(cfg, np.random.default_rng(0))
+    assert [env.bin.size for env in roll.envs] == [(6, 7, 8)] * 2
+    data, _ = collect_bc(cfg, np.random.default_rng(0))
+    assert data
+    for c, a, _ in data:
+        e, k = divmod(a, 8)
+        x, y, z = c.positions[e, k]
+        sx, sy, sz = c.sizes[k % 2]
+        assert x + sx <= 6 and y + sy <= 7 and z + sz <= 8
+        assert c.ems[e, :6].max() <= 1.0  # features scale by the configured bin's largest side
