@@ -60,16 +60,33 @@ def prepare_out(out: Path, resume: Path | None, overwrite: bool) -> Path | None:
     return None
 
 
+def build_config(args: argparse.Namespace):
+    """The run's config: the named config (for a resumed STEP run, the one in its
+    checkpoint), then the ``--set`` overrides, through the one parser of both learners
+    (:func:`step_sim.rl.overrides.apply_overrides`: an unknown key is a ConfigError that
+    lists the allowed ones)."""
+    from step_sim.rl import gopt_train
+    from step_sim.rl.configs import get_config
+    from step_sim.rl.overrides import apply_overrides
+    from step_sim.rl.train import resume_config
+
+    if args.config in gopt_train.CONFIGS:
+        cfg = gopt_train.CONFIGS[args.config]()
+    elif args.resume:
+        cfg = resume_config(args.resume)
+    else:
+        cfg = get_config(args.config)
+    return apply_overrides(cfg, args.set)
+
+
 def run_placement(args: argparse.Namespace, gopt_train) -> int:
     """The placement learner (``--config gopt-*``): same --set, --out and --resume rules."""
-    from step_sim.rl.configs import apply_overrides
-
     if args.ray is not None or args.restart_episodes or args.updates is not None:
         raise ConfigError("--ray, --restart-episodes and --updates are STEP options; "
                           "the placement learner stops at ppo_updates or max_minutes")  # fmt: skip
     if args.resume is not None and args.resume.resolve() != args.out.resolve():
         raise ConfigError("the placement learner resumes in place: --resume must equal --out")
-    cfg = apply_overrides(gopt_train.CONFIGS[args.config](), args.set)
+    cfg = build_config(args)
     moved = prepare_out(args.out, args.resume, args.overwrite)
     if moved is not None:
         print(f"moved the old run in {args.out} to {moved}")
@@ -81,8 +98,8 @@ def run(args: argparse.Namespace) -> int:
     from step_sim.files import write_json
     from step_sim.packing import make_cost_model
     from step_sim.rl.config_checks import check_config
-    from step_sim.rl.configs import apply_overrides, config_to_dict, get_config
-    from step_sim.rl.train import Trainer, resume_config
+    from step_sim.rl.configs import config_to_dict
+    from step_sim.rl.train import Trainer
 
     if args.updates is not None and args.updates < 1:
         raise ConfigError(f"--updates {args.updates} must be >= 1")
@@ -90,8 +107,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.config in gopt_train.CONFIGS:
         return run_placement(args, gopt_train)
-    cfg = resume_config(args.resume) if args.resume else get_config(args.config)
-    apply_overrides(cfg, args.set)
+    cfg = build_config(args)
     check_config(cfg)
     make_cost_model(cfg.cost_model)  # a missing or bad table fails here, not in a worker
     moved = prepare_out(args.out, args.resume, args.overwrite)

@@ -4,7 +4,8 @@
 recipe (behaviour-cloning warm start + MOPPO) and the bookkeeping. Named configs live in
 :data:`CONFIGS`; the CLI picks one with ``--config NAME`` and patches it with
 ``--set key=value`` (dotted ``model.d_model=64`` for the network). Parsing happens only
-in the CLI (:func:`apply_overrides`), never inside training code.
+in the CLI (:func:`step_sim.rl.overrides.apply_overrides`, re-exported here), never inside
+training code.
 """
 
 from __future__ import annotations
@@ -13,6 +14,12 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from step_sim.errors import ConfigError, unknown_name
+from step_sim.rl.overrides import apply_overrides
+
+__all__ = [
+    "CONFIGS", "ModelConfig", "TrainConfig", "apply_overrides", "config_from_dict",
+    "config_to_dict", "get_config",
+]  # fmt: skip
 
 
 @dataclass
@@ -270,58 +277,6 @@ def get_config(name: str) -> TrainConfig:
 
         raise unknown_name("train config", name, [*CONFIGS, *PLACEMENT_CONFIGS])
     return CONFIGS[name]()
-
-
-def _convert(text: str, current: object, key: str, annotation: str = "") -> object:
-    try:
-        if "None" in annotation and text.lower() in ("none", ""):
-            return None
-        if current is None and "tuple" not in annotation:  # an optional scalar (a path)
-            return text
-        if isinstance(current, bool):
-            if text.lower() not in ("true", "false", "1", "0"):
-                raise ValueError(text)
-            return text.lower() in ("true", "1")
-        if isinstance(current, int):
-            return int(text)
-        if isinstance(current, float):
-            return float(text)
-        if isinstance(current, tuple) or current is None:
-            if text.lower() in ("none", ""):
-                return None
-            parts = [p for p in text.split(",") if p]
-            if current and all(isinstance(c, int) and not isinstance(c, bool) for c in current):
-                return tuple(int(p) for p in parts)  # sizes stay integers
-            try:
-                return tuple(float(p) for p in parts)
-            except ValueError:
-                return tuple(parts)
-        return text
-    except ValueError as exc:
-        raise ConfigError(
-            f"--set {key}={text!r}: cannot convert to {type(current).__name__}"
-        ) from exc
-
-
-def apply_overrides(cfg, overrides: list[str]):
-    """Apply ``key=value`` strings (``model.<field>`` for the network) to ``cfg`` in place.
-
-    The one ``--set`` parser of every training config (a dataclass with a dataclass
-    ``model`` field: :class:`TrainConfig`, ``gopt_train.GoptTrainConfig``)."""
-    for item in overrides:
-        if "=" not in item:
-            raise ConfigError(f"--set expects key=value, got {item!r}")
-        key, text = item.split("=", 1)
-        target, name = (cfg.model, key[6:]) if key.startswith("model.") else (cfg, key)
-        fields = {
-            f.name: f for f in dataclasses.fields(target)
-            if not dataclasses.is_dataclass(getattr(target, f.name))
-        }  # fmt: skip
-        if name not in fields:
-            raise unknown_name("config key", key, list(fields))
-        annotation = str(fields[name].type)
-        setattr(target, name, _convert(text, getattr(target, name), key, annotation))
-    return cfg
 
 
 def config_to_dict(cfg: TrainConfig) -> dict:
