@@ -91,10 +91,13 @@ def main() -> None:
     args = store.parser(__doc__, POLICIES).parse_args()
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
     if args.play:
-        # round-robin one episode per row at a time, so every row grows together
-        for i in range(args.episodes):
+        # round-robin ``workers`` episodes per row at a time (played in parallel), so
+        # every row grows together
+        step = max(1, args.workers)
+        for i in range(0, args.episodes, step):
             for row in rows:
-                store.play_missing(args.store, row, i + 1, args.seed, 1)
+                n = min(args.episodes, i + step)
+                store.play_missing(args.store, row, n, args.seed, args.workers)
     lines, all_causes = [], Counter()
     for row in rows:
         recs = store.load(args.store, row, args.episodes)

@@ -52,6 +52,21 @@ def test_a_level_sweep_runs_each_box_in_every_surface_and_level():
         )
     assert len(boxes) == 5 * len(MASS_CLASSES)
     assert all(len(v) == 1 for v in boxes.values())  # paired: one box per face x class
+    # and the faces of a class share their box (each face its own target)
+    for cls in MASS_CLASSES:
+        assert len({d for f in FACES for d, _ in boxes[(f, cls)]}) == 1
+
+
+def test_every_face_of_a_class_is_tried_on_the_same_boxes():
+    plan = plan_trials(6, seed=3, low_trials=0)
+    for cls in MASS_CLASSES:
+        per_face = [
+            [tuple(t["dims"]) for t in plan if t["mass_class"] == cls and t["face"] == f
+             and t["category"] == 0]
+            for f in FACES
+        ]  # fmt: skip
+        assert all(len(dims) == 6 for dims in per_face)
+        assert all(dims == per_face[0] for dims in per_face)  # the same boxes, in order
 
 
 def test_quick_plan_is_three_small_light_top_face_trials():

@@ -1,11 +1,13 @@
 """The seeded trial plan of ``step-sim calibrate``: which box, face, surface and level.
 
-Main trials: for each face and each mass class (``step_sim.cartons``: light / medium /
-heavy, the tertiles of the item stream's box mass) ``trials`` boxes are drawn from the
-packing item stream restricted to that class (dims uniform 1..5 cells, kept when the
-box's mass is in the class), each with a random free-floor target of the 10 x 10 grid.
-Every box runs in every surface category at every start level (paired: categories and
-levels are compared on equal boxes and targets). The default start level is 0 only:
+Main trials: for each mass class (``step_sim.cartons``: light / medium / heavy, the
+tertiles of the item stream's box mass) ``trials`` boxes are drawn from the packing item
+stream restricted to that class (dims uniform 1..5 cells, kept when the box's mass is in
+the class). Every box is picked by every face, each face with its own random free-floor
+target of the 10 x 10 grid, in every surface category at every start level (paired:
+faces, categories and levels are compared on equal boxes; a face x class cell still has
+``trials`` distinct boxes). Sharing the boxes across faces compiles a fifth of the cells
+(a cell is compiled per box and category, ~0.6 s each). The default start level is 0 only:
 ``ExecutorConfig.load_speed`` chooses each carry's level from the load, so the start level
 is a lower bound and level 0 lets the load rule decide (``--levels 0,2,4`` restores the
 sweep). 5 faces x 3 classes x 3 categories x 20 = 900 trials at ``--trials 20``.
@@ -92,10 +94,10 @@ def plan_trials(
     levels = check_plan(trials, levels, low_trials)
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
     out = []
-    for face in FACES:
-        for cls in MASS_CLASSES:
-            for _ in range(trials):
-                dims = draw_dims_in_class(rng, cls)
+    for cls in MASS_CLASSES:
+        for _ in range(trials):
+            dims = draw_dims_in_class(rng, cls)
+            for face in FACES:
                 pos = _floor_position(rng, face, dims)
                 for cat, level in itertools.product(CATEGORIES, levels):
                     out.append(_trial(face, cat, level, dims, pos))

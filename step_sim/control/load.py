@@ -80,40 +80,86 @@ class Grip:
             )
 
 
-def margin(grip: Grip, R_tool: np.ndarray, accel: np.ndarray, factor: float) -> np.ndarray:
-    """Smallest spare force (N) of the grip under each acceleration of ``accel`` ((3,) or
-    (k, 3), world, m/s^2) at tool orientation ``R_tool``; negative = the safety factor is
-    not met (-inf: no cup sealed)."""
+def _plate_loads(grip: Grip, orientations, accel) -> np.ndarray:
+    """(k * a, 3) force (N) the box exerts on the plate, in the tool frame, for each of the
+    k tool orientations (rows ordered by orientation) and a accelerations (world)."""
     acc = np.atleast_2d(np.asarray(accel, float))
-    n = len(grip.cup_force_n)
-    if n == 0:
-        return np.full(len(acc), -np.inf)
     # the cups apply m (a - g) to the box; the box exerts the opposite on the plate
-    f = -(grip.mass_kg * (acc - G)) @ np.asarray(R_tool)  # rows: R^T load, tool frame
+    w = -(grip.mass_kg * (acc - G))
+    Rs = np.asarray(orientations, float).reshape(-1, 3, 3)
+    return (w @ Rs).reshape(-1, 3)  # w R per orientation: R^T load, tool frame
+
+
+def _cup_loads(grip: Grip, f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(per-cup normal load (N, n), pull (N,), shear (N,)) of plate loads ``f`` (N, 3)."""
     xy = np.asarray(grip.cups_xy, float)
+    n = len(xy)
     c = xy.mean(axis=0)
     pull = f[:, 2]  # the plate is pulled off along +z (out of the cups, into the box)
     arm = np.asarray(grip.com, float) - np.array([c[0], c[1], 0.0])
-    moment = np.cross(arm, f)  # about the cup centroid
+    # moment about the cup centroid, arm x f (x and y components: the peel)
+    m_x = arm[1] * f[:, 2] - arm[2] * f[:, 1]
+    m_y = arm[2] * f[:, 0] - arm[0] * f[:, 2]
     d = xy - c
     # lever rule: cup tensions t_i = pull / n + alpha d_x + beta d_y balance the moment;
     # each lip is a ring of radius CUP_LIP_RADIUS_M (second moment r^2 / 2 per unit force),
     # so one cup or one row still resists a moment, by its own lip
     ring = n * CUP_LIP_RADIUS_M**2 / 2.0
     jx, jy = float((d[:, 0] ** 2).sum()) + ring, float((d[:, 1] ** 2).sum()) + ring
-    alpha, beta = -moment[:, 1:2] / jx, moment[:, 0:1] / jy
+    alpha, beta = (-m_y / jx)[:, None], (m_x / jy)[:, None]
     per_cup = pull[:, None] / n + alpha * d[:, 0] + beta * d[:, 1]
     per_cup += CUP_LIP_RADIUS_M * np.hypot(alpha, beta)
+    return per_cup, pull, np.hypot(f[:, 0], f[:, 1])
+
+
+def _spare(grip: Grip, f: np.ndarray, factor: float) -> np.ndarray:
+    """(N,) smallest spare force (N) under plate loads ``f``; -inf: no cup sealed."""
+    if len(grip.cup_force_n) == 0:
+        return np.full(len(f), -np.inf)
+    per_cup, pull, shear = _cup_loads(grip, f)
     cap = np.asarray(grip.cup_force_n, float)
     normal_spare = (cap - factor * np.maximum(per_cup, 0.0)).min(axis=1)
-    shear = np.hypot(f[:, 0], f[:, 1])
     shear_spare = FRICTION_MU * (cap.sum() - factor * np.maximum(pull, 0.0)) - factor * shear
     return np.minimum(normal_spare, shear_spare)
 
 
+def margin(grip: Grip, R_tool: np.ndarray, accel: np.ndarray, factor: float) -> np.ndarray:
+    """Smallest spare force (N) of the grip under each acceleration of ``accel`` ((3,) or
+    (k, 3), world, m/s^2) at tool orientation ``R_tool``; negative = the safety factor is
+    not met (-inf: no cup sealed)."""
+    return _spare(grip, _plate_loads(grip, [R_tool], accel), factor)
+
+
 def holds(grip: Grip, orientations: Sequence[np.ndarray], a_tool: float, factor: float) -> float:
     """Worst :func:`margin` (N) over the orientations and 26 directions of ``a_tool``."""
-    return float(min(margin(grip, R, a_tool * _DIRECTIONS, factor).min() for R in orientations))
+    return float(_spare(grip, _plate_loads(grip, orientations, a_tool * _DIRECTIONS), factor).min())
+
+
+MAX_FACTOR = 10.0
+"""Cap of :func:`reached_factor` (a grip that holds 10 times its load counts as 10)."""
+
+
+def reached_factor(grip: Grip, orientations: Sequence[np.ndarray], a_tool: float) -> float:
+    """Largest safety factor (0..``MAX_FACTOR``) at which the grip holds under ``a_tool``.
+
+    Every spare force of :func:`_spare` is ``capacity - S * load`` with a load that does
+    not depend on S (a cup's normal load; the shear plus mu times the pull against mu
+    times the whole vacuum force), so the largest S is the smallest capacity / load ratio
+    over the cups, orientations and directions: exact, where a bisection on
+    :func:`holds` costs 15 evaluations."""
+    if len(grip.cup_force_n) == 0:
+        return 0.0
+    per_cup, pull, shear = _cup_loads(grip, _plate_loads(grip, orientations, a_tool * _DIRECTIONS))
+    cap = np.asarray(grip.cup_force_n, float)
+    best = MAX_FACTOR
+    normal = np.maximum(per_cup, 0.0)
+    loaded = normal > 0
+    if loaded.any():
+        best = min(best, float((np.broadcast_to(cap, normal.shape)[loaded] / normal[loaded]).min()))
+    shear_load = FRICTION_MU * np.maximum(pull, 0.0) + shear
+    if (shear_load > 0).any():
+        best = min(best, float(FRICTION_MU * cap.sum() / shear_load.max()))
+    return max(best, 0.0)
 
 
 @dataclass(frozen=True)
@@ -126,17 +172,6 @@ class LevelChoice:
     """Safety factor the chosen level reaches (the largest S with margin >= 0)."""
     static_factor: float
     """Safety factor at rest (gravity only)."""
-
-
-def reached_factor(grip: Grip, orientations: Sequence[np.ndarray], a_tool: float) -> float:
-    """Largest safety factor (0..10) at which the grip holds under ``a_tool``."""
-    lo, hi = 0.0, 10.0
-    if holds(grip, orientations, a_tool, hi) >= 0:
-        return hi
-    for _ in range(14):  # to 1e-3
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if holds(grip, orientations, a_tool, mid) >= 0 else (lo, mid)
-    return lo
 
 
 def first_level(

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from step_sim.control._monitor_kernel import slip_turn_lag
 from step_sim.control.outcome import Outcome, legacy_outcome, parse_outcome, status_text
 from step_sim.errors import RecordError
 
@@ -161,6 +162,10 @@ def tilt_angle(R_planned, R_actual) -> float:
     return float(np.rad2deg(np.arccos(np.clip(abs(z0 @ z1), -1.0, 1.0))))
 
 
+_SYMPTOMS = ("slip", "turn", "cups", "lag")
+"""Loss symptoms :meth:`GraspMonitor.update` counts, in the order it checks them."""
+
+
 class GraspMonitor:
     """Watches a held box step by step; ``update`` returns a failure reason or None."""
 
@@ -175,7 +180,9 @@ class GraspMonitor:
 
     def start(self, p_tool, R_tool, p_box, R_box) -> None:
         """Record the box-in-tool pose at the moment the grasp is established."""
-        self._ref = relative_pose(p_tool, R_tool, p_box, R_box)
+        self._ref = tuple(
+            np.ascontiguousarray(x, float) for x in relative_pose(p_tool, R_tool, p_box, R_box)
+        )
         self._count = {}
         self.max_slip_m = 0.0
         self.onset = False
@@ -189,10 +196,13 @@ class GraspMonitor:
         """
         if self._ref is None:
             raise RuntimeError("GraspMonitor.update before start")
-        p_rel, R_rel = relative_pose(p_tool, R_tool, p_box, R_box)
-        slip = float(np.linalg.norm(p_rel - self._ref[0]))
-        turn = rotation_angle(self._ref[1].T @ R_rel)
-        lag = float(np.linalg.norm(np.asarray(v_box) - np.asarray(v_tool)))
+        # this runs every physics step of a carry: compiled (control/_monitor_kernel.py)
+        f = np.ascontiguousarray
+        slip, turn, lag = slip_turn_lag(
+            f(p_tool, float), f(R_tool, float).reshape(3, 3), f(p_box, float),
+            f(R_box, float).reshape(3, 3), self._ref[0], self._ref[1], f(v_tool, float),
+            f(v_box, float),
+        )  # fmt: skip
         self.max_slip_m = max(self.max_slip_m, slip)
         early = (
             slip > self.th.onset_slip_m or lag > self.th.onset_lag_mps or turn > self.th.onset_rad
@@ -200,15 +210,17 @@ class GraspMonitor:
         self._onset_count = self._onset_count + 1 if early else 0
         if self._onset_count >= self.th.onset_patience:
             self.onset = True
-        # the texts are formatted only for a symptom that persisted (this runs every step)
-        symptoms = (
-            ("slip", slip > self.th.slip_m, lambda: f"slip {slip * 1000:.0f} mm"),
-            ("turn", turn > self.th.slip_rad, lambda: f"slip {np.rad2deg(turn):.0f} deg"),
-            ("cups", n_cups < self.th.min_cups, lambda: f"{n_cups} cups in contact"),
-            ("lag", lag > self.th.lag_mps, lambda: f"box lags tool by {lag:.2f} m/s"),
-        )
-        for kind, active, text in symptoms:
-            self._count[kind] = self._count.get(kind, 0) + 1 if active else 0
-            if self._count[kind] >= self.th.patience:
-                return f"suction lost ({text()})"
+        th, count = self.th, self._count
+        active = (slip > th.slip_m, turn > th.slip_rad, n_cups < th.min_cups, lag > th.lag_mps)
+        for kind, on in zip(_SYMPTOMS, active, strict=True):
+            count[kind] = count.get(kind, 0) + 1 if on else 0
+            if count[kind] >= th.patience:
+                # the text is formatted only for a symptom that persisted
+                text = {
+                    "slip": lambda: f"slip {slip * 1000:.0f} mm",
+                    "turn": lambda: f"slip {np.rad2deg(turn):.0f} deg",
+                    "cups": lambda: f"{n_cups} cups in contact",
+                    "lag": lambda: f"box lags tool by {lag:.2f} m/s",
+                }[kind]()
+                return f"suction lost ({text})"
         return None

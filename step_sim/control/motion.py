@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from step_sim.control._monitor_kernel import rigid_velocity
 from step_sim.control.blend import blended_parametrize
 from step_sim.control.cell import Cell
 from step_sim.control.measure import GraspMonitor
@@ -62,13 +63,6 @@ TRANSIT_JOINTS = [1, 2]
 SWEEP_DT_S = 0.02
 """Sampling step (s) of :meth:`Mover.sweep_collides`: at the fastest level's 2.5 m/s tool
 speed bound (control/speed.py) at most 50 mm between checks, under the 80 mm cell."""
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b of two 3-vectors (``np.cross`` costs ~20 us a call; this runs every step)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
 
 
 def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
@@ -334,7 +328,6 @@ class Mover:
         p_b, R_b = c.box_pose(box)
         v_t, w_t = c.tool_velocity()
         # velocity the box centre would have if it were rigidly held
-        r = p_b - p_t
-        v_rigid = v_t + _cross(w_t, r)
+        v_rigid = rigid_velocity(v_t, w_t, p_t, p_b)
         cups = c.sealed_cups() if hasattr(c, "sealed_cups") else c.cup_contacts(box)
         return monitor.update(p_t, R_t, p_b, R_b, cups, v_rigid, c.box_velocity(box))

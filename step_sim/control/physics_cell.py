@@ -8,6 +8,7 @@ Hot paths use raw MuJoCo ids (``physics.bind`` is resolved once); the gripper's
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import mujoco
@@ -104,7 +105,8 @@ class PhysicsCell:
             for _ in range(self.substeps):
                 self.gripper.update_seal(self.physics)
                 mujoco.mj_step(self.m, self.d)
-        if not np.all(np.isfinite(self.d.qpos)):
+        # a NaN or inf anywhere makes the sum non-finite (one reduction: this runs every step)
+        if not math.isfinite(float(self.d.qpos.sum())):
             from step_sim.errors import SimulationError
 
             raise SimulationError(f"physics diverged at t={self.time:.3f} s (NaN state)")

@@ -155,6 +155,9 @@ class SuctionGripper(composer.Entity):
         # seal efficiency per (box, face index in _FACE_ORDER)
         eff = [[self.seal.efficiency(b.spec.category(f)) for f in _FACE_ORDER] for b in self._boxes]
         self._box_eff = np.array(eff, float).reshape(-1, len(_FACE_ORDER))
+        # the same with a zero last row and column, so that index -1 (no box, no face)
+        # reads efficiency 0 in one lookup (update_seal runs before every physics step)
+        self._box_eff_pad = np.pad(self._box_eff, ((0, 1), (0, 1)))
         self._cup_site_ids = np.array([physics.bind(s).element_id for s in self.cup_sites])
         self._act_ids = np.array([physics.bind(a).element_id for a in self.vacuum_actuators])
         self._box_geoms = {int(g): b for g, b in zip(self._box_geom_ids, self._boxes, strict=True)}
@@ -236,9 +239,8 @@ class SuctionGripper(composer.Entity):
                 self._ctrl_dirty = False
             return
         box_i, face_i = self._sealed(physics)
-        # a leaking cup (off the face, or on nothing) pulls nothing
-        eff = np.where(box_i >= 0, self._box_eff[np.maximum(box_i, 0), np.maximum(face_i, 0)], 0.0)
-        ctrl[self._act_ids] = self._vacuum * eff
+        # a leaking cup (off the face, or on nothing: index -1, the zero pad) pulls nothing
+        ctrl[self._act_ids] = self._vacuum * self._box_eff_pad[box_i, face_i]
         self._ctrl_dirty = True
 
     def adhesion_forces(self, physics) -> np.ndarray:

@@ -125,12 +125,15 @@ class PackingTask(composer.Task):
         self.gripper.update_seal(physics)
         self._belt_control(physics)
 
-    def _belt_control(self, physics) -> None:
-        """Run the belt for BELT_RUN_S after a feed, then stop it so boxes can sleep."""
-        speed = -self.layout.belt_speed if physics.data.time < self._belt_until else 0.0
-        vel = physics.model.geom_surfacevel[self._belt_id]
-        if vel[1] != speed:
-            vel[1] = speed
+    def _belt_control(self, physics, d=None, m=None) -> None:
+        """Run the belt for BELT_RUN_S after a feed, then stop it so boxes can sleep
+        (``d`` / ``m``: the raw MjData / MjModel, when the caller has them at hand: this
+        runs before every physics step)."""
+        d = physics.data.ptr if d is None else d
+        speed = -self.layout.belt_speed if d.time < self._belt_until else 0.0
+        vel = (physics.model.ptr if m is None else m).geom_surfacevel
+        if vel[self._belt_id, 1] != speed:
+            vel[self._belt_id, 1] = speed
 
     def get_reward(self, physics) -> float:
         return 0.0
@@ -145,9 +148,10 @@ class PackingTask(composer.Task):
         m, d = physics.model.ptr, physics.data.ptr
         bad_qacc, bad_qpos = d.warning[_BAD_WARNINGS[0]], d.warning[_BAD_WARNINGS[1]]
         before = bad_qacc.number + bad_qpos.number
+        seal, belt = self.gripper.update_seal, self._belt_control
         for _ in range(n):
-            self.gripper.update_seal(physics)
-            self._belt_control(physics)
+            seal(physics)
+            belt(physics, d, m)
             mujoco.mj_step2(m, d)
             mujoco.mj_step1(m, d)
         # MuJoCo flags NaN/inf accelerations and positions itself (and then resets the

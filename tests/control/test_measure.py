@@ -119,3 +119,21 @@ def test_cost_table_picks_fastest_level_with_retries(tmp_path):
     assert json.loads(path.read_text())["faces"]["back"]["1"]["n"] == 4
     with pytest.raises(RecordError, match="no trials"):
         build_table([t for t in fake_trials() if t["face"] != "back"], {})
+
+
+def test_the_compiled_slip_turn_and_lag_match_the_pose_functions():
+    from scipy.spatial.transform import Rotation
+
+    from step_sim.control._monitor_kernel import rigid_velocity, slip_turn_lag
+    from step_sim.control.measure import relative_pose, rotation_angle
+
+    rng = np.random.default_rng(4)
+    for k in range(20):
+        R_t, R_b, ref_R = (Rotation.random(random_state=10 * k + i).as_matrix() for i in range(3))
+        p_t, p_b, ref_p, v_r, v_b, w_t = rng.normal(size=(6, 3))
+        slip, turn, lag = slip_turn_lag(p_t, R_t, p_b, R_b, ref_p, ref_R, v_r, v_b)
+        p_rel, R_rel = relative_pose(p_t, R_t, p_b, R_b)
+        assert slip == pytest.approx(np.linalg.norm(p_rel - ref_p), abs=1e-12)
+        assert turn == pytest.approx(rotation_angle(ref_R.T @ R_rel), abs=1e-7)
+        assert lag == pytest.approx(np.linalg.norm(v_b - v_r), abs=1e-12)
+        assert np.allclose(rigid_velocity(v_r, w_t, p_t, p_b), v_r + np.cross(w_t, p_b - p_t))
