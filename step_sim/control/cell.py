@@ -83,9 +83,12 @@ class Cell(Protocol):
         """Half sizes of ``box`` along its own x, y, z (m)."""
         ...
 
-    def arm_collides(self, q: np.ndarray, box: int | None, held=None) -> bool:
+    def arm_collides(
+        self, q: np.ndarray, box: int | None, held=None, clearance: float = 0.0
+    ) -> bool:
         """Whether the arm at ``q`` would touch anything but ``box`` (kinematic check);
-        with ``held`` (box-in-tool position, rotation) the box is carried and checked too."""
+        with ``held`` (box-in-tool position, rotation) the box is carried and checked too;
+        ``clearance`` (m): nearer than this to a box counts as touching it."""
         ...
 
     def staging_pose(self) -> tuple[np.ndarray, float]:

@@ -32,7 +32,7 @@ from step_sim.control.load import (
     choose_level,
 )
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
-from step_sim.control.motion import MoveOutcome, Mover
+from step_sim.control.motion import APPROACH_CLEARANCE_M, MoveOutcome, Mover
 from step_sim.control.outcome import Outcome
 from step_sim.control.paths import (
     UP,
@@ -231,7 +231,15 @@ class Executor(PickPlanner, StagingMixin):
             )
             return
         if len(first) > 1:
-            mv.run(mv.trajectory(cell.arm_q(), first[:-1], ["approach"] * (len(first) - 1), None))
+            approach = first[:-1]
+            traj = mv.trajectory(cell.arm_q(), approach, ["approach"] * len(approach), None)
+            if mv.sweep_collides(traj, None, None, clearance=APPROACH_CLEARANCE_M):
+                # the spline through a waypoint's vias bows off the checked joint lines
+                # (measured: over a slab's top edge at 0 mm, which pushed it off the
+                # staging table): stop at every via instead, on exactly those lines
+                approach = [np.asarray(q)[None] for wp in approach for q in np.asarray(wp)]
+                traj = mv.trajectory(cell.arm_q(), approach, ["approach"] * len(approach), None)
+            mv.run(traj)
         gentle = SpeedLevel(0, cfg.grasp_a_m_s2, cfg.grasp_v_m_s, 1.0)
         mv.run(mv.trajectory(cell.arm_q(), first[-1:], ["grasp"], gentle))
 

@@ -57,12 +57,25 @@ class MoveOutcome:
     """The grasp monitor saw a slip begin and the speed override came down."""
 
 
+APPROACH_CLEARANCE_M = 0.01
+"""Distance (m) the arm keeps from every box until the press onto the face: contact
+checks let a 2 mm graze through, and a graze pushes a free-standing box (measured: an
+approach whose joint line passed over a 316 mm slab's top edge at 0 mm pushed it off the
+staging table; the servo's tracking error at that moment was 6 mrad, ~8 mm at the tool)."""
 TRANSIT_JOINTS = [1, 2]
 """Joints (shoulder, elbow) a free move's transit route sets to the reference posture's."""
 
 SWEEP_DT_S = 0.02
 """Sampling step (s) of :meth:`Mover.sweep_collides`: at the fastest level's 2.5 m/s tool
 speed bound (control/speed.py) at most 50 mm between checks, under the 80 mm cell."""
+
+
+def _line(q0, q1) -> list[np.ndarray]:
+    """The configurations strictly between q0 and q1 on their joint line, every
+    ``FREE_CHECK_RAD`` of the largest joint (the points a free move is checked at)."""
+    q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+    n = int(np.ceil(np.abs(q1 - q0).max() / FREE_CHECK_RAD))
+    return [q0 + (q1 - q0) * (k / n) for k in range(1, n)]
 
 
 def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
@@ -132,6 +145,8 @@ class Mover:
             self.failed_waypoint = w_idx
             vias = []
             touch = box if touch_from is None or w_idx >= touch_from else None
+            # before the press the gripper keeps APPROACH_CLEARANCE_M from every box
+            clear = APPROACH_CLEARANCE_M if touch_from is not None and w_idx < touch_from else 0.0
             for pos, R in wp:
                 q_from = q
                 if first:
@@ -151,16 +166,17 @@ class Mover:
                     return None
                 free, first = first, False
                 where = "arm collision at"
-                hit = self.cell.arm_collides(res.q, touch, held)
+                hit = self.cell.arm_collides(res.q, touch, held, clear)
                 if not hit and free:
                     carried = box if held is not None else None
-                    hit = self._free_move_collides(q_from, res.q, carried, held)
+                    hit = self._free_move_collides(q_from, res.q, carried, held, clear)
                     where = "arm collision on the free move to"
                     if hit:
-                        transit = self._transit(q_from, res.q, carried, held)
+                        transit = self._transit(q_from, res.q, carried, held, clear)
                         if transit is not None:
                             vias.extend(transit)
                             hit = False
+
                 if hit:
                     what = getattr(self.cell, "last_collision", "")
                     self.last_failure = f"{where} {np.round(pos, 2).tolist()}" + (
@@ -175,26 +191,40 @@ class Mover:
         return out
 
     def sweep_collides(
-        self, traj: JointTrajectory, box: int | None, held: Pose | None, dt: float = SWEEP_DT_S
+        self,
+        traj: JointTrajectory,
+        box: int | None,
+        held: Pose | None,
+        dt: float = SWEEP_DT_S,
+        clearance: float = 0.0,
     ) -> bool:
         """Whether the arm (and ``box`` carried at ``held``) touches the cell anywhere along
-        the timed trajectory, sampled every ``dt`` s: the plan checks only its vias."""
+        the timed trajectory, sampled every ``dt`` s: the plan checks only its vias.
+        ``clearance`` as in ``Cell.arm_collides``, unless the start is inside it already."""
         times = np.arange(dt, traj.duration, dt)
         if times.size == 0:
             return False
+        c = self.cell
+        if clearance > 0 and c.arm_collides(traj.sample(0.0)[0], box, held, clearance):
+            clearance = 0.0
         q_all = traj.sample(times)[0]
-        return any(self.cell.arm_collides(q, box, held) for q in q_all)
+        return any(c.arm_collides(q, box, held, clearance) for q in q_all)
 
-    def _free_move_collides(self, q0, q1, box, held) -> bool:
+    def _free_move_collides(self, q0, q1, box, held, clearance: float = 0.0) -> bool:
         """Whether the joint-interpolated move q0 -> q1 touches the cell between its ends
-        (``box``: the carried box, with ``held``). A start that already touches something
-        (the arm resting against a box it just let go) is not held against the move."""
+        (``box``: the carried box, with ``held``; ``clearance``: see
+        ``Cell.arm_collides``). A start that already touches something (the arm resting
+        against a box it just let go) is not held against the move, nor is a start inside
+        the clearance against what follows inside it."""
+        c = self.cell
         n = int(np.ceil(np.abs(np.asarray(q1) - q0).max() / FREE_CHECK_RAD))
-        if n < 2 or self.cell.arm_collides(q0, box, held):
+        if n < 2 or c.arm_collides(q0, box, held):
             return False
-        return any(self.cell.arm_collides(q0 + (q1 - q0) * (k / n), box, held) for k in range(1, n))
+        if clearance > 0 and c.arm_collides(q0, box, held, clearance):
+            clearance = 0.0
+        return any(c.arm_collides(q, box, held, clearance) for q in _line(q0, q1))
 
-    def _transit(self, q0, q1, box, held) -> list[np.ndarray] | None:
+    def _transit(self, q0, q1, box, held, clearance: float = 0.0) -> list[np.ndarray] | None:
         """Via configurations of a free move q0 -> q1 routed through the transit height, or
         None if that route touches the cell too.
 
@@ -204,22 +234,20 @@ class Mover:
         raised posture: shoulder and elbow go to the reference posture's (the ``home``
         keyframe: upper arm up, forearm level, tool 1.67 m above the floor) while the base
         and wrist stay, the base and wrist turn at that height, and the arm comes down to
-        q1. The vias follow those three joint lines every ``FREE_CHECK_RAD`` (dense, so the
-        spline through them stays on the lines), each line checked like a direct move."""
+        q1, each of the three joint lines checked like a direct move. The two raised
+        postures are the vias; the executor checks the smooth path through them as timed
+        and stops at each where it leaves the lines too far (``Executor``'s approach)."""
         ref = np.asarray(self.cell.ik.posture, float)
         up0, up1 = np.array(q0, float), np.array(q1, float)
         up0[TRANSIT_JOINTS] = ref[TRANSIT_JOINTS]
         up1[TRANSIT_JOINTS] = ref[TRANSIT_JOINTS]
         corners = [np.asarray(q0, float), up0, up1, np.asarray(q1, float)]
-        if any(self.cell.arm_collides(q, box, held) for q in (up0, up1)):
+        if any(self.cell.arm_collides(q, box, held, clearance) for q in (up0, up1)):
             return None
-        vias: list[np.ndarray] = []
         for a, b in zip(corners[:-1], corners[1:], strict=True):
-            if self._free_move_collides(a, b, box, held):
+            if self._free_move_collides(a, b, box, held, clearance):
                 return None
-            n = max(1, int(np.ceil(np.abs(b - a).max() / FREE_CHECK_RAD)))
-            vias.extend(a + (b - a) * (k / n) for k in range(1, n + 1))
-        return vias[:-1]  # q1 itself is the move's own end
+        return [up0, up1]
 
     def _seeds(self, q: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
         """Initial guesses for a free move: the current posture and the reference posture,

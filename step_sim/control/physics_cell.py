@@ -54,6 +54,8 @@ class PhysicsCell:
         self._box_body = [int(self.m.geom_bodyid[g]) for g in self._box_body]
         self._box_qadr = [int(self.m.jnt_qposadr[self.m.body_jntadr[b]]) for b in self._box_body]
         self._box_geom = [int(physics.bind(b.geom).element_id) for b in self.boxes]
+        self._box_geom_ids = np.array(self._box_geom, int)
+        self._box_geom_set = frozenset(self._box_geom)
         gripper.register_boxes(physics, self.boxes)
         self._vac = np.array([physics.bind(a).element_id for a in gripper.vacuum_actuators])
         base = int(self.m.body_rootid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]])
@@ -175,12 +177,16 @@ class PhysicsCell:
     def box_half_extents(self, box: int) -> np.ndarray:
         return self.m.geom_size[self._box_geom[box]].copy()
 
-    def arm_collides(self, q: np.ndarray, box: int | None, held=None) -> bool:
+    def arm_collides(
+        self, q: np.ndarray, box: int | None, held=None, clearance: float = 0.0
+    ) -> bool:
         """Whether the arm at ``q`` touches the cell. ``box`` is the box being grasped:
         its contacts are ignored, unless ``held`` (its pose in the tool frame, position
         and rotation) says it is carried: then it is moved with the tool and checked
         against everything but the gripper (a carried box must clear belt neighbours,
-        walls and placed boxes as the arm does)."""
+        walls and placed boxes as the arm does). ``clearance`` (m): the arm must also stay
+        that far from every box it does not ignore (boxes are pushed by a graze that the
+        2 mm contact tolerance lets through)."""
         s = self._scratch
         s.qpos[:] = self.d.qpos
         s.qpos[self._qadr] = q
@@ -197,12 +203,25 @@ class PhysicsCell:
             s.qpos[adr + 3 : adr + 7] = quat
             mujoco.mj_kinematics(self.m, s)
             carried, ignore = ignore, -1
-        mujoco.mj_collision(self.m, s)
+        boxes = self._box_geom_ids
+        if clearance > 0:
+            # contacts are generated up to a geom's margin: widened on the boxes for this
+            # check only (the model is the physics' own; restored before it steps again)
+            margins = self.m.geom_margin[boxes].copy()
+            self.m.geom_margin[boxes] = clearance
+        try:
+            mujoco.mj_collision(self.m, s)
+        finally:
+            if clearance > 0:
+                self.m.geom_margin[boxes] = margins
         self.carried_collision = False
         """The last collision found was the carried box's (not the arm's or gripper's)."""
         for i in range(s.ncon):
             c = s.contact[i]
-            if c.dist > -0.002 or ignore in (c.geom1, c.geom2):
+            near = clearance > 0 and (
+                c.geom1 in self._box_geom_set or c.geom2 in self._box_geom_set
+            )
+            if (c.dist > -0.002 and not near) or ignore in (c.geom1, c.geom2):
                 continue
             b1, b2 = self.m.geom_bodyid[c.geom1], self.m.geom_bodyid[c.geom2]
             r1, r2 = b1 in self._robot_bodies, b2 in self._robot_bodies

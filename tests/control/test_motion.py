@@ -28,7 +28,7 @@ class _Cell:
             posture=np.zeros(6),
         )
 
-    def arm_collides(self, q, box, held=None):
+    def arm_collides(self, q, box, held=None, clearance=0.0):
         self.checked.append(float(q[0]))
         return bool(self.wall[0] < q[0] < self.wall[1]) or (box is None and q[0] > 1.9)
 
@@ -86,7 +86,7 @@ class _LowCell(_Cell):
         self.ik.solve = solve
         self.ik.solve_multi = lambda pos, R, seeds: solve(pos, R)
 
-    def arm_collides(self, q, box, held=None):
+    def arm_collides(self, q, box, held=None, clearance=0.0):
         self.checked.append(float(q[0]))
         return bool(self.wall[0] < q[0] < self.wall[1] and q[1] > 0.5)
 
@@ -97,12 +97,13 @@ def test_a_free_move_through_a_wall_low_down_goes_over_it_at_the_transit_height(
     plan = Mover(cell).plan([[_pose(1.5)]], start, free_first=True)
     assert plan is not None
     q = np.vstack([start, plan[0]])
-    assert np.allclose(q[-1], [1.5, 1.0, 0, 0, 0, 0])
-    # every step is short, and the arm is up (joint 1 at the posture's 0) past the wall
-    assert np.abs(np.diff(q, axis=0)).max() <= FREE_CHECK_RAD + 1e-9
-    assert not any(cell.arm_collides(c, None) for c in q)
-    assert q[:, 1].min() == 0.0
+    # up (joint 1 to the posture's 0), across at that height, down
+    assert np.allclose(q, [start, [0, 0, 0, 0, 0, 0], [1.5, 0, 0, 0, 0, 0], [1.5, 1, 0, 0, 0, 0]])
+    # the joint lines between them clear the wall everywhere
+    for a, b in zip(q[:-1], q[1:], strict=True):
+        line = [a + (b - a) * f for f in np.linspace(0, 1, 200)]
+        assert not any(cell.arm_collides(c, None) for c in line)
     # where the raised route is blocked too, the move is refused
     blocked = _LowCell()
-    blocked.arm_collides = lambda q, box, held=None: bool(0.9 < q[0] < 1.1)
+    blocked.arm_collides = lambda q, box, held=None, clearance=0.0: bool(0.9 < q[0] < 1.1)
     assert Mover(blocked).plan([[_pose(1.5)]], start, free_first=True) is None
