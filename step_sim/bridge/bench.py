@@ -1,7 +1,8 @@
 """`step-sim bench physics`: one closed-loop episode (no video) and where its wall time goes.
 
 Reports closed-loop actions per wall minute, the real-time factor (simulated seconds /
-wall seconds of the loop), and the share of the loop's wall time in IK (``IKSolver.solve``),
+wall seconds of the loop), and the share of the loop's wall time in IK (``IKSolver.solve``; ``ik_free``: the free moves' multi-seed
+``solve_multi``, which does not go through ``solve``),
 collision checks (``PhysicsCell.arm_collides``), trajectory timing (``Mover.trajectory``),
 physics stepping (``PackingTask.step``: MuJoCo steps, seal model, belt), the servo
 step around it (``PhysicsCell.step`` less stepping), the grasp monitor
@@ -20,6 +21,7 @@ from collections.abc import Iterator
 
 TIMED = {
     "ik": ("step_sim.control.ik", "IKSolver", "solve"),
+    "ik_free": ("step_sim.control.ik", "IKSolver", "solve_multi"),
     "collision": ("step_sim.control.physics_cell", "PhysicsCell", "arm_collides"),
     "trajectory": ("step_sim.control.motion", "Mover", "trajectory"),
     "stepping": ("step_sim.sim.task", "PackingTask", "step"),
