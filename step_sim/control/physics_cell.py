@@ -54,7 +54,6 @@ class PhysicsCell:
         self._box_body = [int(self.m.geom_bodyid[g]) for g in self._box_body]
         self._box_qadr = [int(self.m.jnt_qposadr[self.m.body_jntadr[b]]) for b in self._box_body]
         self._box_geom = [int(physics.bind(b.geom).element_id) for b in self.boxes]
-        self._box_geom_ids = np.array(self._box_geom, int)
         self._box_geom_set = frozenset(self._box_geom)
         gripper.register_boxes(physics, self.boxes)
         self._vac = np.array([physics.bind(a).element_id for a in gripper.vacuum_actuators])
@@ -67,6 +66,16 @@ class PhysicsCell:
             self.m.body_parentid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]]
         )
         self._robot_bodies.discard(root_body)
+        # the robot's collision geoms: the clearance check widens their margin
+        self._robot_geoms = np.array(
+            [
+                g
+                for g in range(self.m.ngeom)
+                if self.m.geom_bodyid[g] in self._robot_bodies
+                and (self.m.geom_contype[g] or self.m.geom_conaffinity[g])
+            ],
+            int,
+        )
         self._scratch = mujoco.MjData(self.m)
         model = ik_arm_model()
         mujoco.mj_kinematics(self.m, self.d)
@@ -203,17 +212,18 @@ class PhysicsCell:
             s.qpos[adr + 3 : adr + 7] = quat
             mujoco.mj_kinematics(self.m, s)
             carried, ignore = ignore, -1
-        boxes = self._box_geom_ids
+        widened = self._robot_geoms
         if clearance > 0:
-            # contacts are generated up to a geom's margin: widened on the boxes for this
-            # check only (the model is the physics' own; restored before it steps again)
-            margins = self.m.geom_margin[boxes].copy()
-            self.m.geom_margin[boxes] = clearance
+            # contacts are generated up to a geom's margin: widened on the robot's geoms
+            # for this check only (the boxes' would add every pair of neighbours in the
+            # bin; the model is the physics' own, restored before it steps again)
+            margins = self.m.geom_margin[widened].copy()
+            self.m.geom_margin[widened] = clearance
         try:
             mujoco.mj_collision(self.m, s)
         finally:
             if clearance > 0:
-                self.m.geom_margin[boxes] = margins
+                self.m.geom_margin[widened] = margins
         self.carried_collision = False
         """The last collision found was the carried box's (not the arm's or gripper's)."""
         for i in range(s.ncon):
