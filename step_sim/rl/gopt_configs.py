@@ -5,6 +5,7 @@ instance per named run, patched by the one ``--set`` parser
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from step_sim.rl.gopt import GoptConfig
 from step_sim.rl.gopt_env import DEFAULT_BIN
@@ -15,6 +16,8 @@ from step_sim.rl.ppo_core import PPOSettings
 class GoptTrainConfig:
     """One training run of the learned placement (defaults: the shipped checkpoint's run)."""
 
+    DERIVED: ClassVar[dict[str, str]] = {"model.faces": "faces"}
+    """Keys set from another field (``--set`` refuses them, naming the source)."""
     seed: int = 0
     """Root seed (env streams, initialization, sampling)."""
     model: GoptConfig = field(default_factory=GoptConfig)

@@ -6,7 +6,9 @@ A training config is a dataclass whose network sizes sit in a dataclass field ``
 text is converted to the field's current type (bool, int, float, a comma-separated tuple,
 ``none`` for an optional field). A malformed item, an unknown key or an unconvertible value
 is a :class:`~step_sim.errors.ConfigError` that names it; an unknown key's error lists
-every allowed key.
+every allowed key. A key the config derives from another (``DERIVED``, e.g. the placement
+learner's ``model.faces`` from ``faces``) is refused with the key to set instead: setting
+it would be overwritten silently.
 """
 
 from __future__ import annotations
@@ -18,9 +20,16 @@ from step_sim.errors import ConfigError, unknown_name
 
 
 def allowed_keys(cfg) -> list[str]:
-    """Every key ``--set`` accepts for ``cfg``: its plain fields, then ``model.<field>``."""
+    """Every key ``--set`` accepts for ``cfg``: its plain fields, then ``model.<field>``,
+    less the keys the config derives itself (its ``DERIVED``)."""
     top = [f.name for f in dataclasses.fields(cfg) if not _nested(cfg, f.name)]
-    return top + [f"model.{f.name}" for f in dataclasses.fields(cfg.model)]
+    keys = top + [f"model.{f.name}" for f in dataclasses.fields(cfg.model)]
+    return [k for k in keys if k not in _derived(cfg)]
+
+
+def _derived(cfg) -> dict[str, str]:
+    """Keys a config sets from another one (``DERIVED`` class attribute: key -> source)."""
+    return dict(getattr(type(cfg), "DERIVED", {}))
 
 
 def _nested(obj, name: str) -> bool:
@@ -34,6 +43,12 @@ def apply_overrides(cfg, overrides: Iterable[str]):
         if "=" not in item:
             raise ConfigError(f"--set expects key=value, got {item!r}")
         key, text = item.split("=", 1)
+        if key in _derived(cfg):
+            source = _derived(cfg)[key]
+            raise ConfigError(
+                f"--set {key}: derived from {source!r} (now {getattr(cfg, source)!r}); "
+                f"set {source} instead"
+            )
         target, name = (cfg.model, key[6:]) if key.startswith("model.") else (cfg, key)
         fields = {f.name: f for f in dataclasses.fields(target) if not _nested(target, f.name)}
         if name not in fields:

@@ -35,3 +35,15 @@ def test_values_take_the_field_type():
 def test_malformed_items_and_values_are_config_errors(item):
     with pytest.raises(ConfigError, match="--set"):
         apply_overrides(get_config("tiny"), [item])
+
+
+def test_a_key_the_placement_config_derives_is_refused_with_its_source():
+    from step_sim.rl.gopt_configs import GoptTrainConfig
+    from step_sim.rl.overrides import allowed_keys, apply_overrides
+
+    cfg = GoptTrainConfig()
+    with pytest.raises(ConfigError, match=r"model\.faces: derived from 'faces' \(now 'top'\)"):
+        apply_overrides(cfg, ["model.faces=3"])
+    assert "model.faces" not in allowed_keys(cfg) and "faces" in allowed_keys(cfg)
+    apply_overrides(cfg, ["faces=top,front,left"])
+    assert cfg.faces == "top,front,left"
