@@ -21,10 +21,6 @@ import numpy as np
 
 MAX_STEP_RAD = 0.25
 """Largest joint change of one Newton step (rad): a longer step is scaled down to it."""
-STALL_STEPS = 8
-"""Steps over which a projected solve must cut its best error by ``STALL_GAIN``."""
-STALL_GAIN = 0.9
-"""Error ratio over ``STALL_STEPS`` above which a projected solve counts as stalled."""
 DAMPING = 1e-6
 """Levenberg damping of the normal equations (keeps a near-singular wrist step finite)."""
 
@@ -35,8 +31,8 @@ class NewtonStatus(enum.Enum):
     CONVERGED = "converged"
     """Within tolerance and inside the joint ranges."""
     LEFT_RANGE = "left_range"
-    """Within tolerance, or on its way, outside a joint range (the QP solve, which keeps
-    to the ranges, may still find a solution from the same start)."""
+    """An iterate left a joint range (the QP solve, which keeps to the ranges, may still
+    find a solution from the same start)."""
     TURN = "turn"
     """The start was more than ``max_turn_rad`` away in orientation: not tried."""
     STALLED = "stalled"
@@ -101,18 +97,12 @@ class NewtonIK:
         tol_rot: float,
         max_iters: int = 8,
         max_turn: float = np.inf,
-        project: bool = False,
     ) -> NewtonResult:
         """Newton steps from ``q0`` toward the site pose (``pos``, ``R`` in the model's
         frame) until within ``tol_pos`` (m) / ``tol_rot`` (rad), at most ``max_iters``;
-        a start more than ``max_turn`` (rad) off in orientation is not tried.
-
-        ``project``: each iterate is clipped into the joint ranges (never LEFT_RANGE), and
-        a solve whose error has not fallen by ``STALL_GAIN`` over ``STALL_STEPS`` steps
-        stops as STALLED (a pose the ranges do not allow stalls at a limit)."""
-        q = np.clip(np.array(q0, float), self._lo, self._hi) if project else np.array(q0, float)
+        a start more than ``max_turn`` (rad) off in orientation is not tried."""
+        q = np.array(q0, float)
         best = (np.inf, q.copy(), np.inf, np.inf)
-        history: list[float] = []
         for it in range(max_iters + 1):
             p, Rc = self._pose(q)
             dp = pos - p
@@ -128,9 +118,7 @@ class NewtonIK:
                 best = (score, q.copy(), e_p, angle)
             if e_p <= tol_pos and angle <= tol_rot:
                 return NewtonResult(NewtonStatus.CONVERGED, q, e_p, angle, it)
-            history.append(best[0])
-            stalled = it >= STALL_STEPS and history[-1] > STALL_GAIN * history[-1 - STALL_STEPS]
-            if it == max_iters or (project and stalled):
+            if it == max_iters:
                 break
             mujoco.mj_jacSite(self.model, self.data, self._jp, self._jr, self.site_id)
             J = np.vstack([self._jp, self._jr])
@@ -140,6 +128,4 @@ class NewtonIK:
             if big > MAX_STEP_RAD:
                 dq *= MAX_STEP_RAD / big
             q = q + dq
-            if project:
-                np.clip(q, self._lo, self._hi, out=q)
         return NewtonResult(NewtonStatus.STALLED, best[1], best[2], best[3], it)
