@@ -59,6 +59,11 @@ def _key(a) -> bytes | None:
     return None if a is None else np.asarray(a, float).tobytes()
 
 
+def _converged(near) -> IKResult:
+    """The IKResult of a converged Newton solve (:class:`~.ik_newton.NewtonResult`)."""
+    return IKResult(near.q, near.pos_err_m, float(np.rad2deg(near.rot_err)), True, near.iterations)
+
+
 def _se3(pos: np.ndarray, R: np.ndarray) -> mink.SE3:
     return mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(np.asarray(R)), pos)
 
@@ -184,14 +189,13 @@ class IKSolver:
         q0 = self.posture if q_init is None else np.asarray(q_init, float)
         if self.use_newton and posture is not None and q_init is not None:
             # following a path from the previous via: Newton steps reach the same branch's
-            # solution ~50 times faster; where they do not, the QP solve below decides
+            # solution (1.98 against 4.49 ms a solve, measured); where they do not, the QP
+            # solve below decides
             near = self._newton.solve(
                 pos_b, R_b, q0, self.refine_pos, self.refine_rot, VIA_NEWTON_ITERS, VIA_TURN_RAD
             )
             if near.converged:
-                return IKResult(
-                    near.q, near.pos_err_m, float(np.rad2deg(near.rot_err)), True, near.iterations
-                )
+                return _converged(near)
         self.config.update(np.clip(q0, self._lo, self._hi))
         self.frame.set_target(_se3(pos_b, R_b))
         self.posture_task.set_target(self.posture if posture is None else np.asarray(posture))
@@ -227,14 +231,6 @@ class IKSolver:
         ok = within and e_p <= self.pos_tol and e_r <= self.rot_tol
         return IKResult(q, e_p, float(np.rad2deg(e_r)), ok, it)
 
-    def _accepts(self, near) -> bool:
-        return near.converged or (near.pos_err_m <= self.pos_tol and near.rot_err <= self.rot_tol)
-
-    def _result(self, near) -> IKResult:
-        """IKResult of a Newton solve (accepted within ``pos_tol`` / ``rot_tol``)."""
-        deg = float(np.rad2deg(near.rot_err))
-        return IKResult(near.q, near.pos_err_m, deg, self._accepts(near), near.iterations)
-
     def solve_multi(self, pos, R, seeds: Sequence[np.ndarray]) -> IKResult:
         """First converged solve over several initial guesses (else the best failure);
         memoized like :meth:`solve` (see :meth:`_solve_multi`)."""
@@ -258,7 +254,7 @@ class IKSolver:
                     FREE_NEWTON_ITERS,
                 )  # fmt: skip
                 if near.converged:
-                    res = self._result(near)
+                    res = _converged(near)
             if res is None:
                 res = self._solve(pos, R, q0)
             if res.converged:

@@ -205,8 +205,7 @@ class Mover:
         if times.size == 0:
             return False
         c = self.cell
-        if clearance > 0 and c.arm_collides(traj.sample(0.0)[0], box, held, clearance):
-            clearance = 0.0
+        clearance = self._clearance_from(traj.sample(0.0)[0], box, held, clearance)
         q_all = traj.sample(times)[0]
         return any(c.arm_collides(q, box, held, clearance) for q in q_all)
 
@@ -220,9 +219,16 @@ class Mover:
         n = int(np.ceil(np.abs(np.asarray(q1) - q0).max() / FREE_CHECK_RAD))
         if n < 2 or c.arm_collides(q0, box, held):
             return False
-        if clearance > 0 and c.arm_collides(q0, box, held, clearance):
-            clearance = 0.0
+        clearance = self._clearance_from(q0, box, held, clearance)
         return any(c.arm_collides(q, box, held, clearance) for q in _line(q0, q1))
+
+    def _clearance_from(self, q0, box, held, clearance: float) -> float:
+        """``clearance``, or 0 where the move starts inside it already (the arm just let
+        go of a box, or stands at a standoff nearer than it): a move is not refused for
+        where it starts."""
+        if clearance > 0 and self.cell.arm_collides(q0, box, held, clearance):
+            return 0.0
+        return clearance
 
     def _transit(self, q0, q1, box, held, clearance: float = 0.0) -> list[np.ndarray] | None:
         """Via configurations of a free move q0 -> q1 routed through the transit height, or
