@@ -3,7 +3,8 @@
 Each trial runs on the ``pack_buffer1`` cell (one box on the conveyor) built for its box
 (dims, every face in the trial's surface category), from a fresh reset, with the default
 :class:`~step_sim.control.executor.Executor` (speed from the load, retries down the
-ladder). The box is picked by the trial's face, starting at the trial's level, and placed
+ladder) less its retreat once the action ends (untimed: the trial's times end at the
+release). The box is picked by the trial's face, starting at the trial's level, and placed
 at the trial's grid position on the bin floor. The result is the planned trial plus what
 the executor measured (the action's typed outcome, its times and retries, the level the
 successful carry ran at) and the trial's wall seconds (machine dependent, for budgets).
@@ -47,6 +48,7 @@ def run_trial(trial: dict) -> dict:
     from step_sim.bridge import placement_target
     from step_sim.bridge.pose import slide_direction
     from step_sim.control.executor import Executor, PlaceTarget
+    from step_sim.control.executor_config import ExecutorConfig
     from step_sim.control.grasp import place_rotation
     from step_sim.control.physics_cell import task_cell
 
@@ -65,7 +67,8 @@ def run_trial(trial: dict) -> dict:
     centre, R, wall = placement_target(task, placement, trial["dims"])
     empty = np.zeros(task.bin.grid[:2], int)
     slide = slide_direction(empty, trial["position"], size, task.bin.layout.wall_gaps)
-    ex = Executor(cell)
+    # the trial ends at the settled release: no untimed retreat (ExecutorConfig.retreat)
+    ex = Executor(cell, ExecutorConfig(retreat=False))
     target = PlaceTarget(centre, R, wall, slide)
     m = ex.execute(0, 0, trial["face"], target, start_level=trial["level"])
     return {

@@ -89,7 +89,8 @@ class Executor(PickPlanner, StagingMixin):
                 out.safety_factor = res.get("safety_factor", 0.0)
                 out.slowed = bool(res.get("slowed", False))
                 out.total_s = res["t_release"] - t_start
-                self._retreat(dest.clear_z)
+                if self.cfg.retreat:
+                    self._retreat(dest.clear_z)
                 settle_mm, tilt = self._settle(box, dest)
                 out.settle_mm, out.tilt_deg = settle_mm, tilt
                 out.released = True
@@ -118,7 +119,8 @@ class Executor(PickPlanner, StagingMixin):
         p, R = cell.box_pose(box)
         out.settle_mm = float(np.linalg.norm(p - dest.pos) * 1000)
         out.tilt_deg = tilt_angle(dest.R, R)
-        self._retreat(dest.clear_z)
+        if self.cfg.retreat:
+            self._retreat(dest.clear_z)
         return out
 
     def _attempt(self, box: int, face: str, dest: PlaceTarget, level: SpeedLevel) -> dict:

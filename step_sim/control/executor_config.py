@@ -66,6 +66,12 @@ class ExecutorConfig:
     and the largest boxes' half diagonals)."""
     retreat_clear_m: float = 0.10
     """Cup lips above the bin wall top at the end of the retreat from the bin (m)."""
+    retreat: bool = True
+    """Retreat from the box once the action ends (placed or failed), so the next action
+    starts clear of the bin. False: the arm stays where the action ended; a calibration
+    trial, whose times end at the release and which is the episode's only action, does
+    not spend simulation on an untimed move (the settled pose is then measured with the
+    cups resting on the released face, vacuum off)."""
     load_speed: bool = True
     """Carry each grasp at the fastest level whose seal load (m (g + a) and the peel
     moment, on the cups that sealed) meets ``safety_factor`` (control/load.py); the

@@ -172,7 +172,8 @@ class GraspMonitor:
     def __init__(self, thresholds: FailureThresholds | None = None):
         self.th = thresholds or FailureThresholds()
         self._ref: tuple[np.ndarray, np.ndarray] | None = None
-        self._count: dict[str, int] = {}
+        self._count = [0] * len(_SYMPTOMS)
+        """Consecutive steps each symptom (``_SYMPTOMS`` order) has been present."""
         self.max_slip_m = 0.0
         self.onset = False
         """Set once slip or lag passed the onset thresholds (the mover slows down)."""
@@ -183,7 +184,7 @@ class GraspMonitor:
         self._ref = tuple(
             np.ascontiguousarray(x, float) for x in relative_pose(p_tool, R_tool, p_box, R_box)
         )
-        self._count = {}
+        self._count = [0] * len(_SYMPTOMS)
         self.max_slip_m = 0.0
         self.onset = False
         self._onset_count = 0
@@ -212,15 +213,15 @@ class GraspMonitor:
             self.onset = True
         th, count = self.th, self._count
         active = (slip > th.slip_m, turn > th.slip_rad, n_cups < th.min_cups, lag > th.lag_mps)
-        for kind, on in zip(_SYMPTOMS, active, strict=True):
-            count[kind] = count.get(kind, 0) + 1 if on else 0
-            if count[kind] >= th.patience:
+        for i, on in enumerate(active):
+            count[i] = count[i] + 1 if on else 0
+            if count[i] >= th.patience:
                 # the text is formatted only for a symptom that persisted
-                text = {
-                    "slip": lambda: f"slip {slip * 1000:.0f} mm",
-                    "turn": lambda: f"slip {np.rad2deg(turn):.0f} deg",
-                    "cups": lambda: f"{n_cups} cups in contact",
-                    "lag": lambda: f"box lags tool by {lag:.2f} m/s",
-                }[kind]()
+                text = (
+                    f"slip {slip * 1000:.0f} mm",
+                    f"slip {np.rad2deg(turn):.0f} deg",
+                    f"{n_cups} cups in contact",
+                    f"box lags tool by {lag:.2f} m/s",
+                )[i]
                 return f"suction lost ({text})"
         return None

@@ -315,7 +315,8 @@ class Mover:
         q_all, qd_all, _ = traj.sample(times) if n else (None, None, None)
         tau, rate, slowed, k = 0.0, 1.0, False, 0
         k_slow, slow = 0, None  # the step of the onset; the override's schedule from it
-        while tau < traj.duration - 1e-12:
+        duration = traj.duration
+        while tau < duration - 1e-12:
             if slowed:
                 if slow is None:
                     k_slow = k
@@ -325,7 +326,7 @@ class Mover:
                 rate, tau = rates[j], taus[j]
                 q_ref, qd_ref = q_slow[j], qd_slow[j] * rate
             else:
-                tau = min(traj.duration, tau + dt)
+                tau = min(duration, tau + dt)
                 q_ref, qd_ref = q_all[min(k, n - 1)], qd_all[min(k, n - 1)]
             k += 1
             cell.step(q_ref, qd_ref)
@@ -358,6 +359,8 @@ class Mover:
         if monitor is None or box is None:
             return None
         c = self.cell
+        if hasattr(c, "carry_state"):  # the physics cell's one-call form of the below
+            return monitor.update(*c.carry_state(box))
         p_t, R_t = c.tool_pose()
         p_b, R_b = c.box_pose(box)
         v_t, w_t = c.tool_velocity()

@@ -8,16 +8,27 @@ Hot paths use raw MuJoCo ids (``physics.bind`` is resolved once); the gripper's
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 
 import mujoco
 import numpy as np
 
+from step_sim.control._monitor_kernel import rigid_velocity
 from step_sim.control.arm_model import SUCTION_SITE, home_q, ik_arm_model
 from step_sim.control.ik import IKSolver
 
 ARM_JOINTS = tuple(f"joint{i}_joint" for i in range(1, 7))
+
+
+def _run_or_ids(ids: np.ndarray) -> slice | np.ndarray:
+    """``ids`` as a slice where they are one ascending run of consecutive integers, else
+    the ids themselves (both index the same elements)."""
+    ids = np.asarray(ids, int)
+    if ids.size and np.array_equal(ids, np.arange(ids[0], ids[0] + ids.size)):
+        return slice(int(ids[0]), int(ids[0]) + ids.size)
+    return ids
 
 
 class PhysicsCell:
@@ -57,6 +68,11 @@ class PhysicsCell:
         self._box_geom_set = frozenset(self._box_geom)
         gripper.register_boxes(physics, self.boxes)
         self._vac = np.array([physics.bind(a).element_id for a in gripper.vacuum_actuators])
+        # the same ids as slices where they are one ascending run (they are in the cell's
+        # MJCF): a slice reads and writes without numpy's fancy indexing (every step)
+        self._q_ix, self._act_ix = _run_or_ids(self._qadr), _run_or_ids(self._act)
+        self._vel_ix, self._vac_ix = _run_or_ids(self._vel_act), _run_or_ids(self._vac)
+        self._has_vel = bool(self._vel_act.size)
         base = int(self.m.body_rootid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]])
         self._robot_bodies = {
             b for b in range(self.m.nbody) if self.m.body_rootid[b] == base and b != base
@@ -77,6 +93,8 @@ class PhysicsCell:
             int,
         )
         self._scratch = mujoco.MjData(self.m)
+        self._v_tool, self._v_box = np.zeros(6), np.zeros(6)
+        """Buffers of :meth:`carry_state`'s velocities (angular, linear)."""
         model = ik_arm_model()
         mujoco.mj_kinematics(self.m, self.d)
         self.ik = IKSolver(
@@ -104,12 +122,13 @@ class PhysicsCell:
         return float(self.d.time)
 
     def arm_q(self) -> np.ndarray:
-        return self.d.qpos[self._qadr].copy()
+        return self.d.qpos[self._q_ix].copy()
 
     def step(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> None:
-        self.d.ctrl[self._act] = q_ref
-        if self._vel_act.size:
-            self.d.ctrl[self._vel_act] = 0.0 if qd_ref is None else qd_ref
+        ctrl = self.d.ctrl
+        ctrl[self._act_ix] = q_ref
+        if self._has_vel:
+            ctrl[self._vel_ix] = 0.0 if qd_ref is None else qd_ref
         if self.step_fn is not None:
             self.step_fn(self.substeps)
         else:
@@ -132,7 +151,7 @@ class PhysicsCell:
         """Cups whose vacuum pulls this step (the seal model sets a cup's ctrl to 0 when
         it is off every face), a per-step cheap stand-in for :meth:`cup_contacts` while
         one box is held."""
-        return int(np.count_nonzero(self.d.ctrl[self._vac] > 0.0))
+        return int(np.count_nonzero(self.d.ctrl[self._vac_ix] > 0.0))
 
     def cup_forces(self) -> np.ndarray:
         """(6,) holding force (N) each cup's vacuum achieves now: the seal model's ctrl
@@ -170,6 +189,25 @@ class PhysicsCell:
         v = np.zeros(6)
         mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self._site, v, 0)
         return v[3:], v[:3]
+
+    def carry_state(self, box: int) -> tuple:
+        """What the grasp monitor reads every step of a carry, in one call, in the order
+        of :meth:`~step_sim.control.measure.GraspMonitor.update`: (tool position, tool
+        rotation, box position, box rotation, sealed cups, velocity a rigidly held box
+        centre would have, box velocity). The poses are views of this step's
+        state (valid until the next step; the monitor copies nothing), the velocities are
+        written into buffers the cell keeps: the same numbers as :meth:`tool_pose`,
+        :meth:`box_pose`, :meth:`tool_velocity`, :meth:`box_velocity` and
+        :meth:`sealed_cups` without their copies (this runs every physics step)."""
+        d, b, vt, vb = self.d, self._box_body[box], self._v_tool, self._v_box
+        mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_SITE, self._site, vt, 0)
+        mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_BODY, b, vb, 0)
+        p_t, p_b = d.site_xpos[self._site], d.xpos[b]
+        cups = int(np.count_nonzero(d.ctrl[self._vac_ix] > 0.0))
+        return (
+            p_t, d.site_xmat[self._site].reshape(3, 3), p_b, d.xmat[b].reshape(3, 3), cups,
+            rigid_velocity(vt[3:], vt[:3], p_t, p_b), vb[3:],
+        )  # fmt: skip
 
     # ---- boxes --------------------------------------------------------------------
     def box_pose(self, box: int) -> tuple[np.ndarray, np.ndarray]:
@@ -299,5 +337,5 @@ def task_cell(env, substeps: int = 1, stiff_friction: bool = True) -> PhysicsCel
         task.boxes,
         staging=(np.asarray(task.staging_top_center, float), 0.0),
         substeps=substeps,
-        step_fn=lambda n: task.step(physics, n),
+        step_fn=functools.partial(task.step, physics),
     )

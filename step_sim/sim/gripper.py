@@ -121,6 +121,9 @@ class SuctionGripper(composer.Entity):
         self.camera = self._mjcf_root.find("camera", "gripper")
         self._vacuum = 0.0
         self._box_geoms: dict[int, object] = {}
+        self._seal_box = np.full(N_CUPS, -1, int)
+        self._seal_face = np.full(N_CUPS, -1, int)
+        """Buffers :meth:`_seal_lookup` fills (per cup: box index, face index; -1 = none)."""
         self.compiled = True
         """Use the compiled seal lookup where numba is installed (False: the numpy one;
         both give the same result)."""
@@ -170,10 +173,17 @@ class SuctionGripper(composer.Entity):
         """(6,) box index and (6,) face index (_FACE_ORDER) each cup seals on; -1 = none.
 
         A cup seals on a box face when it touches it (within the 4 mm vacuum gap) and its
-        lip lies on the face (``seal_limit``). Vectorized over contacts."""
-        box_i = np.full(N_CUPS, -1, int)
-        face_i = np.full(N_CUPS, -1, int)
-        d = physics.data.ptr
+        lip lies on the face (``seal_limit``)."""
+        box_i, face_i = self._seal_lookup(physics.data.ptr)
+        return box_i.copy(), face_i.copy()
+
+    def _seal_lookup(self, d) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_sealed` into the gripper's own buffers (valid until the next call; this
+        runs before every physics step with the vacuum on), from the raw MjData.
+        Vectorized over contacts, or compiled (``_seal_kernel``)."""
+        box_i, face_i = self._seal_box, self._seal_face
+        box_i.fill(-1)
+        face_i.fill(-1)
         ncon = d.ncon
         if ncon == 0 or not len(self._box_geom_ids):
             return box_i, face_i
@@ -238,7 +248,7 @@ class SuctionGripper(composer.Entity):
                 ctrl[self._act_ids] = 0.0
                 self._ctrl_dirty = False
             return
-        box_i, face_i = self._sealed(physics)
+        box_i, face_i = self._seal_lookup(physics.data.ptr)
         # a leaking cup (off the face, or on nothing: index -1, the zero pad) pulls nothing
         ctrl[self._act_ids] = self._vacuum * self._box_eff_pad[box_i, face_i]
         self._ctrl_dirty = True

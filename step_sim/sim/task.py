@@ -146,8 +146,9 @@ class PackingTask(composer.Task):
         positions, contacts and sites are current when it returns) without its
         per-call overhead; a NaN state or a new bad-qacc/qpos warning raises."""
         m, d = physics.model.ptr, physics.data.ptr
-        bad_qacc, bad_qpos = d.warning[_BAD_WARNINGS[0]], d.warning[_BAD_WARNINGS[1]]
-        before = bad_qacc.number + bad_qpos.number
+        warnings = d.warning.number  # a live view of the warning counters
+        bad_qacc, bad_qpos = _BAD_WARNINGS
+        before = warnings[bad_qacc] + warnings[bad_qpos]
         seal, belt = self.gripper.update_seal, self._belt_control
         for _ in range(n):
             seal(physics)
@@ -156,7 +157,7 @@ class PackingTask(composer.Task):
             mujoco.mj_step1(m, d)
         # MuJoCo flags NaN/inf accelerations and positions itself (and then resets the
         # state), so a new warning of either kind is the divergence signal
-        if bad_qacc.number + bad_qpos.number > before:
+        if warnings[bad_qacc] + warnings[bad_qpos] > before:
             warn = physics.data.warning.number
             raise SimulationError(
                 f"physics diverged (NaN/bad qacc) at t={d.time:.3f} s; warnings {warn.tolist()}"

@@ -45,6 +45,20 @@ def test_smooth_box_at_slow_level_transfers_without_failure():
     assert cell.tool_pose()[0][2] >= wall_top + ex.cfg.retreat_clear_m - 0.01
 
 
+def test_without_the_retreat_the_action_measures_the_same_and_the_arm_stays():
+    # a calibration trial skips the untimed retreat: same measurement, cups left at the
+    # released box (below the rim, where the retreat would have lifted them)
+    a, _, _ = run_action((3, 2, 2), "top", 0, level=3)
+    b, ex, cell = run_action((3, 2, 2), "top", 0, level=3, config=ExecutorConfig(retreat=False))
+    assert b.status == "placed", ex.failures
+    # the settled pose is read with the cups resting on the face instead of lifted off
+    timed = {k: v for k, v in a.to_record().items() if k not in ("settle_mm", "tilt_deg")}
+    assert {k: b.to_record()[k] for k in timed} == timed
+    assert abs(b.settle_mm - a.settle_mm) < 5.0
+    wall_top = sim.DEFAULT_LAYOUT.bin_origin[2] + sim.DEFAULT_LAYOUT.bin_inner[2]
+    assert cell.tool_pose()[0][2] < wall_top
+
+
 def test_measured_time_decreases_with_speed_level_without_failures():
     times, slowed = [], []
     for level in (4, 2, 0):

@@ -44,3 +44,32 @@ def test_a_carried_box_swept_into_a_neighbour_collides(two_boxes):
 def test_a_carried_box_flush_with_a_neighbour_is_clear(two_boxes):
     q, held = _carry_over(two_boxes, 0.004)
     assert not two_boxes.arm_collides(q, 0, held)
+
+
+def test_carry_state_reads_what_the_single_accessors_read(two_boxes):
+    from step_sim.control._monitor_kernel import rigid_velocity
+
+    cell = two_boxes
+    q = cell.arm_q()
+    cell.set_vacuum(True)
+    for _ in range(5):  # moving: nonzero velocities
+        cell.step(q + 0.02)
+    got = cell.carry_state(0)
+    v_t, w_t = cell.tool_velocity()
+    p_t, R_t = cell.tool_pose()
+    p_b, R_b = cell.box_pose(0)
+    want = (p_t, R_t, p_b, R_b, cell.sealed_cups(),
+            rigid_velocity(v_t, w_t, p_t, p_b), cell.box_velocity(0))  # fmt: skip
+    cell.set_vacuum(False)
+    assert np.abs(want[5]).max() > 1e-3
+    for a, b in zip(got, want, strict=True):
+        assert np.array_equal(np.asarray(a), np.asarray(b))
+
+
+def test_run_or_ids_gives_a_slice_only_for_one_ascending_run():
+    from step_sim.control.physics_cell import _run_or_ids
+
+    assert _run_or_ids(np.array([4, 5, 6])) == slice(4, 7)
+    assert isinstance(_run_or_ids(np.array([4, 6, 7])), np.ndarray)
+    assert isinstance(_run_or_ids(np.array([5, 4])), np.ndarray)
+    assert isinstance(_run_or_ids(np.array([], int)), np.ndarray)

@@ -19,6 +19,7 @@ def _state(rng, n_contacts=40):
     g._box_geom_ids = np.array([6, 7, 8])
     g._cup_site_ids = np.arange(6)
     g._box_half = rng.uniform(0.03, 0.2, size=(3, 3))
+    g._seal_box, g._seal_face = np.full(6, -1), np.full(6, -1)
     pairs = rng.integers(0, 12, size=(n_contacts, 2))
     # bias toward cup-box pairs, both orders
     pairs[::2, 0] = rng.integers(0, 6, size=len(pairs[::2]))
