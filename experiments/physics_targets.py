@@ -78,7 +78,7 @@ def tabulate(row: str, recs: list[dict], seed: int) -> tuple[list, Counter]:
     line = [
         row, len(recs), n, rate(outs["placed"]), rate(sum(lost_boxes(r) for r in recs)), rate(outs["tipped"]),
         f"{util_phys.mean():.1f}", f"{util_grid.mean():.1f}",
-        f"{gap.value:.1f} [{gap.lo:.1f}, {gap.hi:.1f}]",
+        f"{gap.value:.2f} [{gap.lo:.2f}, {gap.hi:.2f}]",  # the target is a 5.00-point bound
         f"{side_share(faces_p):.1f} / {side_share(faces_g):.1f}",
         f"{util_free.mean():.1f} / {side_share(faces_f):.1f}",
         sum(len(r["sim"].get("filtered", [])) for r in recs), rejected, diverted,
