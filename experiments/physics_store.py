@@ -29,6 +29,9 @@ W_STEP = (0.95, 0.05)
 ROWS = {
     "step": ("step", "assets/checkpoints/step_k5.pt", W_STEP),
     "step-measured": ("step", "assets/checkpoints/step_measured_k5.pt", W_STEP),
+    # the highest w_space whose grid twin (tuning seed 1, 10 episodes) saved >= 25 % of
+    # ReorientSpace-3's time at <= 3 points of utilization lost: 27.0 % at +1.7 points
+    "step-measured-w85": ("step", "assets/checkpoints/step_measured_k5.pt", (0.85, 0.15)),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
 }

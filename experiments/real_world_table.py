@@ -36,7 +36,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 import physics_store as store  # noqa: E402
 from common import markdown_table, write  # noqa: E402
 
-ROWS = {"step-measured": "step-measured", "step-assigned": "step",
+ROWS = {"step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
+        "step-assigned": "step",
         "reorient-space": "reorient-space", "top-face-space": "top-face-space"}  # fmt: skip
 """Row name -> row of the shared episode store (physics_store.ROWS: policy, checkpoint,
 preference)."""
