@@ -65,10 +65,20 @@ def _alive(pid: int) -> bool:
     return "\nState:\tZ" not in status  # a zombie has exited
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_long_training(tmp_path) -> tuple[subprocess.Popen, list[int]]:
     cmd = [sys.executable, "-m", "step_sim.cli", *TINY, "--out", str(tmp_path / "r"),
            "--set", "workers=2", "--set", "ppo_updates=100000"]  # fmt: skip
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, start_new_session=True)
+    # the trainer starts as a terminal's foreground command does, with SIGINT at its
+    # default: an ignored disposition is inherited through exec, and Python then never
+    # raises KeyboardInterrupt (the pytest worker may have had SIGINT ignored by an
+    # earlier test's library)
+    proc = subprocess.Popen(
+        cmd, stderr=subprocess.PIPE, start_new_session=True, preexec_fn=_default_sigint
+    )
     deadline = time.time() + 60
     while time.time() < deadline and len(_children(proc.pid)) < 2:
         time.sleep(0.2)
