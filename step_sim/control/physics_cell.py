@@ -203,9 +203,9 @@ class PhysicsCell:
         mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_SITE, self._site, vt, 0)
         mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_BODY, b, vb, 0)
         p_t, p_b = d.site_xpos[self._site], d.xpos[b]
-        cups = int(np.count_nonzero(d.ctrl[self._vac_ix] > 0.0))
         return (
-            p_t, d.site_xmat[self._site].reshape(3, 3), p_b, d.xmat[b].reshape(3, 3), cups,
+            p_t, d.site_xmat[self._site].reshape(3, 3), p_b, d.xmat[b].reshape(3, 3),
+            self.sealed_cups(),
             rigid_velocity(vt[3:], vt[:3], p_t, p_b), vb[3:],
         )  # fmt: skip
 
