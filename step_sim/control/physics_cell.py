@@ -72,7 +72,6 @@ class PhysicsCell:
         # MJCF): a slice reads and writes without numpy's fancy indexing (every step)
         self._q_ix, self._act_ix = _run_or_ids(self._qadr), _run_or_ids(self._act)
         self._vel_ix, self._vac_ix = _run_or_ids(self._vel_act), _run_or_ids(self._vac)
-        self._has_vel = bool(self._vel_act.size)
         base = int(self.m.body_rootid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]])
         self._robot_bodies = {
             b for b in range(self.m.nbody) if self.m.body_rootid[b] == base and b != base
@@ -127,7 +126,7 @@ class PhysicsCell:
     def step(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> None:
         ctrl = self.d.ctrl
         ctrl[self._act_ix] = q_ref
-        if self._has_vel:
+        if self._vel_act.size:
             ctrl[self._vel_ix] = 0.0 if qd_ref is None else qd_ref
         if self.step_fn is not None:
             self.step_fn(self.substeps)

@@ -158,9 +158,8 @@ class PackingTask(composer.Task):
         # MuJoCo flags NaN/inf accelerations and positions itself (and then resets the
         # state), so a new warning of either kind is the divergence signal
         if warnings[bad_qacc] + warnings[bad_qpos] > before:
-            warn = physics.data.warning.number
             raise SimulationError(
-                f"physics diverged (NaN/bad qacc) at t={d.time:.3f} s; warnings {warn.tolist()}"
+                f"physics diverged (NaN/bad qacc) at t={d.time:.3f} s; warnings {warnings.tolist()}"
             )
 
     # ---- boxes ---------------------------------------------------------------------
