@@ -243,10 +243,20 @@ class IKSolver:
         From each seed Newton steps run first (up to ``FREE_NEWTON_ITERS``); where they do
         not converge inside the joint ranges the QP solve runs from that seed. On 66
         recorded free-move solves (12 calibration trials) this returned the QP's result
-        on every one."""
+        on every one. Repeated seeds are tried once."""
         best: IKResult | None = None
         pos_b, R_b = self.to_base(pos, R)
+        tried: set[bytes] = set()
         for q0 in seeds:
+            # a seed equal to one tried gives the same solve (deterministic): skip it. The
+            # mover's seeds are the current and the reference posture, turned; from home
+            # they coincide, and a free move that does not converge (a grasp candidate
+            # out of reach) cost every seed's Newton and QP iterations twice: 279 of 777
+            # free-move solves of 60 calibration trials, 23.6 of their 104 s
+            seed_key = _key(q0)
+            if seed_key in tried:
+                continue
+            tried.add(seed_key)
             res = None
             if self.use_newton:
                 near = self._newton.solve(

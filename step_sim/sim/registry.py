@@ -58,12 +58,20 @@ def load(
         if missing:
             raise ConfigError(f"item {s.item_id} has no surface category for faces {missing}")
     task = PackingTask(list(specs), cfg.buffer_size, layout, seal, name=name)
-    return composer.Environment(
+    env = composer.Environment(
         task,
         random_state=int(seed),
         strip_singleton_obs_buffer_dim=True,
         recompile_mjcf_every_episode=False,
     )
+    # dm_control compiles the model in the constructor and, with
+    # recompile_mjcf_every_episode=False, once more at the first reset (its "never
+    # compiled" flag is set after the constructor's compile). No entity of the cell edits
+    # its MJCF per episode (none defines initialize_episode_mjcf), so that second compile
+    # builds the same model: ~0.13 s of every cell built, a sixth of a calibration
+    # trial's set-up. ``tests/sim/test_registry.py`` holds the reset to the same physics.
+    env._mjcf_never_compiled = False
+    return env
 
 
 def registered() -> tuple[str, ...]:
