@@ -117,3 +117,29 @@ def test_one_trial_runs_in_physics():
     res = run_trial(t)
     assert res["total_s"] > 0 and isinstance(res["placed"], bool)
     assert res["level_used"] is None or res["level_used"] >= t["level"]
+
+
+def test_a_trial_cell_is_compiled_once_per_box_size_and_resurfaced_per_category():
+    from step_sim.calibrate import trial
+
+    trial._ENVS.clear()
+    smooth = trial.env_for((1, 2, 3), 0)
+    taped = trial.env_for((1, 2, 3), 1)
+    assert taped is smooth and len(trial._ENVS) == 1
+    assert set(taped.task.boxes[0].spec.surfaces.values()) == {1}
+    assert trial.env_for((1, 2, 2), 1) is not smooth
+    trial._ENVS.clear()
+
+
+def test_a_trial_on_a_used_cell_gives_the_record_of_a_fresh_cell():
+    from step_sim.calibrate import trial
+
+    t0, t1, _ = quick_plan(0)  # smooth and taped: one cell, resurfaced between them
+    trial._ENVS.clear()
+    fresh = trial.run_trial(t1)
+    trial._ENVS.clear()
+    trial.run_trial(t0)
+    used = trial.run_trial(t1)
+    trial._ENVS.clear()
+    fresh.pop("wall_s"), used.pop("wall_s")
+    assert used == fresh

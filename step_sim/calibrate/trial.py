@@ -9,10 +9,11 @@ at the trial's grid position on the bin floor. The result is the planned trial p
 the executor measured (the action's typed outcome, its times and retries, the level the
 successful carry ran at) and the trial's wall seconds (machine dependent, for budgets).
 
-Compiled cells are cached per worker process (model building costs ~0.3 s, a trial
-several seconds); the calibration sorts its plan by box so that a worker meets the same
-box in a row, and the cache keeps only the last :data:`CACHE_CELLS` cells (one cell is
-~13 MB resident, a 900-trial plan meets a few hundred distinct ones).
+Compiled cells are cached per worker process, one per box size for the three surface
+categories (model building costs ~0.3 s, a trial a few seconds); the calibration sorts
+its plan by box so that a worker meets the same box in a row, and the cache keeps only
+the last :data:`CACHE_CELLS` cells (one cell is ~13 MB resident; the default plan
+meets 54 box sizes, 162 size x category pairs).
 """
 
 from __future__ import annotations
@@ -29,14 +30,20 @@ _ENVS: OrderedDict = OrderedDict()
 
 
 def env_for(dims, category: int):
-    """The cell for a box of ``dims`` with every face in ``category`` (cached, LRU)."""
+    """The cell for a box of ``dims`` with every face in ``category`` (cached per size,
+    LRU; a cached cell of another category is resurfaced: the category is no part of the
+    physics, and a compile costs ~0.3 s)."""
     from step_sim import sim
 
-    key = (tuple(int(d) for d in dims), int(category))
+    key = tuple(int(d) for d in dims)
+    surfaces = dict.fromkeys(sim.FACES, int(category))
     if key in _ENVS:
         _ENVS.move_to_end(key)
-        return _ENVS[key]
-    spec = sim.BoxSpec(0, key[0], dict.fromkeys(sim.FACES, key[1]))
+        env = _ENVS[key]
+        if env.task.boxes[0].spec.surfaces != surfaces:
+            env.task.resurface(env.physics, 0, surfaces)
+        return env
+    spec = sim.BoxSpec(0, key, surfaces)
     _ENVS[key] = sim.load("pack_buffer1", 0, specs=[spec])
     while len(_ENVS) > CACHE_CELLS:
         _ENVS.popitem(last=False)

@@ -50,3 +50,24 @@ def rigid_velocity(v_t, w_t, p_t, p_b):  # pragma: no cover
     out[1] = v_t[1] + w_t[2] * r0 - w_t[0] * r2
     out[2] = v_t[2] + w_t[0] * r1 - w_t[1] * r0
     return out
+
+
+@njit(cache=True)
+def carry_errors(
+    site_xpos, site_xmat, xpos, xmat, ctrl, site, body, vac, v_tool, v_box, ref_p, ref_R
+):  # pragma: no cover
+    """(slip m, turn rad, lag m/s, sealed cups) of a held box from the raw MjData arrays:
+    :func:`slip_turn_lag` of the tool site ``site`` and box body ``body`` (rows of the
+    (n, 3) positions and (n, 9) rotations), with the box lagging behind
+    :func:`rigid_velocity` of the tool, and the vacuum actuators among ``vac`` (ids into
+    ``ctrl``) whose ctrl pulls. ``v_tool`` and ``v_box`` are ``mj_objectVelocity``'s
+    6-vectors (angular, then linear). One call where the step used six."""
+    p_t, R_t = site_xpos[site], site_xmat[site].reshape(3, 3)
+    p_b, R_b = xpos[body], xmat[body].reshape(3, 3)
+    v_rigid = rigid_velocity(v_tool[3:], v_tool[:3], p_t, p_b)
+    slip, turn, lag = slip_turn_lag(p_t, R_t, p_b, R_b, ref_p, ref_R, v_rigid, v_box[3:])
+    cups = 0
+    for i in vac:
+        if ctrl[i] > 0.0:
+            cups += 1
+    return slip, turn, lag, cups

@@ -189,21 +189,32 @@ class GraspMonitor:
         self.onset = False
         self._onset_count = 0
 
+    @property
+    def reference(self) -> tuple[np.ndarray, np.ndarray]:
+        """The box-in-tool pose (position, rotation) recorded by :meth:`start`."""
+        if self._ref is None:
+            raise RuntimeError("GraspMonitor.reference before start")
+        return self._ref
+
     def update(self, p_tool, R_tool, p_box, R_box, n_cups: int, v_tool, v_box) -> str | None:
         """One physics step of a held box. Returns a reason once a symptom persists.
 
         ``v_tool`` is the velocity a rigidly held box centre would have (tool linear
         velocity plus the tool's angular velocity crossed with the lever arm).
         """
-        if self._ref is None:
-            raise RuntimeError("GraspMonitor.update before start")
+        ref_p, ref_R = self.reference
         # this runs every physics step of a carry: compiled (control/_monitor_kernel.py)
         f = np.ascontiguousarray
         slip, turn, lag = slip_turn_lag(
             f(p_tool, float), f(R_tool, float).reshape(3, 3), f(p_box, float),
-            f(R_box, float).reshape(3, 3), self._ref[0], self._ref[1], f(v_tool, float),
-            f(v_box, float),
+            f(R_box, float).reshape(3, 3), ref_p, ref_R, f(v_tool, float), f(v_box, float),
         )  # fmt: skip
+        return self.judge(slip, turn, lag, n_cups)
+
+    def judge(self, slip: float, turn: float, lag: float, n_cups: int) -> str | None:
+        """:meth:`update` from the step's slip (m) and turn (rad) of the box in the tool
+        since :meth:`start`, its lag (m/s) behind a rigidly held box and the sealed cups
+        (what ``PhysicsCell.carry_errors`` measures in one call)."""
         self.max_slip_m = max(self.max_slip_m, slip)
         early = (
             slip > self.th.onset_slip_m or lag > self.th.onset_lag_mps or turn > self.th.onset_rad

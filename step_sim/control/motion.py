@@ -359,8 +359,8 @@ class Mover:
         if monitor is None or box is None:
             return None
         c = self.cell
-        if hasattr(c, "carry_state"):  # the physics cell's one-call form of the below
-            return monitor.update(*c.carry_state(box))
+        if hasattr(c, "carry_errors"):  # the physics cell's one-call form of the below
+            return monitor.judge(*c.carry_errors(box, *monitor.reference))
         p_t, R_t = c.tool_pose()
         p_b, R_b = c.box_pose(box)
         v_t, w_t = c.tool_velocity()

@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 import mujoco
 import numpy as np
 
-from step_sim.control._monitor_kernel import rigid_velocity
+from step_sim.control._monitor_kernel import carry_errors
 from step_sim.control.arm_model import SUCTION_SITE, home_q, ik_arm_model
 from step_sim.control.ik import IKSolver
 
@@ -93,7 +93,7 @@ class PhysicsCell:
         )
         self._scratch = mujoco.MjData(self.m)
         self._v_tool, self._v_box = np.zeros(6), np.zeros(6)
-        """Buffers of :meth:`carry_state`'s velocities (angular, linear)."""
+        """Buffers of :meth:`carry_errors`' velocities (angular, linear)."""
         model = ik_arm_model()
         mujoco.mj_kinematics(self.m, self.d)
         self.ik = IKSolver(
@@ -189,23 +189,20 @@ class PhysicsCell:
         mujoco.mj_objectVelocity(self.m, self.d, mujoco.mjtObj.mjOBJ_SITE, self._site, v, 0)
         return v[3:], v[:3]
 
-    def carry_state(self, box: int) -> tuple:
-        """What the grasp monitor reads every step of a carry, in one call, in the order
-        of :meth:`~step_sim.control.measure.GraspMonitor.update`: (tool position, tool
-        rotation, box position, box rotation, sealed cups, velocity a rigidly held box
-        centre would have, box velocity). The poses are views of this step's
-        state (valid until the next step; the monitor copies nothing), the velocities are
-        written into buffers the cell keeps: the same numbers as :meth:`tool_pose`,
-        :meth:`box_pose`, :meth:`tool_velocity`, :meth:`box_velocity` and
-        :meth:`sealed_cups` without their copies (this runs every physics step)."""
+    def carry_errors(self, box: int, ref_p: np.ndarray, ref_R: np.ndarray) -> tuple:
+        """What the grasp monitor judges every physics step of a carry, in one compiled
+        call (:func:`~step_sim.control._monitor_kernel.carry_errors`): (slip m, turn rad)
+        of ``box`` in the tool since the grasp pose ``ref_p, ref_R`` (box in tool), its
+        lag (m/s) behind the velocity a rigidly held box centre would have, and the
+        sealed cups. The same numbers as :meth:`GraspMonitor.update` over
+        :meth:`tool_pose`, :meth:`box_pose`, :meth:`tool_velocity`,
+        :meth:`box_velocity` and :meth:`sealed_cups`, without their copies."""
         d, b, vt, vb = self.d, self._box_body[box], self._v_tool, self._v_box
         mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_SITE, self._site, vt, 0)
         mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_BODY, b, vb, 0)
-        p_t, p_b = d.site_xpos[self._site], d.xpos[b]
-        return (
-            p_t, d.site_xmat[self._site].reshape(3, 3), p_b, d.xmat[b].reshape(3, 3),
-            self.sealed_cups(),
-            rigid_velocity(vt[3:], vt[:3], p_t, p_b), vb[3:],
+        return carry_errors(
+            d.site_xpos, d.site_xmat, d.xpos, d.xmat, d.ctrl, self._site, b, self._vac,
+            vt, vb, ref_p, ref_R,
         )  # fmt: skip
 
     # ---- boxes --------------------------------------------------------------------

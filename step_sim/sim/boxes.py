@@ -16,7 +16,7 @@ in a staging row out of the work area and moved in by the task.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -128,18 +128,34 @@ def _face_image(category: int) -> np.ndarray:
     return img.astype(np.uint8)
 
 
-def skin_png(spec: BoxSpec) -> bytes:
-    """PNG of the box's cube texture: one face image per side, by surface category."""
-    import imageio.v3 as iio  # lazy: only model building needs it
-
+def skin_sheet(spec: BoxSpec) -> np.ndarray:
+    """(96, 128, 3) uint8 cube-texture sheet of the box (``_GRID`` layout): one face image
+    per side, by surface category."""
     sheet = np.zeros((3 * _TEX, 4 * _TEX, 3), np.uint8)
     for face, side in _CUBE_SIDE.items():
-        k = _GRID.index(side)
-        r, c = divmod(k, 4)
+        r, c = divmod(_GRID.index(side), 4)
         sheet[r * _TEX : (r + 1) * _TEX, c * _TEX : (c + 1) * _TEX] = _face_image(
             spec.category(face)
         )
-    return iio.imwrite("<bytes>", sheet, extension=".png")
+    return sheet
+
+
+def skin_png(spec: BoxSpec) -> bytes:
+    """PNG of :func:`skin_sheet`."""
+    import imageio.v3 as iio  # lazy: only model building needs it
+
+    return iio.imwrite("<bytes>", skin_sheet(spec), extension=".png")
+
+
+def compiled_skin(spec: BoxSpec) -> np.ndarray:
+    """The skin as MuJoCo stores a cube texture compiled from :func:`skin_sheet`: the six
+    sides stacked, +x (right), -x, +y, -y, +z, -z, each ``_TEX`` rows (uint8, flat)."""
+    sheet = skin_sheet(spec)
+    tiles = []
+    for side in "RLUDFB":
+        r, c = divmod(_GRID.index(side), 4)
+        tiles.append(sheet[r * _TEX : (r + 1) * _TEX, c * _TEX : (c + 1) * _TEX])
+    return np.concatenate(tiles).reshape(-1)
 
 
 class Box(composer.Entity):
@@ -150,7 +166,7 @@ class Box(composer.Entity):
     def _build(self, spec: BoxSpec, name: str | None = None) -> None:
         self.spec = spec
         self._mjcf_root = mjcf.RootElement(model=name or f"box{spec.item_id}")
-        tex = self._mjcf_root.asset.add(
+        self.skin = tex = self._mjcf_root.asset.add(
             "texture",
             name="skin",
             type="cube",
@@ -178,6 +194,28 @@ class Box(composer.Entity):
     @property
     def mjcf_model(self) -> mjcf.RootElement:
         return self._mjcf_root
+
+    def resurface(self, physics, surfaces: dict[str, int]) -> None:
+        """Give the box other surface categories in its compiled cell: its spec and the
+        skin's pixels (a live render context gets them uploaded). Size and mass stay:
+        the surface is not in the physics, the gripper's seal model reads it
+        (``PackingTask.resurface``). The calibration reuses one compiled cell per box
+        size for the three surface categories this way."""
+        spec = replace(self.spec, surfaces=dict(surfaces))
+        tex = int(physics.bind(self.skin).element_id)
+        m = physics.model.ptr
+        adr, n = (
+            int(m.tex_adr[tex]),
+            int(m.tex_width[tex] * m.tex_height[tex] * m.tex_nchannel[tex]),
+        )
+        pixels = compiled_skin(spec)
+        if pixels.size != n:
+            raise ConfigError(f"box {spec.item_id}: its skin holds {n} bytes, not {pixels.size}")
+        m.tex_data[adr : adr + n] = pixels
+        self.spec = spec
+        contexts = getattr(physics, "_contexts", None)  # dm_control's render contexts, if made
+        if contexts is not None:
+            mujoco.mjr_uploadTexture(m, contexts.mujoco.ptr, tex)
 
     def face_pose(self, physics, face: str) -> tuple[np.ndarray, np.ndarray]:
         """World position of the face centre and its outward unit normal."""

@@ -111,6 +111,14 @@ class PackingTask(composer.Task):
         self._belt_id = int(physics.bind(self.conveyor.belt).element_id)
         self.gripper.register_boxes(physics, self.boxes)
 
+    def resurface(self, physics, i: int, surfaces: dict[str, int]) -> None:
+        """Give box i other surface categories (``Box.resurface``); the gripper's seal
+        model reads them from the next reset on (``initialize_episode`` registers the
+        boxes), so call it between episodes."""
+        self._check_box(i)
+        self.boxes[i].resurface(physics, surfaces)
+        self.gripper.register_boxes(physics, self.boxes)
+
     def initialize_episode(self, physics, random_state) -> None:
         self.arm.set_joints(physics, self.arm.home_qpos)
         self.gripper.register_boxes(physics, self.boxes)
@@ -118,6 +126,11 @@ class PackingTask(composer.Task):
         self.slots = [None] * self.k
         self._next_feed = 0
         self._belt_until = 0.0
+        # the belt's speed lives in the model (geom_surfacevel), which a reset keeps: stop
+        # it before the reset's forward pass, or the episode's first step starts from the
+        # last episode's belt (a calibration trial after another on the same cell ended
+        # up to 2 s apart from the same trial on a fresh cell)
+        self._belt_control(physics)
         for s in range(self.k):
             self._feed_next(physics, s, settled=True)
 

@@ -46,24 +46,30 @@ def test_a_carried_box_flush_with_a_neighbour_is_clear(two_boxes):
     assert not two_boxes.arm_collides(q, 0, held)
 
 
-def test_carry_state_reads_what_the_single_accessors_read(two_boxes):
-    from step_sim.control._monitor_kernel import rigid_velocity
+def test_carry_errors_measure_what_the_single_accessors_give(two_boxes):
+    from step_sim.control._monitor_kernel import rigid_velocity, slip_turn_lag
+    from step_sim.control.measure import relative_pose
 
     cell = two_boxes
     q = cell.arm_q()
     cell.set_vacuum(True)
     for _ in range(5):  # moving: nonzero velocities
         cell.step(q + 0.02)
-    got = cell.carry_state(0)
-    v_t, w_t = cell.tool_velocity()
     p_t, R_t = cell.tool_pose()
     p_b, R_b = cell.box_pose(0)
-    want = (p_t, R_t, p_b, R_b, cell.sealed_cups(),
-            rigid_velocity(v_t, w_t, p_t, p_b), cell.box_velocity(0))  # fmt: skip
+    # a grasp reference 30 mm and a few degrees off where the box is in the tool now
+    ref_p, ref_R = (np.ascontiguousarray(x, float) for x in relative_pose(
+        p_t + [0.03, 0.0, 0.0], R_t @ np.array([[1, 0, 0], [0, 0.99, -0.141], [0, 0.141, 0.99]]),
+        p_b, R_b,
+    ))  # fmt: skip
+    got = cell.carry_errors(0, ref_p, ref_R)
+    v_t, w_t = cell.tool_velocity()
+    v_rigid = rigid_velocity(v_t, w_t, p_t, p_b)
+    want = (*slip_turn_lag(p_t, R_t, p_b, R_b, ref_p, ref_R, v_rigid, cell.box_velocity(0)),
+            cell.sealed_cups())  # fmt: skip
     cell.set_vacuum(False)
-    assert np.abs(want[5]).max() > 1e-3
-    for a, b in zip(got, want, strict=True):
-        assert np.array_equal(np.asarray(a), np.asarray(b))
+    assert min(want[:3]) > 1e-3  # slip, turn and lag all measured, none trivially zero
+    assert got == want
 
 
 def test_run_or_ids_gives_a_slice_only_for_one_ascending_run():

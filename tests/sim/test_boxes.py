@@ -124,3 +124,23 @@ def test_seal_model_validation_and_items_from_the_packing_core() -> None:
     item = packing.make_item(7, (2, 3, 4), {"top": 1, "front": 2, "back": 0, "left": 0, "right": 1})
     spec = BoxSpec.from_item(item)
     assert spec.item_id == 7 and spec.dims == (2, 3, 4) and spec.category("front") == 2
+
+
+def test_a_resurfaced_box_matches_one_built_with_those_surfaces() -> None:
+    from step_sim.sim.boxes import FACES, BoxSpec
+
+    mixed = {"top": 1, "front": 2, "back": 0, "left": 2, "right": 1}
+    built = sim.load("pack_buffer1", specs=[BoxSpec(0, (2, 3, 4), mixed)])
+    built.reset()
+    env = sim.load("pack_buffer1", specs=[BoxSpec(0, (2, 3, 4), dict.fromkeys(FACES, 0))])
+    env.reset()
+    before = env.physics.model.tex_data.copy()
+    env.task.resurface(env.physics, 0, mixed)
+    env.reset()
+    assert env.task.boxes[0].spec.surfaces == mixed
+    assert not np.array_equal(before, env.physics.model.tex_data)
+    np.testing.assert_array_equal(env.physics.model.tex_data, built.physics.model.tex_data)
+    grip, want = env.task.gripper, built.task.gripper
+    np.testing.assert_array_equal(grip._box_eff_pad, want._box_eff_pad)
+    with pytest.raises(ConfigError, match="out of range"):
+        env.task.resurface(env.physics, 1, mixed)
