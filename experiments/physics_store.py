@@ -24,6 +24,8 @@ from step_sim.episodes import EpisodeSpec
 from step_sim.files import read_json, write_json
 
 TABLE = "assets/costs/measured.json"
+META_SCHEMA = "step-sim.store-meta/1"
+"""Schema of a row's ``meta.json`` (``step-sim validate`` skips it in a folder)."""
 W_STEP = (0.95, 0.05)
 """Preference of the STEP rows (the paper's w)."""
 ROWS = {
@@ -101,7 +103,7 @@ def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int =
     meta = (
         read_json(meta_path, "store meta")
         if meta_path.exists()
-        else {"spec": repr(base), "episodes": {}}
+        else {"schema": META_SCHEMA, "spec": repr(base), "episodes": {}}
     )
     commit = CODE_COMMIT
     table = table_hash()

@@ -116,3 +116,18 @@ def test_import_step_sim_registers_the_gymnasium_env():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
+
+
+def test_validate_skips_another_step_sim_schema_in_a_folder_only(tmp_path, capsys):
+    folder = _records(tmp_path)
+    meta = folder / "meta.json"
+    meta.write_text(json.dumps({"schema": "step-sim.store-meta/1", "episodes": {}}))
+    (folder / "noschema.json").write_text(json.dumps({"episodes_played": 3}))
+    capsys.readouterr()
+    assert main(["validate", str(folder)]) == 2  # the file without a schema is checked
+    out = capsys.readouterr().out
+    assert "meta.json: skipped, not an episode record (schema 'step-sim.store-meta/1')" in out
+    assert "2 valid, 1 invalid record(s), 0 unreadable file(s), 1 other" in out
+    (folder / "noschema.json").unlink()
+    assert main(["validate", str(folder)]) == 0
+    assert main(["validate", str(meta)]) == 2  # named: it is checked, and is no record

@@ -240,7 +240,11 @@ def _apply_obstacle(o: dict, placed: set[int], bin_) -> None:
 def load_records(path: str | Path) -> list[dict]:
     """Records from a JSON file holding one record or ``{"episodes": [...]}``."""
     p = Path(path)
-    data = read_json(p, "record file")
+    return records_in(read_json(p, "record file"), p)
+
+
+def records_in(data, p: Path) -> list[dict]:
+    """:func:`load_records` of the parsed JSON ``data`` of file ``p``."""
     if isinstance(data, dict) and "episodes" in data:
         eps = data["episodes"]
         if not isinstance(eps, list):
