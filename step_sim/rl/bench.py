@@ -44,12 +44,13 @@ def _decisions_per_s(net, obs: list[dict], batch: int, seconds: float) -> float:
     return n / (time.perf_counter() - t0)
 
 
-def _train_throughput(workers: int, updates: int, seed: int) -> dict:
+def _train_throughput(workers: int, updates: int, seed: int, sgd_threads: int = 1) -> dict:
     from step_sim.rl.configs import get_config
     from step_sim.rl.train import Trainer
 
     cfg = get_config("step-cpu")
     cfg.seed, cfg.workers, cfg.bc_updates, cfg.ppo_updates = seed, workers, 0, updates + 1
+    cfg.sgd_threads = sgd_threads
     with tempfile.TemporaryDirectory() as tmp:
         cfg.checkpoint_every = 10**9
         tr = Trainer(cfg, tmp)
@@ -62,7 +63,8 @@ def _train_throughput(workers: int, updates: int, seed: int) -> dict:
             steps = tr.env_steps - steps0
         finally:
             tr.close()
-    return {"workers": workers, "env_steps": steps, "seconds": round(dt, 3),
+    return {"workers": workers, "sgd_threads": sgd_threads, "env_steps": steps,
+            "seconds": round(dt, 3),
             "env_steps_per_s": round(steps / dt, 1)}  # fmt: skip
 
 
@@ -109,7 +111,9 @@ def run(args) -> dict:
             "decisions_per_s_batch64": round(_decisions_per_s(fast, o, 64, seconds), 1),
         }  # fmt: skip
     updates = 2 if quick else 8
-    result["training"] = [_train_throughput(w, updates, seed) for w in (1, 2)]
+    result["training"] = [
+        _train_throughput(w, updates, seed, t) for w, t in ((1, 1), (2, 1), (2, 2))
+    ]
     result["inference_note"] = (
         "batch1/batch64: the TorchScript trace StepPolicy uses; *_eager: plain module"
     )

@@ -29,6 +29,7 @@ _TRAIN_RANGES = {
     "pref_focus_low": (False, 0, 1, False),
     "num_envs": (True, 1, None, False),
     "workers": (True, 0, None, False),
+    "sgd_threads": (True, 1, None, False),
     "bc_updates": (True, 0, None, False),
     "bc_steps": (True, 1, None, False),
     "bc_lr": (False, 0, None, True),

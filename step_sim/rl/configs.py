@@ -75,6 +75,11 @@ class TrainConfig:
     """Parallel environments (split across `workers` processes)."""
     workers: int = 2
     """Env worker processes; 0 runs the envs in the training process."""
+    sgd_threads: int = 1
+    """Torch threads of the SGD passes (BC and MOPPO). The env workers idle meanwhile, so 2
+    on 2 cores costs the collection nothing (MOPPO updates 1.3x faster, measured by
+    ``step-sim bench policy``). Float sums then differ from a 1-thread run: a resumed run
+    replays bit for bit only with the same value."""
     # behaviour-cloning warm start (our deviation from the paper: see docs in train.py)
     bc_updates: int = 0
     """Number of DAgger/BC updates before MOPPO (0 = no warm start)."""

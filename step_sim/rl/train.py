@@ -20,6 +20,7 @@ states, preferences and every RNG are part of the checkpoint.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
 from collections import deque
@@ -257,16 +258,18 @@ class Trainer:
             phase = "bc"
             for g in self.opt.param_groups:
                 g["lr"] = self.cfg.bc_lr
-            s = bc_update(self.net, self.opt, self._bc_batch(), self.cfg, self.sgd_rng)
+            batch = self._bc_batch()
+            with _threads(self.cfg.sgd_threads):
+                s = bc_update(self.net, self.opt, batch, self.cfg, self.sgd_rng)
             la, lb, extra = s["bc_loss"], s["bc_acc"], 0.0
         else:
             phase = "ppo"
             for g in self.opt.param_groups:
                 g["lr"] = self.cfg.lr
             warm = self.update - self.cfg.bc_updates < self.cfg.critic_warmup
-            s = ppo_update(
-                self.net, self.opt, self._ppo_batch(), self.cfg, self.sgd_rng, policy=not warm
-            )
+            batch = self._ppo_batch()
+            with _threads(self.cfg.sgd_threads):
+                s = ppo_update(self.net, self.opt, batch, self.cfg, self.sgd_rng, policy=not warm)
             la, lb, extra = s["policy_loss"], s["value_loss"], s["entropy"]
         dt = time.perf_counter() - t0
         self.wall += dt
@@ -331,6 +334,16 @@ class Trainer:
 
     def close(self) -> None:
         self.vec.close()
+
+
+@contextlib.contextmanager
+def _threads(n: int):
+    """Torch's intra-op threads at ``n`` inside the block, 1 (the collection's) after."""
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(1)
 
 
 def _episode_end(data: dict):

@@ -177,3 +177,30 @@ def test_face_feature_run_starts_from_a_plain_checkpoint(tmp_path):
     b.run(progress=False)
     b.close()
     assert b.net.item_embed[0].weight[:, 7:].abs().sum() > 0
+
+
+def test_sgd_threads_apply_to_the_sgd_only_and_resume_exactly(tmp_path, monkeypatch):
+    from step_sim.rl import train as train_mod
+
+    cfg = apply_overrides(get_config("tiny"), ["bc_updates=1", "ppo_updates=1", "sgd_threads=2"])
+    seen = []
+    for name in ("bc_update", "ppo_update"):
+        inner = getattr(train_mod, name)
+
+        def spy(*a, _inner=inner, **k):
+            seen.append(torch.get_num_threads())
+            return _inner(*a, **k)
+
+        monkeypatch.setattr(train_mod, name, spy)
+    a = Trainer(cfg, tmp_path / "a")
+    a.run(progress=False)
+    a.close()
+    assert seen == [2, 2] and torch.get_num_threads() == 1  # collection stays on one
+    b = Trainer(cfg, tmp_path / "b")
+    b.run(progress=False, stop_after=1)
+    b.close()
+    c = Trainer(cfg, tmp_path / "b", resume=tmp_path / "b")
+    c.run(progress=False)
+    c.close()
+    for k, v in a.net.state_dict().items():
+        assert torch.equal(v, c.net.state_dict()[k]), k
