@@ -126,10 +126,11 @@ class PackingTask(composer.Task):
         self.slots = [None] * self.k
         self._next_feed = 0
         self._belt_until = 0.0
-        # the belt's speed lives in the model (geom_surfacevel), which a reset keeps: stop
-        # it before the reset's forward pass, or the episode's first step starts from the
-        # last episode's belt (a calibration trial after another on the same cell ended
-        # up to 2 s apart from the same trial on a fresh cell)
+        # the belt's speed lives in the model (geom_surfacevel): the compiled MJCF has it
+        # running and a reset keeps the last episode's, so stop it before the reset's
+        # forward pass, or the first step of an episode depends on the cell's history (a
+        # calibration trial on a fresh cell ended up to 4.6 s apart from the same trial
+        # on a cell that had run another)
         self._belt_control(physics)
         for s in range(self.k):
             self._feed_next(physics, s, settled=True)
