@@ -150,11 +150,8 @@ def skin_png(spec: BoxSpec) -> bytes:
 def compiled_skin(spec: BoxSpec) -> np.ndarray:
     """The skin as MuJoCo stores a cube texture compiled from :func:`skin_sheet`: the six
     sides stacked, +x (right), -x, +y, -y, +z, -z, each ``_TEX`` rows (uint8, flat)."""
-    sheet = skin_sheet(spec)
-    tiles = []
-    for side in "RLUDFB":
-        r, c = divmod(_GRID.index(side), 4)
-        tiles.append(sheet[r * _TEX : (r + 1) * _TEX, c * _TEX : (c + 1) * _TEX])
+    face_of = {side: face for face, side in _CUBE_SIDE.items()}
+    tiles = [_face_image(spec.category(face_of[side])) for side in "RLUDFB"]
     return np.concatenate(tiles).reshape(-1)
 
 

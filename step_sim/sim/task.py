@@ -117,7 +117,6 @@ class PackingTask(composer.Task):
         boxes), so call it between episodes."""
         self._check_box(i)
         self.boxes[i].resurface(physics, surfaces)
-        self.gripper.register_boxes(physics, self.boxes)
 
     def initialize_episode(self, physics, random_state) -> None:
         self.arm.set_joints(physics, self.arm.home_qpos)
