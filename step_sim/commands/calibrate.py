@@ -51,14 +51,29 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="re-aggregate a saved *_trials.json into --out (no physics)",
     )
+    p.add_argument(
+        "--slot-boxes",
+        type=int,
+        default=0,
+        help="boxes per face for the table's conveyor-slot term (each run alone and from "
+        "every slot of pack_buffer3; 0 = no slot term)",
+    )
+    p.add_argument(
+        "--slots-for",
+        type=Path,
+        default=None,
+        help="run only the slot trials and write this existing table with their slot term to --out",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from step_sim.calibrate import calibrate, check_plan, parse_levels, rebuild, write_outputs
     from step_sim.calibrate.checkpoint import checkpoint_path
+    from step_sim.calibrate.slots import calibrate_slots, slot_plan, write_slot_outputs
     from step_sim.errors import ConfigError
-    from step_sim.files import check_writable
+    from step_sim.files import check_writable, read_json
+    from step_sim.packing.costs import TableCost
 
     check_writable(args.out, "--out")
     if args.from_trials is not None:
@@ -68,12 +83,30 @@ def run(args: argparse.Namespace) -> int:
     levels = check_plan(args.trials, parse_levels(args.levels), args.low_trials)
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
+    if args.slot_boxes < 0 or (args.slots_for is not None and args.slot_boxes < 1):
+        raise ConfigError(f"--slot-boxes must be >= 1 with --slots-for, >= 0 otherwise, "
+                          f"got {args.slot_boxes}")  # fmt: skip
+    if args.slot_boxes:
+        slot_plan(args.slot_boxes, args.seed)  # its range check, before any trial runs
+    if args.slots_for is not None:
+        table = read_json(args.slots_for, "cost table")
+        TableCost(table, str(args.slots_for))  # a valid table, before the trials
+        block, runs = calibrate_slots(args.slot_boxes, args.seed, args.workers, args.ray)
+        paths = write_slot_outputs({**table, "slot": block}, runs, args.out)
+        print(f"{len(runs)} slot runs in {block['source']['wall_s']:.0f} s; wrote "
+              + ", ".join(str(p) for p in paths))  # fmt: skip
+        return 0
     checkpoint = checkpoint_path(args.out)
     table, results, wall = calibrate(
         args.trials, args.seed, args.workers, levels, ray=args.ray,
         low_trials=args.low_trials, quick=args.quick, checkpoint=checkpoint, resume=args.resume,
     )  # fmt: skip
+    runs = []
+    if args.slot_boxes and not args.quick:
+        table["slot"], runs = calibrate_slots(args.slot_boxes, args.seed, args.workers, args.ray)
     paths = write_outputs(table, results, args.out)
+    if runs:
+        paths = (*paths, *write_slot_outputs(table, runs, args.out)[1:])
     checkpoint.unlink(missing_ok=True)  # the table holds every trial now
     print(f"{len(results)} trials in {wall:.0f} s; wrote " + ", ".join(str(p) for p in paths))
     return 0

@@ -34,6 +34,8 @@ replaced by the mean of the item's mass class where the cell lists that class (a
 mass comes from its dims and the cell's carton density, ``step_sim.cartons``); a low box's
 ``low_box_faces`` mean still takes precedence, since its failures are the plate's geometry.
 A table without these blocks loads as before. Unknown keys are ignored.
+With ``slot`` (``costs_slot.py``) an item in buffer position ``s`` gets the block's
+per-face addend for belt slot ``s`` last.
 ``scale`` is the file's ``scale`` if given, else its largest mean.
 """
 
@@ -47,6 +49,7 @@ from step_sim.checks import number
 from step_sim.errors import ConfigError, RecordError, unknown_name
 from step_sim.files import read_json
 from step_sim.packing.costs_mass import mass_term
+from step_sim.packing.costs_slot import slot_term
 from step_sim.packing.faces import FACES
 from step_sim.packing.items import Item
 
@@ -61,7 +64,9 @@ class CostModel(Protocol):
     name: str
     scale: float
 
-    def time_cost(self, item: Item, face: str, rotated: bool, position) -> float: ...
+    def time_cost(
+        self, item: Item, face: str, rotated: bool, position, slot: int | None = None
+    ) -> float: ...
 
     def describe(self) -> dict: ...
 
@@ -73,7 +78,9 @@ class AssignedCost:
     scale = 7.0
     position_dependent = False
 
-    def time_cost(self, item: Item, face: str, rotated: bool = False, position=None) -> float:
+    def time_cost(
+        self, item: Item, face: str, rotated: bool = False, position=None, slot=None
+    ) -> float:
         if face not in ASSIGNED_REORIENT:
             raise unknown_name("face", face, FACES)
         return ASSIGNED_REORIENT[face] + ASSIGNED_SURFACE[item.surfaces[face]]
@@ -106,6 +113,7 @@ class TableCost:
         self.low = _low_box_faces(data.get("low_box_faces"))
         self.mass = mass_term(data)
         self.distance = _distance(data.get("distance"))
+        self.slot = slot_term(data)
         self.position_dependent = self.distance is not None
         largest = max(max(r) for r in self.means.values())
         self.scale = _number(data.get("scale", largest), "scale", positive=True)
@@ -119,7 +127,11 @@ class TableCost:
             raise ConfigError(f"cost table {str(p)!r} does not exist")
         return cls(read_json(p, "cost table"), path=str(p))
 
-    def time_cost(self, item: Item, face: str, rotated: bool = False, position=None) -> float:
+    def time_cost(
+        self, item: Item, face: str, rotated: bool = False, position=None, slot=None
+    ) -> float:
+        """Seconds for ``item`` through ``face`` (``slot``: its buffer position, for the
+        table's slot term; ``position``: its placed cell, for the distance term)."""
         if face not in self.means:
             raise unknown_name("face", face, FACES)
         cost = self.means[face][item.surfaces[face]]
@@ -139,6 +151,8 @@ class TableCost:
             ox, oy = self.distance["origin"]
             d = math.hypot(position[0] + sx / 2 - ox, position[1] + sy / 2 - oy)
             cost += float(self.distance["per_cell"]) * d
+        if self.slot is not None:
+            cost = max(0.0, cost + self.slot.offset(face, slot))
         return cost
 
     def describe(self) -> dict:
@@ -147,6 +161,11 @@ class TableCost:
             out["path"] = self.path
         out["source"] = self.data.get("source", {})
         out["faces"] = {f: list(self.means[f]) for f in FACES}
+        if self.slot is not None:
+            out["slot"] = {
+                "task": self.slot.task,
+                "add": {f: list(self.slot.add[f]) for f in FACES},
+            }
         if self.mass is not None:
             out["mass_classes"] = {
                 "names": list(self.mass.names),

@@ -93,6 +93,7 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         # the built-in modules' proposals are feasible by construction (property-tested)
         self._trusted = isinstance(self.placement, HeuristicPlacement)
         self._cost_by_position = getattr(self.cost_model, "position_dependent", True)
+        self._cost_by_slot = getattr(self.cost_model, "slot", None) is not None
         self._info: dict[tuple[int, int, int], list[tuple[int, int, int]]] = {}
         self._item_costs: dict[tuple, list[float]] = {}
         L, W, H = cfg.bin_size
@@ -332,14 +333,17 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
                 slot, fi = divmod(a, N_FACES)
                 r = rows[a]
                 pos = (int(r[3]), int(r[4]), int(r[5])) if r[3] >= 0 else None
-                costs[a] = cm.time_cost(st.buffer[slot], FACES[fi], bool(r[6]), pos)
-        else:  # position-free costs: per item, computed once when it arrives
+                costs[a] = cm.time_cost(st.buffer[slot], FACES[fi], bool(r[6]), pos, slot)
+        else:  # position-free costs: per item (and buffer slot), computed once
             per_item = []
-            for item in st.buffer:
-                key = (item.dims, *item.surfaces.values())  # all but the id: search
-                c = self._item_costs.get(key)  # streams reuse ids for other items
+            by_slot = self._cost_by_slot
+            for slot, item in enumerate(st.buffer):
+                # all but the id (search streams reuse ids for other items)
+                key = (item.dims, *item.surfaces.values(), slot if by_slot else None)
+                c = self._item_costs.get(key)
                 if c is None:
-                    c = self._item_costs[key] = [cm.time_cost(item, f, False, None) for f in FACES]
+                    c = [cm.time_cost(item, f, False, None, slot) for f in FACES]
+                    self._item_costs[key] = c
                 per_item.extend(c)
             costs = np.zeros(n)
             costs[: len(per_item)] = per_item

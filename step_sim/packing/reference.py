@@ -108,7 +108,8 @@ class NaiveEnv(PackingEnv):
                     x, y, z = p.position
                     keys[a] = z * L * W + x * W + y
                     pos = p.position
-                costs[a] = self.cost_model.time_cost(item, face, p.rotated if p else False, pos)
+                rotated = p.rotated if p else False
+                costs[a] = self.cost_model.time_cost(item, face, rotated, pos, slot)
         mask = present & self._allowed & (keys != _NONE)
         keys[~mask] = _NONE
         self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs

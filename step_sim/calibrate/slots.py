@@ -1,0 +1,164 @@
+"""The conveyor-slot term of the table: each face's time from each slot of the 3-slot belt.
+
+The main calibration runs every trial on ``pack_buffer1``: one box alone on the belt, in
+the middle of the three slots an episode picks from. An episode on ``pack_buffer3``
+picks from slot 0, 1 or 2 (-0.46 / 0 / +0.46 m along the belt), with neighbours on the
+others, and the reorientation depends on that: the staging detours and the wrist's way
+round the neighbours differ by slot (round 11 of
+``experiments/results/physics_episodes.md``: left-face reorientation 4.0 s from slot 0,
+8.1 s from slot 2, 1.3 s alone).
+
+The slot trials measure it as a paired difference. For each face, ``boxes`` trials of the
+main plan (surface 0, start level 0, seeded sample) each run four times: alone on
+``pack_buffer1`` (the baseline, :func:`~step_sim.calibrate.trial.run_trial`) and from each
+slot of ``pack_buffer3`` with two equal boxes beside it. The table's ``slot`` block holds,
+per face and slot, the mean over the boxes placed in both runs of (slot seconds - alone
+seconds), with its 95 % bootstrap interval; the ``table`` cost model adds it to the face x
+surface (x mass class) mean of an item standing in that buffer slot
+(``step_sim.packing.costs``). The surface is left out of the slot trials: it changes the
+seal, which the pick's place on the belt does not.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+
+import numpy as np
+
+SLOT_TASK = "pack_buffer3"
+"""The episodes' cell, whose slots the term prices."""
+
+N_SLOTS = 3
+"""Slots of :data:`SLOT_TASK`'s conveyor (the grid's buffer positions 0..2)."""
+
+DEFAULT_SLOT_BOXES = 12
+"""Sampled boxes per face (each run alone and from every slot)."""
+
+_ENVS: OrderedDict = OrderedDict()
+
+
+def slot_plan(boxes: int, seed: int) -> list[dict]:
+    """Per face, ``boxes`` trials of the main plan (surface 0, level 0, no low boxes),
+    sampled with a generator per face; each trial appears once per run: ``slot`` None
+    (alone, on pack_buffer1) and 0..2."""
+    from step_sim.calibrate.plan import FACES, plan_trials
+    from step_sim.errors import ConfigError
+
+    if isinstance(boxes, bool) or not isinstance(boxes, int) or boxes < 1:
+        raise ConfigError(f"slot boxes {boxes!r} must be an integer >= 1")
+    pool = [t for t in plan_trials(20, 0) if t["category"] == 0 and t["level"] == 0]
+    pool = [t for t in pool if "size_class" not in t]  # not the one-cell-high boxes
+    out = []
+    for fi, face in enumerate(FACES):
+        faced = [t for t in pool if t["face"] == face]
+        if len(faced) < boxes:
+            raise ConfigError(f"slot boxes {boxes} exceeds the {len(faced)} {face} trials")
+        rng = np.random.default_rng([seed, fi])
+        for b, k in enumerate(sorted(rng.choice(len(faced), boxes, replace=False).tolist())):
+            base = {**faced[k], "box": b}
+            out += [{**base, "slot": s} for s in (None, *range(N_SLOTS))]
+    return out
+
+
+def _env(dims):
+    """A pack_buffer3 cell with three boxes of ``dims`` (surface 0), cached per size."""
+    from step_sim import sim
+
+    key = tuple(int(d) for d in dims)
+    if key not in _ENVS:
+        specs = [sim.BoxSpec(i, key, dict.fromkeys(sim.FACES, 0)) for i in range(N_SLOTS)]
+        _ENVS[key] = sim.load(SLOT_TASK, 0, specs=specs)
+        while len(_ENVS) > 4:
+            _ENVS.popitem(last=False)
+    return _ENVS[key]
+
+
+def run_slot_trial(trial: dict) -> dict:
+    """One run of a slot trial: alone (``slot`` None) or from its slot of pack_buffer3."""
+    from step_sim.bridge import placement_target
+    from step_sim.bridge.pose import slide_direction
+    from step_sim.calibrate.trial import run_trial
+    from step_sim.control.executor import Executor, PlaceTarget
+    from step_sim.control.executor_config import ExecutorConfig
+    from step_sim.control.grasp import place_rotation
+    from step_sim.control.physics_cell import task_cell
+
+    if trial["slot"] is None:
+        r = run_trial(trial)
+        return {**trial, "total_s": r["total_s"], "reorient_s": r["reorient_s"],
+                "outcome": r["outcome"], "wall_s": r["wall_s"]}  # fmt: skip
+    t0 = time.time()
+    env = _env(trial["dims"])
+    env.reset()
+    task, cell = env.task, task_cell(env)
+    box = task.slots[trial["slot"]]
+    size = (np.abs(place_rotation(trial["face"])) @ np.array(trial["dims"], float)).astype(int)
+    placement = {"face": trial["face"], "rotated": False, "position": trial["position"],
+                 "size": size.tolist()}  # fmt: skip
+    centre, R, wall = placement_target(task, placement, trial["dims"])
+    empty = np.zeros(task.bin.grid[:2], int)
+    slide = slide_direction(empty, trial["position"], size, task.bin.layout.wall_gaps)
+    ex = Executor(cell, ExecutorConfig(retreat=False))  # as the main trials: no retreat
+    m = ex.execute(box, box, trial["face"], PlaceTarget(centre, R, wall, slide),
+                   start_level=trial["level"])  # fmt: skip
+    return {**trial, "total_s": m.total_s, "reorient_s": m.reorient_s,
+            "outcome": m.outcome.value, "wall_s": time.time() - t0}  # fmt: skip
+
+
+def slot_block(results: list[dict], seed: int, wall_s: float) -> dict:
+    """The table's ``slot`` block from the runs of :func:`slot_plan`: per face, the mean
+    paired difference (slot - alone, seconds) per slot, its interval and pair count."""
+    from step_sim.calibrate.plan import FACES
+    from step_sim.stats import bootstrap_mean
+
+    runs = {(r["face"], r["box"], r["slot"]): r for r in results}
+    add, ci, n = {}, {}, {}
+    for face in FACES:
+        boxes = sorted({b for f, b, _ in runs if f == face})
+        add[face], ci[face], n[face] = [], [], []
+        for s in range(N_SLOTS):
+            diffs = []
+            for b in boxes:
+                alone, here = runs.get((face, b, None)), runs.get((face, b, s))
+                if alone and here and alone["outcome"] == here["outcome"] == "placed":
+                    diffs.append(here["total_s"] - alone["total_s"])
+            iv = bootstrap_mean(diffs, seed=0) if diffs else None
+            add[face].append(round(iv.value, 3) if iv else 0.0)
+            ci[face].append([round(iv.lo, 3), round(iv.hi, 3)] if iv else None)
+            n[face].append(len(diffs))
+    return {"task": SLOT_TASK, "add": add, "ci95": ci, "n": n,
+            "source": {"boxes": len({(f, b) for f, b, _ in runs}), "seed": seed,
+                       "runs": len(results), "wall_s": round(wall_s, 1)}}  # fmt: skip
+
+
+def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print):
+    """Run :func:`slot_plan` on a backend -> (``slot`` block, run results)."""
+    from step_sim.parallel import make_runner, with_progress
+
+    plan = slot_plan(boxes, seed)
+    plan.sort(key=lambda t: (t["dims"], t["slot"] is not None, t["face"], t["box"]))
+    t0 = time.time()
+    bar = with_progress(len(plan), "slot trials", lambda i, r: None)
+    try:
+        results = list(make_runner(workers, ray, start="fork").map(run_slot_trial, plan, bar))
+    finally:
+        bar.bar.close()
+    wall = time.time() - t0
+    log(f"  {len(results)} slot runs in {wall:.0f} s")
+    return slot_block(results, seed, wall), results
+
+
+def write_slot_outputs(table: dict, runs: list[dict], out) -> tuple:
+    """Write ``table`` (with its ``slot`` block) to ``out`` and the slot runs beside it
+    (``<stem>_slot_trials.json``); returns both paths."""
+    from pathlib import Path
+
+    from step_sim.control.cost_table import write_table
+    from step_sim.files import nan_to_none, write_json
+
+    out = Path(out)
+    write_table(out, table)
+    path = out.with_name(out.stem + "_slot_trials.json")
+    write_json(path, nan_to_none([{**r, "dims": list(r["dims"])} for r in runs]), indent=1)
+    return out, path
