@@ -34,10 +34,13 @@ ROWS = {
     # the highest w_space whose grid twin (tuning seed 1, 10 episodes) saved >= 25 % of
     # ReorientSpace-3's time at <= 3 points of utilization lost: 27.0 % at +1.7 points
     "step-measured-w85": ("step", "assets/checkpoints/step_measured_k5.pt", (0.85, 0.15)),
+    "step-measured-slot": ("step", "assets/checkpoints/step_measured_slot_k3.pt", W_STEP),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
 }
 """Row name -> (policy, checkpoint, preference)."""
+ROW_TABLES = {"step-measured-slot": "assets/costs/measured_slot.json"}
+"""Rows that plan with another table than :data:`TABLE` (the one their policy trained on)."""
 
 
 def parser(doc: str, rows) -> argparse.ArgumentParser:
@@ -58,7 +61,8 @@ def row_spec(name: str, seed: int, max_items: int | None = None) -> EpisodeSpec:
         raise SystemExit(f"unknown row {name!r}; allowed: {', '.join(ROWS)}")
     policy, ckpt, pref = ROWS[name]
     return EpisodeSpec(policy=policy, checkpoint=ckpt, preference=pref, task="pack_buffer3",
-                       seed=seed, cost_model=TABLE, max_items=max_items)  # fmt: skip
+                       seed=seed, cost_model=ROW_TABLES.get(name, TABLE),
+                       max_items=max_items)  # fmt: skip
 
 
 def _commit() -> str:
@@ -74,11 +78,11 @@ CODE_COMMIT = _commit()
 """The commit this process's code was loaded from (HEAD can move while it runs)."""
 
 
-def table_hash() -> str:
-    """First 12 hex digits of the SHA-256 of the planning table as it is now."""
+def table_hash(row: str | None = None) -> str:
+    """First 12 hex digits of the SHA-256 of ``row``'s planning table as it is now."""
     import hashlib
 
-    return hashlib.sha256(Path(TABLE).read_bytes()).hexdigest()[:12]
+    return hashlib.sha256(Path(ROW_TABLES.get(row, TABLE)).read_bytes()).hexdigest()[:12]
 
 
 def episode_path(store: Path, row: str, index: int) -> Path:
@@ -106,7 +110,7 @@ def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int =
         else {"schema": META_SCHEMA, "spec": repr(base), "episodes": {}}
     )
     commit = CODE_COMMIT
-    table = table_hash()
+    table = table_hash(row)
 
     def save(k: int, rec: dict) -> None:
         i = todo[k]

@@ -42,6 +42,7 @@ from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide
 from step_sim.bridge.setup import CELL_ITEMS, box_specs, episode_items, start_levels
 from step_sim.episodes import Episode
 from step_sim.errors import ConfigError, SimulationError
+from step_sim.packing.faces import N_FACES
 from step_sim.packing.support import support_case
 
 BELT_WAIT_S = 1.5
@@ -130,6 +131,11 @@ def run_closed_loop(
             if box not in task.slots:
                 raise SimulationError(f"item {pl.item} is not on the conveyor (slots {task.slots})")
             slot = task.slots.index(box)
+            if slot != action // N_FACES:  # the table's slot term prices buffer positions
+                raise SimulationError(
+                    f"item {pl.item} stands in belt slot {slot} but buffer position "
+                    f"{action // N_FACES}: the grid's buffer and the belt disagree"
+                )
             start_pose = cell.box_pose(box)
             centre, R, wall_top = placement_target(task, pl.to_json(), item.dims)
             slide = slide_direction(
@@ -202,6 +208,7 @@ def run_closed_loop(
                 "planned_s": round(float(planned_s), 4),
                 "support": support.value,
                 "cell": [int(v) for v in pl.position],
+                "slot": int(slot),
             }
             entries.append(entry)
             if video is not None:

@@ -136,7 +136,10 @@ def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print
     """Run :func:`slot_plan` on a backend -> (``slot`` block, run results)."""
     from step_sim.parallel import make_runner, with_progress
 
+    from step_sim.calibrate.run import _commit
+
     plan = slot_plan(boxes, seed)
+    commit = _commit()  # the code the runs execute (workers import it on their first run)
     plan.sort(key=lambda t: (t["dims"], t["slot"] is not None, t["face"], t["box"]))
     t0 = time.time()
     bar = with_progress(len(plan), "slot trials", lambda i, r: None)
@@ -146,7 +149,9 @@ def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print
         bar.bar.close()
     wall = time.time() - t0
     log(f"  {len(results)} slot runs in {wall:.0f} s")
-    return slot_block(results, seed, wall), results
+    block = slot_block(results, seed, wall)
+    block["source"]["commit"] = commit
+    return block, results
 
 
 def write_slot_outputs(table: dict, runs: list[dict], out) -> tuple:

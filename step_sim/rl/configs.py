@@ -226,6 +226,21 @@ def _step_measured() -> TrainConfig:
     return cfg
 
 
+SLOT_TABLE = "assets/costs/measured_slot.json"
+"""The calibrated table with its conveyor-slot term (``step-sim calibrate --slots-for``)."""
+
+
+def _step_measured_slot() -> TrainConfig:
+    """step-measured continued on the table with the slot term, at the belt's k = 3 (a
+    buffer position is a belt slot only up to the belt's three), from the shipped
+    measured-cost weights; the time input keeps their scale."""
+    cfg = _step_measured()
+    cfg.cost_model, cfg.buffer_size = SLOT_TABLE, 3
+    cfg.init_checkpoint = "assets/checkpoints/step_measured_k5.pt"
+    cfg.bc_updates = 60
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -267,6 +282,7 @@ CONFIGS = {
         _step_cpu(), bc_updates=0, critic_warmup=0, ppo_updates=3000
     ),
     "step-measured": _step_measured,
+    "step-measured-slot": _step_measured_slot,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),

@@ -61,6 +61,7 @@ def test_actions_carry_what_the_csv_needs(record):
         assert a["planned_s"] >= 0
         assert a["support"] in {c.value for c in SupportCase}
         assert len(a["cell"]) == 3 and all(0 <= v < 10 for v in a["cell"])
+        assert 0 <= a["slot"] < record["buffer_size"]  # the belt slot = the buffer position
         assert 0 <= a["settle_xy_mm"] <= a["settle_mm"] + 1e-6
     assert isinstance(record["sim"]["rejected"], list)
 
