@@ -34,7 +34,11 @@ ROWS = {
     # the highest w_space whose grid twin (tuning seed 1, 10 episodes) saved >= 25 % of
     # ReorientSpace-3's time at <= 3 points of utilization lost: 27.0 % at +1.7 points
     "step-measured-w85": ("step", "assets/checkpoints/step_measured_k5.pt", (0.85, 0.15)),
-    "step-measured-slot": ("step", "assets/checkpoints/step_measured_slot_k3.pt", W_STEP),
+    # the highest w_space whose grid twin (tuning seed 1, 20 episodes, planning with the
+    # slot table) saved >= 25 % of ReorientSpace-3's time at the 95 % interval's low end:
+    # 29.4 % [26.3, 32.9] at -0.9 points lost (w 0.9: 27.3 % [23.5, 31.3];
+    # experiments/preference_tuning.py, results/preference_tuning.json)
+    "step-measured-slot": ("step", "assets/checkpoints/step_measured_slot_k3.pt", (0.85, 0.15)),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
 }

@@ -5,11 +5,13 @@ The paper's real cell (5 runs each): STEP-3 60 % utilization in 291 s, ReorientS
 loop, the same N episodes (paired: episode i of every row has the same item stream,
 policy seed and physics seed, ``EpisodeSpec(seed=S, index=i)``) for
 
+* ``step-measured-slot``: STEP trained on the measured table with its conveyor-slot term
+  at k = 3 (``step_measured_slot_k3.pt``), planning with that table,
 * ``step-measured``: STEP trained on the measured table (``step_measured_k5.pt``),
 * ``step-assigned``: STEP trained on the paper's assigned units (``step_k5.pt``),
 * ``reorient-space``, ``top-face-space``: the paper's heuristic baselines,
 
-all planning with the measured table. Per row: the physics row (on target, lost,
+all others planning with the measured table. Per row: the physics row (on target, lost,
 utilization on target, measured episode seconds, with 95 % intervals); per STEP row the
 paired differences against ReorientSpace-3: time saved in % of ReorientSpace's mean
 episode time and utilization lost in points, each with a 95 % bootstrap interval over the
@@ -36,7 +38,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 import physics_store as store  # noqa: E402
 from common import markdown_table, write  # noqa: E402
 
-ROWS = {"step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
+ROWS = {"step-measured-slot": "step-measured-slot",
+        "step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
         "step-assigned": "step",
         "reorient-space": "reorient-space", "top-face-space": "top-face-space"}  # fmt: skip
 """Row name -> row of the shared episode store (physics_store.ROWS: policy, checkpoint,
@@ -122,7 +125,8 @@ def main() -> None:
              f"{PAPER['reorient-space'][1]:.0f} s (28 % less time for 3 points).")  # fmt: skip
     cmd = " ".join(["python experiments/real_world_table.py", *sys.argv[1:]])
     text = (f"# Real-world comparison in physics (pack_buffer3, {args.episodes} paired episodes, "
-            f"seed {args.seed})\n\n{paper}\n\nCommand: `{cmd}`; planning table `{store.TABLE}`; "
+            f"seed {args.seed})\n\n{paper}\n\nCommand: `{cmd}`; planning table `{store.TABLE}` "
+            f"(step-measured-slot: `{store.ROW_TABLES['step-measured-slot']}`); "
             f"STEP preference {list(store.W_STEP)}; intervals 95 % (Wilson for rates, bootstrap over "
             "episodes / pairs for means).\n\n" + markdown_table(header, table_rows))  # fmt: skip
     write(args.out, "real_world_table.md", text)

@@ -67,3 +67,15 @@ def test_preference_is_stored_as_floats():
     spec = EpisodeSpec(preference=[1, 0])
     assert spec.preference == (1.0, 0.0)
     np.testing.assert_array_equal(spec.build().preference, [1.0, 0.0])
+
+
+def test_the_slot_checkpoint_plays_its_physics_rows_grid_twin():
+    """The real-world table's step-measured-slot row, on the grid: the shipped checkpoint
+    loads, plans with the slot table (its costs in the record) and packs."""
+    table = "assets/costs/measured_slot.json"
+    spec = EpisodeSpec(policy="step", checkpoint="assets/checkpoints/step_measured_slot_k3.pt",
+                       task="pack_buffer3", cost_model=table, preference=(0.9, 0.1),
+                       max_items=10)  # fmt: skip
+    rec = spec.build().play_grid()
+    assert len(rec["placements"]) >= 5 and rec["total_time"] > 0
+    assert "slot" in rec["cost_model"]
