@@ -5,7 +5,14 @@ from pathlib import Path
 
 import pytest
 
-from step_sim.calibrate.slots import N_SLOTS, run_slot_trial, slot_block, slot_plan
+from step_sim.calibrate.slots import (
+    N_SLOTS,
+    run_slot_trial,
+    slot_block,
+    slot_plan,
+    slot_report,
+    write_slot_outputs,
+)
 from step_sim.cli import main
 from step_sim.errors import ConfigError
 from step_sim.packing import FACES, TableCost
@@ -47,6 +54,16 @@ def test_the_block_is_the_mean_paired_difference_of_boxes_placed_in_both_runs():
     t = json.loads(SHIPPED.read_text())
     t["slot"] = block
     assert TableCost(t).slot.offset("left", 0) == 4.0  # the table reads what it writes
+    assert "| left | +4.00 [+2.00, +6.00] (2) | -1.00 [-1.00, -1.00] (1) |" in slot_report(block)
+
+
+def test_the_outputs_are_the_table_the_runs_and_the_report(tmp_path):
+    runs = [_run(f, 0, s, 5.0) | {"dims": (1, 2, 3)} for f in FACES for s in (None, 0, 1, 2)]
+    t = json.loads(SHIPPED.read_text()) | {"slot": slot_block(runs, seed=0, wall_s=1.0)}
+    table, trials, report = write_slot_outputs(t, runs, tmp_path / "m.json")
+    assert TableCost.from_json(table).slot.offset("top", 2) == 0.0
+    assert len(json.loads(trials.read_text())) == len(runs)
+    assert report.name == "m_slot_report.md" and "| top |" in report.read_text()
 
 
 def test_one_slot_run_executes_from_its_slot_in_physics():

@@ -154,15 +154,42 @@ def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print
 
 
 def write_slot_outputs(table: dict, runs: list[dict], out) -> tuple:
-    """Write ``table`` (with its ``slot`` block) to ``out`` and the slot runs beside it
-    (``<stem>_slot_trials.json``); returns both paths."""
+    """Write ``table`` (with its ``slot`` block) to ``out``, the slot runs beside it
+    (``<stem>_slot_trials.json``) and their report (``<stem>_slot_report.md``)."""
     from pathlib import Path
 
     from step_sim.control.cost_table import write_table
-    from step_sim.files import nan_to_none, write_json
+    from step_sim.files import nan_to_none, write_json, write_text
 
     out = Path(out)
     write_table(out, table)
     path = out.with_name(out.stem + "_slot_trials.json")
     write_json(path, nan_to_none([{**r, "dims": list(r["dims"])} for r in runs]), indent=1)
-    return out, path
+    report = write_text(out.with_name(out.stem + "_slot_report.md"), slot_report(table["slot"]))
+    return out, path, report
+
+
+def slot_report(block: dict) -> str:
+    """The ``slot`` block as markdown: per face and slot, the addend with its interval."""
+    from step_sim.calibrate.plan import FACES
+
+    src = block.get("source", {})
+    lines = [
+        f"# Conveyor-slot term ({block['task']})",
+        "",
+        f"{src.get('boxes', '?')} boxes ({src.get('runs', '?')} runs, seed {src.get('seed', '?')}, "
+        f"{src.get('wall_s', '?')} s wall, commit {src.get('commit', '?')}). Seconds added to "
+        "an action picked from each belt slot, against the same trial alone on pack_buffer1: "
+        "mean paired difference [95 % bootstrap interval] (pairs).",
+        "",
+        "| face | " + " | ".join(f"slot {s}" for s in range(N_SLOTS)) + " |",
+        "|---|" + "---|" * N_SLOTS,
+    ]
+    for face in FACES:
+        cells = []
+        for s in range(N_SLOTS):
+            ci = block["ci95"][face][s]
+            iv = f" [{ci[0]:+.2f}, {ci[1]:+.2f}]" if ci else ""
+            cells.append(f"{block['add'][face][s]:+.2f}{iv} ({block['n'][face][s]})")
+        lines.append(f"| {face} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
