@@ -11,7 +11,9 @@ seconds per face x slot, with their 95 % bootstrap intervals.
         --out experiments/results/slot_effect.json
 
 (each face draws its own sample, so ``--faces`` may be split across processes and the
-outputs merged with ``--merge A.json B.json``.)
+outputs merged with ``--merge A.json B.json``.) The runs are the calibration's slot runs
+(``step_sim.calibrate.slots.run_slot_trial``); ``step-sim calibrate --slot-boxes`` turns
+such runs, paired with the same trial alone, into the table's slot term.
 """
 
 from __future__ import annotations
@@ -22,34 +24,11 @@ from collections import defaultdict
 import numpy as np
 
 from step_sim.calibrate.plan import plan_trials
+from step_sim.calibrate.slots import run_slot_trial
 from step_sim.files import write_json
 from step_sim.stats import bootstrap_mean
 
 SLOTS = (0, 1, 2)
-
-
-def run_from_slot(trial: dict, env, slot: int) -> dict:
-    """Execute ``trial`` on a reset pack_buffer3 cell, picking the box in ``slot``."""
-    from step_sim.bridge import placement_target
-    from step_sim.bridge.pose import slide_direction
-    from step_sim.control.executor import Executor, PlaceTarget
-    from step_sim.control.executor_config import ExecutorConfig
-    from step_sim.control.grasp import place_rotation
-    from step_sim.control.physics_cell import task_cell
-
-    env.reset()
-    task, cell = env.task, task_cell(env)
-    box = task.slots[slot]
-    size = (np.abs(place_rotation(trial["face"])) @ np.array(trial["dims"], float)).astype(int)
-    placement = {"face": trial["face"], "rotated": False, "position": trial["position"],
-                 "size": size.tolist()}  # fmt: skip
-    centre, R, wall = placement_target(task, placement, trial["dims"])
-    empty = np.zeros(task.bin.grid[:2], int)
-    slide = slide_direction(empty, trial["position"], size, task.bin.layout.wall_gaps)
-    ex = Executor(cell, ExecutorConfig(retreat=False))
-    m = ex.execute(box, box, trial["face"], PlaceTarget(centre, R, wall, slide))
-    return {"face": trial["face"], "dims": list(trial["dims"]), "slot": slot,
-            "outcome": m.outcome.value, "total_s": m.total_s, "reorient_s": m.reorient_s}  # fmt: skip
 
 
 def main() -> None:
@@ -76,9 +55,10 @@ def main() -> None:
         rng = np.random.default_rng([args.seed, sim.FACES.index(face)])
         for k in rng.choice(len(pool), args.boxes, replace=False):
             trial = pool[int(k)]
-            specs = [sim.BoxSpec(i, trial["dims"], dict.fromkeys(sim.FACES, 0)) for i in SLOTS]
-            env = sim.load("pack_buffer3", 0, specs=specs)
-            rows += [run_from_slot(trial, env, slot) for slot in SLOTS]
+            for slot in SLOTS:  # the calibration's slot run: three equal boxes on the belt
+                r = run_slot_trial({**trial, "slot": slot})
+                rows.append({k: r[k] for k in ("face", "dims", "slot", "outcome", "total_s",
+                                               "reorient_s")})  # fmt: skip
     write_json(args.out, {"trials": rows, "summary": summarize(rows)})
 
 
