@@ -61,7 +61,7 @@ def parser(doc: str, rows) -> argparse.ArgumentParser:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--play", type=int, default=1, help="1: play missing episodes first")
     ap.add_argument("--rows", default=",".join(rows), help=f"subset of {','.join(rows)}")
-    ap.add_argument("--store", type=Path, default=Path("experiments/results/physics_runs_r20"))
+    ap.add_argument("--store", type=Path, default=Path("experiments/results/physics_runs_r21"))
     ap.add_argument("--out", type=Path, default=Path("experiments/results"))
     return ap
 
