@@ -125,10 +125,13 @@ def main() -> None:
              f"{PAPER['step'][1]:.0f} s, ReorientSpace-3 {PAPER['reorient-space'][0]:.0f} % in "
              f"{PAPER['reorient-space'][1]:.0f} s (28 % less time for 3 points).")  # fmt: skip
     cmd = " ".join(["python experiments/real_world_table.py", *sys.argv[1:]])
+    prefs = ", ".join(
+        f"{n} {list(store.ROWS[ROWS[n]][2])}" for n in results if n.startswith("step")
+    )
     text = (f"# Real-world comparison in physics (pack_buffer3, {args.episodes} paired episodes, "
             f"seed {args.seed})\n\n{paper}\n\nCommand: `{cmd}`; planning table `{store.TABLE}` "
             f"(step-measured-slot: `{store.ROW_TABLES['step-measured-slot']}`); "
-            f"STEP preference {list(store.W_STEP)}; intervals 95 % (Wilson for rates, bootstrap over "
+            f"STEP preferences {prefs}; intervals 95 % (Wilson for rates, bootstrap over "
             "episodes / pairs for means).\n\n" + markdown_table(header, table_rows))  # fmt: skip
     write(args.out, "real_world_table.md", text)
     write_json(args.out / "real_world_table.json",
