@@ -39,9 +39,10 @@ ROWS = {
     # 29.4 % [26.3, 32.9] at -0.9 points lost (w 0.9: 27.3 % [23.5, 31.3];
     # experiments/preference_tuning.py, results/preference_tuning.json)
     "step-measured-slot": ("step", "assets/checkpoints/step_measured_slot_k3.pt", (0.85, 0.15)),
-    # a lower w_space, played on the tuning seed 1 (store physics_runs_tune_s1) to see
+    # lower w_space values, played on the tuning seed 1 (store physics_runs_tune_s1) to see
     # how the physics saving moves with w before another evaluation row
     "step-measured-slot-w75": ("step", "assets/checkpoints/step_measured_slot_k3.pt", (0.75, 0.25)),
+    "step-measured-slot-w65": ("step", "assets/checkpoints/step_measured_slot_k3.pt", (0.65, 0.35)),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
 }
@@ -49,6 +50,7 @@ ROWS = {
 ROW_TABLES = {
     "step-measured-slot": "assets/costs/measured_slot.json",
     "step-measured-slot-w75": "assets/costs/measured_slot.json",
+    "step-measured-slot-w65": "assets/costs/measured_slot.json",
 }
 """Rows that plan with another table than :data:`TABLE` (the one their policy trained on)."""
 

@@ -40,6 +40,7 @@ from common import markdown_table, write  # noqa: E402
 
 ROWS = {"step-measured-slot": "step-measured-slot",
         "step-measured-slot-w75": "step-measured-slot-w75",
+        "step-measured-slot-w65": "step-measured-slot-w65",
         "step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
         "step-assigned": "step",
         "reorient-space": "reorient-space", "top-face-space": "top-face-space"}  # fmt: skip
