@@ -32,14 +32,12 @@ SLOT_TASK = "pack_buffer3"
 N_SLOTS = 3
 """Slots of :data:`SLOT_TASK`'s conveyor (the grid's buffer positions 0..2)."""
 
-DEFAULT_SLOT_BOXES = 12
-"""Sampled boxes per face (each run alone and from every slot)."""
-
 _ENVS: OrderedDict = OrderedDict()
 
 
 def slot_plan(boxes: int, seed: int) -> list[dict]:
-    """Per face, ``boxes`` trials of the main plan (surface 0, level 0, no low boxes),
+    """Per face, ``boxes`` trials of the default main plan (``plan_trials(20, 0)``:
+    surface 0, level 0, no low boxes),
     sampled with a generator per face; each trial appears once per run: ``slot`` None
     (alone, on pack_buffer1) and 0..2."""
     from step_sim.calibrate.plan import FACES, plan_trials
@@ -76,32 +74,14 @@ def _env(dims):
 
 def run_slot_trial(trial: dict) -> dict:
     """One run of a slot trial: alone (``slot`` None) or from its slot of pack_buffer3."""
-    from step_sim.bridge import placement_target
-    from step_sim.bridge.pose import slide_direction
-    from step_sim.calibrate.trial import run_trial
-    from step_sim.control.executor import Executor, PlaceTarget
-    from step_sim.control.executor_config import ExecutorConfig
-    from step_sim.control.grasp import place_rotation
-    from step_sim.control.physics_cell import task_cell
+    from step_sim.calibrate.trial import execute_trial, run_trial
 
     if trial["slot"] is None:
         r = run_trial(trial)
         return {**trial, "total_s": r["total_s"], "reorient_s": r["reorient_s"],
                 "outcome": r["outcome"], "wall_s": r["wall_s"]}  # fmt: skip
     t0 = time.time()
-    env = _env(trial["dims"])
-    env.reset()
-    task, cell = env.task, task_cell(env)
-    box = task.slots[trial["slot"]]
-    size = (np.abs(place_rotation(trial["face"])) @ np.array(trial["dims"], float)).astype(int)
-    placement = {"face": trial["face"], "rotated": False, "position": trial["position"],
-                 "size": size.tolist()}  # fmt: skip
-    centre, R, wall = placement_target(task, placement, trial["dims"])
-    empty = np.zeros(task.bin.grid[:2], int)
-    slide = slide_direction(empty, trial["position"], size, task.bin.layout.wall_gaps)
-    ex = Executor(cell, ExecutorConfig(retreat=False))  # as the main trials: no retreat
-    m = ex.execute(box, box, trial["face"], PlaceTarget(centre, R, wall, slide),
-                   start_level=trial["level"])  # fmt: skip
+    m, _ = execute_trial(_env(trial["dims"]), trial, trial["slot"])
     return {**trial, "total_s": m.total_s, "reorient_s": m.reorient_s,
             "outcome": m.outcome.value, "wall_s": time.time() - t0}  # fmt: skip
 
@@ -110,8 +90,10 @@ def slot_block(results: list[dict], seed: int, wall_s: float) -> dict:
     """The table's ``slot`` block from the runs of :func:`slot_plan`: per face, the mean
     paired difference (slot - alone, seconds) per slot, its interval and pair count."""
     from step_sim.calibrate.plan import FACES
+    from step_sim.control.outcome import Outcome
     from step_sim.stats import bootstrap_mean
 
+    PLACED = Outcome.PLACED.value
     runs = {(r["face"], r["box"], r["slot"]): r for r in results}
     add, ci, n = {}, {}, {}
     for face in FACES:
@@ -121,7 +103,7 @@ def slot_block(results: list[dict], seed: int, wall_s: float) -> dict:
             diffs = []
             for b in boxes:
                 alone, here = runs.get((face, b, None)), runs.get((face, b, s))
-                if alone and here and alone["outcome"] == here["outcome"] == "placed":
+                if alone and here and alone["outcome"] == here["outcome"] == PLACED:
                     diffs.append(here["total_s"] - alone["total_s"])
             iv = bootstrap_mean(diffs, seed=0) if diffs else None
             add[face].append(round(iv.value, 3) if iv else 0.0)

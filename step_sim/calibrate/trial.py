@@ -50,8 +50,11 @@ def env_for(dims, category: int):
     return _ENVS[key]
 
 
-def run_trial(trial: dict) -> dict:
-    """Execute one trial in a fresh episode of its cell; returns the trial plus results."""
+def execute_trial(env, trial: dict, slot: int | None = None):
+    """Reset ``env`` and pick a box by the trial's face, from the trial's start level, onto
+    the trial's floor cell: box 0, or (``slot``) the box the reset put in that conveyor
+    slot. Returns (measurement, executor). Shared by the main trials and the slot runs
+    (``slots.run_slot_trial``)."""
     from step_sim.bridge import placement_target
     from step_sim.bridge.pose import slide_direction
     from step_sim.control.executor import Executor, PlaceTarget
@@ -59,11 +62,10 @@ def run_trial(trial: dict) -> dict:
     from step_sim.control.grasp import place_rotation
     from step_sim.control.physics_cell import task_cell
 
-    t0 = time.time()
-    env = env_for(trial["dims"], trial["category"])
     env.reset()
     task = env.task
     cell = task_cell(env)
+    box = 0 if slot is None else task.slots[slot]
     size = (np.abs(place_rotation(trial["face"])) @ np.array(trial["dims"], float)).astype(int)
     placement = {
         "face": trial["face"],
@@ -77,7 +79,13 @@ def run_trial(trial: dict) -> dict:
     # the trial ends at the settled release: no untimed retreat (ExecutorConfig.retreat)
     ex = Executor(cell, ExecutorConfig(retreat=False))
     target = PlaceTarget(centre, R, wall, slide)
-    m = ex.execute(0, 0, trial["face"], target, start_level=trial["level"])
+    return ex.execute(box, box, trial["face"], target, start_level=trial["level"]), ex
+
+
+def run_trial(trial: dict) -> dict:
+    """Execute one trial in a fresh episode of its cell; returns the trial plus results."""
+    t0 = time.time()
+    m, ex = execute_trial(env_for(trial["dims"], trial["category"]), trial)
     return {
         **trial,
         "total_s": m.total_s,
