@@ -22,27 +22,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 import physics_store as store  # noqa: E402
+from real_world_table import paired_in_order  # noqa: E402
 
 from step_sim.files import write_json  # noqa: E402
-
-
-def paired(recs: list[dict], base: list[dict], seed: int) -> dict:
-    """Time saved (% of the baseline's mean) and utilization lost (points), paired by
-    episode index, with 95 % bootstrap intervals over the pairs."""
-    import numpy as np
-
-    from step_sim.stats import bootstrap_mean
-
-    t_s = np.array([r["total_time"] for r in recs])
-    t_b = np.array([r["total_time"] for r in base])
-    idx = np.random.default_rng(seed).integers(0, len(t_s), size=(10_000, len(t_s)))
-    saved = 100 * (1 - t_s[idx].mean(1) / t_b[idx].mean(1))
-    lost = bootstrap_mean([100 * (b["utilization"] - r["utilization"])
-                           for r, b in zip(recs, base, strict=True)], seed)  # fmt: skip
-    return {"time_saved_pct": {"value": round(float(100 * (1 - t_s.mean() / t_b.mean())), 2),
-                               "lo": round(float(np.quantile(saved, 0.025)), 2),
-                               "hi": round(float(np.quantile(saved, 0.975)), 2)},
-            "util_lost_pts": lost.to_json(2)}  # fmt: skip
 
 
 def twin(row: str, seed: int, episodes: int, w: tuple[float, float] | None = None) -> list:
@@ -65,7 +47,7 @@ def main() -> None:
     out = {"row": args.row, "seed": args.seed, "episodes": args.episodes, "points": []}
     for w in (float(v) for v in args.w.split(",")):
         recs = twin(args.row, args.seed, args.episodes, (w, round(1.0 - w, 6)))
-        p = paired(recs, base, args.seed)
+        p = paired_in_order(recs, base, args.seed)
         out["points"].append({"w_space": w, **p})
         print(f"w {w:.2f}: saved {p['time_saved_pct']['value']:5.1f} % "
               f"[{p['time_saved_pct']['lo']}, {p['time_saved_pct']['hi']}], util lost "

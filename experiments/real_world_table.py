@@ -61,6 +61,11 @@ def paired(step: list[dict], base: list[dict], seed: int) -> dict:
     base = sorted(
         (r for r in base if r["sim"]["episode"] in common), key=lambda r: r["sim"]["episode"]
     )
+    return paired_in_order(step, base, seed)
+
+
+def paired_in_order(step: list[dict], base: list[dict], seed: int) -> dict:
+    """:func:`paired` on records already paired by position (``step[i]`` with ``base[i]``)."""
     t_s = np.array([r["total_time"] for r in step])
     t_b = np.array([r["total_time"] for r in base])
     u_s = 100 * np.array([r["utilization"] for r in step])
