@@ -43,6 +43,11 @@ ROWS = {
     # how the physics saving moves with w before another evaluation row
     "step-measured-slot-w75": ("step", "assets/checkpoints/step_measured_slot_k3.pt", (0.75, 0.25)),
     "step-measured-slot-w65": ("step", "assets/checkpoints/step_measured_slot_k3.pt", (0.65, 0.35)),
+    # the measured-slot row's w on the other two checkpoints, for the fresh-seed check:
+    # at one preference the rows differ only in training (assigned units, face x surface
+    # table, face x surface + slot table)
+    "step-assigned-w75": ("step", "assets/checkpoints/step_k5.pt", (0.75, 0.25)),
+    "step-measured-w75": ("step", "assets/checkpoints/step_measured_k5.pt", (0.75, 0.25)),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
 }

@@ -42,7 +42,8 @@ ROWS = {"step-measured-slot": "step-measured-slot",
         "step-measured-slot-w75": "step-measured-slot-w75",
         "step-measured-slot-w65": "step-measured-slot-w65",
         "step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
-        "step-assigned": "step",
+        "step-assigned": "step", "step-assigned-w75": "step-assigned-w75",
+        "step-measured-w75": "step-measured-w75",
         "reorient-space": "reorient-space", "top-face-space": "top-face-space"}  # fmt: skip
 """Row name -> row of the shared episode store (physics_store.ROWS: policy, checkpoint,
 preference)."""
