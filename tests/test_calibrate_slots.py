@@ -79,6 +79,7 @@ def test_slot_flags_are_checked_before_any_trial(tmp_path, capsys):
     for args, message in [
         (["--slots-for", str(SHIPPED), "--slot-boxes", "0"], "--slot-boxes must be >= 1"),
         (["--slot-boxes", "-2"], "--slot-boxes must be"),
+        (["--quick", "--slot-boxes", "2"], "--quick runs no slot trials"),
         (["--slots-for", str(bad), "--slot-boxes", "1"], "cost table 'faces'"),
         (["--slots-for", str(tmp_path / "none.json"), "--slot-boxes", "1"], "does not exist"),
     ]:

@@ -86,6 +86,9 @@ def run(args: argparse.Namespace) -> int:
     if args.slot_boxes < 0 or (args.slots_for is not None and args.slot_boxes < 1):
         raise ConfigError(f"--slot-boxes must be >= 1 with --slots-for, >= 0 otherwise, "
                           f"got {args.slot_boxes}")  # fmt: skip
+    if args.quick and (args.slot_boxes or args.slots_for is not None):
+        raise ConfigError("--quick runs no slot trials; drop --slot-boxes / --slots-for "
+                          "or --quick")  # fmt: skip
     if args.slot_boxes:
         slot_plan(args.slot_boxes, args.seed)  # its range check, before any trial runs
     if args.slots_for is not None:
@@ -102,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         low_trials=args.low_trials, quick=args.quick, checkpoint=checkpoint, resume=args.resume,
     )  # fmt: skip
     runs = []
-    if args.slot_boxes and not args.quick:
+    if args.slot_boxes:
         table["slot"], runs = calibrate_slots(args.slot_boxes, args.seed, args.workers, args.ray)
     paths = write_outputs(table, results, args.out)
     if runs:
