@@ -64,6 +64,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="run only the slot trials and write this existing table with their slot term to --out",
     )
+    p.add_argument(
+        "--height-for",
+        type=Path,
+        default=None,
+        help="fit the target-height term on --height-from's episodes for this existing "
+        "table and write it to --out (no physics)",
+    )
+    p.add_argument(
+        "--height-from",
+        type=Path,
+        nargs="+",
+        default=None,
+        help="folders of closed-loop episode records (e*.json, searched recursively)",
+    )
     p.set_defaults(func=run)
 
 
@@ -80,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
         paths = rebuild(args.from_trials, args.out)
         print("rebuilt " + ", ".join(str(p) for p in paths))
         return 0
+    if args.height_for is not None or args.height_from is not None:
+        return _height(args)
     levels = check_plan(args.trials, parse_levels(args.levels), args.low_trials)
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
@@ -112,4 +128,26 @@ def run(args: argparse.Namespace) -> int:
         paths = (*paths, *write_slot_outputs(table, runs, args.out)[1:])
     checkpoint.unlink(missing_ok=True)  # the table holds every trial now
     print(f"{len(results)} trials in {wall:.0f} s; wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def _height(args: argparse.Namespace) -> int:
+    """``--height-for TABLE --height-from DIR ...``: the table with its fitted height term."""
+    from step_sim.calibrate.height import height_block, write_height_outputs
+    from step_sim.errors import ConfigError
+    from step_sim.files import read_json
+    from step_sim.packing.costs import TableCost
+
+    if args.height_for is None or not args.height_from:
+        raise ConfigError("--height-for TABLE and --height-from DIR [DIR ...] go together")
+    for d in args.height_from:
+        if not d.is_dir():
+            raise ConfigError(f"--height-from {str(d)!r} is not a folder of episode records")
+    table = read_json(args.height_for, "cost table")
+    TableCost(table, str(args.height_for))  # a valid table, before the records are read
+    block = height_block(args.height_from, table, args.seed)
+    paths = write_height_outputs({**table, "height": block}, args.out)
+    print(f"height term from {block['n']} actions of {block['episodes']} episodes: "
+          f"{block['offset']:+.3f} s {block['per_cell']:+.3f} s/cell; wrote "
+          + ", ".join(str(p) for p in paths))  # fmt: skip
     return 0

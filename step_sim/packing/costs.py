@@ -35,7 +35,8 @@ mass comes from its dims and the cell's carton density, ``step_sim.cartons``); a
 ``low_box_faces`` mean still takes precedence, since its failures are the plate's geometry.
 A table without these blocks loads as before. Unknown keys are ignored.
 With ``slot`` (``costs_slot.py``) an item in buffer position ``s`` gets the block's
-per-face addend for belt slot ``s`` last.
+per-face addend for belt slot ``s``, and with ``height`` (``costs_height.py``) an action
+placed at height z gets ``offset + per_cell * z`` last.
 ``scale`` is the file's ``scale`` if given, else its largest mean.
 """
 
@@ -48,6 +49,7 @@ from typing import Protocol
 from step_sim.checks import number
 from step_sim.errors import ConfigError, RecordError, unknown_name
 from step_sim.files import read_json
+from step_sim.packing.costs_height import height_term
 from step_sim.packing.costs_mass import mass_term
 from step_sim.packing.costs_slot import slot_term
 from step_sim.packing.faces import FACES
@@ -114,7 +116,8 @@ class TableCost:
         self.mass = mass_term(data)
         self.distance = _distance(data.get("distance"))
         self.slot = slot_term(data)
-        self.position_dependent = self.distance is not None
+        self.height = height_term(data)
+        self.position_dependent = self.distance is not None or self.height is not None
         largest = max(max(r) for r in self.means.values())
         self.scale = _number(data.get("scale", largest), "scale", positive=True)
         self.path = path
@@ -131,7 +134,8 @@ class TableCost:
         self, item: Item, face: str, rotated: bool = False, position=None, slot=None
     ) -> float:
         """Seconds for ``item`` through ``face`` (``slot``: its buffer position, for the
-        table's slot term; ``position``: its placed cell, for the distance term)."""
+        table's slot term; ``position``: its placed cell, for the distance and height
+        terms)."""
         if face not in self.means:
             raise unknown_name("face", face, FACES)
         cost = self.means[face][item.surfaces[face]]
@@ -153,6 +157,8 @@ class TableCost:
             cost += float(self.distance["per_cell"]) * d
         if self.slot is not None:
             cost = max(0.0, cost + self.slot.offset(face, slot))
+        if self.height is not None and position is not None:
+            cost = max(0.0, cost + self.height.add(position[2]))
         return cost
 
     def describe(self) -> dict:
@@ -166,6 +172,8 @@ class TableCost:
                 "task": self.slot.task,
                 "add": {f: list(self.slot.add[f]) for f in FACES},
             }
+        if self.height is not None:
+            out["height"] = {"offset": self.height.offset, "per_cell": self.height.per_cell}
         if self.mass is not None:
             out["mass_classes"] = {
                 "names": list(self.mass.names),

@@ -241,6 +241,20 @@ def _step_measured_slot() -> TrainConfig:
     return cfg
 
 
+HEIGHT_TABLE = "assets/costs/measured_height.json"
+"""The slot table with its target-height term, fitted on closed-loop episodes of seeds 0
+and 1 (``step-sim calibrate --height-for``)."""
+
+
+def _step_measured_height() -> TrainConfig:
+    """step-measured-slot continued on the table with the target-height term (the same
+    recipe and k = 3, from its weights)."""
+    cfg = _step_measured_slot()
+    cfg.cost_model = HEIGHT_TABLE
+    cfg.init_checkpoint = "assets/checkpoints/step_measured_slot_k3.pt"
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -283,6 +297,7 @@ CONFIGS = {
     ),
     "step-measured": _step_measured,
     "step-measured-slot": _step_measured_slot,
+    "step-measured-height": _step_measured_height,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),
