@@ -48,6 +48,13 @@ ROWS = {
     # table, face x surface + slot table)
     "step-assigned-w75": ("step", "assets/checkpoints/step_k5.pt", (0.75, 0.25)),
     "step-measured-w75": ("step", "assets/checkpoints/step_measured_k5.pt", (0.75, 0.25)),
+    # STEP trained on the slot table plus the target-height term, at the same w as
+    # step-measured-slot-w75 (declared before any of its episodes)
+    "step-measured-height-w75": (
+        "step",
+        "assets/checkpoints/step_measured_height_k3.pt",
+        (0.75, 0.25),
+    ),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
 }
@@ -56,6 +63,7 @@ ROW_TABLES = {
     "step-measured-slot": "assets/costs/measured_slot.json",
     "step-measured-slot-w75": "assets/costs/measured_slot.json",
     "step-measured-slot-w65": "assets/costs/measured_slot.json",
+    "step-measured-height-w75": "assets/costs/measured_height.json",
 }
 """Rows that plan with another table than :data:`TABLE` (the one their policy trained on)."""
 

@@ -7,6 +7,8 @@ policy seed and physics seed, ``EpisodeSpec(seed=S, index=i)``) for
 
 * ``step-measured-slot``: STEP trained on the measured table with its conveyor-slot term
   at k = 3 (``step_measured_slot_k3.pt``), planning with that table,
+* ``step-measured-height-w75``: the same, continued on the table with the target-height
+  term too (``step_measured_height_k3.pt``), planning with that table,
 * ``step-measured``: STEP trained on the measured table (``step_measured_k5.pt``),
 * ``step-assigned``: STEP trained on the paper's assigned units (``step_k5.pt``),
 * ``reorient-space``, ``top-face-space``: the paper's heuristic baselines,
@@ -44,6 +46,7 @@ ROWS = {"step-measured-slot": "step-measured-slot",
         "step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
         "step-assigned": "step", "step-assigned-w75": "step-assigned-w75",
         "step-measured-w75": "step-measured-w75",
+        "step-measured-height-w75": "step-measured-height-w75",
         "reorient-space": "reorient-space", "top-face-space": "top-face-space"}  # fmt: skip
 """Row name -> row of the shared episode store (physics_store.ROWS: policy, checkpoint,
 preference)."""
@@ -135,9 +138,11 @@ def main() -> None:
     prefs = ", ".join(
         f"{n} {list(store.ROWS[ROWS[n]][2])}" for n in results if n.startswith("step")
     )
+    tables = ", ".join(f"{n}: `{store.ROW_TABLES[ROWS[n]]}`" for n in results
+                       if ROWS[n] in store.ROW_TABLES)  # fmt: skip
     text = (f"# Real-world comparison in physics (pack_buffer3, {args.episodes} paired episodes, "
             f"seed {args.seed})\n\n{paper}\n\nCommand: `{cmd}`; planning table `{store.TABLE}` "
-            f"(step-measured-slot: `{store.ROW_TABLES['step-measured-slot']}`); "
+            f"({tables}); "
             f"STEP preferences {prefs}; intervals 95 % (Wilson for rates, bootstrap over "
             "episodes / pairs for means).\n\n" + markdown_table(header, table_rows))  # fmt: skip
     write(args.out, "real_world_table.md", text)
