@@ -44,6 +44,27 @@ def _decisions_per_s(net, obs: list[dict], batch: int, seconds: float) -> float:
     return n / (time.perf_counter() - t0)
 
 
+def model_mflop(net, obs: list[dict]) -> dict:
+    """Floating-point work of ``net`` per sample (MFLOP) on a batch of ``obs``: one forward,
+    and one forward + backward of a policy-and-value loss (torch's FLOP counter: matmuls
+    and attention, the bulk of it)."""
+    from torch.utils.flop_counter import FlopCounterMode
+
+    from step_sim.rl.features import obs_to_tensors, stack_obs
+
+    batch = obs_to_tensors(stack_obs(obs), np.full((len(obs), 2), 0.5, np.float32))
+    with FlopCounterMode(display=False) as fc, torch.no_grad():
+        net(batch)
+    fwd = fc.get_total_flops()
+    with FlopCounterMode(display=False) as fc:
+        logits, values = net(batch)
+        logits = torch.where(torch.isinf(logits), torch.zeros_like(logits), logits)
+        (logits.logsumexp(-1).sum() + values.sum()).backward()
+    net.zero_grad(set_to_none=True)
+    n = len(obs) * 1e6
+    return {"forward": round(fwd / n, 2), "forward_backward": round(fc.get_total_flops() / n, 2)}
+
+
 def _train_throughput(workers: int, updates: int, seed: int, sgd_threads: int = 1) -> dict:
     from step_sim.rl.configs import get_config
     from step_sim.rl.train import Trainer
@@ -114,6 +135,19 @@ def run(args) -> dict:
     result["training"] = [
         _train_throughput(w, updates, seed, t) for w, t in ((1, 1), (2, 1), (2, 2))
     ]
+    # the arithmetic of a MOPPO env step: the rollout's forward (plus the bootstrap's, one
+    # per env per collect) and ppo_epochs forward + backward passes over its sample
+    cfg = get_config("step-cpu")
+    torch.manual_seed(seed)
+    flops = model_mflop(StepNet(cfg.model), obs[:64])
+    per_step = flops["forward"] * (1 + 1 / cfg.rollout_steps) + cfg.ppo_epochs * flops[
+        "forward_backward"
+    ]
+    result["step-cpu"]["mflop_per_sample"] = flops
+    result["training_mflop_per_env_step"] = round(per_step, 1)
+    for row in result["training"]:
+        row["gflop_per_s"] = round(row["env_steps_per_s"] * per_step / 1e3, 2)
+    result["gflop_per_s_for_500_env_steps_per_s"] = round(500 * per_step / 1e3, 1)
     result["inference_note"] = (
         "batch1/batch64: the TorchScript trace StepPolicy uses; *_eager: plain module"
     )
