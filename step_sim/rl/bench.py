@@ -140,9 +140,9 @@ def run(args) -> dict:
     cfg = get_config("step-cpu")
     torch.manual_seed(seed)
     flops = model_mflop(StepNet(cfg.model), obs[:64])
-    per_step = flops["forward"] * (1 + 1 / cfg.rollout_steps) + cfg.ppo_epochs * flops[
-        "forward_backward"
-    ]
+    per_step = (
+        flops["forward"] * (1 + 1 / cfg.rollout_steps) + cfg.ppo_epochs * flops["forward_backward"]
+    )
     result["step-cpu"]["mflop_per_sample"] = flops
     result["training_mflop_per_env_step"] = round(per_step, 1)
     for row in result["training"]:
