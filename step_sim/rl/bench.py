@@ -65,6 +65,18 @@ def model_mflop(net, obs: list[dict]) -> dict:
     return {"forward": round(fwd / n, 2), "forward_backward": round(fc.get_total_flops() / n, 2)}
 
 
+def matmul_gflop_per_s(n: int = 1024, seconds: float = 1.0) -> float:
+    """This CPU's dense float32 matmul rate on one thread (an n x n by n x n product): the
+    ceiling the network's small matmuls work under."""
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    a @ b  # warm-up
+    runs, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        a @ b
+        runs += 1
+    return round(2 * n**3 * runs / (time.perf_counter() - t0) / 1e9, 1)
+
+
 def _train_throughput(workers: int, updates: int, seed: int, sgd_threads: int = 1) -> dict:
     from step_sim.rl.configs import get_config
     from step_sim.rl.train import Trainer
@@ -148,6 +160,7 @@ def run(args) -> dict:
     for row in result["training"]:
         row["gflop_per_s"] = round(row["env_steps_per_s"] * per_step / 1e3, 2)
     result["gflop_per_s_for_500_env_steps_per_s"] = round(500 * per_step / 1e3, 1)
+    result["matmul_gflop_per_s_1024_one_thread"] = matmul_gflop_per_s(seconds=0.3 if quick else 2.0)
     result["inference_note"] = (
         "batch1/batch64: the TorchScript trace StepPolicy uses; *_eager: plain module"
     )

@@ -2,7 +2,7 @@
 
 import torch
 
-from step_sim.rl.bench import _env_obs, model_mflop
+from step_sim.rl.bench import _env_obs, matmul_gflop_per_s, model_mflop
 from step_sim.rl.configs import get_config
 from step_sim.rl.networks import StepNet
 
@@ -16,3 +16,7 @@ def test_model_mflop_counts_more_work_backward_and_for_a_wider_network():
     cfg.model.d_model *= 2
     wide = model_mflop(StepNet(cfg.model), obs)
     assert wide["forward"] > 2 * small["forward"]
+
+
+def test_the_matmul_ceiling_is_a_positive_rate():
+    assert matmul_gflop_per_s(n=64, seconds=0.05) > 0
