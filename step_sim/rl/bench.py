@@ -74,7 +74,7 @@ def matmul_gflop_per_s(n: int = 1024, seconds: float = 1.0) -> float:
     while time.perf_counter() - t0 < seconds:
         a @ b
         runs += 1
-    return round(2 * n**3 * runs / (time.perf_counter() - t0) / 1e9, 1)
+    return 2 * n**3 * runs / (time.perf_counter() - t0) / 1e9
 
 
 def _train_throughput(workers: int, updates: int, seed: int, sgd_threads: int = 1) -> dict:
@@ -160,7 +160,8 @@ def run(args) -> dict:
     for row in result["training"]:
         row["gflop_per_s"] = round(row["env_steps_per_s"] * per_step / 1e3, 2)
     result["gflop_per_s_for_500_env_steps_per_s"] = round(500 * per_step / 1e3, 1)
-    result["matmul_gflop_per_s_1024_one_thread"] = matmul_gflop_per_s(seconds=0.3 if quick else 2.0)
+    ceiling = matmul_gflop_per_s(seconds=0.3 if quick else 2.0)
+    result["matmul_gflop_per_s_1024_one_thread"] = round(ceiling, 1)
     result["inference_note"] = (
         "batch1/batch64: the TorchScript trace StepPolicy uses; *_eager: plain module"
     )
