@@ -79,3 +79,14 @@ def test_the_slot_checkpoint_plays_its_physics_rows_grid_twin():
     rec = spec.build().play_grid()
     assert len(rec["placements"]) >= 5 and rec["total_time"] > 0
     assert "slot" in rec["cost_model"]
+
+
+def test_the_height_checkpoint_plans_with_the_height_term():
+    """The real-world table's step-measured-height row on the grid: the shipped checkpoint
+    loads and plans with the height table, whose costs depend on each placement's height."""
+    spec = EpisodeSpec(policy="step", checkpoint="assets/checkpoints/step_measured_height_k3.pt",
+                       task="pack_buffer3", cost_model="assets/costs/measured_height.json",
+                       preference=(0.75, 0.25), max_items=10)  # fmt: skip
+    rec = spec.build().play_grid()
+    assert len(rec["placements"]) >= 5 and rec["total_time"] > 0
+    assert rec["cost_model"]["height"]["per_cell"] < 0
