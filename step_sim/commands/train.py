@@ -66,9 +66,9 @@ def build_config(args: argparse.Namespace):
     (:func:`step_sim.rl.overrides.apply_overrides`: an unknown key is a ConfigError that
     lists the allowed ones)."""
     from step_sim.rl import gopt_train
+    from step_sim.rl.checkpoint import resume_config
     from step_sim.rl.configs import get_config
     from step_sim.rl.overrides import apply_overrides
-    from step_sim.rl.train import resume_config
 
     if args.config in gopt_train.CONFIGS:
         cfg = gopt_train.CONFIGS[args.config]()

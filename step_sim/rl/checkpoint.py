@@ -18,9 +18,9 @@ from typing import Any
 
 import torch
 
-from step_sim.errors import CheckpointError
+from step_sim.errors import CheckpointError, ConfigError
 from step_sim.files import write_bytes
-from step_sim.rl.configs import ModelConfig, config_from_dict
+from step_sim.rl.configs import ModelConfig, TrainConfig, config_from_dict
 from step_sim.rl.networks import StepNet
 
 FORMAT = "step-sim.checkpoint/1"
@@ -108,3 +108,11 @@ def check_model_config(data: dict, model: ModelConfig, path: str | Path) -> None
         raise CheckpointError(
             f"checkpoint {str(path)!r} was written for model {saved}, this run uses {vars(model)}"
         )
+
+
+def resume_config(resume: str | Path) -> TrainConfig:
+    """The config stored in a run directory's checkpoint."""
+    try:
+        return config_from_dict(load_checkpoint(Path(resume))["config"])
+    except ConfigError as exc:
+        raise CheckpointError(f"checkpoint {str(resume)!r} has a bad config: {exc}") from None

@@ -86,3 +86,43 @@ def restore_rngs(rngs: Mapping[str, Generator], states: Mapping[str, Any]) -> No
             g.set_state(states[k])
         else:
             g.bit_generator.state = states[k]
+
+
+def episode_means(ends: Sequence) -> dict[str, float]:
+    """The log's episode columns over the recent episode ends: utilization, time and item
+    count, and utilization and time of those at w_space >= 0.8 (NaN without episodes)."""
+    hi = [e for e in ends if e.preference and e.preference[0] >= 0.8]
+
+    def mean(xs):
+        return float(np.mean(xs)) if xs else float("nan")
+
+    return {
+        "util_mean": mean([e.utilization for e in ends]),
+        "time_mean": mean([e.total_time for e in ends]),
+        "num_mean": mean([e.num for e in ends]),
+        "util_hi_w": mean([e.utilization for e in hi]),
+        "time_hi_w": mean([e.total_time for e in hi]),
+    }
+
+
+class TensorBoard:
+    """The log rows as TensorBoard scalars under ``path`` when tensorboard is installed
+    (it is not a dependency); without it every call does nothing."""
+
+    def __init__(self, path: Path):
+        try:
+            from torch.utils.tensorboard import SummaryWriter
+        except ImportError:
+            self.writer = None
+        else:
+            self.writer = SummaryWriter(str(path))
+
+    def add_row(self, row: Mapping[str, Any], step: int) -> None:
+        if self.writer is not None:
+            for key, val in row.items():
+                if isinstance(val, int | float):
+                    self.writer.add_scalar(key, val, step)
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()

@@ -7,6 +7,7 @@ its own generator, so a resumed run replays exactly) and its ``loss`` reads the 
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Sequence
 
 import torch
@@ -37,3 +38,14 @@ def minibatch_epochs(
             optimizer.step()
             stats.append(s)
     return stats
+
+
+@contextlib.contextmanager
+def sgd_threads(n: int):
+    """Torch's intra-op threads at ``n`` inside the block (the update), 1 after it (the
+    rollout's small per-step batches, where a second thread only spins)."""
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(1)

@@ -20,7 +20,6 @@ states, preferences and every RNG are part of the checkpoint.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import time
 from collections import deque
@@ -29,37 +28,35 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from step_sim.errors import CheckpointError, ConfigError
+from step_sim.errors import CheckpointError
 from step_sim.rl.checkpoint import (
     check_model_config,
     load_checkpoint,
-    load_network,
     save_checkpoint,
 )
 from step_sim.rl.config_checks import check_config
-from step_sim.rl.configs import TrainConfig, config_from_dict, config_to_dict
+from step_sim.rl.configs import TrainConfig, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
 from step_sim.rl.moppo import Batch, bc_update, ppo_update
-from step_sim.rl.networks import StepNet, masked_distribution, widen_face_features
+from step_sim.rl.networks import StepNet, masked_distribution
 from step_sim.rl.ppo_core import collect_rollout
 from step_sim.rl.preferences import PreferenceSampler
-from step_sim.rl.run_files import CsvLog, checkpoint_due, restore_rngs, rng_states
+from step_sim.rl.run_files import (
+    CsvLog,
+    TensorBoard,
+    checkpoint_due,
+    episode_means,
+    restore_rngs,
+    rng_states,
+)
+from step_sim.rl.sgd import sgd_threads
+from step_sim.rl.vec_env import VecEnv, env_kwargs, episode_end_from
+from step_sim.rl.warm_start import warm_start_weights
 
 LOG_FIELDS = [
     "update", "phase", "env_steps", "episodes", "util_mean", "time_mean", "num_mean",
     "util_hi_w", "time_hi_w", "loss_a", "loss_b", "extra", "wall_s", "steps_per_s",
 ]  # fmt: skip
-
-
-def env_kwargs(cfg: TrainConfig) -> dict:
-    return {
-        "buffer_size": cfg.buffer_size,
-        "n_ems": cfg.n_ems,
-        "cost_model": cfg.cost_model,
-        "faces": tuple(cfg.faces),
-        "placement": cfg.placement,
-        "face_features": cfg.model.face_features > 0,
-    }
 
 
 class Trainer:
@@ -99,10 +96,8 @@ class Trainer:
         self.gen = torch.Generator().manual_seed(int(s_torch.generate_state(2)[1]))
         self.net = StepNet(cfg.model)
         if cfg.init_checkpoint and data is None:
-            self._init_weights(Path(cfg.init_checkpoint))
+            self.net.load_state_dict(warm_start_weights(Path(cfg.init_checkpoint), cfg.model))
         self.opt = torch.optim.Adam(self.net.parameters(), lr=cfg.lr)
-        from step_sim.rl.vec_env import VecEnv
-
         self.vec = (make_vec or VecEnv)(env_kwargs(cfg), cfg.num_envs, cfg.workers)
         self.update = self.env_steps = self.episodes = 0
         self.wall = 0.0
@@ -159,28 +154,12 @@ class Trainer:
             else:
                 self.obs = self.vec.set_state(data["envs"])
                 self.prefs = torch.as_tensor(data["prefs"]).numpy().astype(np.float32)
-            self.ends = deque((_episode_end(e) for e in data["ends"]), maxlen=100)
+            self.ends = deque((episode_end_from(e) for e in data["ends"]), maxlen=100)
         except (KeyError, ValueError, RuntimeError, TypeError, AttributeError) as exc:
             raise CheckpointError(
                 f"checkpoint {str(path)!r} does not match this run: {exc!r}"
             ) from exc
         self.log.truncate(self.update)
-
-    def _init_weights(self, path: Path) -> None:
-        net, init = load_network(path)
-        state, ours = net.state_dict(), self.cfg.model
-        if net.cfg.face_features == 0 and ours.face_features > 0:
-            # same network plus placement features: start from exactly its function
-            init = {**init, "config": {**init["config"], "model": {**init["config"]["model"],
-                                       "face_features": ours.face_features}}}  # fmt: skip
-            state = widen_face_features(state, ours.face_features)
-        if net.cfg.time_scale != ours.time_scale:
-            # the time input's normaliser follows the cost model (assigned 7 units, a table
-            # its scale in seconds): the same weights then see the same normalised costs
-            init = {**init, "config": {**init["config"], "model": {**init["config"]["model"],
-                                       "time_scale": ours.time_scale}}}  # fmt: skip
-        check_model_config(init, ours, path)
-        self.net.load_state_dict(state)
 
     def save(self) -> None:
         state = self.state()
@@ -259,7 +238,7 @@ class Trainer:
             for g in self.opt.param_groups:
                 g["lr"] = self.cfg.bc_lr
             batch = self._bc_batch()
-            with _threads(self.cfg.sgd_threads):
+            with sgd_threads(self.cfg.sgd_threads):
                 s = bc_update(self.net, self.opt, batch, self.cfg, self.sgd_rng)
             la, lb, extra = s["bc_loss"], s["bc_acc"], 0.0
         else:
@@ -268,26 +247,15 @@ class Trainer:
                 g["lr"] = self.cfg.lr
             warm = self.update - self.cfg.bc_updates < self.cfg.critic_warmup
             batch = self._ppo_batch()
-            with _threads(self.cfg.sgd_threads):
+            with sgd_threads(self.cfg.sgd_threads):
                 s = ppo_update(self.net, self.opt, batch, self.cfg, self.sgd_rng, policy=not warm)
             la, lb, extra = s["policy_loss"], s["value_loss"], s["entropy"]
         dt = time.perf_counter() - t0
         self.wall += dt
         self.update += 1
-        ends = list(self.ends)
-        hi = [e for e in ends if e.preference and e.preference[0] >= 0.8]
-
-        def mean(xs):
-            return float(np.mean(xs)) if xs else float("nan")
-
         return {
             "update": self.update, "phase": phase, "env_steps": self.env_steps,
-            "episodes": self.episodes,
-            "util_mean": mean([e.utilization for e in ends]),
-            "time_mean": mean([e.total_time for e in ends]),
-            "num_mean": mean([e.num for e in ends]),
-            "util_hi_w": mean([e.utilization for e in hi]),
-            "time_hi_w": mean([e.total_time for e in hi]),
+            "episodes": self.episodes, **episode_means(list(self.ends)),
             "loss_a": la, "loss_b": lb, "extra": extra, "wall_s": round(self.wall, 2),
             "steps_per_s": (self.env_steps - steps0) / max(dt, 1e-9),
         }  # fmt: skip
@@ -303,22 +271,14 @@ class Trainer:
             else min(self.total_updates, self.update + stop_after)
         )
         bar = tqdm(total=end, initial=self.update, disable=not progress, desc="train")
-        try:  # optional: tensorboard is not a dependency
-            from torch.utils.tensorboard import SummaryWriter
-
-            tb = SummaryWriter(str(self.out / "tb"))
-        except ImportError:
-            tb = None
+        tb = TensorBoard(self.out / "tb")
         self.log.ensure()
         while self.update < end:
             row = self.train_one()
             rows.append(row)
             if self.update % self.cfg.log_every == 0:
                 self.log.append(row)
-                if tb is not None:
-                    for key, val in row.items():
-                        if isinstance(val, int | float):
-                            tb.add_scalar(key, val, self.update)
+                tb.add_row(row, self.update)
             if checkpoint_due(self.update, self.cfg.checkpoint_every, end):
                 self.save()
             if self.cfg.keep_every and self.update % self.cfg.keep_every == 0:
@@ -328,36 +288,8 @@ class Trainer:
             bar.update(1)
             bar.set_postfix(phase=row["phase"], util=f"{row['util_mean']:.3f}")
         bar.close()
-        if tb is not None:
-            tb.close()
+        tb.close()
         return rows
 
     def close(self) -> None:
         self.vec.close()
-
-
-@contextlib.contextmanager
-def _threads(n: int):
-    """Torch's intra-op threads at ``n`` inside the block, 1 (the collection's) after."""
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(1)
-
-
-def _episode_end(data: dict):
-    from step_sim.rl.vec_env import EpisodeEnd
-
-    end = EpisodeEnd(**data)
-    if end.preference is not None:
-        end.preference = tuple(end.preference)
-    return end
-
-
-def resume_config(resume: str | Path) -> TrainConfig:
-    """The config stored in a run directory's checkpoint."""
-    try:
-        return config_from_dict(load_checkpoint(Path(resume))["config"])
-    except ConfigError as exc:
-        raise CheckpointError(f"checkpoint {str(resume)!r} has a bad config: {exc}") from None

@@ -240,3 +240,23 @@ class VecEnv:
         for p in getattr(self, "procs", []):
             p.join(timeout=5)
         self.conns = []
+
+
+def env_kwargs(cfg) -> dict:
+    """The PackingEnv keyword arguments of a training config (a ``TrainConfig``)."""
+    return {
+        "buffer_size": cfg.buffer_size,
+        "n_ems": cfg.n_ems,
+        "cost_model": cfg.cost_model,
+        "faces": tuple(cfg.faces),
+        "placement": cfg.placement,
+        "face_features": cfg.model.face_features > 0,
+    }
+
+
+def episode_end_from(data: dict) -> EpisodeEnd:
+    """An :class:`EpisodeEnd` from its checkpointed dict (the preference back to a tuple)."""
+    end = EpisodeEnd(**data)
+    if end.preference is not None:
+        end.preference = tuple(end.preference)
+    return end

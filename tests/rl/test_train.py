@@ -88,7 +88,7 @@ def test_tiny_ppo_beats_random_on_time_only(tmp_path):
     """Trivial setting: w = (0, 1), the time cost is in the observation; PPO must learn to
     pick cheap item-faces (per-item time well below a uniformly random policy's)."""
     from step_sim.rl.evaluate import evaluate_network
-    from step_sim.rl.train import env_kwargs
+    from step_sim.rl.vec_env import env_kwargs
 
     cfg = apply_overrides(
         get_config("tiny"),
