@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from step_sim.checks import integer, number
 from step_sim.errors import ConfigError, unknown_name
-from step_sim.rl.configs import ModelConfig, TrainConfig
+from step_sim.rl.train_config import ModelConfig, TrainConfig
 
 # field -> (integer?, lo, hi, lo_open): every numeric field of the two configs, so a bad
 # --set or a bad checkpoint config fails in one line before any work starts

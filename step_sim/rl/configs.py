@@ -1,7 +1,7 @@
 """Experiment configs for the STEP learner: one dataclass instance per named experiment.
 
-`ModelConfig` sizes the Transformer-Select network; `TrainConfig` holds the env, the
-recipe (behaviour-cloning warm start + MOPPO) and the bookkeeping. Named configs live in
+The types (`ModelConfig`, `TrainConfig` and their dict round trip) are in
+:mod:`step_sim.rl.train_config` and re-exported here. Named configs live in
 :data:`CONFIGS`; the CLI picks one with ``--config NAME`` and patches it with
 ``--set key=value`` (dotted ``model.d_model=64`` for the network). Parsing happens only
 in the CLI (:func:`step_sim.rl.overrides.apply_overrides`, re-exported here), never inside
@@ -11,132 +11,20 @@ training code.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
 
-from step_sim.errors import ConfigError, unknown_name
+from step_sim.errors import unknown_name
 from step_sim.rl.overrides import apply_overrides
+from step_sim.rl.train_config import (
+    ModelConfig,
+    TrainConfig,
+    config_from_dict,
+    config_to_dict,
+)
 
 __all__ = [
     "CONFIGS", "ModelConfig", "TrainConfig", "apply_overrides", "config_from_dict",
     "config_to_dict", "get_config",
 ]  # fmt: skip
-
-
-@dataclass
-class ModelConfig:
-    """Transformer-Select sizes (paper: d 128, 3 blocks, 80 EMS)."""
-
-    d_model: int = 64
-    """Token width of EMS and item-face embeddings."""
-    n_blocks: int = 2
-    """Stacked Transformer-Select blocks (EMS self-attn, item self-attn, cross-attn, FFN)."""
-    n_heads: int = 4
-    """Attention heads per attention layer."""
-    ffn_mult: int = 2
-    """FFN hidden width as a multiple of d_model."""
-    coord_scale: float = 10.0
-    """Divides EMS / size / position inputs (the bin's largest side) to keep them ~[0, 1]."""
-    time_scale: float = 7.0
-    """Divides the raw time cost input (the cost model's `scale`)."""
-    face_features: int = 0
-    """Per item-face placement features appended to the item tokens (0: none, the paper's
-    7-D units; 2: hollow cells and side contact, step_sim.packing.candidate_features)."""
-
-
-@dataclass
-class TrainConfig:
-    """One training experiment: env, recipe and bookkeeping."""
-
-    model: ModelConfig = field(default_factory=ModelConfig)
-    """Network sizes."""
-    seed: int = 0
-    """Root seed; every generator (envs, preferences, torch) is spawned from it."""
-    buffer_size: int = 5
-    """Items visible in the buffer (k); the network itself runs any k."""
-    n_ems: int = 30
-    """EMS tokens kept in the observation (paper: 80; 30 is enough on a 10^3 grid and 2.5x cheaper)."""
-    cost_model: str = "assigned"
-    """Cost model name or table path passed to the env."""
-    faces: tuple[str, ...] = ("top", "front", "back", "left", "right")
-    """Allowed grasp faces (baselines restrict them)."""
-    placement: str = "heuristic"
-    """Placement module of the training env (heuristic | contact); evaluation defaults to it."""
-    init_checkpoint: str | None = None
-    """Start from these weights (a policy.pt with the same model config) instead of random ones."""
-    fixed_preference: tuple[float, float] | None = None
-    """If set, every episode uses this w instead of sampling one of the 50 (baselines)."""
-    n_preferences: int = 50
-    """Size of the uniform preference set on the 2-simplex (paper: 50)."""
-    pref_focus: float = 0.0
-    """Probability of drawing w_space from [pref_focus_low, 1] instead (see PreferenceSampler)."""
-    pref_focus_low: float = 0.85
-    """Lower end of the focused w_space range."""
-    num_envs: int = 32
-    """Parallel environments (split across `workers` processes)."""
-    workers: int = 2
-    """Env worker processes; 0 runs the envs in the training process."""
-    sgd_threads: int = 1
-    """Torch threads of the SGD passes (BC and MOPPO). The env workers idle meanwhile, so 2
-    on 2 cores costs the collection nothing (MOPPO updates 1.3x faster, measured by
-    ``step-sim bench policy``). Float sums then differ from a 1-thread run: a resumed run
-    replays bit for bit only with the same value."""
-    # behaviour-cloning warm start (our deviation from the paper: see docs in train.py)
-    bc_updates: int = 0
-    """Number of DAgger/BC updates before MOPPO (0 = no warm start)."""
-    bc_steps: int = 4
-    """Env steps per env per BC collect."""
-    bc_lr: float = 1e-3
-    """Adam learning rate during behaviour cloning."""
-    bc_beta_decay: float = 0.9
-    """Share of teacher-driven steps decays by this factor per BC update (DAgger mixing)."""
-    bc_epochs: int = 4
-    """Passes over each BC batch."""
-    teacher_horizon: int = 0
-    """Lookahead depth of the teacher (0 = immediate score only, 1 = + best next-step score)."""
-    teacher_waste_weight: float = 3.0
-    """Hollow cells under an item count this many times their volume against the teacher's
-    space score (step_sim.rl.teacher: 3 suits the heuristic placement, 1 the contact one)."""
-    teacher_see_next: bool = True
-    """Whether the teacher's lookahead sees the item that arrives after its step (privileged:
-    the student never sees it, so those labels depend on something it cannot observe)."""
-    teacher_contact_weight: float = 0.0
-    """Side contact counts this many times its volume share in the teacher's space score
-    (step_sim.rl.teacher.CONTACT_WEIGHT; 0 in the step-cpu / step-contact runs)."""
-    # MOPPO (paper defaults)
-    ppo_updates: int = 0
-    """Number of MOPPO updates (each = one collect + epochs of minibatch SGD)."""
-    rollout_steps: int = 3
-    """Env steps per env per collect; GAE bootstraps from the critic after them (paper: 3)."""
-    batch_size: int = 128
-    """Minibatch size (paper: 128)."""
-    critic_warmup: int = 0
-    """First MOPPO updates that train only the critic (after BC the critic is untrained)."""
-    ppo_epochs: int = 2
-    """SGD passes over each collected batch."""
-    lr: float = 3e-5
-    """Adam learning rate for MOPPO (paper: 3e-5)."""
-    gamma: float = 1.0
-    """Discount (paper: 1)."""
-    gae_lambda: float = 0.97
-    """GAE lambda (paper: 0.97)."""
-    clip: float = 0.3
-    """PPO ratio clip epsilon (paper: 0.3)."""
-    value_coef: float = 0.5
-    """Value-loss coefficient c1 (paper: 0.5)."""
-    entropy_coef: float = 0.001
-    """Entropy bonus coefficient c2 (paper: 0.001)."""
-    max_grad_norm: float = 0.5
-    """Gradient clipping norm."""
-    time_value_scale: float = 0.1
-    """Multiplies the time objective inside the value loss only (its return is ~10x the space one)."""
-    # bookkeeping
-    checkpoint_every: int = 20
-    """Write a checkpoint every this many updates (BC and PPO counted together)."""
-    log_every: int = 1
-    """Append a CSV log row every this many updates."""
-    keep_every: int = 0
-    """Also keep ``policy_<update>.pt`` every this many updates (0 = only the latest):
-    snapshots for learning curves and for stepping back from a late divergence."""
 
 
 def _paper() -> TrainConfig:
@@ -313,25 +201,3 @@ def get_config(name: str) -> TrainConfig:
 
         raise unknown_name("train config", name, [*CONFIGS, *PLACEMENT_CONFIGS])
     return CONFIGS[name]()
-
-
-def config_to_dict(cfg: TrainConfig) -> dict:
-    return dataclasses.asdict(cfg)
-
-
-def config_from_dict(data: dict) -> TrainConfig:
-    """The config a dict describes, range-checked (ConfigError names the bad field)."""
-    if not isinstance(data, dict) or not isinstance(data.get("model"), dict):
-        raise ConfigError(f"a config must be a dict with a dict 'model', got {type(data).__name__}")
-    data = dict(data)
-    try:
-        model = ModelConfig(**data.pop("model"))
-        for key in ("faces", "fixed_preference"):
-            if isinstance(data.get(key), list):
-                data[key] = tuple(data[key])
-        cfg = TrainConfig(model=model, **data)
-    except TypeError as exc:  # an unknown or missing field
-        raise ConfigError(f"config does not match TrainConfig: {exc}") from None
-    from step_sim.rl.config_checks import check_config
-
-    return check_config(cfg)
