@@ -15,6 +15,8 @@ import numpy as np
 from step_sim.jit import HAVE_NUMBA, njit  # noqa: F401  (HAVE_NUMBA: re-exported)
 
 NONE = np.iinfo(np.int64).max
+"""The key of a size no proposal exists for (int64 max: it sorts after every real key);
+public as ``step_sim.packing.placement.NO_PROPOSAL``."""
 
 
 @njit(cache=True)

@@ -21,31 +21,32 @@ among the currently valid actions.
 
 from __future__ import annotations
 
-import dataclasses
+import functools
 from dataclasses import dataclass, field
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from step_sim.errors import ConfigError, InvalidActionError, unknown_name
+from step_sim.errors import InvalidActionError
 from step_sim.packing.bin import BinState
 from step_sim.packing.candidate_features import candidate_features
 from step_sim.packing.costs import make_cost_model
+from step_sim.packing.env_actions import ActionCosts, propose_generic
 from step_sim.packing.env_edits import EpisodeEdits
-from step_sim.packing.env_types import EnvConfig, MaskedDiscrete, Placement
-from step_sim.packing.faces import FACES, N_FACES, placed_size
-from step_sim.packing.items import Item, ItemSampler, check_item_fits
-from step_sim.packing.placement import HeuristicPlacement, Proposal, make_placement
+from step_sim.packing.env_filter import FaceFiltering
+from step_sim.packing.env_types import (
+    EnvConfig,
+    MaskedDiscrete,
+    Placement,
+    checked_config,
+    observation_space,
+)
+from step_sim.packing.faces import FACES, N_FACES
+from step_sim.packing.items import Item, ItemSampler
+from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal, make_placement
 
 __all__ = ["EnvConfig", "PackingEnv", "Placement"]
-
-_NONE = np.iinfo(np.int64).max
-MAX_DIVERTED_IN_A_ROW = 1000
-"""Items a ``face_filter`` may send down the reject lane in a row before the env says the
-filter refuses everything (a ConfigError, not an endless draw)."""
-FILTERED_REASON = "diverted: no face the cell can carry"
-"""The ``"removed"`` reason of an item a ``face_filter`` sent down the reject lane."""
 
 
 @dataclass
@@ -59,28 +60,11 @@ class _State:
     total_time: float = 0.0
 
 
-class PackingEnv(EpisodeEdits, gymnasium.Env):
+class PackingEnv(FaceFiltering, EpisodeEdits, gymnasium.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, config: EnvConfig | None = None, **overrides) -> None:
-        config = config or EnvConfig()
-        names = {f.name for f in dataclasses.fields(EnvConfig)}
-        for key in overrides:
-            if key not in names:
-                raise unknown_name("env option", key, names)
-        self.config = cfg = dataclasses.replace(config, **overrides)
-        cfg.bin_size = tuple(int(s) for s in cfg.bin_size)
-        BinState(cfg.bin_size)  # validates the size
-        if not isinstance(cfg.buffer_size, int | np.integer) or cfg.buffer_size < 1:
-            raise ConfigError(f"buffer_size {cfg.buffer_size!r} must be a positive integer")
-        if cfg.n_ems < 1:
-            raise ConfigError(f"n_ems {cfg.n_ems!r} must be a positive integer")
-        cfg.faces = tuple(cfg.faces)
-        for f in cfg.faces:
-            if f not in FACES:
-                raise unknown_name("face", f, FACES)
-        if not cfg.faces:
-            raise ConfigError(f"faces must name at least one of {FACES}")
+        self.config = cfg = checked_config(config or EnvConfig(), overrides)
         self.cost_model = make_cost_model(cfg.cost_model)
         self.placement = make_placement(cfg.placement)
         ItemSampler(cfg.item_low, cfg.item_high, cfg.variable_share, bin_size=cfg.bin_size)
@@ -89,30 +73,13 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         self.n_actions = self.k * N_FACES
         self._allowed = np.array([f in cfg.faces for f in FACES] * self.k, dtype=bool)
         fast = getattr(self.placement, "propose_array", None)
-        self._propose = fast or self._propose_generic
+        self._propose = fast or functools.partial(propose_generic, self.placement)
         # the built-in modules' proposals are feasible by construction (property-tested)
         self._trusted = isinstance(self.placement, HeuristicPlacement)
-        self._cost_by_position = getattr(self.cost_model, "position_dependent", True)
-        self._cost_by_slot = getattr(self.cost_model, "slot", None) is not None
+        self._action_costs = ActionCosts(self.cost_model)
         self._info: dict[tuple[int, int, int], list[tuple[int, int, int]]] = {}
-        self._item_costs: dict[tuple, list[float]] = {}
-        L, W, H = cfg.bin_size
-        big = float(max(L, W, H))
         n = self.n_actions
-        extra = {}
-        if cfg.face_features:
-            extra["face_features"] = spaces.Box(0.0, big * big * 4, (n, 2), np.float32)
-        self.observation_space = spaces.Dict(
-            {
-                **extra,
-                "ems": spaces.Box(0.0, big, (cfg.n_ems, 6), np.float32),
-                "ems_mask": spaces.Box(0, 1, (cfg.n_ems,), np.int8),
-                "item_faces": spaces.Box(-1.0, big, (n, 7), np.float32),
-                "time_costs": spaces.Box(0.0, np.finfo(np.float32).max, (n, 1), np.float32),
-                "action_mask": spaces.Box(0, 1, (n,), np.int8),
-                "item_mask": spaces.Box(0, 1, (n,), np.int8),
-            }
-        )
+        self.observation_space = observation_space(cfg, n)
         self._mask: np.ndarray | None = None
         self.action_space = MaskedDiscrete(n, self)
         self.reward_space = spaces.Box(
@@ -122,7 +89,7 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         self._state: _State | None = None
         self._sampler: ItemSampler | None = None
         self._rows = np.zeros((n, 7), np.float32)
-        self._keys = np.full(n, _NONE, np.int64)
+        self._keys = np.full(n, NO_PROPOSAL, np.int64)
         self._costs = np.zeros(n)
         self._withdrawn: list[dict] = []
         self._obstacles: list[dict] = []
@@ -242,39 +209,6 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         return pl, reward, terminated, truncated
 
     # ---- internals -----------------------------------------------------------------------
-    def _draw(self) -> None:
-        """The stream's next item joins the buffer; with a ``face_filter``, items the cell
-        can carry by no allowed face go down the reject lane instead."""
-        for _ in range(MAX_DIVERTED_IN_A_ROW):
-            item = self._sampler.next()
-            info = self._info.get(item.dims)
-            if info is None:
-                check_item_fits(item.dims, self.config.bin_size, self.config.faces)
-                info = self._info[item.dims] = [placed_size(item.dims, f) for f in FACES]
-            self._state.items.append(item)
-            if self.cell_faces(item):
-                self._state.buffer.append(item)
-                return
-            self._withdrawn.append(
-                {"item": int(item.id), "after": len(self._state.placements), "block": None,
-                 "time_cost": 0.0, "reason": FILTERED_REASON}
-            )  # fmt: skip
-        raise ConfigError(
-            f"face filter {self.config.face_filter.name!r} refused every face of "
-            f"{MAX_DIVERTED_IN_A_ROW} items in a row"
-        )
-
-    @property
-    def filtered(self) -> list[int]:
-        """Items the ``face_filter`` sent down the reject lane as they arrived."""
-        return [int(w["item"]) for w in self._withdrawn if w["reason"] == FILTERED_REASON]
-
-    def cell_faces(self, item: Item) -> frozenset[str]:
-        """The allowed faces of ``item`` the cell can carry (all of them without a filter)."""
-        allowed = frozenset(self.config.faces)
-        filt = self.config.face_filter
-        return allowed if filt is None else allowed & filt.allowed(item)
-
     def _check_action(self, action) -> int:
         try:
             a = int(action)
@@ -314,57 +248,24 @@ class PackingEnv(EpisodeEdits, gymnasium.Env):
         rows_u, keys_u = self._propose(st.bin, sizes)
         # a zero row / NONE key last, picked by empty slots (uidx -1)
         rows_u = np.vstack([rows_u, np.zeros((1, 7), np.int64)])
-        keys_u = np.append(keys_u, _NONE)
+        keys_u = np.append(keys_u, NO_PROPOSAL)
         rows = rows_u[uidx].astype(np.float32)
         keys = keys_u[uidx]
         present = uidx >= 0
-        mask = present & self._allowed & (keys != _NONE)
+        mask = present & self._allowed & (keys != NO_PROPOSAL)
         if self._forbidden or self.config.face_filter is not None:
             for slot, item in enumerate(st.buffer):
                 ok = self.cell_faces(item)
                 for fi, face in enumerate(FACES):
                     if (item.id, face) in self._forbidden or face not in ok:
                         mask[slot * N_FACES + fi] = False
-        keys[~mask] = _NONE
-        cm = self.cost_model
-        if self._cost_by_position:
-            costs = np.zeros(n)
-            for a in np.flatnonzero(present).tolist():
-                slot, fi = divmod(a, N_FACES)
-                r = rows[a]
-                pos = (int(r[3]), int(r[4]), int(r[5])) if r[3] >= 0 else None
-                costs[a] = cm.time_cost(st.buffer[slot], FACES[fi], bool(r[6]), pos, slot)
-        else:  # position-free costs: per item (and buffer slot), computed once
-            per_item = []
-            by_slot = self._cost_by_slot
-            for slot, item in enumerate(st.buffer):
-                # all but the id (search streams reuse ids for other items)
-                key = (item.dims, *item.surfaces.values(), slot if by_slot else None)
-                c = self._item_costs.get(key)
-                if c is None:
-                    c = [cm.time_cost(item, f, False, None, slot) for f in FACES]
-                    self._item_costs[key] = c
-                per_item.extend(c)
-            costs = np.zeros(n)
-            costs[: len(per_item)] = per_item
+        keys[~mask] = NO_PROPOSAL
+        costs = self._action_costs(st.buffer, rows, present)
         self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs
         self._item_mask = present.astype(np.int8)
 
     def _ems_rows(self, n: int) -> np.ndarray:
         return self._state.bin.ems(n)
-
-    def _propose_generic(self, bin: BinState, sizes):
-        """Rows/keys from a placement module that only has ``propose``."""
-        rows = np.zeros((len(sizes), 7), np.int64)
-        keys = np.full(len(sizes), _NONE, np.int64)
-        for u, size in enumerate(sizes):
-            p = self.placement.propose(bin, size)
-            if p is None:
-                rows[u] = (*size, -1, -1, -1, 0)
-            else:
-                rows[u] = (*p.size, *p.position, p.rotated)
-                keys[u] = p.key if p.key else u
-        return rows, keys
 
     def _obs(self) -> dict:
         cfg = self.config

@@ -1,13 +1,17 @@
-"""Value types of the packing env: its configuration, an executed placement, its action space."""
+"""Value types of the packing env: its configuration (and its checks), an executed placement,
+its observation and action spaces."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 from gymnasium import spaces
 
+from step_sim.errors import ConfigError, unknown_name
+from step_sim.packing.bin import BinState
 from step_sim.packing.costs import CostModel
 from step_sim.packing.faces import FACES
 from step_sim.packing.placement import PlacementModule
@@ -56,6 +60,49 @@ class EnvConfig:
     """The item-faces the executing cell can carry (None: every face of ``faces``): the
     others are masked, and an item with none left goes down the reject lane as it
     arrives (a ``"removed"`` entry, as :meth:`PackingEnv.divert`)."""
+
+
+def checked_config(config: EnvConfig, overrides: dict) -> EnvConfig:
+    """``config`` with ``overrides`` applied, its sizes and faces checked (a ConfigError
+    naming the bad field, or the allowed names, before an env is built)."""
+    names = {f.name for f in dataclasses.fields(EnvConfig)}
+    for key in overrides:
+        if key not in names:
+            raise unknown_name("env option", key, names)
+    cfg = dataclasses.replace(config, **overrides)
+    cfg.bin_size = tuple(int(s) for s in cfg.bin_size)
+    BinState(cfg.bin_size)  # validates the size
+    if not isinstance(cfg.buffer_size, int | np.integer) or cfg.buffer_size < 1:
+        raise ConfigError(f"buffer_size {cfg.buffer_size!r} must be a positive integer")
+    if cfg.n_ems < 1:
+        raise ConfigError(f"n_ems {cfg.n_ems!r} must be a positive integer")
+    cfg.faces = tuple(cfg.faces)
+    for f in cfg.faces:
+        if f not in FACES:
+            raise unknown_name("face", f, FACES)
+    if not cfg.faces:
+        raise ConfigError(f"faces must name at least one of {FACES}")
+    return cfg
+
+
+def observation_space(cfg: EnvConfig, n_actions: int) -> spaces.Dict:
+    """The env's observation space (the module docstring of ``packing.env`` lists it)."""
+    big = float(max(cfg.bin_size))
+    n = n_actions
+    extra = {}
+    if cfg.face_features:
+        extra["face_features"] = spaces.Box(0.0, big * big * 4, (n, 2), np.float32)
+    return spaces.Dict(
+        {
+            **extra,
+            "ems": spaces.Box(0.0, big, (cfg.n_ems, 6), np.float32),
+            "ems_mask": spaces.Box(0, 1, (cfg.n_ems,), np.int8),
+            "item_faces": spaces.Box(-1.0, big, (n, 7), np.float32),
+            "time_costs": spaces.Box(0.0, np.finfo(np.float32).max, (n, 1), np.float32),
+            "action_mask": spaces.Box(0, 1, (n,), np.int8),
+            "item_mask": spaces.Box(0, 1, (n,), np.int8),
+        }
+    )
 
 
 @dataclass(frozen=True)

@@ -26,10 +26,9 @@ import numpy as np
 
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing._kernels import HAVE_NUMBA, propose_rows_kernel
+from step_sim.packing._kernels import NONE as NO_PROPOSAL
 from step_sim.packing.bin import BinState
 from step_sim.packing.support import centre_supported, is_stable
-
-_NONE = np.iinfo(np.int64).max
 
 
 @dataclass(frozen=True)
@@ -59,7 +58,7 @@ def proposals_from_rows(rows: np.ndarray, keys: np.ndarray) -> list[Proposal | N
     None where the score is int64 max (fits nowhere)."""
     return [
         None
-        if k == _NONE
+        if k == NO_PROPOSAL
         else Proposal(
             position=(int(r[3]), int(r[4]), int(r[5])),
             rotated=bool(r[6]),
@@ -115,7 +114,7 @@ class HeuristicPlacement:
         rows[:, 0], rows[:, 1], rows[:, 2] = fx[r], fy[r], fz[r]
         rows[:, 3], rows[:, 4], rows[:, 5] = bx[r], by[r], bz[r]
         rows[:, 6] = rot
-        none = keys == _NONE
+        none = keys == NO_PROPOSAL
         if none.any():
             rows[none, :3] = s[none]
             rows[none, 3:6] = -1
@@ -140,7 +139,7 @@ class HeuristicPlacement:
         ok = (z + fz[:, None] <= H) & inside[:, None]
         sure = ok & ((z == 0) | (2 * c > area))
         key = z.astype(np.int64) * (L * W) + np.arange(L * W)
-        ks = np.where(sure, key, _NONE)
+        ks = np.where(sure, key, NO_PROPOSAL)
         arg = ks.argmin(axis=1)
         best = ks[np.arange(n2), arg]
         maybe = ok & ~sure & (key < best[:, None])
@@ -180,7 +179,7 @@ class ContactPlacement(HeuristicPlacement):
         L, W, H = bin.size
         h = bin.heightmap
         n2 = len(fx)
-        best = np.full(n2, _NONE, dtype=np.int64)
+        best = np.full(n2, NO_PROPOSAL, dtype=np.int64)
         bx, by, bz = (np.zeros(n2, dtype=np.int64) for _ in range(3))
         for r in range(n2):
             sx, sy, sz = int(fx[r]), int(fy[r]), int(fz[r])

@@ -32,6 +32,7 @@ import numpy as np
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.placement import (
+    NO_PROPOSAL,
     ContactPlacement,
     HeuristicPlacement,
     Proposal,
@@ -39,8 +40,6 @@ from step_sim.packing.placement import (
     proposals_from_rows,
 )
 from step_sim.packing.support import is_stable
-
-_NONE = np.iinfo(np.int64).max
 
 PLATE_HALF_M = (0.105, 0.065)
 """Default plate half sizes (m): ``step_sim.control.grasp.PLATE_HALF_M`` (not imported:
@@ -142,7 +141,7 @@ class ToolAwarePlacement:
         L, W, H = bin.size
         sx, sy, sz = size
         if sx > L or sy > W or sz > H:
-            return _NONE, (-1, -1, -1)
+            return NO_PROPOSAL, (-1, -1, -1)
         h = bin.heightmap
         z = np.lib.stride_tricks.sliding_window_view(h, (sx, sy)).max(axis=(2, 3))
         ok = self.feasible_map(bin, size) & (z + sz <= H)
@@ -151,7 +150,7 @@ class ToolAwarePlacement:
         for j in np.argsort(keys, kind="stable"):
             if is_stable(h, size, cand[j]):
                 return int(keys[j]), cand[j]
-        return _NONE, (-1, -1, -1)
+        return NO_PROPOSAL, (-1, -1, -1)
 
     def propose_array(self, bin: BinState, sizes) -> tuple[np.ndarray, np.ndarray]:
         """As :meth:`HeuristicPlacement.propose_array`, tool-feasible positions only."""
@@ -159,16 +158,16 @@ class ToolAwarePlacement:
         rows, keys = self.base.propose_array(bin, s)
         rows, keys = rows.copy(), keys.copy()
         for i in range(len(s)):
-            if keys[i] == _NONE:
+            if keys[i] == NO_PROPOSAL:
                 continue  # nothing fits at all
             if self.feasible(bin, rows[i, :3], rows[i, 3:5]):
                 continue  # the base's best is reachable: it is the best reachable one
             size = tuple(int(v) for v in s[i])
             k0, p0 = self._best(bin, size)
             k1, p1 = self._best(bin, (size[1], size[0], size[2]))
-            if k0 == _NONE and k1 == _NONE:
+            if k0 == NO_PROPOSAL and k1 == NO_PROPOSAL:
                 rows[i] = (*size, -1, -1, -1, 0)
-                keys[i] = _NONE
+                keys[i] = NO_PROPOSAL
             elif k1 < k0:
                 rows[i] = (size[1], size[0], size[2], *p1, 1)
                 keys[i] = k1

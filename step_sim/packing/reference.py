@@ -13,10 +13,8 @@ from step_sim.packing.bin import BinState
 from step_sim.packing.ems import _levels_ems
 from step_sim.packing.env import PackingEnv
 from step_sim.packing.faces import FACES, N_FACES, placed_size
-from step_sim.packing.placement import Proposal
+from step_sim.packing.placement import NO_PROPOSAL, Proposal
 from step_sim.packing.support import is_stable
-
-_NONE = np.iinfo(np.int64).max
 
 
 def naive_ems(heightmap: np.ndarray, height: int) -> np.ndarray:
@@ -90,7 +88,7 @@ class NaiveEnv(PackingEnv):
         st = self._state
         n = self.n_actions
         rows = np.zeros((n, 7), np.float32)
-        keys = np.full(n, _NONE, np.int64)
+        keys = np.full(n, NO_PROPOSAL, np.int64)
         costs = np.zeros(n)
         present = np.zeros(n, dtype=bool)
         L, W, _ = st.bin.size
@@ -110,8 +108,8 @@ class NaiveEnv(PackingEnv):
                     pos = p.position
                 rotated = p.rotated if p else False
                 costs[a] = self.cost_model.time_cost(item, face, rotated, pos, slot)
-        mask = present & self._allowed & (keys != _NONE)
-        keys[~mask] = _NONE
+        mask = present & self._allowed & (keys != NO_PROPOSAL)
+        keys[~mask] = NO_PROPOSAL
         self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs
         self._item_mask = present.astype(np.int8)
 

@@ -24,12 +24,11 @@ from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
 from step_sim.packing.env import EnvConfig, PackingEnv
 from step_sim.packing.faces import FACES, N_FACES, PRINCIPAL_FACES, placed_size
-from step_sim.packing.placement import HeuristicPlacement
+from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement
 from step_sim.rl.gopt_env import N_SLOTS, candidates, stack_candidates
 from step_sim.rl.learned_placement import batch, load_gopt
 
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "assets/checkpoints/gopt_var1.pt"
-_NONE = np.iinfo(np.int64).max
 
 
 class Var1Placement:
@@ -77,14 +76,14 @@ class Var1Placement:
         rank = {s: i for i, s in enumerate(order)}
         s = np.asarray(sizes, dtype=np.int64).reshape(-1, 3)
         rows = np.zeros((len(s), 7), np.int64)
-        keys = np.full(len(s), _NONE, np.int64)
+        keys = np.full(len(s), NO_PROPOSAL, np.int64)
         for u, size in enumerate(map(tuple, s.tolist())):
             if size in found:
                 rows[u], keys[u] = found[size][0], rank[size]
                 continue
             frow, fkey = self.fallback.propose_array(bin, [size])
             rows[u] = frow[0]
-            if fkey[0] != _NONE:  # after every learned proposal
+            if fkey[0] != NO_PROPOSAL:  # after every learned proposal
                 keys[u] = len(found) + int(fkey[0])
                 self.fallbacks += 1
         return rows, keys

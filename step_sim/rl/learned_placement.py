@@ -25,7 +25,7 @@ import torch
 from step_sim.errors import CheckpointError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.env import EnvConfig, PackingEnv
-from step_sim.packing.placement import HeuristicPlacement, Proposal, contact_score
+from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal, contact_score
 from step_sim.rl.checkpoint import load_checkpoint, save_checkpoint
 from step_sim.rl.gopt import GoptConfig, GoptNet
 from step_sim.rl.gopt_env import N_SLOTS, Candidates, candidates
@@ -33,7 +33,6 @@ from step_sim.rl.gopt_env import N_SLOTS, Candidates, candidates
 KIND = "gopt-placement"
 KEYS = ("position", "contact")
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "assets/checkpoints/gopt_placement.pt"
-_NONE = np.iinfo(np.int64).max
 
 
 def save_gopt(path, net: GoptNet, **extra) -> Path:
@@ -98,7 +97,7 @@ class LearnedPlacement:
 
     def propose(self, bin: BinState, size: tuple[int, int, int]) -> Proposal | None:
         rows, keys = self.propose_array(bin, [tuple(size)])
-        if keys[0] == _NONE:
+        if keys[0] == NO_PROPOSAL:
             return None
         r = rows[0]
         return Proposal(
@@ -110,7 +109,7 @@ class LearnedPlacement:
         s = np.asarray(sizes, dtype=np.int64).reshape(-1, 3)
         n = len(s)
         rows = np.zeros((n, 7), np.int64)
-        keys = np.full(n, _NONE, np.int64)
+        keys = np.full(n, NO_PROPOSAL, np.int64)
         if n == 0:
             return rows, keys
         cands = [candidates(bin, tuple(sz), self.n_ems) for sz in s]
@@ -129,15 +128,15 @@ class LearnedPlacement:
                     keys[u] = contact_score(bin.heightmap, bin.size[2], rows[u, :3], (x, y, z))
                 else:
                     keys[u] = (z * L + x) * W + y
-        dead = [u for u in range(n) if keys[u] == _NONE]
+        dead = [u for u in range(n) if keys[u] == NO_PROPOSAL]
         if dead and self.fallback is not None:
             frows, fkeys = self.fallback.propose_array(bin, s[dead])
             for j, u in enumerate(dead):
-                if fkeys[j] != _NONE:
+                if fkeys[j] != NO_PROPOSAL:
                     rows[u], keys[u] = frows[j], fkeys[j]
                     self.fallbacks += 1
         for u in range(n):
-            if keys[u] == _NONE:
+            if keys[u] == NO_PROPOSAL:
                 rows[u] = (*s[u], -1, -1, -1, 0)
         return rows, keys
 

@@ -9,7 +9,7 @@ import pytest
 
 from step_sim.errors import ConfigError
 from step_sim.packing import BinState, PackingEnv
-from step_sim.packing.placement import contact_score, make_placement
+from step_sim.packing.placement import NO_PROPOSAL, contact_score, make_placement
 from step_sim.packing.placement_tool import ToolAwarePlacement, overhang_cells
 from step_sim.packing.support import is_stable
 
@@ -115,7 +115,7 @@ def test_matches_brute_force_on_random_height_maps(base):
             rows, keys = mod.propose_array(b, [size])
             want = _best_brute(b.heightmap, H, size, base, gaps=gaps, level_ok=level_ok)
             if want is None:
-                assert keys[0] == np.iinfo(np.int64).max
+                assert keys[0] == NO_PROPOSAL
             else:
                 assert int(keys[0]) == want[0], (h, size)
                 assert tuple(int(v) for v in rows[0]) == want[1], (h, size)

@@ -9,7 +9,7 @@ import torch
 from step_sim.errors import CheckpointError, ConfigError
 from step_sim.packing import BinState, PackingEnv
 from step_sim.packing.items import ItemSampler
-from step_sim.packing.placement import HeuristicPlacement, make_placement
+from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, make_placement
 from step_sim.rl.gopt import GoptConfig, GoptNet
 from step_sim.rl.gopt_env import EMS_FEATURES, N_SLOTS, PlacementTrainEnv, candidates
 from step_sim.rl.learned_placement import (
@@ -79,7 +79,7 @@ def test_learned_proposals_are_feasible(ckpt):
         sizes = [tuple(int(v) for v in rng.integers(1, 6, 3)) for _ in range(6)]
         rows, keys = mod.propose_array(b, sizes)
         for r, k in zip(rows, keys, strict=True):
-            if k != np.iinfo(np.int64).max:
+            if k != NO_PROPOSAL:
                 assert b.can_place(r[:3], r[3:6])
             else:
                 assert r[3] == -1
