@@ -17,6 +17,7 @@ import numpy as np
 from step_sim.control._monitor_kernel import rigid_velocity
 from step_sim.control.blend import blended_parametrize
 from step_sim.control.cell import Cell
+from step_sim.control.free_moves import FreeMoveChecks, Pose
 from step_sim.control.measure import GraspMonitor
 from step_sim.control.outcome import Outcome
 from step_sim.control.speed import SPEED_LADDER, SpeedLevel
@@ -28,17 +29,10 @@ from step_sim.control.trajectory import (
     time_parametrize,
 )
 
-Pose = tuple[np.ndarray, np.ndarray]
 ONSET_OVERRIDE = 0.4
 """Speed override after a slip onset: the inertial load falls to 0.4^2 = 16 %."""
 ONSET_RAMP_S = 0.3
 """Time over which the override comes down (s)."""
-FREE_CHECK_RAD = 0.05
-"""Joint step (rad, largest joint) between the collision checks along a free joint move:
-at the IRB 2600's 1.65 m reach 0.05 rad moves the tool at most ~80 mm, below the 80 mm
-approach standoff. Only the move's end used to be checked, and one such move swept the
-cup plate through the box it was about to grasp (a 3.5 kg box pushed 150 mm and tipped
-on the staging table, then 'no cup sealed on the face')."""
 
 
 @dataclass
@@ -62,20 +56,6 @@ APPROACH_CLEARANCE_M = 0.01
 checks let a 2 mm graze through, and a graze pushes a free-standing box (measured: an
 approach whose joint line passed over a 316 mm slab's top edge at 0 mm pushed it off the
 staging table; the servo's tracking error at that moment was 6 mrad, ~8 mm at the tool)."""
-TRANSIT_JOINTS = [1, 2]
-"""Joints (shoulder, elbow) a free move's transit route sets to the reference posture's."""
-
-SWEEP_DT_S = 0.02
-"""Sampling step (s) of :meth:`Mover.sweep_collides`: at the fastest level's 2.5 m/s tool
-speed bound (control/speed.py) at most 50 mm between checks, under the 80 mm cell."""
-
-
-def _line(q0, q1) -> list[np.ndarray]:
-    """The configurations strictly between q0 and q1 on their joint line, every
-    ``FREE_CHECK_RAD`` of the largest joint (the points a free move is checked at)."""
-    q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
-    n = int(np.ceil(np.abs(q1 - q0).max() / FREE_CHECK_RAD))
-    return [q0 + (q1 - q0) * (k / n) for k in range(1, n)]
 
 
 def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
@@ -103,7 +83,7 @@ def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
     return out
 
 
-class Mover:
+class Mover(FreeMoveChecks):
     """Plans and runs moves on a :class:`Cell`."""
 
     def __init__(self, cell: Cell, max_joint_jump: float = 1.0, tolerance: float = 2e-3):
@@ -189,71 +169,6 @@ class Mover:
             out.append(np.array(vias))
         self.failed_waypoint = None
         return out
-
-    def sweep_collides(
-        self,
-        traj: JointTrajectory,
-        box: int | None,
-        held: Pose | None,
-        dt: float = SWEEP_DT_S,
-        clearance: float = 0.0,
-    ) -> bool:
-        """Whether the arm (and ``box`` carried at ``held``) touches the cell anywhere along
-        the timed trajectory, sampled every ``dt`` s: the plan checks only its vias.
-        ``clearance`` as in ``Cell.arm_collides``, unless the start is inside it already."""
-        times = np.arange(dt, traj.duration, dt)
-        if times.size == 0:
-            return False
-        c = self.cell
-        clearance = self._clearance_from(traj.sample(0.0)[0], box, held, clearance)
-        q_all = traj.sample(times)[0]
-        return any(c.arm_collides(q, box, held, clearance) for q in q_all)
-
-    def _free_move_collides(self, q0, q1, box, held, clearance: float = 0.0) -> bool:
-        """Whether the joint-interpolated move q0 -> q1 touches the cell between its ends
-        (``box``: the carried box, with ``held``; ``clearance``: see
-        ``Cell.arm_collides``). A start that already touches something (the arm resting
-        against a box it just let go) is not held against the move, nor is a start inside
-        the clearance against what follows inside it."""
-        c = self.cell
-        n = int(np.ceil(np.abs(np.asarray(q1) - q0).max() / FREE_CHECK_RAD))
-        if n < 2 or c.arm_collides(q0, box, held):
-            return False
-        clearance = self._clearance_from(q0, box, held, clearance)
-        return any(c.arm_collides(q, box, held, clearance) for q in _line(q0, q1))
-
-    def _clearance_from(self, q0, box, held, clearance: float) -> float:
-        """``clearance``, or 0 where the move starts inside it already (the arm just let
-        go of a box, or stands at a standoff nearer than it): a move is not refused for
-        where it starts."""
-        if clearance > 0 and self.cell.arm_collides(q0, box, held, clearance):
-            return 0.0
-        return clearance
-
-    def _transit(self, q0, q1, box, held, clearance: float = 0.0) -> list[np.ndarray] | None:
-        """Via configurations of a free move q0 -> q1 routed through the transit height, or
-        None if that route touches the cell too.
-
-        The direct joint interpolation from a posture low in the bin to the far side of the
-        conveyor swings the forearm through a bin wall (measured: every approach refused,
-        the arm stuck after 12 actions). An industrial cell's program then moves through a
-        raised posture: shoulder and elbow go to the reference posture's (the ``home``
-        keyframe: upper arm up, forearm level, tool 1.67 m above the floor) while the base
-        and wrist stay, the base and wrist turn at that height, and the arm comes down to
-        q1, each of the three joint lines checked like a direct move. The two raised
-        postures are the vias; the executor checks the smooth path through them as timed
-        and stops at each where it leaves the lines too far (``Executor``'s approach)."""
-        ref = np.asarray(self.cell.ik.posture, float)
-        up0, up1 = np.array(q0, float), np.array(q1, float)
-        up0[TRANSIT_JOINTS] = ref[TRANSIT_JOINTS]
-        up1[TRANSIT_JOINTS] = ref[TRANSIT_JOINTS]
-        corners = [np.asarray(q0, float), up0, up1, np.asarray(q1, float)]
-        if any(self.cell.arm_collides(q, box, held, clearance) for q in (up0, up1)):
-            return None
-        for a, b in zip(corners[:-1], corners[1:], strict=True):
-            if self._free_move_collides(a, b, box, held, clearance):
-                return None
-        return [up0, up1]
 
     def _seeds(self, q: np.ndarray, pos: np.ndarray) -> list[np.ndarray]:
         """Initial guesses for a free move: the current posture and the reference posture,

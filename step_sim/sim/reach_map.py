@@ -83,13 +83,17 @@ class CollisionModel:
                 continue
             b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
             if (b1 in self.robot) != (b2 in self.robot):
-                return f"{_geom_name(m, c.geom1)} / {_geom_name(m, c.geom2)}"
+                return f"{geom_label(m, c.geom1)} / {geom_label(m, c.geom2)}"
         return ""
 
 
-def _geom_name(m, g: int) -> str:
+def geom_label(m, g: int) -> str:
+    """A geom's name for a collision message; an unnamed geom by its number and body."""
     name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
-    return name or mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g]))
+    if name:
+        return name
+    body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g]))
+    return f"geom {g} of {body}"
 
 
 def plate_target(layout: CellLayout, key: tuple[int, int, int], yaw: float) -> np.ndarray:

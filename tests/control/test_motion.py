@@ -4,7 +4,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from step_sim.control.motion import FREE_CHECK_RAD, Mover
+from step_sim.control.free_moves import FREE_CHECK_RAD
+from step_sim.control.motion import Mover
 from step_sim.control.outcome import Outcome
 
 
