@@ -44,8 +44,8 @@ bench: $(STAMP)
 	$(BIN)/step-sim bench physics --json out/bench/physics.json
 
 lint: $(STAMP)
-	$(BIN)/ruff check step_sim tests experiments
-	$(BIN)/ruff format --check step_sim tests experiments
+	$(BIN)/ruff check step_sim tests experiments notebooks
+	$(BIN)/ruff format --check step_sim tests experiments notebooks
 
 clean:
 	rm -rf $(VENV) out .pytest_cache
