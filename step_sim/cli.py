@@ -23,6 +23,7 @@ COMMANDS = (
     "train",
     "pareto",
     "render",
+    "reach_map",
     "calibrate",
     "demo",
 )

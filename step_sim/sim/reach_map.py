@@ -10,21 +10,18 @@ just enough for the 210 x 130 mm plate to clear the walls (the grasp of a box wh
 covers that cell and is wide enough to take the plate: the tool-aware placement rule
 keeps smaller boxes away from walls). One descent per bin column serves all its layers.
 
-``python -m step_sim.sim.reach_map --out assets/reach`` writes ``reach_map.json`` and
-``reach_map.png`` (per column: the lowest reachable layer at the better yaw).
+``step-sim reach-map --out assets/reach`` writes ``reach_map.json`` and ``reach_map.png``
+(:func:`plot`: per column, the lowest reachable layer at the better yaw).
 """
 
 from __future__ import annotations
 
-import argparse
 import itertools
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from step_sim.files import save_figure, write_json
 from step_sim.sim import kinematics as kin
 from step_sim.sim.gripper import tool_transform
 from step_sim.sim.layout import DEFAULT_LAYOUT, CellLayout
@@ -217,34 +214,3 @@ def plot(rmap: dict, layout: CellLayout = DEFAULT_LAYOUT):
     )
     fig.colorbar(im, ax=ax, shrink=0.8)
     return fig
-
-
-def write_reach_map(rmap: dict, folder: str | Path) -> tuple[Path, Path]:
-    """``reach_map.json`` and ``reach_map.png`` in ``folder``."""
-    folder = Path(folder)
-    js = write_json(folder / "reach_map.json", rmap)
-    png = save_figure(plot(rmap), folder / "reach_map.png", dpi=110)
-    return js, png
-
-
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="assets/reach", help="folder for the JSON and PNG")
-    ap.add_argument("--task", default="pack_buffer3", help="registered cell (its slots)")
-    args = ap.parse_args(argv)
-    from step_sim.sim.boxes import BoxSpec
-    from step_sim.sim.registry import TASKS, load
-
-    env = load(args.task, 0, specs=[BoxSpec(0, (1, 1, 1))])
-    env.reset()
-    rmap = collision_reach_map(env, DEFAULT_LAYOUT, TASKS[args.task].buffer_size)
-    js, png = write_reach_map(rmap, args.out)
-    print(
-        f"unreachable cells {len(rmap['unreachable_cells'])}, "
-        f"slots {rmap['unreachable_slots']}; wrote {js} and {png}"
-    )
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

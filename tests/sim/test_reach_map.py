@@ -10,9 +10,10 @@ from pathlib import Path
 import pytest
 
 from step_sim import sim
+from step_sim.commands.reach_map import write_reach_map
 from step_sim.sim.boxes import BoxSpec
 from step_sim.sim.layout import DEFAULT_LAYOUT
-from step_sim.sim.reach_map import KNOWN_UNREACHABLE, collision_reach_map, write_reach_map
+from step_sim.sim.reach_map import KNOWN_UNREACHABLE, collision_reach_map
 
 # the columns where reach is tight: near corners and edges, far corners, far middle
 HARD_COLUMNS = [(0, 0), (1, 0), (0, 1), (1, 1), (0, 9), (1, 8), (9, 0), (9, 9), (9, 5)]
