@@ -26,7 +26,7 @@ class _Killed(Exception):
 def cal(monkeypatch, tmp_path):
     """calibrate() on one box per face x mass class, in process, with fake trials."""
     calls = []
-    monkeypatch.setattr(run, "_commit", lambda: "abc1234")
+    monkeypatch.setattr(run, "checkout_commit", lambda: "abc1234")
 
     def calibrate(kill_after=None, resume=False, seed=0):
         def trial(t):
@@ -77,10 +77,10 @@ def test_a_checkpoint_is_not_overwritten_nor_mixed_with_other_code_or_plans(cal,
         cal()
     with pytest.raises(ConfigError, match="another plan"):
         cal(resume=True, seed=1)
-    monkeypatch.setattr(run, "_commit", lambda: "fff0000")
+    monkeypatch.setattr(run, "checkout_commit", lambda: "fff0000")
     with pytest.raises(ConfigError, match="ran commit abc1234, this checkout is fff0000"):
         cal(resume=True)
-    monkeypatch.setattr(run, "_commit", lambda: "abc1234-dirty")
+    monkeypatch.setattr(run, "checkout_commit", lambda: "abc1234-dirty")
     with pytest.raises(ConfigError, match="uncommitted changes"):
         cal(resume=True)
 

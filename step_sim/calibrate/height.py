@@ -125,10 +125,10 @@ def episode_records(dirs: list[Path]) -> list[dict]:
 
 def height_block(dirs: list[Path], table: dict, seed: int = 0) -> dict:
     """:func:`fit_height` on the episodes under ``dirs``, with its ``source``."""
-    from step_sim.calibrate.run import _commit
+    from step_sim.calibrate.run import checkout_commit
 
     block = fit_height(episode_records(dirs), table, seed)
-    block["source"] = {"stores": [str(d) for d in dirs], "seed": seed, "commit": _commit()}
+    block["source"] = {"stores": [str(d) for d in dirs], "seed": seed, "commit": checkout_commit()}
     return block
 
 

@@ -58,7 +58,7 @@ def calibrate(
     plan.sort(key=lambda t: (t["dims"], t["category"], t["face"], t["level"]))
     # the code the trials run is the checkout's now (workers import it on their first
     # trial); a commit made while a long run goes on must not be credited with it
-    code_commit = _commit()
+    code_commit = checkout_commit()
     finished: dict[str, dict] = {}
     writer = None
     if checkpoint is not None and not quick:
@@ -122,7 +122,7 @@ def _git(*args: str) -> str:
     return subprocess.run(["git", *args], capture_output=True, text=True, check=True).stdout
 
 
-def _commit() -> str:
+def checkout_commit() -> str:
     """The checkout's short commit, ``-dirty`` when tracked files differ from it (the
     trials then ran code no commit holds)."""
     try:

@@ -116,11 +116,11 @@ def slot_block(results: list[dict], seed: int, wall_s: float) -> dict:
 
 def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print):
     """Run :func:`slot_plan` on a backend -> (``slot`` block, run results)."""
-    from step_sim.calibrate.run import _commit
+    from step_sim.calibrate.run import checkout_commit
     from step_sim.parallel import make_runner, with_progress
 
     plan = slot_plan(boxes, seed)
-    commit = _commit()  # the code the runs execute (workers import it on their first run)
+    commit = checkout_commit()  # the code the runs execute (workers import it on their first run)
     plan.sort(key=lambda t: (t["dims"], t["slot"] is not None, t["face"], t["box"]))
     t0 = time.time()
     bar = with_progress(len(plan), "slot trials", lambda i, r: None)
