@@ -62,10 +62,25 @@ def main() -> None:
             source = f"heuristic `{fallback}` (no checkpoint)"
         s = summary(recs)
         rows.append([f"{label} (ours: {source})", *row_values(s), *face_mix(s)])
+        # the paper's rows stand on a learned placement: ours is the CEM-learned one
+        if fallback is not None:
+            recs = run_policy(fallback, 1, w, args.episodes, args.seed, faces=faces,
+                              placement="cem")  # fmt: skip
+            src = f"rule `{fallback}` on the CEM-learned placement"
+        else:
+            recs, src = (
+                run_step(path, 1, w, args.episodes, args.seed, placement="cem"),
+                (f"learned `{ckpt}` on the CEM-learned placement"),
+            )
+        s = summary(recs)
+        rows.append([f"{label} (ours: {src})", *row_values(s), *face_mix(s)])
         rows.append([f"{label} (paper)", *PAPER[label]])
     text = (
         f"# Main comparison, buffer 1, {args.episodes} episodes, seed {args.seed}\n\n"
-        "STEP-1 is the k = 5 checkpoint evaluated with one item at w = (0.95, 0.05).\n\n"
+        "STEP-1 is the k = 5 checkpoint evaluated with one item at w = (0.95, 0.05). "
+        "'on the CEM-learned placement': the registry rule (the row's faces) or the network on "
+        "the `cem` placement module, whose weights the cross-entropy method learned "
+        "(`assets/checkpoints/placement_cem.json`; intervals in `k1_targets.md`).\n\n"
         + markdown_table(
             [
                 "Method",

@@ -1,5 +1,9 @@
 """Pareto fronts of STEP at buffer sizes 1, 3, 5 (paper figure "Pareto front"), with
-hypervolumes (reference util 0.70, time 70) and a check against the paper's STEP-k rows."""
+hypervolumes (reference util 0.70, time 70) and a check against the paper's STEP-k rows.
+
+``--placement cem`` sweeps the same network on the CEM-learned placement; its files get
+the suffix ``_cem`` (``pareto_fronts_cem.md``, ``pareto_cem_k*/``), and ``--seed`` other
+than 0 adds ``_s<seed>``, so the default fronts stay as they are."""
 
 from __future__ import annotations
 
@@ -16,6 +20,8 @@ def main() -> None:
     p.add_argument("--points", type=int, default=21)
     p.add_argument("--checkpoint", default=str(CHECKPOINTS / "step_k5.pt"))
     p.add_argument("--buffers", default="1,3,5")
+    p.add_argument("--placement", default=None,
+                   help="placement module (default: the checkpoint's own, contact)")  # fmt: skip
     p.add_argument("--extra-w", default="0.875,0.925,0.96,0.97,0.98,0.99",
                    help="w_space values added to the uniform sweep, where the front bends")  # fmt: skip
     args = p.parse_args()
@@ -27,13 +33,16 @@ def main() -> None:
 
     from step_sim.rl.sweep import pareto_sweep
 
+    suffix = (f"_{args.placement}" if args.placement else "") + (
+        f"_s{args.seed}" if args.seed else ""
+    )
     rows, fig = [], plt.figure(figsize=(6, 4.5))
     ax = fig.gca()
     for k in [int(b) for b in args.buffers.split(",")]:
-        out = args.out / f"pareto_k{k}"
+        out = args.out / f"pareto{suffix}_k{k}"
         res = pareto_sweep(
             args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed,
-            extra=tuple(float(w) for w in args.extra_w.split(",") if w),
+            placement=args.placement, extra=tuple(float(w) for w in args.extra_w.split(",") if w),
         )  # fmt: skip
         import csv
 
@@ -47,23 +56,26 @@ def main() -> None:
         if pu is not None:
             ax.plot([pt], [pu], "x", ms=9, color=line.get_color())
             dom = bool(((u >= pu) & (t <= pt)).any())
+            best = _dominating(pts, pu, pt)
         else:
-            dom = "-"
+            dom, best = "-", "-"
         i95 = int(np.argmin(np.abs(np.array([float(r["w_space"]) for r in pts]) - 0.95)))
         rows.append([f"STEP-{k}", f"{res['hypervolume']:.4f}", f"{u[i95]:.2f}", f"{t[i95]:.2f}",
-                     f"{pu} / {pt}" if pu else "-", dom, int(front.sum())])  # fmt: skip
+                     f"{pu} / {pt}" if pu else "-", dom, best, int(front.sum())])  # fmt: skip
     ax.set_xlabel("operational time (assigned cost units)")
     ax.set_ylabel("space utilization (%)")
     ax.set_title("STEP Pareto fronts (x = paper STEP-k at w=(0.95,0.05))")
     ax.legend(fontsize=8)
     fig.tight_layout()
     args.out.mkdir(parents=True, exist_ok=True)
-    save_figure(fig, args.out / "pareto_fronts.png", dpi=130)
+    save_figure(fig, args.out / f"pareto_fronts{suffix}.png", dpi=130)
     text = (
-        f"# Pareto fronts ({args.points} preferences, {args.episodes} episodes each, seed {args.seed})\n\n"
+        f"# Pareto fronts ({args.points} preferences, {args.episodes} episodes each, seed {args.seed}, "
+        f"placement {args.placement or 'contact (the checkpoint s own)'})\n\n"
         "Hypervolume: reference point util 0.70 (fraction), time 70; util maximized, time minimized.\n"
         "'w=0.95 row' is the sweep point nearest w = (0.95, 0.05). 'dominates paper' = some point of\n"
-        "the sweep has util >= and time <= the paper's STEP-k row.\n\n"
+        "the sweep has util >= and time <= the paper's STEP-k row; 'dominating point' is the one\n"
+        "of those with the largest util margin, with 95 % normal intervals over the episodes.\n\n"
         + markdown_table(
             [
                 "policy",
@@ -72,13 +84,34 @@ def main() -> None:
                 "time @w=.95",
                 "paper util / time",
                 "dominates paper",
+                "dominating point (w_space: util, time)",
                 "front points",
             ],
             rows,
         )  # fmt: skip
-        + "\n![fronts](pareto_fronts.png)\n"
+        + f"\n![fronts](pareto_fronts{suffix}.png)\n"
     )
-    write(args.out, "pareto_fronts.md", text)
+    write(args.out, f"pareto_fronts{suffix}.md", text)
+
+
+def _dominating(points: list[dict], paper_util: float, paper_time: float) -> str:
+    """The sweep point dominating the paper's row with the largest util margin, with 95 %
+    normal intervals (mean +- 1.96 sd / sqrt(n)); '-' if none."""
+    import math
+
+    dom = [r for r in points
+           if float(r["util_mean"]) >= paper_util and float(r["time_mean"]) <= paper_time]  # fmt: skip
+    if not dom:
+        return "-"
+    r = max(dom, key=lambda r: float(r["util_mean"]) - paper_util)
+    n = int(r["episodes"])
+
+    def iv(key: str) -> str:
+        m, sd = float(r[f"{key}_mean"]), float(r[f"{key}_std"])
+        h = 1.96 * sd / math.sqrt(n)
+        return f"{m:.2f} [{m - h:.2f}, {m + h:.2f}]"
+
+    return f"{float(r['w_space']):g}: {iv('util')}, {iv('time')}"
 
 
 if __name__ == "__main__":

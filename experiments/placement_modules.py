@@ -61,7 +61,7 @@ def main() -> None:
     p.add_argument("--var1-checkpoint", default=str(CHECKPOINTS / "gopt_var1.pt"))
     p.add_argument(
         "--only",
-        choices=("all", "modules", "var1", "none"),
+        choices=("all", "modules", "cem", "var1", "none"),
         default="all",
         help="recompute only these rows (the others come from placement_modules.json)",
     )
@@ -85,6 +85,13 @@ def main() -> None:
                     pname += f" ({placement.fallbacks - before} fallbacks)"
                 done[f"{label}|{mod}"] = [label, pname, *row_values(summary(recs)), f"{dt:.3f}"]
                 print(done[f"{label}|{mod}"], flush=True)
+    if args.only in ("all", "cem"):
+        for label, name, k in ROWS:
+            t = time.perf_counter()
+            recs = run_rows(name, k, "cem", args.episodes, args.seed)
+            dt = (time.perf_counter() - t) / args.episodes
+            done[f"{label}|cem"] = [label, "cem", *row_values(summary(recs)), f"{dt:.3f}"]
+            print(done[f"{label}|cem"], flush=True)
     if args.only in ("all", "var1") and Path(args.var1_checkpoint).exists():
         t = time.perf_counter()
         recs, fb = run_var1(args.var1_checkpoint, args.episodes, args.seed)
@@ -99,7 +106,7 @@ def main() -> None:
     for label, _, _ in ROWS:
         rows += [
             done[f"{label}|{m}"]
-            for m in ("heuristic", "contact", "learned", "learned-contactkey")
+            for m in ("heuristic", "contact", "learned", "learned-contactkey", "cem")
             if f"{label}|{m}" in done
         ]
         rows.append([label, "(paper: GOPT)", PAPER[label][0], "-", "-", PAPER[label][1], "-", "-"])
@@ -117,7 +124,10 @@ def main() -> None:
         "feasible; `learned-contactkey`: the same module and network, but its proposals' key, "
         "which the baselines use to pick the face, is the `contact` module's score of the "
         "chosen position instead of its (z, x, y) rank). The paper's rows use its learned "
-        "GOPT placement. s/episode is wall "
+        "GOPT placement. `cem`: the linear afterstate placement whose 16 weights the "
+        "cross-entropy method learned on its own seeded streams "
+        "(`assets/checkpoints/placement_cem.json`, `step_sim/packing/placement_cem.py`; "
+        "intervals in `k1_targets.md`). s/episode is wall "
         "time on a shared 2-core CPU (indicative only). GOPT_var1 "
         f"(`{Path(args.var1_checkpoint).name}`): buffer 1, three principal faces, one network "
         "choosing face and placement jointly (`step_sim/rl/gopt_var1.py`).\n\n"

@@ -30,7 +30,14 @@ START_RULES = ("wilson", "fastest-mean", "no-fail")
 first, ``wilson``, is the default."""
 # the learned modules need torch, so they are resolved here and not in step_sim.packing
 LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
-PLACEMENT_CHOICES = ("heuristic", "contact", "heuristic-tool", "contact-tool", *LEARNED_PLACEMENTS)
+PLACEMENT_CHOICES = (
+    "heuristic",
+    "contact",
+    "heuristic-tool",
+    "contact-tool",
+    "cem",
+    *LEARNED_PLACEMENTS,
+)
 
 
 def resolve_placement(name: str):

@@ -10,7 +10,7 @@ import os
 try:  # pragma: no cover - exercised by whichever path is installed
     if os.environ.get("STEP_SIM_NO_NUMBA"):
         raise ImportError("disabled by STEP_SIM_NO_NUMBA")
-    from numba import njit
+    from numba import njit, prange
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover
@@ -22,5 +22,7 @@ except ImportError:  # pragma: no cover
 
         return wrap(args[0]) if args and callable(args[0]) else wrap
 
+    prange = range
 
-__all__ = ["HAVE_NUMBA", "njit"]
+
+__all__ = ["HAVE_NUMBA", "njit", "prange"]

@@ -65,12 +65,15 @@ def build_config(args: argparse.Namespace):
     checkpoint), then the ``--set`` overrides, through the one parser of both learners
     (:func:`step_sim.rl.overrides.apply_overrides`: an unknown key is a ConfigError that
     lists the allowed ones)."""
+    from step_sim.packing.placement_cem import CONFIGS as CEM_CONFIGS
     from step_sim.rl import gopt_train
     from step_sim.rl.checkpoint import resume_config
     from step_sim.rl.configs import get_config
     from step_sim.rl.overrides import apply_overrides
 
-    if args.config in gopt_train.CONFIGS:
+    if args.config in CEM_CONFIGS:
+        cfg = CEM_CONFIGS[args.config]()
+    elif args.config in gopt_train.CONFIGS:
         cfg = gopt_train.CONFIGS[args.config]()
     elif args.resume:
         cfg = resume_config(args.resume)
@@ -94,6 +97,24 @@ def run_placement(args: argparse.Namespace, gopt_train) -> int:
     return 0
 
 
+def run_cem(args: argparse.Namespace) -> int:
+    """The linear placement's CEM (``--config placement-cem``): same --set, --out, --resume."""
+    from step_sim.packing.placement_cem import tune
+
+    if args.ray is not None or args.restart_episodes:
+        raise ConfigError("--ray and --restart-episodes are STEP options; the CEM runs on "
+                          "this machine's cores and resumes its own draws")  # fmt: skip
+    if args.resume is not None and args.resume.resolve() != args.out.resolve():
+        raise ConfigError("the CEM resumes in place: --resume must equal --out")
+    cfg = build_config(args)
+    cfg.check()
+    moved = prepare_out(args.out, args.resume, args.overwrite)
+    if moved is not None:
+        print(f"moved the old run in {args.out} to {moved}")
+    print(tune(cfg, args.out, resume=args.resume is not None, stop_after=args.updates))
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
     from step_sim.files import write_json
     from step_sim.packing import make_cost_model
@@ -103,8 +124,11 @@ def run(args: argparse.Namespace) -> int:
 
     if args.updates is not None and args.updates < 1:
         raise ConfigError(f"--updates {args.updates} must be >= 1")
+    from step_sim.packing.placement_cem import CONFIGS as CEM_CONFIGS
     from step_sim.rl import gopt_train
 
+    if args.config in CEM_CONFIGS:
+        return run_cem(args)
     if args.config in gopt_train.CONFIGS:
         return run_placement(args, gopt_train)
     cfg = build_config(args)

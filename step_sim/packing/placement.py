@@ -259,7 +259,15 @@ def _tool_aware(base: str):
     return make
 
 
+def _linear() -> PlacementModule:
+    from step_sim.packing.placement_linear import LinearPlacement
+
+    return LinearPlacement()
+
+
 # the base module restricted to positions the gripper plate can reach (placement_tool.py)
 PLACEMENTS.update(
     {"heuristic-tool": _tool_aware("heuristic"), "contact-tool": _tool_aware("contact")}
 )
+# the CEM-tuned linear afterstate score, shipped weights (placement_linear.py)
+PLACEMENTS["cem"] = _linear

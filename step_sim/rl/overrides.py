@@ -1,8 +1,9 @@
 """The one ``--set key=value`` parser of every training config.
 
-A training config is a dataclass whose network sizes sit in a dataclass field ``model``
-(STEP's :class:`~step_sim.rl.configs.TrainConfig`, the placement learner's
-:class:`~step_sim.rl.gopt_configs.GoptTrainConfig`); ``model.<field>`` reaches those. The
+A training config is a dataclass; where it has network sizes they sit in a dataclass field
+``model`` (STEP's :class:`~step_sim.rl.configs.TrainConfig`, the placement learner's
+:class:`~step_sim.rl.gopt_configs.GoptTrainConfig`), which ``model.<field>`` reaches. The
+linear placement's :class:`~step_sim.packing.placement_cem.CemConfig` has none. The
 text is converted to the field's current type (bool, int, float, a comma-separated tuple,
 ``none`` for an optional field). A malformed item, an unknown key or an unconvertible value
 is a :class:`~step_sim.errors.ConfigError` that names it; an unknown key's error lists
@@ -23,7 +24,8 @@ def allowed_keys(cfg) -> list[str]:
     """Every key ``--set`` accepts for ``cfg``: its plain fields, then ``model.<field>``,
     less the keys the config derives itself (its ``DERIVED``)."""
     top = [f.name for f in dataclasses.fields(cfg) if not _nested(cfg, f.name)]
-    keys = top + [f"model.{f.name}" for f in dataclasses.fields(cfg.model)]
+    model = getattr(cfg, "model", None)
+    keys = top + ([f"model.{f.name}" for f in dataclasses.fields(model)] if model else [])
     return [k for k in keys if k not in _derived(cfg)]
 
 
@@ -49,7 +51,8 @@ def apply_overrides(cfg, overrides: Iterable[str]):
                 f"--set {key}: derived from {source!r} (now {getattr(cfg, source)!r}); "
                 f"set {source} instead"
             )
-        target, name = (cfg.model, key[6:]) if key.startswith("model.") else (cfg, key)
+        nested = key.startswith("model.") and getattr(cfg, "model", None) is not None
+        target, name = (cfg.model, key[6:]) if nested else (cfg, key)
         fields = {f.name: f for f in dataclasses.fields(target) if not _nested(target, f.name)}
         if name not in fields:
             raise unknown_name("config key", key, allowed_keys(cfg))

@@ -6,6 +6,7 @@ import pytest
 
 from step_sim.commands.train import build_config
 from step_sim.errors import UnknownNameError
+from step_sim.packing.placement_cem import CemConfig
 from step_sim.rl.configs import TrainConfig
 from step_sim.rl.gopt_configs import GoptTrainConfig
 
@@ -20,10 +21,13 @@ def test_both_learners_go_through_the_same_parser():
     gopt = build_config(_args("gopt-var1", "lr=0.5", "bin_size=8,8,6"))
     assert isinstance(gopt, GoptTrainConfig) and (gopt.lr, gopt.bin_size) == (0.5, (8, 8, 6))
     assert gopt.faces == "top,front,left"  # the named config, then the overrides
+    cem = build_config(_args("placement-cem", "population=12", "noise=0.1"))
+    assert isinstance(cem, CemConfig) and (cem.population, cem.noise) == (12, 0.1)
 
 
 @pytest.mark.parametrize(
-    ("config", "listed"), [("tiny", "model.d_model"), ("gopt-placement", "bin_size")]
+    ("config", "listed"),
+    [("tiny", "model.d_model"), ("gopt-placement", "bin_size"), ("placement-cem", "elites")],
 )
 def test_an_unknown_key_lists_that_learners_keys(config, listed):
     with pytest.raises(UnknownNameError, match=f"unknown config key 'nope'; allowed: .*{listed}"):

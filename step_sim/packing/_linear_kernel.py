@@ -1,0 +1,230 @@
+"""Compiled kernels of the linear (CEM-tuned) placement: afterstate features and the scan.
+
+:func:`candidate_features` describes the bin as it would be after one placement, in the
+order of :data:`FEATURES`; :func:`linear_scan` scores every stable front-left-bottom
+position of each footprint row by ``weights . features`` and keeps the lowest.
+Without numba the same functions run as plain Python (slow, identical results).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from step_sim.jit import njit
+from step_sim.packing._kernels import _centre_supported
+
+FEATURES: tuple[str, ...] = (
+    "hollow",  # cells left empty under the item's footprint
+    "side_contact",  # item side cells touching a wall or a neighbouring column
+    "bottom",  # z of the item's bottom
+    "top",  # z of the item's top
+    "x",  # front-left-bottom x
+    "y",  # front-left-bottom y
+    "bumpiness",  # sum of |height step| between neighbouring columns, after placement
+    "max_height",  # tallest column after placement
+    "trenches",  # one-cell-wide gaps left beside the item, below its top
+    "footprint",  # sx * sy (which rotation / face lies flat)
+    "above_lowest",  # bottom minus the lowest column of the bin before placement
+    "height_squares",  # sum of squared column heights after placement, / 10
+    "plateaus",  # connected regions of equal height after placement
+    "room_5",  # lowest top of any 5 x 5 window after placement
+    "room_4",  # ... of any 4 x 4 window
+    "room_3",  # ... of any 3 x 3 window
+)
+"""Feature names, in kernel order (the weights file names them, so the order is checked)."""
+N_FEATURES = len(FEATURES)
+
+
+@njit(cache=True)
+def _plateaus(g, seen, stack) -> int:
+    L, W = g.shape
+    seen[:, :] = False
+    comps = 0
+    for i in range(L):
+        for j in range(W):
+            if seen[i, j]:
+                continue
+            comps += 1
+            seen[i, j] = True
+            n = 1
+            stack[0] = i * W + j
+            while n > 0:
+                n -= 1
+                a, b = stack[n] // W, stack[n] % W
+                v = g[a, b]
+                for da, db in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                    p, q = a + da, b + db
+                    if 0 <= p < L and 0 <= q < W and not seen[p, q] and g[p, q] == v:
+                        seen[p, q] = True
+                        stack[n] = p * W + q
+                        n += 1
+    return comps
+
+
+ROOM_SIDES = (5, 4, 3)
+"""Window sides of the ``room_*`` features (capped at the bin's side)."""
+
+
+@njit(cache=True)
+def window_maxima(h):
+    """(3, L, W): for each side k of :data:`ROOM_SIDES`, the maximum of ``h`` over the k x k
+    window whose low corner is (a, b), for a <= L - k and b <= W - k (zero elsewhere)."""
+    L, W = h.shape
+    out = np.zeros((3, L, W), dtype=h.dtype)
+    for q in range(3):
+        k = min(ROOM_SIDES[q], L, W)
+        for a in range(L - k + 1):
+            for b in range(W - k + 1):
+                m = h[a, b]
+                for i in range(a, a + k):
+                    for j in range(b, b + k):
+                        m = max(m, h[i, j])
+                out[q, a, b] = m
+    return out
+
+
+@njit(cache=True)
+def _room(rooms, q, x, y, sx, sy, top) -> int:
+    """Lowest window maximum of side ``ROOM_SIDES[q]`` once the footprint [x, x+sx) x
+    [y, y+sy) rises to ``top``: a window over the footprint peaks at ``top`` (above every
+    cell it covers)."""
+    L, W = rooms.shape[1], rooms.shape[2]
+    k = min(ROOM_SIDES[q], L, W)
+    lo = 1 << 30
+    for a in range(L - k + 1):
+        for b in range(W - k + 1):
+            m = rooms[q, a, b]
+            if a < x + sx and x < a + k and b < y + sy and y < b + k:
+                m = max(m, top)
+            lo = min(lo, m)
+    return lo
+
+
+@njit(cache=True)
+def candidate_features(h, hmin, rooms, x, y, z, sx, sy, sz, f, g, seen, stack):
+    """Fill ``f`` with the features of placing an sx x sy x sz box at (x, y, z) on ``h``;
+    ``rooms`` is :func:`window_maxima` of ``h``;
+    ``g``, ``seen``, ``stack`` are scratch arrays shaped like ``h``, ``h``, ``h.size``."""
+    L, W = h.shape
+    top = z + sz
+    g[:, :] = h
+    wsum = 0
+    for i in range(x, x + sx):
+        for j in range(y, y + sy):
+            wsum += h[i, j]
+            g[i, j] = top
+    side = 0
+    trench = 0
+    for j in range(y, y + sy):
+        side += sz if x == 0 else max(0, min(h[x - 1, j], top) - z)
+        side += sz if x + sx == L else max(0, min(h[x + sx, j], top) - z)
+        if x >= 1 and h[x - 1, j] < top and (x == 1 or h[x - 2, j] >= top):
+            trench += 1
+        if x + sx < L and h[x + sx, j] < top and (x + sx == L - 1 or h[x + sx + 1, j] >= top):
+            trench += 1
+    for i in range(x, x + sx):
+        side += sz if y == 0 else max(0, min(h[i, y - 1], top) - z)
+        side += sz if y + sy == W else max(0, min(h[i, y + sy], top) - z)
+        if y >= 1 and h[i, y - 1] < top and (y == 1 or h[i, y - 2] >= top):
+            trench += 1
+        if y + sy < W and h[i, y + sy] < top and (y + sy == W - 1 or h[i, y + sy + 1] >= top):
+            trench += 1
+    bump = 0
+    tallest = 0
+    squares = 0
+    for i in range(L):
+        for j in range(W):
+            a = g[i, j]
+            tallest = max(tallest, a)
+            squares += a * a
+            if i + 1 < L:
+                bump += abs(a - g[i + 1, j])
+            if j + 1 < W:
+                bump += abs(a - g[i, j + 1])
+    f[0] = z * sx * sy - wsum
+    f[1] = side
+    f[2] = z
+    f[3] = top
+    f[4] = x
+    f[5] = y
+    f[6] = bump
+    f[7] = tallest
+    f[8] = trench
+    f[9] = sx * sy
+    f[10] = z - hmin
+    f[11] = squares / 10.0
+    f[12] = _plateaus(g, seen, stack)
+    for q in range(3):
+        f[13 + q] = _room(rooms, q, x, y, sx, sy, top)
+
+
+@njit(cache=True)
+def linear_scan(h, height, fx, fy, fz, weights):
+    """Best stable position per footprint row under ``weights``: (score, x, y, z) arrays;
+    score +inf where the row fits nowhere. Same candidates and support rule as the
+    heuristic module's kernel; ties keep the first position in (x, y) order."""
+    L, W = h.shape
+    m = fx.size
+    score = np.full(m, np.inf)
+    bx = np.full(m, -1, dtype=np.int64)
+    by = np.full(m, -1, dtype=np.int64)
+    bz = np.full(m, -1, dtype=np.int64)
+    f = np.zeros(weights.size)
+    g = np.empty_like(h)
+    seen = np.zeros(h.shape, dtype=np.bool_)
+    stack = np.empty(h.size, dtype=np.int64)
+    hmin = h.min()
+    rooms = window_maxima(h)
+    for r in range(m):
+        sx, sy, sz = fx[r], fy[r], fz[r]
+        if sx > L or sy > W or sz > height:
+            continue
+        for x in range(L - sx + 1):
+            for y in range(W - sy + 1):
+                z = 0
+                c = 0
+                for i in range(x, x + sx):
+                    for j in range(y, y + sy):
+                        v = h[i, j]
+                        if v > z:
+                            z, c = v, 1
+                        elif v == z:
+                            c += 1
+                if z + sz > height:
+                    continue
+                if not (z == 0 or 2 * c > sx * sy or _centre_supported(h, x, y, sx, sy, z)):
+                    continue
+                candidate_features(h, hmin, rooms, x, y, z, sx, sy, sz, f, g, seen, stack)
+                s = 0.0
+                for k in range(f.size):
+                    s += weights[k] * f[k]
+                if s < score[r]:
+                    score[r] = s
+                    bx[r], by[r], bz[r] = x, y, z
+    return score, bx, by, bz
+
+
+@njit(cache=True)
+def top_face_episode(items, height, weights, shape) -> int:
+    """Volume a buffer-1, top-face-only episode packs: each item in turn goes to its best
+    position over both in-plane rotations (the unrotated one on ties); the episode ends at
+    the first item that fits nowhere. ``items`` (n, 3) dims; ``shape`` (L, W) of the bin.
+    Returns -1 if every item fitted (the stream was too short to end the episode)."""
+    h = np.zeros((shape[0], shape[1]), dtype=np.int64)
+    fx = np.empty(2, dtype=np.int64)
+    fy = np.empty(2, dtype=np.int64)
+    fz = np.empty(2, dtype=np.int64)
+    volume = 0
+    for t in range(items.shape[0]):
+        a, b, c = items[t, 0], items[t, 1], items[t, 2]
+        fx[0], fy[0], fz[0] = a, b, c
+        fx[1], fy[1], fz[1] = b, a, c
+        s, bx, by, bz = linear_scan(h, height, fx, fy, fz, weights)
+        r = 1 if s[1] < s[0] else 0
+        if not np.isfinite(s[r]):
+            return volume
+        for i in range(bx[r], bx[r] + fx[r]):
+            for j in range(by[r], by[r] + fy[r]):
+                h[i, j] = bz[r] + fz[r]
+        volume += a * b * c
+    return -1

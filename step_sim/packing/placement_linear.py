@@ -1,0 +1,135 @@
+"""The linear placement module: every stable position scored by weighted afterstate features.
+
+:class:`LinearPlacement` (registered as ``cem``) looks at the bin as it would be after each
+candidate placement, describes it by the :data:`~step_sim.packing._linear_kernel.FEATURES`
+(hollow cells, side contact, heights, bumpiness, plateaus, room left for large items...)
+and takes the lowest ``weights . features``. The candidates and the support rule are the
+heuristic module's. The weights are learned, not hand-set: the cross-entropy method of
+:mod:`step_sim.packing.placement_cem` tunes them on the utilization of seeded episodes
+(the approach of Szita & Lorincz 2006, "Learning Tetris using the noisy cross-entropy
+method", Neural Computation 18(12)). They live in a ``step-sim.placement-weights/1`` JSON
+file; the shipped one is ``assets/checkpoints/placement_cem.json``.
+
+A proposal's key is the score times 1e6, rounded, so a face-choosing baseline that
+compares keys across faces (``reorient-space``) compares afterstate scores.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from step_sim.errors import RecordError
+from step_sim.files import read_json, write_json
+from step_sim.packing._linear_kernel import FEATURES, N_FEATURES, linear_scan
+from step_sim.packing.bin import BinState
+from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement
+
+WEIGHTS_SCHEMA = "step-sim.placement-weights/1"
+DEFAULT_WEIGHTS = (
+    Path(__file__).resolve().parents[2] / "assets" / "checkpoints" / "placement_cem.json"
+)
+"""The shipped weights (``make demo``'s repository layout)."""
+KEY_SCALE = 1e6
+"""Score-to-key factor: keys are integers, scores floats of order 1-1000."""
+
+
+@dataclass(frozen=True)
+class PlacementWeights:
+    """One weight per feature, with where the weights came from."""
+
+    weights: tuple[float, ...]
+    """Weight of each of :data:`FEATURES`, in that order (lower score wins)."""
+    provenance: dict = field(default_factory=dict, compare=False)
+    """How they were obtained (tuner config, generations, seeds, validation utilization)."""
+
+    def __post_init__(self) -> None:
+        if len(self.weights) != N_FEATURES:
+            raise RecordError(
+                f"placement weights: {len(self.weights)} values for {N_FEATURES} features {FEATURES}"
+            )
+        bad = [f for f, w in zip(FEATURES, self.weights, strict=True) if not math.isfinite(w)]
+        if bad:
+            raise RecordError(f"placement weights: non-finite weight for {', '.join(bad)}")
+
+    def array(self) -> np.ndarray:
+        return np.asarray(self.weights, dtype=np.float64)
+
+    def to_json(self) -> dict:
+        return {
+            "schema": WEIGHTS_SCHEMA,
+            "weights": dict(zip(FEATURES, map(float, self.weights), strict=True)),
+            "provenance": self.provenance,
+        }
+
+    def save(self, path: str | Path) -> Path:
+        """Write atomically (a torn weights file is never left behind)."""
+        return write_json(path, self.to_json())
+
+
+def load_weights(path: str | Path) -> PlacementWeights:
+    """Weights from a ``step-sim.placement-weights/1`` file; a wrong schema, a missing or
+    unknown feature or a non-number is a one-line RecordError naming it."""
+    data = read_json(path, "placement weights")
+    if not isinstance(data, dict) or data.get("schema") != WEIGHTS_SCHEMA:
+        got = data.get("schema") if isinstance(data, dict) else type(data).__name__
+        raise RecordError(
+            f"placement weights {str(path)!r}: schema must be {WEIGHTS_SCHEMA!r}, got {got!r}"
+        )
+    table = data.get("weights")
+    if not isinstance(table, dict) or set(table) != set(FEATURES):
+        have = sorted(table) if isinstance(table, dict) else type(table).__name__
+        raise RecordError(
+            f"placement weights {str(path)!r}: 'weights' must name exactly the features "
+            f"{', '.join(FEATURES)}; got {have}"
+        )
+    values = []
+    for name in FEATURES:
+        v = table[name]
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise RecordError(f"placement weights {str(path)!r}: {name} is {v!r}, not a number")
+        values.append(float(v))
+    provenance = data.get("provenance", {})
+    if not isinstance(provenance, dict):
+        raise RecordError(f"placement weights {str(path)!r}: 'provenance' must be an object")
+    return PlacementWeights(tuple(values), provenance)
+
+
+class LinearPlacement(HeuristicPlacement):
+    """Lowest ``weights . afterstate features`` over the stable positions (module docstring)."""
+
+    name = "cem"
+
+    def __init__(self, weights: PlacementWeights | str | Path | None = None) -> None:
+        super().__init__()
+        if weights is None:
+            weights = DEFAULT_WEIGHTS
+        if not isinstance(weights, PlacementWeights):
+            weights = load_weights(weights)
+        self.weights = weights
+        self._w = weights.array()
+
+    def propose_array(self, bin: BinState, sizes) -> tuple[np.ndarray, np.ndarray]:
+        """Rows ``sx,sy,sz,x,y,z,rotated`` and keys, as :class:`HeuristicPlacement`."""
+        s = np.asarray(sizes, dtype=np.int64).reshape(-1, 3)
+        n = len(s)
+        rows = np.zeros((n, 7), dtype=np.int64)
+        keys = np.full(n, NO_PROPOSAL, dtype=np.int64)
+        if n == 0:
+            return rows, keys
+        fx = np.ascontiguousarray(np.concatenate([s[:, 0], s[:, 1]]))
+        fy = np.ascontiguousarray(np.concatenate([s[:, 1], s[:, 0]]))
+        fz = np.ascontiguousarray(np.concatenate([s[:, 2], s[:, 2]]))
+        h = np.ascontiguousarray(bin.heightmap, dtype=np.int64)
+        score, bx, by, bz = linear_scan(h, int(bin.size[2]), fx, fy, fz, self._w)
+        for i in range(n):
+            r = n + i if score[n + i] < score[i] else i  # ties keep the unrotated size
+            if not np.isfinite(score[r]):
+                rows[i] = (*s[i], -1, -1, -1, 0)
+                continue
+            rows[i] = (fx[r], fy[r], fz[r], bx[r], by[r], bz[r], int(r >= n))
+            keys[i] = int(round(score[r] * KEY_SCALE))
+        return rows, keys
