@@ -31,7 +31,7 @@ PAPER_STEP = {1: (81.76, 53.84), 3: (87.45, 54.89), 5: (89.72, 53.89)}
 
 def interval(values) -> dict:
     iv = bootstrap_mean(values)
-    return {"mean": round(iv.value, 2), "lo": round(iv.low, 2), "hi": round(iv.high, 2)}
+    return {"mean": round(iv.value, 2), "lo": round(iv.lo, 2), "hi": round(iv.hi, 2)}
 
 
 def describe(records, seconds) -> dict:

@@ -143,6 +143,16 @@ def _step_measured_height() -> TrainConfig:
     return cfg
 
 
+def _step_cem() -> TrainConfig:
+    """The shipped recipe (step-features) on the CEM-learned placement (``cem``), from the
+    shipped weights, which saw only the contact module's proposals."""
+    cfg = _step_features()
+    cfg.placement = "cem"
+    cfg.init_checkpoint = "assets/checkpoints/step_k5.pt"
+    cfg.bc_updates = 60
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -186,6 +196,7 @@ CONFIGS = {
     "step-measured": _step_measured,
     "step-measured-slot": _step_measured_slot,
     "step-measured-height": _step_measured_height,
+    "step-cem": _step_cem,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),
@@ -197,7 +208,8 @@ CONFIGS = {
 def get_config(name: str) -> TrainConfig:
     """A fresh copy of the named config."""
     if name not in CONFIGS:
+        from step_sim.packing.placement_cem import CONFIGS as CEM_CONFIGS
         from step_sim.rl.gopt_train import CONFIGS as PLACEMENT_CONFIGS
 
-        raise unknown_name("train config", name, [*CONFIGS, *PLACEMENT_CONFIGS])
+        raise unknown_name("train config", name, [*CONFIGS, *PLACEMENT_CONFIGS, *CEM_CONFIGS])
     return CONFIGS[name]()

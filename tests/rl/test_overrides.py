@@ -47,3 +47,13 @@ def test_a_key_the_placement_config_derives_is_refused_with_its_source():
     assert "model.faces" not in allowed_keys(cfg) and "faces" in allowed_keys(cfg)
     apply_overrides(cfg, ["faces=top,front,left"])
     assert cfg.faces == "top,front,left"
+
+
+def test_a_config_without_a_network_has_no_model_keys():
+    from step_sim.packing.placement_cem import CemConfig
+
+    cfg = apply_overrides(CemConfig(), ["start=w.json", "bin_size=8,8,6", "noise=0"])
+    assert (cfg.start, cfg.bin_size, cfg.noise) == ("w.json", (8, 8, 6), 0.0)
+    assert not any(k.startswith("model.") for k in allowed_keys(cfg))
+    with pytest.raises(UnknownNameError, match="unknown config key 'model.d'"):
+        apply_overrides(cfg, ["model.d=3"])
