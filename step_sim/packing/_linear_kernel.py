@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from step_sim.jit import njit
-from step_sim.packing._kernels import _centre_supported
+from step_sim.packing._kernels import _centre_supported, side_contact
 
 FEATURES: tuple[str, ...] = (
     "hollow",  # cells left empty under the item's footprint
@@ -113,18 +113,13 @@ def candidate_features(h, hmin, rooms, x, y, z, sx, sy, sz, f, g, seen, stack):
         for j in range(y, y + sy):
             wsum += h[i, j]
             g[i, j] = top
-    side = 0
     trench = 0
     for j in range(y, y + sy):
-        side += sz if x == 0 else max(0, min(h[x - 1, j], top) - z)
-        side += sz if x + sx == L else max(0, min(h[x + sx, j], top) - z)
         if x >= 1 and h[x - 1, j] < top and (x == 1 or h[x - 2, j] >= top):
             trench += 1
         if x + sx < L and h[x + sx, j] < top and (x + sx == L - 1 or h[x + sx + 1, j] >= top):
             trench += 1
     for i in range(x, x + sx):
-        side += sz if y == 0 else max(0, min(h[i, y - 1], top) - z)
-        side += sz if y + sy == W else max(0, min(h[i, y + sy], top) - z)
         if y >= 1 and h[i, y - 1] < top and (y == 1 or h[i, y - 2] >= top):
             trench += 1
         if y + sy < W and h[i, y + sy] < top and (y + sy == W - 1 or h[i, y + sy + 1] >= top):
@@ -142,7 +137,7 @@ def candidate_features(h, hmin, rooms, x, y, z, sx, sy, sz, f, g, seen, stack):
             if j + 1 < W:
                 bump += abs(a - g[i, j + 1])
     f[0] = z * sx * sy - wsum
-    f[1] = side
+    f[1] = side_contact(h, x, y, z, sx, sy, sz)
     f[2] = z
     f[3] = top
     f[4] = x

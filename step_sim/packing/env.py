@@ -43,7 +43,7 @@ from step_sim.packing.env_types import (
     observation_space,
 )
 from step_sim.packing.faces import FACES, N_FACES
-from step_sim.packing.items import Item, ItemSampler
+from step_sim.packing.items import Item, ItemSampler, episode_sampler
 from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal, make_placement
 
 __all__ = ["EnvConfig", "PackingEnv", "Placement"]
@@ -152,13 +152,8 @@ class PackingEnv(FaceFiltering, EpisodeEdits, gymnasium.Env):
             seed = int(self.np_random.integers(2**31 - 1))
         self.seed_value = int(seed)
         cfg = self.config
-        (item_rng,) = np.random.SeedSequence(self.seed_value).spawn(1)
-        self._sampler = ItemSampler(
-            cfg.item_low,
-            cfg.item_high,
-            cfg.variable_share,
-            rng=np.random.default_rng(item_rng),
-            bin_size=cfg.bin_size,
+        self._sampler = episode_sampler(
+            self.seed_value, cfg.item_low, cfg.item_high, cfg.variable_share, cfg.bin_size
         )
         self._state = _State(bin=BinState(cfg.bin_size), buffer=[])
         self._withdrawn = []

@@ -168,3 +168,17 @@ class ItemSampler:
 
     def __iter__(self):
         return self
+
+
+def episode_sampler(
+    seed: int,
+    low: int = 1,
+    high: int | None = None,
+    variable_share: float | None = None,
+    bin_size: tuple[int, int, int] | None = None,
+) -> ItemSampler:
+    """The item stream of the episode with env seed ``seed`` (what ``PackingEnv.reset``
+    draws; the CEM placement tuner replays the same streams without an env)."""
+    (child,) = np.random.SeedSequence(int(seed)).spawn(1)
+    return ItemSampler(low, high, variable_share, rng=np.random.default_rng(child),
+                       bin_size=bin_size)  # fmt: skip

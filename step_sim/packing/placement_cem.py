@@ -28,7 +28,7 @@ from step_sim.errors import CheckpointError, ConfigError
 from step_sim.files import read_json, write_json, write_text
 from step_sim.jit import njit, prange
 from step_sim.packing._linear_kernel import FEATURES, N_FEATURES, top_face_episode
-from step_sim.packing.items import ItemSampler
+from step_sim.packing.items import episode_sampler
 from step_sim.packing.placement_linear import PlacementWeights, load_weights
 
 STATE_SCHEMA = "step-sim.placement-cem-state/1"
@@ -98,9 +98,7 @@ def streams(cfg: CemConfig, env_seeds) -> np.ndarray:
     """(n, stream_items, 3) item dims: the streams ``PackingEnv.reset(seed=s)`` draws."""
     out = np.zeros((len(env_seeds), cfg.stream_items, 3), dtype=np.int64)
     for i, s in enumerate(env_seeds):
-        (child,) = np.random.SeedSequence(int(s)).spawn(1)
-        sampler = ItemSampler(cfg.item_low, cfg.item_high, rng=np.random.default_rng(child),
-                              bin_size=cfg.bin_size)  # fmt: skip
+        sampler = episode_sampler(s, cfg.item_low, cfg.item_high, bin_size=cfg.bin_size)
         out[i] = [sampler.next().dims for _ in range(cfg.stream_items)]
     return out
 
