@@ -104,11 +104,12 @@ def run(args) -> dict:
                     row["numpy_fallback"] = _measure(PackingEnv, pol, k, seed, n_fast // 5)
             rows[str(k)] = row
         out["results"][name] = rows
-    # the second placement module, for reference (not part of the target)
-    out["contact_placement_buffer5"] = {
-        name: _measure(PackingEnv, pol, 5, seed, n_fast, placement="contact")
-        for name, pol in POLICIES.items()
-    }
+    # the other placement modules, for reference (not part of the target)
+    for module in ("contact", "cem"):
+        out[f"{module}_placement_buffer5"] = {
+            name: _measure(PackingEnv, pol, 5, seed, n_fast, placement=module)
+            for name, pol in POLICIES.items()
+        }
     b5 = [out["results"][p]["5"]["env"]["per_s"] for p in POLICIES]
     b5_cpu = [out["results"][p]["5"]["env"]["per_cpu_s"] for p in POLICIES]
     out["buffer5_decisions_per_s_min"] = min(b5)

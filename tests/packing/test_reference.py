@@ -43,3 +43,5 @@ def test_bench_quick_reports_every_config():
             row = out["results"][pol][k]
             assert row["env"]["decisions"] == 300 and row["naive"]["decisions"] == 30
             assert row["speedup_vs_naive"] > 0
+        for module in ("contact", "cem"):
+            assert out[f"{module}_placement_buffer5"][pol]["decisions"] == 300
