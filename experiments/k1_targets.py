@@ -41,7 +41,7 @@ def describe(records, seconds) -> dict:
             "s_per_episode": round(seconds / len(records), 3)}  # fmt: skip
 
 
-def shown(iv: dict) -> str:
+def with_interval(iv: dict) -> str:
     return f"{iv['mean']:.2f} [{iv['lo']:.2f}, {iv['hi']:.2f}]"
 
 
@@ -72,13 +72,13 @@ def main() -> None:
         for placement in ("cem", "learned", "learned-contactkey"):
             d = out["baselines"][f"{label}|{placement}"]
             gap = u - d["util"]["mean"]
-            rows.append([label, placement, shown(d["util"]), shown(d["time"]), d["items"],
+            rows.append([label, placement, with_interval(d["util"]), with_interval(d["time"]), d["items"],
                          f"{u:.2f} / {tm:.2f}", f"{gap:+.2f}", "yes" if gap <= 2 else "no"])  # fmt: skip
     for key, d in out["step"].items():
         k, placement = key.split("|")
         u, tm = PAPER_STEP[int(k)]
         dominates = d["util"]["mean"] >= u and d["time"]["mean"] <= tm
-        rows.append([f"STEP-{k} (w 0.95)", placement, shown(d["util"]), shown(d["time"]),
+        rows.append([f"STEP-{k} (w 0.95)", placement, with_interval(d["util"]), with_interval(d["time"]),
                      d["items"], f"{u:.2f} / {tm:.2f}", f"{u - d['util']['mean']:+.2f}",
                      "dominates" if dominates else "no"])  # fmt: skip
     cols = ["row", "placement", "util % [95 %]", "time [95 %]", "items", "paper util / time",

@@ -82,17 +82,26 @@ def build_config(args: argparse.Namespace):
     return apply_overrides(cfg, args.set)
 
 
+def start_in_place(args: argparse.Namespace, learner: str, check=None):
+    """The config of a learner that resumes in its own folder (``--resume`` must equal
+    ``--out``), checked by ``check`` before ``--out`` is prepared (an old run moved aside)."""
+    if args.resume is not None and args.resume.resolve() != args.out.resolve():
+        raise ConfigError(f"{learner} resumes in place: --resume must equal --out")
+    cfg = build_config(args)
+    if check is not None:
+        check(cfg)
+    moved = prepare_out(args.out, args.resume, args.overwrite)
+    if moved is not None:
+        print(f"moved the old run in {args.out} to {moved}")
+    return cfg
+
+
 def run_placement(args: argparse.Namespace, gopt_train) -> int:
     """The placement learner (``--config gopt-*``): same --set, --out and --resume rules."""
     if args.ray is not None or args.restart_episodes or args.updates is not None:
         raise ConfigError("--ray, --restart-episodes and --updates are STEP options; "
                           "the placement learner stops at ppo_updates or max_minutes")  # fmt: skip
-    if args.resume is not None and args.resume.resolve() != args.out.resolve():
-        raise ConfigError("the placement learner resumes in place: --resume must equal --out")
-    cfg = build_config(args)
-    moved = prepare_out(args.out, args.resume, args.overwrite)
-    if moved is not None:
-        print(f"moved the old run in {args.out} to {moved}")
+    cfg = start_in_place(args, "the placement learner")
     print(gopt_train.train(cfg, args.out, resume=args.resume is not None))
     return 0
 
@@ -104,13 +113,7 @@ def run_cem(args: argparse.Namespace) -> int:
     if args.ray is not None or args.restart_episodes:
         raise ConfigError("--ray and --restart-episodes are STEP options; the CEM runs on "
                           "this machine's cores and resumes its own draws")  # fmt: skip
-    if args.resume is not None and args.resume.resolve() != args.out.resolve():
-        raise ConfigError("the CEM resumes in place: --resume must equal --out")
-    cfg = build_config(args)
-    cfg.check()
-    moved = prepare_out(args.out, args.resume, args.overwrite)
-    if moved is not None:
-        print(f"moved the old run in {args.out} to {moved}")
+    cfg = start_in_place(args, "the CEM", check=lambda cfg: cfg.check())
     print(tune(cfg, args.out, resume=args.resume is not None, stop_after=args.updates))
     return 0
 

@@ -136,11 +136,12 @@ def _log_text(history: list[dict]) -> str:
     return buf.getvalue()
 
 
-def _load_state(path: Path, cfg: CemConfig) -> dict:
+def _load_state(path: Path, config: dict) -> dict:
+    """The saved state, refused unless it was made with ``config`` (the run's, as JSON)."""
     state = read_json(path, "cem state", CheckpointError)
     if not isinstance(state, dict) or state.get("schema") != STATE_SCHEMA:
         raise CheckpointError(f"cem state {str(path)!r}: schema must be {STATE_SCHEMA!r}")
-    if state.get("config") != asdict(cfg) | {"bin_size": list(cfg.bin_size)}:
+    if state.get("config") != config:
         raise CheckpointError(f"cem state {str(path)!r} was made with another config; "
                               "resume with the same --set values or start a new folder")  # fmt: skip
     if state.get("features") != list(FEATURES):
@@ -155,7 +156,7 @@ def tune(cfg: CemConfig, out: Path, resume: bool = False, stop_after: int | None
     state_path = out / "state.json"
     config = asdict(cfg) | {"bin_size": list(cfg.bin_size)}
     if resume and state_path.exists():
-        state = _load_state(state_path, cfg)
+        state = _load_state(state_path, config)
     else:
         rng = np.random.default_rng(np.random.SeedSequence((cfg.seed, 0xCE03)))
         mean = START if cfg.start is None else load_weights(cfg.start).array()

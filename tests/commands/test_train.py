@@ -32,3 +32,18 @@ def test_both_learners_go_through_the_same_parser():
 def test_an_unknown_key_lists_that_learners_keys(config, listed):
     with pytest.raises(UnknownNameError, match=f"unknown config key 'nope'; allowed: .*{listed}"):
         build_config(_args(config, "nope=1"))
+
+
+@pytest.mark.parametrize(("config", "learner"),
+                         [("gopt-placement", "the placement learner"), ("placement-cem", "the CEM")])  # fmt: skip
+def test_the_in_place_learners_refuse_a_resume_folder_other_than_out(tmp_path, config, learner):
+    from pathlib import Path
+
+    from step_sim.commands.train import start_in_place
+    from step_sim.errors import ConfigError
+
+    args = argparse.Namespace(config=config, set=[], resume=Path(tmp_path / "a"),
+                              out=Path(tmp_path / "b"), overwrite=False)  # fmt: skip
+    with pytest.raises(ConfigError, match=f"{learner} resumes in place"):
+        start_in_place(args, learner)
+    assert not (tmp_path / "b").exists()
