@@ -30,6 +30,7 @@ FEATURES: tuple[str, ...] = (
     "room_5",  # lowest top of any 5 x 5 window after placement
     "room_4",  # ... of any 4 x 4 window
     "room_3",  # ... of any 3 x 3 window
+    "fits",  # item sizes in 1..5 whose top face still has room after placement (of 125)
 )
 """Feature names, in kernel order (the weights file names them, so the order is checked)."""
 N_FEATURES = len(FEATURES)
@@ -63,48 +64,77 @@ def _plateaus(g, seen, stack) -> int:
 
 ROOM_SIDES = (5, 4, 3)
 """Window sides of the ``room_*`` features (capped at the bin's side)."""
+FIT_DIMS = 5
+"""Item dims 1..FIT_DIMS the ``fits`` feature counts (the env's default item range); also
+the largest window side the tables hold."""
+_NO_WINDOW = 1 << 30
+"""Lowest window maximum of a window shape that fits nowhere in the bin."""
 
 
 @njit(cache=True)
 def window_maxima(h):
-    """(3, L, W): for each side k of :data:`ROOM_SIDES`, the maximum of ``h`` over the k x k
-    window whose low corner is (a, b), for a <= L - k and b <= W - k (zero elsewhere)."""
+    """(K, K, L, W), K = :data:`FIT_DIMS`: at [a - 1, b - 1, i, j] the maximum of ``h`` over
+    the a x b window whose low corner is (i, j), for i <= L - a and j <= W - b (zero
+    elsewhere). Separable: a column pass, then a row pass over its result."""
     L, W = h.shape
-    out = np.zeros((3, L, W), dtype=h.dtype)
-    for q in range(3):
-        k = min(ROOM_SIDES[q], L, W)
-        for a in range(L - k + 1):
-            for b in range(W - k + 1):
-                m = h[a, b]
-                for i in range(a, a + k):
-                    for j in range(b, b + k):
-                        m = max(m, h[i, j])
-                out[q, a, b] = m
+    K = FIT_DIMS
+    out = np.zeros((K, K, L, W), dtype=h.dtype)
+    col = np.empty((L, W), dtype=h.dtype)  # max over rows i .. i + a - 1, per column
+    for a in range(1, min(K, L) + 1):
+        for i in range(L - a + 1):
+            for j in range(W):
+                m = h[i, j]
+                for r in range(i + 1, i + a):
+                    m = max(m, h[r, j])
+                col[i, j] = m
+        for b in range(1, min(K, W) + 1):
+            for i in range(L - a + 1):
+                for j in range(W - b + 1):
+                    m = col[i, j]
+                    for c in range(j + 1, j + b):
+                        m = max(m, col[i, c])
+                    out[a - 1, b - 1, i, j] = m
     return out
 
 
 @njit(cache=True)
-def _room(rooms, q, x, y, sx, sy, top) -> int:
-    """Lowest window maximum of side ``ROOM_SIDES[q]`` once the footprint [x, x+sx) x
-    [y, y+sy) rises to ``top``: a window over the footprint peaks at ``top`` (above every
-    cell it covers)."""
-    L, W = rooms.shape[1], rooms.shape[2]
-    k = min(ROOM_SIDES[q], L, W)
-    lo = 1 << 30
-    for a in range(L - k + 1):
-        for b in range(W - k + 1):
-            m = rooms[q, a, b]
-            if a < x + sx and x < a + k and b < y + sy and y < b + k:
-                m = max(m, top)
-            lo = min(lo, m)
-    return lo
+def _lowest_maxima(tables, x, y, sx, sy, top, low) -> None:
+    """``low[a - 1, b - 1]``: the lowest a x b window maximum once the footprint [x, x+sx) x
+    [y, y+sy) rises to ``top`` (a window over the footprint peaks at least at ``top``, above
+    every cell it covers); :data:`_NO_WINDOW` where no a x b window fits the bin. ``tables``
+    is :func:`window_maxima` of the bin before the placement."""
+    K, L, W = tables.shape[0], tables.shape[2], tables.shape[3]
+    for a in range(1, K + 1):
+        for b in range(1, K + 1):
+            lo = _NO_WINDOW
+            for i in range(L - a + 1):
+                for j in range(W - b + 1):
+                    m = tables[a - 1, b - 1, i, j]
+                    if i < x + sx and x < i + a and j < y + sy and y < j + b:
+                        m = max(m, top)
+                    lo = min(lo, m)
+            low[a - 1, b - 1] = lo
 
 
 @njit(cache=True)
-def candidate_features(h, hmin, rooms, x, y, z, sx, sy, sz, f, g, seen, stack):
-    """Fill ``f`` with the features of placing an sx x sy x sz box at (x, y, z) on ``h``;
-    ``rooms`` is :func:`window_maxima` of ``h``;
-    ``g``, ``seen``, ``stack`` are scratch arrays shaped like ``h``, ``h``, ``h.size``."""
+def _fits(low, height) -> int:
+    """Item sizes (l, w, h), each in 1..K, whose top face has a window low enough in either
+    rotation (the support rule ignored): how many next items would still fit."""
+    K = low.shape[0]
+    n = 0
+    for a in range(K):
+        for b in range(K):
+            room = height - min(low[a, b], low[b, a])
+            n += max(0, min(K, room))
+    return n
+
+
+@njit(cache=True)
+def candidate_features(h, hmin, tables, x, y, z, sx, sy, sz, height, f, g, seen, stack, low):
+    """Fill ``f`` with the features of placing an sx x sy x sz box at (x, y, z) on ``h`` in a
+    bin ``height`` cells tall; ``tables`` is :func:`window_maxima` of ``h``; ``g``, ``seen``,
+    ``stack``, ``low`` are scratch arrays shaped like ``h``, ``h``, ``h.size`` and
+    (K, K)."""
     L, W = h.shape
     top = z + sz
     g[:, :] = h
@@ -149,8 +179,11 @@ def candidate_features(h, hmin, rooms, x, y, z, sx, sy, sz, f, g, seen, stack):
     f[10] = z - hmin
     f[11] = squares / 10.0
     f[12] = _plateaus(g, seen, stack)
+    _lowest_maxima(tables, x, y, sx, sy, top, low)
     for q in range(3):
-        f[13 + q] = _room(rooms, q, x, y, sx, sy, top)
+        k = min(ROOM_SIDES[q], L, W)
+        f[13 + q] = low[k - 1, k - 1]
+    f[16] = _fits(low, height)
 
 
 @njit(cache=True)
@@ -168,8 +201,9 @@ def linear_scan(h, height, fx, fy, fz, weights):
     g = np.empty_like(h)
     seen = np.zeros(h.shape, dtype=np.bool_)
     stack = np.empty(h.size, dtype=np.int64)
+    low = np.empty((FIT_DIMS, FIT_DIMS), dtype=h.dtype)
     hmin = h.min()
-    rooms = window_maxima(h)
+    tables = window_maxima(h)
     for r in range(m):
         sx, sy, sz = fx[r], fy[r], fz[r]
         if sx > L or sy > W or sz > height:
@@ -189,7 +223,9 @@ def linear_scan(h, height, fx, fy, fz, weights):
                     continue
                 if not (z == 0 or 2 * c > sx * sy or _centre_supported(h, x, y, sx, sy, z)):
                     continue
-                candidate_features(h, hmin, rooms, x, y, z, sx, sy, sz, f, g, seen, stack)
+                candidate_features(
+                    h, hmin, tables, x, y, z, sx, sy, sz, height, f, g, seen, stack, low
+                )
                 s = 0.0
                 for k in range(f.size):
                     s += weights[k] * f[k]
@@ -199,24 +235,45 @@ def linear_scan(h, height, fx, fy, fz, weights):
     return score, bx, by, bz
 
 
+KEY_SCALE = 1e6
+"""Score-to-key factor of a proposal (keys are integers, scores floats of order 1-1000)."""
+
+OBJECTIVE_FACES = {"top-face-space": 1, "reorient-space": 3}
+"""The buffer-1 rules an episode loop plays, by how many of the principal faces (top, front,
+left, in that order: :data:`step_sim.packing.faces.PRINCIPAL_FACES`) they choose among."""
+
+
 @njit(cache=True)
-def top_face_episode(items, height, weights, shape) -> int:
-    """Volume a buffer-1, top-face-only episode packs: each item in turn goes to its best
-    position over both in-plane rotations (the unrotated one on ties); the episode ends at
-    the first item that fits nowhere. ``items`` (n, 3) dims; ``shape`` (L, W) of the bin.
-    Returns -1 if every item fitted (the stream was too short to end the episode)."""
+def packed_volume(items, height, weights, shape, n_faces) -> int:
+    """Volume a buffer-1 episode packs under a space rule over the first ``n_faces`` principal
+    faces (1: top-face-space, 3: reorient-space). Each face's placed size goes to its best
+    position over both in-plane rotations (the unrotated one on ties); the faces compare as
+    the baselines' space score does, by rounded key, then larger footprint, lower height,
+    lower face index. The episode ends at the first item that fits nowhere. ``items`` (n, 3)
+    dims; ``shape`` (L, W) of the bin. Returns -1 if every item fitted (the stream was too
+    short to end the episode)."""
     h = np.zeros((shape[0], shape[1]), dtype=np.int64)
-    fx = np.empty(2, dtype=np.int64)
-    fy = np.empty(2, dtype=np.int64)
-    fz = np.empty(2, dtype=np.int64)
+    fx = np.empty(2 * n_faces, dtype=np.int64)
+    fy = np.empty(2 * n_faces, dtype=np.int64)
+    fz = np.empty(2 * n_faces, dtype=np.int64)
     volume = 0
     for t in range(items.shape[0]):
         a, b, c = items[t, 0], items[t, 1], items[t, 2]
-        fx[0], fy[0], fz[0] = a, b, c
-        fx[1], fy[1], fz[1] = b, a, c
+        for f in range(n_faces):  # placed sizes: top (l, w, h), front (l, h, w), left (w, h, l)
+            u, v, w = (a, b, c) if f == 0 else ((a, c, b) if f == 1 else (b, c, a))
+            fx[2 * f], fy[2 * f], fz[2 * f] = u, v, w
+            fx[2 * f + 1], fy[2 * f + 1], fz[2 * f + 1] = v, u, w
         s, bx, by, bz = linear_scan(h, height, fx, fy, fz, weights)
-        r = 1 if s[1] < s[0] else 0
-        if not np.isfinite(s[r]):
+        r = -1
+        best_key, best_area, best_sz = 0, 0, 0
+        for f in range(n_faces):
+            q = 2 * f + 1 if s[2 * f + 1] < s[2 * f] else 2 * f
+            if not np.isfinite(s[q]):
+                continue
+            key, area, sz = round(s[q] * KEY_SCALE), fx[q] * fy[q], fz[q]
+            if r < 0 or (key, -area, sz) < (best_key, -best_area, best_sz):
+                r, best_key, best_area, best_sz = q, key, area, sz
+        if r < 0:
             return volume
         for i in range(bx[r], bx[r] + fx[r]):
             for j in range(by[r], by[r] + fy[r]):

@@ -1,8 +1,9 @@
 """Learning the linear placement's weights with the noisy cross-entropy method (CEM).
 
 Each generation draws ``population`` weight vectors from a diagonal Gaussian, plays each on
-the same ``episodes`` fresh seeded item streams (buffer 1, top face, the env's termination:
-the first item that fits nowhere ends the episode), and refits the Gaussian to the
+the same ``episodes`` fresh seeded item streams (buffer 1, the ``objective`` rule: top face
+only or the three principal faces; the env's termination: the first item that fits nowhere
+ends the episode), and refits the Gaussian to the
 ``elites`` with the highest mean utilization, adding ``noise`` to the spread so it does not
 collapse early (Szita & Lorincz 2006, Neural Computation 18(12)). Every ``validate_every``
 generations the mean is scored on a fixed validation set; the best validated mean is the
@@ -24,10 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
-from step_sim.errors import CheckpointError, ConfigError
+from step_sim.errors import CheckpointError, ConfigError, unknown_name
 from step_sim.files import read_json, write_json, write_text
 from step_sim.jit import njit, prange
-from step_sim.packing._linear_kernel import FEATURES, N_FEATURES, top_face_episode
+from step_sim.packing._linear_kernel import FEATURES, N_FEATURES, OBJECTIVE_FACES, packed_volume
 from step_sim.packing.items import episode_sampler
 from step_sim.packing.placement_linear import PlacementWeights, load_weights
 
@@ -42,6 +43,9 @@ class CemConfig:
 
     seed: int = 0
     """Root seed (training and validation streams, weight draws)."""
+    objective: str = "top-face-space"
+    """The buffer-1 rule whose utilization is maximised: ``top-face-space`` (top face only,
+    the shipped ``cem`` weights) or ``reorient-space`` (best of the principal faces)."""
     generations: int = 60
     """Generations to run."""
     population: int = 48
@@ -77,6 +81,8 @@ class CemConfig:
         for name in ints:
             if getattr(self, name) < 1:
                 raise ConfigError(f"cem {name}={getattr(self, name)} must be >= 1")
+        if self.objective not in OBJECTIVE_FACES:
+            raise unknown_name("cem objective", self.objective, OBJECTIVE_FACES)
         if self.elites > self.population:
             raise ConfigError(f"cem elites={self.elites} must be <= population={self.population}")
         if not (self.init_std > 0 and self.noise >= 0):
@@ -91,7 +97,7 @@ class CemConfig:
 
 # the contact module's order as a starting point: hollow cells, then side contact, then z
 START = np.zeros(N_FEATURES)
-START[:6] = (1.0, -0.01, 0.005, 0.0, 1e-4, 1e-5)
+START[:6] = (1.0, -0.01, 0.005, 0.0, 1e-4, 1e-5)  # the rest: 0
 
 
 def streams(cfg: CemConfig, env_seeds) -> np.ndarray:
@@ -110,18 +116,19 @@ def stream_seeds(cfg: CemConfig, tag: int, n: int, start: int = 0) -> list[int]:
 
 
 @njit(parallel=True, cache=True)
-def _volumes(items, height, weights, shape):
+def _volumes(items, height, weights, shape, n_faces):
     n, m = weights.shape[0], items.shape[0]
     out = np.zeros((n, m), dtype=np.int64)
     for q in prange(n * m):
-        out[q // m, q % m] = top_face_episode(items[q % m], height, weights[q // m], shape)
+        out[q // m, q % m] = packed_volume(items[q % m], height, weights[q // m], shape, n_faces)
     return out
 
 
 def utilizations(cfg: CemConfig, items: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """(vectors, episodes) utilization of each weight vector on each stream."""
     L, W, H = cfg.bin_size
-    vol = _volumes(items, H, np.atleast_2d(weights).astype(np.float64), np.array([L, W]))
+    vol = _volumes(items, H, np.atleast_2d(weights).astype(np.float64), np.array([L, W]),
+                   OBJECTIVE_FACES[cfg.objective])  # fmt: skip
     if (vol < 0).any():
         raise ConfigError(f"cem stream_items={cfg.stream_items} is too short: an episode placed "
                           "every item of its stream; raise stream_items")  # fmt: skip

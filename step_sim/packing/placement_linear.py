@@ -24,7 +24,7 @@ import numpy as np
 
 from step_sim.errors import RecordError
 from step_sim.files import read_json, write_json
-from step_sim.packing._linear_kernel import FEATURES, N_FEATURES, linear_scan
+from step_sim.packing._linear_kernel import FEATURES, KEY_SCALE, N_FEATURES, linear_scan
 from step_sim.packing.bin import BinState
 from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement
 
@@ -33,8 +33,6 @@ DEFAULT_WEIGHTS = (
     Path(__file__).resolve().parents[2] / "assets" / "checkpoints" / "placement_cem.json"
 )
 """The shipped weights (``make demo``'s repository layout)."""
-KEY_SCALE = 1e6
-"""Score-to-key factor: keys are integers, scores floats of order 1-1000."""
 
 
 @dataclass(frozen=True)

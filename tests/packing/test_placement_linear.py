@@ -12,9 +12,10 @@ from step_sim.packing import PackingEnv
 from step_sim.packing._linear_kernel import (
     FEATURES,
     N_FEATURES,
+    OBJECTIVE_FACES,
     candidate_features,
     linear_scan,
-    top_face_episode,
+    packed_volume,
     window_maxima,
 )
 from step_sim.packing.bin import BinState
@@ -44,9 +45,10 @@ def _random_bin(seed: int, items: int = 12) -> BinState:
 
 def _features(h, x, y, z, size):
     f = np.zeros(N_FEATURES)
-    rooms = window_maxima(h)
-    candidate_features(h, h.min(), rooms, x, y, z, *size, f, np.empty_like(h),
-                       np.zeros(h.shape, bool), np.empty(h.size, np.int64))  # fmt: skip
+    tables = window_maxima(h)
+    candidate_features(h, h.min(), tables, x, y, z, *size, 10, f, np.empty_like(h),
+                       np.zeros(h.shape, bool), np.empty(h.size, np.int64),
+                       np.empty((5, 5), np.int64))  # fmt: skip
     return dict(zip(FEATURES, f, strict=True))
 
 
@@ -68,6 +70,18 @@ def test_features_match_an_independent_computation(seed):
     for k, name in ((5, "room_5"), (4, "room_4"), (3, "room_3")):
         windows = [g[a : a + k, b : b + k].max() for a in range(11 - k) for b in range(11 - k)]
         assert f[name] == min(windows)
+
+    def lowest(a, b):  # lowest a x b window maximum of the afterstate
+        return min(g[i : i + a, j : j + b].max() for i in range(11 - a) for j in range(11 - b))
+
+    fits = sum(
+        1
+        for u in range(1, 6)
+        for v in range(1, 6)
+        for t in range(1, 6)
+        if min(lowest(u, v), lowest(v, u)) + t <= 10
+    )
+    assert f["fits"] == fits
 
 
 def test_the_scan_picks_the_lowest_score_among_stable_positions():
@@ -99,16 +113,19 @@ def test_compiled_and_plain_python_scans_agree():
         np.testing.assert_allclose(u, v)
 
 
-def test_the_env_plays_what_the_tuner_scores():
-    """The CEM optimizes the fast episode loop; the env with the module must agree."""
+@pytest.mark.parametrize("objective", sorted(OBJECTIVE_FACES))
+def test_the_env_plays_what_the_tuner_scores(objective):
+    """The CEM optimizes the fast episode loop; the env with the module and the rule the
+    objective names must agree, episode by episode."""
     w = START + np.random.default_rng(3).normal(0, 0.3, N_FEATURES)
-    policy = make_policy("top-face-space", buffer_size=1)
+    policy = make_policy(objective, buffer_size=1)
     env = PackingEnv(buffer_size=1, faces=tuple(policy.faces),
                      placement=LinearPlacement(PlacementWeights(tuple(w))))  # fmt: skip
     seeds = episode_seeds(0, 3)
     played = [run_episode(env, policy, s, r, np.array([0.5, 0.5])) for s, r in seeds]
     items = streams(CemConfig(), [s for s, _ in seeds])
-    fast = [top_face_episode(i, 10, w, np.array([10, 10])) / 1000 for i in items]
+    n_faces = OBJECTIVE_FACES[objective]
+    fast = [packed_volume(i, 10, w, np.array([10, 10]), n_faces) / 1000 for i in items]
     assert [r["utilization"] for r in played] == pytest.approx(fast)
     vox = Voxels((10, 10, 10))
     for p in env.placements:  # the last episode's placements are physically valid
@@ -142,5 +159,5 @@ def test_weights_round_trip_and_bad_files_name_the_problem(tmp_path):
             load_weights(tmp_path / "bad.json")
     with pytest.raises(RecordError, match="non-finite weight for hollow"):
         PlacementWeights((float("nan"),) + (0.0,) * (N_FEATURES - 1))
-    with pytest.raises(RecordError, match="3 values for 16 features"):
+    with pytest.raises(RecordError, match=f"3 values for {N_FEATURES} features"):
         PlacementWeights((0.0, 1.0, 2.0))
