@@ -115,6 +115,12 @@ def stream_seeds(cfg: CemConfig, tag: int, n: int, start: int = 0) -> list[int]:
     return [int(s) for s in gen.integers(0, 2**31 - 1, size=start + n)[start:]]
 
 
+def validation_seeds(cfg: CemConfig, n: int, start: int = 0) -> list[int]:
+    """Env seeds of the validation sequence: the first ``validation_episodes`` validate a run,
+    later ones are held out for comparing finished runs (``experiments/cem_holdout.py``)."""
+    return stream_seeds(cfg, _VALIDATION_TAG, n, start)
+
+
 @njit(parallel=True, cache=True)
 def _volumes(items, height, weights, shape, n_faces):
     n, m = weights.shape[0], items.shape[0]
@@ -173,7 +179,7 @@ def tune(cfg: CemConfig, out: Path, resume: bool = False, stop_after: int | None
                  "best": None}  # fmt: skip
     rng = np.random.default_rng()
     rng.bit_generator.state = state["rng"]
-    validation = streams(cfg, stream_seeds(cfg, _VALIDATION_TAG, cfg.validation_episodes))
+    validation = streams(cfg, validation_seeds(cfg, cfg.validation_episodes))
     done = 0
     while state["generation"] < cfg.generations and (stop_after is None or done < stop_after):
         g = state["generation"]

@@ -149,7 +149,7 @@ def test_weights_round_trip_and_bad_files_name_the_problem(tmp_path):
     data = json.loads(path.read_text())
     cases = [
         ({**data, "schema": "other/1"}, "schema must be"),
-        ({**data, "weights": {k: 1 for k in FEATURES[:-1]}}, "must name exactly the features"),
+        ({**data, "weights": {k: 1 for k in FEATURES[1:]}}, "must name exactly the features"),
         ({**data, "weights": {**data["weights"], "hollow": "1"}}, "hollow is '1', not a number"),
         ({**data, "provenance": []}, "'provenance' must be an object"),
     ]
@@ -161,3 +161,16 @@ def test_weights_round_trip_and_bad_files_name_the_problem(tmp_path):
         PlacementWeights((float("nan"),) + (0.0,) * (N_FEATURES - 1))
     with pytest.raises(RecordError, match=f"3 values for {N_FEATURES} features"):
         PlacementWeights((0.0, 1.0, 2.0))
+
+
+def test_a_file_written_before_a_later_feature_loads_it_at_zero(tmp_path):
+    shipped = load_weights(DEFAULT_WEIGHTS).to_json()
+    old = {**shipped, "weights": {k: v for k, v in shipped["weights"].items() if k != "fits"}}
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    loaded = load_weights(tmp_path / "old.json")
+    assert loaded.array()[FEATURES.index("fits")] == 0.0
+    assert loaded.provenance["added_features"]["fits"].startswith("added at weight 0")
+    del old["weights"]["room_3"]  # an older feature missing is still an error
+    (tmp_path / "old.json").write_text(json.dumps(old))
+    with pytest.raises(RecordError, match="must name exactly the features"):
+        load_weights(tmp_path / "old.json")
