@@ -29,10 +29,15 @@ from step_sim.packing.bin import BinState
 from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement
 
 WEIGHTS_SCHEMA = "step-sim.placement-weights/1"
-DEFAULT_WEIGHTS = (
-    Path(__file__).resolve().parents[2] / "assets" / "checkpoints" / "placement_cem.json"
-)
-"""The shipped weights (``make demo``'s repository layout)."""
+_CHECKPOINTS = Path(__file__).resolve().parents[2] / "assets" / "checkpoints"
+SHIPPED_WEIGHTS = {
+    "cem": _CHECKPOINTS / "placement_cem.json",
+    "cem-reorient": _CHECKPOINTS / "placement_cem_reorient.json",
+}
+"""The shipped weights by placement name (``make demo``'s repository layout): ``cem`` tuned
+on top-face-space episodes, ``cem-reorient`` on reorient-space ones (the CEM's
+``objective``)."""
+DEFAULT_WEIGHTS = SHIPPED_WEIGHTS["cem"]
 
 
 @dataclass(frozen=True)
@@ -68,9 +73,19 @@ class PlacementWeights:
         return write_json(path, self.to_json())
 
 
+LATER_FEATURES: tuple[str, ...] = ("fits",)
+"""Features added after the first weights files were written (those tuned 16). A file
+without them loads them at weight 0, which leaves its score, and every placement it picks,
+unchanged; the provenance says so."""
+
+
+ADDED_AT_ZERO = "added at weight 0 after tuning (the score, and so every placement, is unchanged)"
+
+
 def load_weights(path: str | Path) -> PlacementWeights:
-    """Weights from a ``step-sim.placement-weights/1`` file; a wrong schema, a missing or
-    unknown feature or a non-number is a one-line RecordError naming it."""
+    """Weights from a ``step-sim.placement-weights/1`` file; a wrong schema, a missing (other
+    than :data:`LATER_FEATURES`) or unknown feature or a non-number is a one-line
+    RecordError naming it."""
     data = read_json(path, "placement weights")
     if not isinstance(data, dict) or data.get("schema") != WEIGHTS_SCHEMA:
         got = data.get("schema") if isinstance(data, dict) else type(data).__name__
@@ -78,6 +93,9 @@ def load_weights(path: str | Path) -> PlacementWeights:
             f"placement weights {str(path)!r}: schema must be {WEIGHTS_SCHEMA!r}, got {got!r}"
         )
     table = data.get("weights")
+    added = [f for f in LATER_FEATURES if isinstance(table, dict) and f not in table]
+    if added:
+        table = {**table, **dict.fromkeys(added, 0.0)}
     if not isinstance(table, dict) or set(table) != set(FEATURES):
         have = sorted(table) if isinstance(table, dict) else type(table).__name__
         raise RecordError(
@@ -93,6 +111,8 @@ def load_weights(path: str | Path) -> PlacementWeights:
     provenance = data.get("provenance", {})
     if not isinstance(provenance, dict):
         raise RecordError(f"placement weights {str(path)!r}: 'provenance' must be an object")
+    if added:
+        provenance = {**provenance, "added_features": {f: ADDED_AT_ZERO for f in added}}
     return PlacementWeights(tuple(values), provenance)
 
 
@@ -101,13 +121,18 @@ class LinearPlacement(HeuristicPlacement):
 
     name = "cem"
 
-    def __init__(self, weights: PlacementWeights | str | Path | None = None) -> None:
+    def __init__(
+        self, weights: PlacementWeights | str | Path | None = None, name: str = "cem"
+    ) -> None:
+        """``weights``: the weights or their file (None: :data:`DEFAULT_WEIGHTS`); ``name``:
+        the module's name in records (a shipped set's registered name)."""
         super().__init__()
         if weights is None:
             weights = DEFAULT_WEIGHTS
         if not isinstance(weights, PlacementWeights):
             weights = load_weights(weights)
         self.weights = weights
+        self.name = name
         self._w = weights.array()
 
     def propose_array(self, bin: BinState, sizes) -> tuple[np.ndarray, np.ndarray]:
