@@ -18,7 +18,6 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
 from common import RESULTS, markdown_table, shown, write
 
 from step_sim.packing._linear_kernel import OBJECTIVE_FACES

@@ -38,6 +38,7 @@ _TRAIN_RANGES = {
     "teacher_horizon": (True, 0, None, False),
     "teacher_waste_weight": (False, 0, None, False),
     "teacher_contact_weight": (False, 0, None, False),
+    "teacher_key_unit": (False, 0, None, False),
     "ppo_updates": (True, 0, None, False),
     "rollout_steps": (True, 1, None, False),
     "batch_size": (True, 1, None, False),
@@ -88,6 +89,13 @@ def check_config(cfg: TrainConfig) -> TrainConfig:
         raise ConfigError(f"config field faces {cfg.faces!r} must be distinct names from {FACES}")
     if cfg.placement not in PLACEMENTS:
         raise unknown_name("config field placement", cfg.placement, PLACEMENTS)
+    if cfg.teacher_key_unit > 0 and (
+        cfg.teacher_horizon != 0 or not cfg.placement.startswith("cem")
+    ):
+        raise ConfigError(
+            f"config field teacher_key_unit {cfg.teacher_key_unit} needs teacher_horizon 0 "
+            f"(got {cfg.teacher_horizon}) and a cem placement (got {cfg.placement!r})"
+        )
     if not isinstance(cfg.cost_model, str) or not cfg.cost_model:
         raise ConfigError(
             f"config field cost_model {cfg.cost_model!r} must be 'assigned' or a table path"

@@ -153,6 +153,19 @@ def _step_cem() -> TrainConfig:
     return cfg
 
 
+def _step_cem_k1() -> TrainConfig:
+    """step-cem continued at k = 1 by DAgger from the key teacher (teacher.KEY_UNIT): at one
+    item the face is the only choice, and the lookahead teacher's volume score chooses it
+    worse than the placement's learned score (on tuning episodes the key teacher's front
+    reaches 83.3 / 59.5 and 80.6 / 51.4; the lookahead-taught student 79.1 / 48.2 at most)."""
+    cfg = _step_cem()
+    cfg.init_checkpoint = "assets/checkpoints/step_cem_k5.pt"
+    cfg.buffer_size = 1
+    cfg.teacher_horizon, cfg.teacher_key_unit = 0, 400.0
+    cfg.bc_updates = 120
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -197,6 +210,7 @@ CONFIGS = {
     "step-measured-slot": _step_measured_slot,
     "step-measured-height": _step_measured_height,
     "step-cem": _step_cem,
+    "step-cem-k1": _step_cem_k1,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),

@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from step_sim.errors import ConfigError
+from step_sim.packing._linear_kernel import KEY_SCALE
 from step_sim.packing.faces import N_FACES
 from step_sim.packing.placement import side_contact
 
@@ -51,6 +53,15 @@ gained less (50 episodes; weight 10, w 0.9: 78.92 / 56.18). The preference that 
 given time moves down (the contact term enlarges the space score)."""
 
 
+KEY_UNIT = 400.0
+"""Placement-score units per space-reward unit of the key teacher (``key_unit``): minimizing
+``key + lambda * time`` over the faces, with lambda = (w_time / w_space) * KEY_UNIT / the
+cost scale. Picked on 60 buffer-1 tuning episodes (seeds of SeedSequence(999), `cem`, all
+five faces) from lambda = 0, 0.5, 1, 2, 4, 8, 16, 32 (util / time: 82.20 / 72.17, 83.51 /
+65.70 at 1, 83.32 / 59.45 at 2, 80.62 / 51.37 at 4, 78.04 / 37.75 at 32): 400 puts
+w_space 0.95 at lambda 2.8 on the assigned costs (scale 7), between the 2 and the 4."""
+
+
 def _immediate(
     env,
     obs: dict,
@@ -59,13 +70,20 @@ def _immediate(
     scale: float,
     waste_weight: float,
     contact_weight: float = 0.0,
+    key_unit: float = 0.0,
 ) -> np.ndarray:
-    """Scalarized immediate score of every item-face in ``obs`` (-inf where masked)."""
+    """Scalarized immediate score of every item-face in ``obs`` (-inf where masked);
+    ``key_unit`` > 0: the space term is minus the placement module's key over ``key_unit``
+    (see :data:`KEY_UNIT`) instead of the volume, waste, height and contact terms."""
     faces = obs["item_faces"]
     h = env.bin.heightmap
     height = float(env.bin.size[2])
     valid = np.flatnonzero(obs["action_mask"] > 0)
     space = np.zeros(len(faces))
+    if key_unit > 0:
+        keys = env.proposal_keys.astype(np.float64)
+        space[valid] = -keys[valid] / (KEY_SCALE * key_unit)
+        valid = valid[:0]
     for a in valid:
         sx, sy, sz, x, y, z = (int(v) for v in faces[a, :6])
         waste = float((z - h[x : x + sx, y : y + sy]).sum())
@@ -94,17 +112,23 @@ def teacher_scores(
     see_next: bool = True,
     actions: np.ndarray | None = None,
     contact_weight: float = 0.0,
+    key_unit: float = 0.0,
     _depth: int = 0,
 ) -> np.ndarray:
     """Lookahead score of every action (-inf where masked). ``see_next`` False: the
     lookahead only uses the items already in the buffer (no privileged information).
     ``actions``: search only these root actions (the others score -inf).
     ``contact_weight``: side contact (cell faces) counts this many times its volume share
-    for the space score (0 in the shipped DAgger runs; see :data:`CONTACT_WEIGHT`)."""
+    for the space score (0 in the shipped DAgger runs; see :data:`CONTACT_WEIGHT`).
+    ``key_unit`` > 0: the space score is the placement module's key (:func:`_immediate`),
+    without lookahead only (``horizon`` 0): keys of different bins do not compare."""
+    if key_unit > 0 and horizon > 0:
+        raise ConfigError(f"the key teacher (key_unit={key_unit}) scores without lookahead: "
+                          f"horizon must be 0, got {horizon}")  # fmt: skip
     w = np.asarray(w, np.float64)
     bin_volume = float(np.prod(env.bin.size))
     scale = float(env.cost_model.scale)
-    base = _immediate(env, obs, w, bin_volume, scale, waste_weight, contact_weight)
+    base = _immediate(env, obs, w, bin_volume, scale, waste_weight, contact_weight, key_unit)
     if horizon <= 0:  # no lookahead: ~25x cheaper at k = 5, about 1 util point worse
         if actions is None:
             return base

@@ -197,7 +197,7 @@ class Trainer:
             c = self.cfg
             best = self.vec.teacher(
                 self.prefs, c.teacher_horizon, c.teacher_waste_weight, c.teacher_see_next,
-                c.teacher_contact_weight,
+                c.teacher_contact_weight, c.teacher_key_unit,
             )  # fmt: skip
             teacher = best.argmax(1)
             student, _, _ = self._policy(self.obs, self.prefs)

@@ -92,6 +92,10 @@ class TrainConfig:
     teacher_contact_weight: float = 0.0
     """Side contact counts this many times its volume share in the teacher's space score
     (step_sim.rl.teacher.CONTACT_WEIGHT; 0 in the step-cpu / step-contact runs)."""
+    teacher_key_unit: float = 0.0
+    """> 0: the teacher's space score is minus the placement module's key over this many
+    units (step_sim.rl.teacher.KEY_UNIT; needs teacher_horizon 0 and a ``cem*`` placement,
+    whose key is a learned score); 0: the volume, waste and contact terms."""
     # MOPPO (paper defaults)
     ppo_updates: int = 0
     """Number of MOPPO updates (each = one collect + epochs of minibatch SGD)."""

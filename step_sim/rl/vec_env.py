@@ -75,7 +75,8 @@ class _EnvGroup:
                 self.obs[i] = obs
         return list(self.obs), np.stack(rewards), np.asarray(dones), ends
 
-    def teacher(self, prefs, horizon, waste_weight, see_next=True, contact_weight=0.0):
+    def teacher(self, prefs, horizon, waste_weight, see_next=True, contact_weight=0.0,
+                key_unit=0.0):  # fmt: skip
         from step_sim.rl.teacher import teacher_targets
 
         return [
@@ -87,6 +88,7 @@ class _EnvGroup:
                 waste_weight=waste_weight,
                 see_next=see_next,
                 contact_weight=contact_weight,
+                key_unit=key_unit,
             )  # fmt: skip
             for env, obs, w in zip(self.envs, self.obs, prefs, strict=True)
         ]
@@ -211,8 +213,9 @@ class VecEnv:
         waste_weight: float = WASTE_WEIGHT,
         see_next: bool = True,
         contact_weight: float = 0.0,
+        key_unit: float = 0.0,
     ) -> np.ndarray:
-        args = (horizon, waste_weight, see_next, contact_weight)
+        args = (horizon, waste_weight, see_next, contact_weight, key_unit)
         parts = self._call_each(
             "teacher",
             [(prefs[s], *args) for s in self.slices] if self.conns else [(prefs, *args)],

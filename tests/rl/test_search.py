@@ -108,3 +108,24 @@ def test_contact_weight_adds_side_contact_to_the_space_score():
         touch = side_contact(env.bin.heightmap, tuple(r[:3]), tuple(r[3:6]))
         assert with_contact[a] - plain[a] == pytest.approx(0.9 * 3.0 * touch / 1000.0)
     assert np.isinf(with_contact[obs["action_mask"] == 0]).all()
+
+
+def test_the_key_teacher_picks_the_least_key_plus_priced_time():
+    """With ``key_unit`` the teacher minimizes key + lambda * time over the faces, lambda =
+    (w_time / w_space) * key_unit / scale; at w_space = 1 it is the placement's own order."""
+    from step_sim.packing._linear_kernel import KEY_SCALE
+
+    env = PackingEnv(buffer_size=1, n_ems=30, placement="cem")
+    obs, _ = env.reset(seed=3)
+    for _ in range(4):
+        obs, *_ = env.step(int(np.flatnonzero(obs["action_mask"])[0]))
+    valid = np.flatnonzero(obs["action_mask"])
+    keys, times = env.proposal_keys[valid] / KEY_SCALE, obs["time_costs"][valid, 0]
+    for w in ((1.0, 0.0), (0.95, 0.05), (0.5, 0.5)):
+        s = teacher_scores(env, obs, np.array(w), 0, key_unit=400.0)
+        lam = w[1] / w[0] * 400.0 / env.cost_model.scale
+        expected = -(keys + lam * times) * w[0] / 400.0
+        np.testing.assert_allclose(s[valid], expected, rtol=1e-6)  # float32 costs
+        assert np.isinf(np.delete(s, valid)).all()
+    with pytest.raises(ConfigError, match="horizon must be 0"):
+        teacher_scores(env, obs, np.array([0.9, 0.1]), 1, key_unit=400.0)
