@@ -36,6 +36,7 @@ PLACEMENT_CHOICES = (
     "heuristic-tool",
     "contact-tool",
     "cem",
+    "cem-fits",
     *LEARNED_PLACEMENTS,
 )
 

@@ -259,10 +259,13 @@ def _tool_aware(base: str):
     return make
 
 
-def _linear() -> PlacementModule:
-    from step_sim.packing.placement_linear import LinearPlacement
+def _linear(name: str):
+    def make() -> PlacementModule:
+        from step_sim.packing.placement_linear import SHIPPED_WEIGHTS, LinearPlacement
 
-    return LinearPlacement()
+        return LinearPlacement(SHIPPED_WEIGHTS[name], name=name)
+
+    return make
 
 
 # the base module restricted to positions the gripper plate can reach (placement_tool.py)
@@ -270,4 +273,4 @@ PLACEMENTS.update(
     {"heuristic-tool": _tool_aware("heuristic"), "contact-tool": _tool_aware("contact")}
 )
 # the CEM-tuned linear afterstate score, shipped weights (placement_linear.py)
-PLACEMENTS["cem"] = _linear
+PLACEMENTS.update({name: _linear(name) for name in ("cem", "cem-fits")})

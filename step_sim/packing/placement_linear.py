@@ -32,11 +32,12 @@ WEIGHTS_SCHEMA = "step-sim.placement-weights/1"
 _CHECKPOINTS = Path(__file__).resolve().parents[2] / "assets" / "checkpoints"
 SHIPPED_WEIGHTS = {
     "cem": _CHECKPOINTS / "placement_cem.json",
-    "cem-reorient": _CHECKPOINTS / "placement_cem_reorient.json",
+    "cem-fits": _CHECKPOINTS / "placement_cem_fits.json",
 }
-"""The shipped weights by placement name (``make demo``'s repository layout): ``cem`` tuned
-on top-face-space episodes, ``cem-reorient`` on reorient-space ones (the CEM's
-``objective``)."""
+"""The shipped weights by placement name (``make demo``'s repository layout), both tuned on
+top-face-space episodes: ``cem`` before the ``fits`` feature existed (its weight 0; the
+module the ``cem`` results and ``step_cem_k5.pt`` were made on), ``cem-fits`` with it
+(better under both face rules on held-out streams: ``experiments/results/cem_holdout_*``)."""
 DEFAULT_WEIGHTS = SHIPPED_WEIGHTS["cem"]
 
 
