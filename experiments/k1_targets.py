@@ -6,8 +6,9 @@ CEM-tuned linear placements (`cem`, `assets/checkpoints/placement_cem.json`, and
 top-face-space episodes) and on the shipped GOPT-like network (`learned`,
 `learned-contactkey`), on the item streams of
 `step-sim evaluate --seed S`, assigned costs. The CEM never saw these streams: it trains
-and validates on its own seed sequences. With `--step`, STEP (`step_k5.pt`, w = 0.95) at
-k = 1, 3, 5 on its training placement (`contact`) and on `cem` as well. Intervals: bootstrap
+and validates on its own seed sequences. With `--step`, STEP at w = 0.95 and k = 1, 3, 5:
+`step_k5.pt` on its training placement (`contact`) and on `cem`, `step_cemfits_k1.pt` on
+`cem-fits`. Intervals: bootstrap
 over episodes. Writes `k1_targets.md` and `.json`.
 
     .venv/bin/python experiments/k1_targets.py [--episodes 100] [--seed 0] [--step]
@@ -30,6 +31,9 @@ PAPER = {
 }
 PAPER_STEP = {1: (81.76, 53.84), 3: (87.45, 54.89), 5: (89.72, 53.89)}
 PLACEMENTS = ("cem", "cem-fits", "learned", "learned-contactkey")
+STEP_ROWS = (("step_k5.pt", "contact"), ("step_k5.pt", "cem"), ("step_cemfits_k1.pt", "cem-fits"))
+"""``--step``: (checkpoint, placement) pairs; each checkpoint's training placement, and the
+shipped contact-trained network on ``cem``."""
 
 
 def interval(values) -> dict:
@@ -64,12 +68,13 @@ def main() -> None:
             print(label, placement, out["baselines"][f"{label}|{placement}"], flush=True)
     if args.step:
         for k in (1, 3, 5):
-            for placement in ("contact", "cem"):
+            for checkpoint, placement in STEP_ROWS:
                 t = time.perf_counter()
-                recs = run_step(CHECKPOINTS / "step_k5.pt", k, W_PAPER, args.episodes, args.seed,
+                recs = run_step(CHECKPOINTS / checkpoint, k, W_PAPER, args.episodes, args.seed,
                                 placement=placement)  # fmt: skip
-                out["step"][f"{k}|{placement}"] = describe(recs, time.perf_counter() - t)
-                print("STEP", k, placement, out["step"][f"{k}|{placement}"], flush=True)
+                key = f"{k}|{checkpoint}|{placement}"
+                out["step"][key] = describe(recs, time.perf_counter() - t)
+                print("STEP", key, out["step"][key], flush=True)
     rows = []
     for label, (u, tm, _, _) in PAPER.items():
         for placement in PLACEMENTS:
@@ -78,10 +83,10 @@ def main() -> None:
             rows.append([label, placement, with_interval(d["util"]), with_interval(d["time"]), d["items"],
                          f"{u:.2f} / {tm:.2f}", f"{gap:+.2f}", "yes" if gap <= 2 else "no"])  # fmt: skip
     for key, d in out["step"].items():
-        k, placement = key.split("|")
+        k, checkpoint, placement = key.split("|")
         u, tm = PAPER_STEP[int(k)]
         dominates = d["util"]["mean"] >= u and d["time"]["mean"] <= tm
-        rows.append([f"STEP-{k} (w 0.95)", placement, with_interval(d["util"]), with_interval(d["time"]),
+        rows.append([f"STEP-{k} (w 0.95, `{checkpoint}`)", placement, with_interval(d["util"]), with_interval(d["time"]),
                      d["items"], f"{u:.2f} / {tm:.2f}", f"{u - d['util']['mean']:+.2f}",
                      "dominates" if dominates else "no"])  # fmt: skip
     cols = ["row", "placement", "util % [95 %]", "time [95 %]", "items", "paper util / time",

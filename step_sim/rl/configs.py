@@ -154,11 +154,13 @@ def _step_cem() -> TrainConfig:
 
 
 def _step_cem_k1() -> TrainConfig:
-    """step-cem continued at k = 1 by DAgger from the key teacher (teacher.KEY_UNIT): at one
-    item the face is the only choice, and the lookahead teacher's volume score chooses it
-    worse than the placement's learned score (on tuning episodes the key teacher's front
-    reaches 83.3 / 59.5 and 80.6 / 51.4; the lookahead-taught student 79.1 / 48.2 at most)."""
+    """step-cem continued at k = 1 on ``cem-fits`` by DAgger from the key teacher
+    (teacher.KEY_UNIT): at one item the face is the only choice, and the lookahead teacher's
+    volume score chooses it worse than the placement's learned score (on tuning episodes the
+    key teacher on ``cem`` reaches 83.3 / 59.5 and 80.6 / 51.4; the lookahead-taught student
+    79.1 / 48.2 at most). The network still runs any k."""
     cfg = _step_cem()
+    cfg.placement = "cem-fits"
     cfg.init_checkpoint = "assets/checkpoints/step_cem_k5.pt"
     cfg.buffer_size = 1
     cfg.teacher_horizon, cfg.teacher_key_unit = 0, 400.0
