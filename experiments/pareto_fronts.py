@@ -24,6 +24,9 @@ def main() -> None:
                    help="placement module (default: the checkpoint's own, contact)")  # fmt: skip
     p.add_argument("--extra-w", default="0.875,0.925,0.96,0.97,0.98,0.99",
                    help="w_space values added to the uniform sweep, where the front bends")  # fmt: skip
+    p.add_argument("--reuse", action="store_true",
+                   help="keep a buffer's sweep already in --out when it was made with the same "
+                        "episodes, seed, placement, preferences and a byte-identical checkpoint")  # fmt: skip
     args = p.parse_args()
     import matplotlib
 
@@ -40,10 +43,13 @@ def main() -> None:
     ax = fig.gca()
     for k in [int(b) for b in args.buffers.split(",")]:
         out = args.out / f"pareto{suffix}_k{k}"
-        res = pareto_sweep(
-            args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed,
-            placement=args.placement, extra=tuple(float(w) for w in args.extra_w.split(",") if w),
-        )  # fmt: skip
+        extra = tuple(float(w) for w in args.extra_w.split(",") if w)
+        res = _reusable(args, out, k, extra) if args.reuse else None
+        if res is None:
+            res = pareto_sweep(
+                args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed,
+                placement=args.placement, extra=extra,
+            )  # fmt: skip
         import csv
 
         pts = list(csv.DictReader(open(out / "pareto.csv")))
@@ -92,6 +98,36 @@ def main() -> None:
         + f"\n![fronts](pareto_fronts{suffix}.png)\n"
     )
     write(args.out, f"pareto_fronts{suffix}.md", text)
+
+
+def _reusable(args, out, k: int, extra) -> dict | None:
+    """The sweep in ``out`` if it answers this call (same buffer, episodes, seed, placement,
+    preferences, and a checkpoint with the same bytes, compared by SHA-256), else None."""
+    import hashlib
+    import json
+    from pathlib import Path
+
+    from step_sim.rl.pareto import sweep_preferences
+
+    try:
+        res = json.loads((out / "hypervolume.json").read_text())
+        made_with = Path(res["checkpoint"])
+        if not made_with.is_absolute():  # relative to where that sweep ran: experiments/
+            made_with = Path(__file__).parent / made_with
+        same = (res["buffer"], res["episodes"], res["seed"], res["points"]) == (
+            k,
+            args.episodes,
+            args.seed,
+            len(sweep_preferences(args.points, extra)),
+        ) and res["placement"] == (args.placement or res["placement"])
+        digest = [hashlib.sha256(Path(c).read_bytes()).hexdigest()
+                  for c in (made_with, args.checkpoint)]  # fmt: skip
+    except (OSError, KeyError, ValueError):
+        return None
+    if not (same and digest[0] == digest[1]):
+        return None
+    print(f"reusing {out} (made with {res['checkpoint']}, the same bytes)")
+    return res
 
 
 def _dominating(points: list[dict], paper_util: float, paper_time: float) -> str:
