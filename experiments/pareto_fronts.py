@@ -127,6 +127,11 @@ def _reusable(args, out, k: int, extra) -> dict | None:
     if not (same and digest[0] == digest[1]):
         return None
     print(f"reusing {out} (made with {res['checkpoint']}, the same bytes)")
+    from step_sim.files import write_json
+
+    res = {**res, "checkpoint": str(args.checkpoint), "checkpoint_sha256": digest[1],
+           "swept_as": res.get("swept_as", res["checkpoint"])}  # fmt: skip
+    write_json(out / "hypervolume.json", res)
     return res
 
 
