@@ -30,7 +30,7 @@ from gymnasium import spaces
 
 from step_sim.errors import InvalidActionError
 from step_sim.packing.bin import BinState
-from step_sim.packing.candidate_features import candidate_features
+from step_sim.packing.candidate_features import observed_features
 from step_sim.packing.costs import make_cost_model
 from step_sim.packing.env_actions import ActionCosts, propose_generic
 from step_sim.packing.env_edits import EpisodeEdits
@@ -278,7 +278,8 @@ class PackingEnv(FaceFiltering, EpisodeEdits, gymnasium.Env):
             "item_mask": self._item_mask.copy(),
         }
         if cfg.face_features:
-            obs["face_features"] = candidate_features(
-                self._state.bin.heightmap, self._rows, self._mask
-            )
+            obs["face_features"] = observed_features(
+                self._state.bin.heightmap, self._rows, self._mask, self._keys, N_FACES,
+                getattr(self.placement, "key_is_score", False),
+            )  # fmt: skip
         return obs

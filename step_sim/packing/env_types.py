@@ -54,8 +54,8 @@ class EnvConfig:
     max_steps: int | None = None
     """Truncation guard (None: the bin volume, which no episode can exceed)."""
     face_features: bool = False
-    """Add the observation ``face_features`` (5k, 2): hollow cells under and side contact
-    of each item-face's proposed placement (step_sim.packing.candidate_features)."""
+    """Add the observation ``face_features`` (5k, 3): hollow cells under, side contact and
+    key margin of each item-face's proposed placement (step_sim.packing.candidate_features)."""
     face_filter: FaceFilter | None = None
     """The item-faces the executing cell can carry (None: every face of ``faces``): the
     others are masked, and an item with none left goes down the reject lane as it
@@ -91,7 +91,7 @@ def observation_space(cfg: EnvConfig, n_actions: int) -> spaces.Dict:
     n = n_actions
     extra = {}
     if cfg.face_features:
-        extra["face_features"] = spaces.Box(0.0, big * big * 4, (n, 2), np.float32)
+        extra["face_features"] = spaces.Box(0.0, np.inf, (n, 3), np.float32)
     return spaces.Dict(
         {
             **extra,

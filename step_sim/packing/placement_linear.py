@@ -121,6 +121,8 @@ class LinearPlacement(HeuristicPlacement):
     """Lowest ``weights . afterstate features`` over the stable positions (module docstring)."""
 
     name = "cem"
+    key_is_score = True
+    """Its key is a score whose differences mean something (the env's key margin feature)."""
 
     def __init__(
         self, weights: PlacementWeights | str | Path | None = None, name: str = "cem"

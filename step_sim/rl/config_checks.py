@@ -18,7 +18,7 @@ _MODEL_RANGES = {
     "ffn_mult": (True, 1, None, False),
     "coord_scale": (False, 0, None, True),
     "time_scale": (False, 0, None, True),
-    "face_features": (True, 0, None, False),
+    "face_features": (True, 0, 3, False),
 }
 _TRAIN_RANGES = {
     "seed": (True, 0, None, False),

@@ -168,6 +168,16 @@ def _step_cem_k1() -> TrainConfig:
     return cfg
 
 
+def _step_cem_k1_margin() -> TrainConfig:
+    """step-cem-k1 continued with the key margin as a third face feature (the student reads
+    the score its teacher ranks faces by), from ``step_cemfits_k1.pt`` widened by a zero
+    column."""
+    cfg = _step_cem_k1()
+    cfg.model.face_features = 3
+    cfg.init_checkpoint = "assets/checkpoints/step_cemfits_k1.pt"
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -213,6 +223,7 @@ CONFIGS = {
     "step-measured-height": _step_measured_height,
     "step-cem": _step_cem,
     "step-cem-k1": _step_cem_k1,
+    "step-cem-k1-margin": _step_cem_k1_margin,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),

@@ -36,11 +36,12 @@ FACE_FEATURE_SCALE = 25.0
 
 
 def widen_face_features(state: dict, n_features: int) -> dict:
-    """A state dict of a network without face features, made loadable by one with
-    ``n_features``: the new input columns of the item embedding start at zero, so the wider
-    network computes exactly what the old one did until training moves them."""
+    """A state dict of a network that reads fewer face features (none, or the first few),
+    made loadable by one that reads ``n_features``: the new input columns of the item
+    embedding (the last ones) start at zero, so the wider network computes exactly what the
+    old one did until training moves them."""
     w = state["item_embed.0.weight"]
-    extra = torch.zeros(w.shape[0], n_features, dtype=w.dtype)
+    extra = torch.zeros(w.shape[0], 7 + n_features - w.shape[1], dtype=w.dtype)
     return {**state, "item_embed.0.weight": torch.cat([w, extra], 1)}
 
 
@@ -123,7 +124,8 @@ class StepNet(nn.Module):
                     "this network reads 'face_features' (build the env with face_features=True "
                     "or add them with step_sim.rl.features.with_face_features)"
                 )
-            units = torch.cat([units, batch["face_features"] / FACE_FEATURE_SCALE], -1)
+            feats = batch["face_features"][..., : self.cfg.face_features]
+            units = torch.cat([units, feats / FACE_FEATURE_SCALE], -1)
         items = torch.cat(
             [
                 self.item_embed(units),

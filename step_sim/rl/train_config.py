@@ -29,8 +29,9 @@ class ModelConfig:
     time_scale: float = 7.0
     """Divides the raw time cost input (the cost model's `scale`)."""
     face_features: int = 0
-    """Per item-face placement features appended to the item tokens (0: none, the paper's
-    7-D units; 2: hollow cells and side contact, step_sim.packing.candidate_features)."""
+    """Per item-face placement features appended to the item tokens, the first this many
+    of the env's ``face_features`` (0: none, the paper's 7-D units; 2: hollow cells and side
+    contact; 3: and the key margin; step_sim.packing.candidate_features)."""
 
 
 @dataclass

@@ -2,8 +2,8 @@
 
 The stored network may differ from the run's in two ways the run can absorb exactly:
 
-* it lacks the placement features (``face_features`` 0) the run adds: the item
-  embedding gets zero input columns for them (:func:`~step_sim.rl.networks.widen_face_features`),
+* it reads fewer of the placement features (``face_features``) than the run: the item
+  embedding gets zero input columns for the others (:func:`~step_sim.rl.networks.widen_face_features`),
   so the wider network computes exactly what the stored one did until training moves them;
 * its time input's normaliser (``time_scale``) is another cost model's (assigned 7 units,
   a table its scale in seconds): the run's normaliser is taken, so the same weights see the
@@ -32,7 +32,7 @@ def warm_start_weights(path: Path, ours: ModelConfig) -> dict:
     ``ours`` (see the module docstring)."""
     net, init = load_network(path)
     state = net.state_dict()
-    if net.cfg.face_features == 0 and ours.face_features > 0:
+    if net.cfg.face_features < ours.face_features:
         init = _with_model(init, face_features=ours.face_features)
         state = widen_face_features(state, ours.face_features)
     if net.cfg.time_scale != ours.time_scale:

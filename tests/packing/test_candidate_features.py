@@ -1,4 +1,5 @@
-"""The optional face_features observation: hollow cells and side contact per proposal."""
+"""The optional face_features observation: hollow cells, side contact and key margin per
+proposal."""
 
 import numpy as np
 
@@ -32,8 +33,9 @@ def test_features_match_a_cell_by_cell_count():
             feats, mask = obs["face_features"], obs["action_mask"]
             assert env.observation_space["face_features"].contains(feats)
             assert not feats[mask == 0].any()
+            assert not feats[:, 2].any()  # the heuristic module's key is no score: margin 0
             for a in np.flatnonzero(mask):
-                assert tuple(feats[a]) == _brute(env.bin.heightmap, obs["item_faces"][a])
+                assert tuple(feats[a, :2]) == _brute(env.bin.heightmap, obs["item_faces"][a])
                 checked += 1
             obs, _, term, trunc, _ = env.step(int(rng.choice(np.flatnonzero(mask))))
             if term or trunc:
@@ -52,8 +54,26 @@ def test_features_are_opt_in_and_do_not_change_the_episode():
         for key in o1:
             np.testing.assert_array_equal(o1[key], o2[key])
         np.testing.assert_array_equal(
-            o2["face_features"],
+            o2["face_features"][:, :2],
             candidate_features(rich.bin.heightmap, o2["item_faces"], o2["action_mask"]),
         )
         o1, *_ = plain.step(a)
         o2, *_ = rich.step(a)
+
+
+def test_the_key_margin_is_each_face_against_its_items_best_on_a_linear_placement():
+    from step_sim.packing._linear_kernel import KEY_SCALE
+
+    env = PackingEnv(buffer_size=3, n_ems=30, face_features=True, placement="cem-fits")
+    obs, _ = env.reset(seed=2)
+    rng = np.random.default_rng(1)
+    for _ in range(8):
+        feats, mask, keys = obs["face_features"], obs["action_mask"], env.proposal_keys
+        for slot in range(3):
+            valid = np.flatnonzero(mask[5 * slot : 5 * slot + 5]) + 5 * slot
+            if valid.size:
+                want = (keys[valid] - keys[valid].min()) / KEY_SCALE
+                np.testing.assert_allclose(feats[valid, 2], want, rtol=1e-6)
+                assert feats[valid, 2].min() == 0
+        assert not feats[mask == 0].any()
+        obs, *_ = env.step(int(rng.choice(np.flatnonzero(mask))))
