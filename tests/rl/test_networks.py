@@ -117,3 +117,22 @@ def test_face_feature_network_needs_its_features(obs_batch):
         b, _ = net(obs_to_tensors({**obs, "face_features": feats * 0}, prefs))
     live = obs["action_mask"] == 1
     assert not torch.allclose(a[torch.as_tensor(live)], b[torch.as_tensor(live)])
+
+
+def test_a_network_widened_to_the_key_margin_computes_what_it_did(obs_batch):
+    """Two face features widened to three with a zero column: same logits and values for
+    any margin; the two-feature network reads only the first two columns."""
+    from step_sim.rl.networks import widen_face_features
+
+    obs, prefs = obs_batch
+    torch.manual_seed(0)
+    small = StepNet(ModelConfig(d_model=16, n_blocks=1, n_heads=2, face_features=2)).eval()
+    wide = StepNet(ModelConfig(d_model=16, n_blocks=1, n_heads=2, face_features=3)).eval()
+    wide.load_state_dict(widen_face_features(small.state_dict(), 3))
+    rng = np.random.default_rng(1)
+    feats = rng.integers(0, 20, (*obs["action_mask"].shape, 3)).astype(np.float32)
+    batch = obs_to_tensors({**obs, "face_features": feats}, prefs)
+    with torch.no_grad():
+        (a, va), (b, vb) = small(batch), wide(batch)
+    torch.testing.assert_close(a, b)
+    torch.testing.assert_close(va, vb)
