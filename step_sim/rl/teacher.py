@@ -83,8 +83,7 @@ def _immediate(
     if key_unit > 0:
         keys = env.proposal_keys.astype(np.float64)
         space[valid] = -keys[valid] / (KEY_SCALE * key_unit)
-        valid = valid[:0]
-    for a in valid:
+    for a in valid if key_unit <= 0 else ():
         sx, sy, sz, x, y, z = (int(v) for v in faces[a, :6])
         waste = float((z - h[x : x + sx, y : y + sy]).sum())
         space[a] = (sx * sy * sz - waste_weight * waste) / bin_volume
