@@ -128,6 +128,15 @@ class PackingEnv(FaceFiltering, EpisodeEdits, gymnasium.Env):
             key=int(self._keys[action]),
         )
 
+    def face_features_of(self, obs: dict) -> np.ndarray:
+        """The ``face_features`` observation of ``obs``'s item-faces and action mask on this
+        env's bin and proposal keys (the margin is zero unless the placement's key is a
+        score)."""
+        return observed_features(
+            self._state.bin.heightmap, obs["item_faces"], obs["action_mask"], self._keys,
+            N_FACES, getattr(self.placement, "key_is_score", False),
+        )  # fmt: skip
+
     @property
     def proposal_keys(self) -> np.ndarray:
         """Per action, the placement module's score of its proposal (int64 max if masked)."""
@@ -278,8 +287,5 @@ class PackingEnv(FaceFiltering, EpisodeEdits, gymnasium.Env):
             "item_mask": self._item_mask.copy(),
         }
         if cfg.face_features:
-            obs["face_features"] = observed_features(
-                self._state.bin.heightmap, self._rows, self._mask, self._keys, N_FACES,
-                getattr(self.placement, "key_is_score", False),
-            )  # fmt: skip
+            obs["face_features"] = self.face_features_of(obs)
         return obs

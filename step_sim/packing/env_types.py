@@ -12,6 +12,7 @@ from gymnasium import spaces
 
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.bin import BinState
+from step_sim.packing.candidate_features import OBS_FEATURES
 from step_sim.packing.costs import CostModel
 from step_sim.packing.faces import FACES
 from step_sim.packing.placement import PlacementModule
@@ -91,7 +92,7 @@ def observation_space(cfg: EnvConfig, n_actions: int) -> spaces.Dict:
     n = n_actions
     extra = {}
     if cfg.face_features:
-        extra["face_features"] = spaces.Box(0.0, np.inf, (n, 3), np.float32)
+        extra["face_features"] = spaces.Box(0.0, np.inf, (n, len(OBS_FEATURES)), np.float32)
     return spaces.Dict(
         {
             **extra,

@@ -40,10 +40,4 @@ def with_face_features(env, obs: dict) -> dict:
     reads them when the env was built without ``face_features`` (e.g. the physics bridge)."""
     if "face_features" in obs:
         return obs
-    from step_sim.packing.candidate_features import observed_features
-    from step_sim.packing.faces import N_FACES
-
-    e = env.unwrapped
-    feats = observed_features(e.bin.heightmap, obs["item_faces"], obs["action_mask"],
-                              e.proposal_keys, N_FACES, getattr(e.placement, "key_is_score", False))  # fmt: skip
-    return {**obs, "face_features": feats}
+    return {**obs, "face_features": env.unwrapped.face_features_of(obs)}
