@@ -182,7 +182,8 @@ class TeacherPolicy:
     """The teacher as a registry policy (``step-sim evaluate --policy teacher``), to compare
     the student with what it imitates. It sees the next arriving item (privileged), so its
     rows are a reference, not a competitor. ``waste_weight`` None: the tuned value for the
-    env's placement module."""
+    env's placement module. ``key_unit`` > 0 (with ``horizon`` 0): the key teacher of the
+    k = 1 DAgger runs (:data:`KEY_UNIT`), which sees nothing beyond the buffer."""
 
     name = "teacher"
 
@@ -192,12 +193,14 @@ class TeacherPolicy:
         waste_weight: float | None = None,
         see_next: bool = True,
         contact_weight: float = 0.0,
+        key_unit: float = 0.0,
         **_: object,
     ):
         self.horizon = horizon
         self.waste_weight = waste_weight
         self.see_next = see_next
         self.contact_weight = contact_weight
+        self.key_unit = float(key_unit)
 
     def reset(self, rng: np.random.Generator) -> None:
         pass
@@ -208,7 +211,7 @@ class TeacherPolicy:
             ww = default_waste_weight(env.placement.name)
         return teacher_action(
             env, obs, preference, horizon=self.horizon, waste_weight=ww,
-            see_next=self.see_next, contact_weight=self.contact_weight,
+            see_next=self.see_next, contact_weight=self.contact_weight, key_unit=self.key_unit,
         )  # fmt: skip
 
 

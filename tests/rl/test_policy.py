@@ -97,6 +97,23 @@ def test_registered_teacher_plays_valid_episodes(placement):
     assert default_waste_weight(placement) == (1.0 if placement == "contact" else WASTE_WEIGHT)
 
 
+def test_registered_teacher_with_key_unit_picks_the_best_key_score():
+    from step_sim.packing.env import PackingEnv
+    from step_sim.policies import make_policy
+    from step_sim.rl.teacher import KEY_UNIT, teacher_scores
+
+    pol = make_policy("teacher", buffer_size=3, horizon=0, key_unit=KEY_UNIT)
+    env = PackingEnv(buffer_size=3, n_ems=20, placement="cem-fits")
+    obs, _ = env.reset(seed=5)
+    w = np.array([0.95, 0.05])
+    for _ in range(8):
+        a = pol.act(env, obs, w)
+        scores = teacher_scores(env, obs, w, 0, key_unit=KEY_UNIT)
+        assert scores[a] == scores.max()
+        obs, *_ = env.step(a)
+    play_valid_episode(env, pol, seed=6, w=(0.5, 0.5))
+
+
 def test_face_feature_policy_computes_missing_features_from_the_env(tmp_path):
     from step_sim.packing.env import PackingEnv
     from step_sim.rl.policy import StepPolicy
