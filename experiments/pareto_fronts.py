@@ -66,7 +66,7 @@ def main() -> None:
         else:
             dom, best = "-", "-"
         i95 = int(np.argmin(np.abs(np.array([float(r["w_space"]) for r in pts]) - 0.95)))
-        rows.append([f"STEP-{k}", f"{res['hypervolume']:.4f}", f"{u[i95]:.2f}", f"{t[i95]:.2f}",
+        rows.append([f"STEP-{k}", _hv_text(res), f"{u[i95]:.2f}", f"{t[i95]:.2f}",
                      f"{pu} / {pt}" if pu else "-", dom, best, int(front.sum())])  # fmt: skip
     ax.set_xlabel("operational time (assigned cost units)")
     ax.set_ylabel("space utilization (%)")
@@ -78,7 +78,8 @@ def main() -> None:
     text = (
         f"# Pareto fronts ({args.points} preferences, {args.episodes} episodes each, seed {args.seed}, "
         f"placement {args.placement or 'contact (the checkpoint s own)'})\n\n"
-        "Hypervolume: reference point util 0.70 (fraction), time 70; util maximized, time minimized.\n"
+        "Hypervolume: reference point util 0.70 (fraction), time 70; util maximized, time minimized;\n"
+        "in brackets its 95 % bootstrap interval (episodes resampled jointly across preferences).\n"
         "'w=0.95 row' is the sweep point nearest w = (0.95, 0.05). 'dominates paper' = some point of\n"
         "the sweep has util >= and time <= the paper's STEP-k row; 'dominating point' is the one\n"
         "of those with the largest util margin, with 95 % normal intervals over the episodes.\n\n"
@@ -100,9 +101,17 @@ def main() -> None:
     write(args.out, f"pareto_fronts{suffix}.md", text)
 
 
+def _hv_text(res: dict) -> str:
+    hv = f"{res['hypervolume']:.4f}"
+    if "hypervolume_low" in res:
+        hv += f" [{res['hypervolume_low']:.2f}, {res['hypervolume_high']:.2f}]"
+    return hv
+
+
 def _reusable(args, out, k: int, extra) -> dict | None:
     """The sweep in ``out`` if it answers this call (same buffer, episodes, seed, placement,
-    preferences, and a checkpoint with the same bytes, compared by SHA-256), else None."""
+    preferences, and a checkpoint with the same bytes, compared by SHA-256) and kept its
+    episodes (the hypervolume's interval), else None."""
     import hashlib
     import json
     from pathlib import Path
@@ -120,6 +129,7 @@ def _reusable(args, out, k: int, extra) -> dict | None:
             args.seed,
             len(sweep_preferences(args.points, extra)),
         ) and res["placement"] == (args.placement or res["placement"])
+        same = same and "hypervolume_low" in res  # older sweeps kept no episodes: sweep again
         digest = [hashlib.sha256(Path(c).read_bytes()).hexdigest()
                   for c in (made_with, args.checkpoint)]  # fmt: skip
     except (OSError, KeyError, ValueError):

@@ -7,6 +7,8 @@ import argparse
 import json
 from pathlib import Path
 
+from step_sim.episodes import PLACEMENT_CHOICES
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("pareto", help="preference sweep of a STEP checkpoint: front + hypervolume")
@@ -23,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--placement",
         default=None,
-        choices=("heuristic", "contact"),
+        choices=PLACEMENT_CHOICES,
         help="placement module (default: the one the checkpoint was trained with)",
     )
     p.add_argument("--out", required=True, type=Path)

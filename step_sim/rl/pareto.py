@@ -15,6 +15,7 @@ import numpy as np
 
 from step_sim.errors import ConfigError
 from step_sim.files import atomic_writer, save_figure
+from step_sim.stats import BOOTSTRAP_DRAWS, Interval
 
 REF_UTIL = 0.70
 REF_TIME = 70.0
@@ -42,6 +43,30 @@ def hypervolume(util, time, ref_util: float = REF_UTIL, ref_time: float = REF_TI
         next_u = pts[i + 1][0] if i + 1 < len(pts) else ref_util
         area += (u - next_u) * (ref_time - best_time)
     return float(area)
+
+
+def hypervolume_interval(util, time, draws: int = BOOTSTRAP_DRAWS, seed: int = 0) -> Interval:
+    """Hypervolume of the mean points with its 95 % percentile-bootstrap interval.
+
+    ``util`` (fraction) and ``time`` are (preferences, episodes) arrays from a sweep that
+    played the same episodes at every preference (common random numbers), so a resample
+    draws episode indices once and uses them at every preference: the interval keeps the
+    preferences' shared episode-to-episode variation, which moves the whole front."""
+    u, t = np.asarray(util, float), np.asarray(time, float)
+    if u.ndim != 2 or u.shape != t.shape or u.shape[1] < 1:
+        raise ConfigError(f"hypervolume_interval needs two (preferences, episodes) arrays of one "
+                          f"shape, got {u.shape} and {t.shape}")  # fmt: skip
+    if draws < 1:
+        raise ConfigError(f"bootstrap draws must be >= 1, got {draws}")
+    value = hypervolume(u.mean(1), t.mean(1))
+    n = u.shape[1]
+    rng = np.random.default_rng(seed)
+    hvs = np.empty(draws)
+    for d in range(draws):
+        idx = rng.integers(0, n, n)
+        hvs[d] = hypervolume(u[:, idx].mean(1), t[:, idx].mean(1))
+    lo, hi = np.quantile(hvs, [0.025, 0.975])
+    return Interval(value, float(lo), float(hi), n)
 
 
 def sweep_preferences(n: int = 21, extra: tuple[float, ...] = ()) -> np.ndarray:

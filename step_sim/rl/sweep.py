@@ -9,10 +9,18 @@ import numpy as np
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
 from step_sim.rl.evaluate import evaluate_network
-from step_sim.rl.pareto import sweep_preferences, write_pareto
+from step_sim.rl.pareto import hypervolume_interval, sweep_preferences, write_pareto
+
+EPISODES_FILE = "episodes.json"
+"""Per sweep directory: every episode's utilization and time, by preference (the
+hypervolume interval's resamples, and any later paired comparison, read them)."""
 
 
-def sweep_rows(net, env_kwargs: dict, prefs: np.ndarray, episodes: int, seed: int) -> list[dict]:
+def sweep_rows(
+    net, env_kwargs: dict, prefs: np.ndarray, episodes: int, seed: int
+) -> tuple[list[dict], np.ndarray, np.ndarray]:
+    """One summary row per preference, and the (preferences, episodes) utilization (fraction)
+    and time of every episode."""
     from step_sim.packing.metrics import summarize
 
     records = evaluate_network(net, env_kwargs, prefs, episodes, seed)
@@ -21,7 +29,9 @@ def sweep_rows(net, env_kwargs: dict, prefs: np.ndarray, episodes: int, seed: in
         row = {"w_space": round(float(w[0]), 4), "w_time": round(float(w[1]), 4)}
         row.update(summarize(recs))
         rows.append(row)
-    return rows
+    util = np.array([[r["utilization"] for r in recs] for recs in records], dtype=float)
+    time = np.array([[r["total_time"] for r in recs] for recs in records], dtype=float)
+    return rows, util, time
 
 
 def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 21, seed: int = 0,
@@ -44,9 +54,14 @@ def pareto_sweep(checkpoint, buffer: int, episodes: int, out_dir, points: int = 
         "faces": tuple(cfg["faces"]),
         "placement": placement or cfg.get("placement", "heuristic"),
     }
-    rows = sweep_rows(net, env_kwargs, sweep_preferences(points, extra), episodes, seed)
+    prefs = sweep_preferences(points, extra)
+    rows, util, time = sweep_rows(net, env_kwargs, prefs, episodes, seed)
     res = write_pareto(rows, out_dir, title=f"STEP-{buffer}")
-    res.update({"checkpoint": str(path), "buffer": buffer, "episodes": episodes, "seed": seed,
+    ci = hypervolume_interval(util, time)
+    res.update({"hypervolume_low": ci.lo, "hypervolume_high": ci.hi,
+                "checkpoint": str(path), "buffer": buffer, "episodes": episodes, "seed": seed,
                 "placement": env_kwargs["placement"], "reference": {"util": 0.70, "time": 70.0}})  # fmt: skip
+    write_json(Path(out_dir, EPISODES_FILE), {"w_space": prefs[:, 0].tolist(),
+               "utilization": util.tolist(), "total_time": time.tolist()})  # fmt: skip
     write_json(Path(out_dir, "hypervolume.json"), res)
     return res

@@ -42,3 +42,44 @@ def test_sweep_extra_preferences():
     assert np.all(np.diff(prefs[:, 0]) > 0) and np.allclose(prefs.sum(1), 1.0)
     with pytest.raises(ConfigError, match=r"\[0, 1\]"):
         sweep_preferences(21, (1.5,))
+
+
+def test_hypervolume_interval_resamples_episodes_jointly():
+    from step_sim.rl.pareto import hypervolume_interval
+
+    rng = np.random.default_rng(0)
+    shift = rng.normal(0, 0.03, 50)  # an episode effect shared by both preferences
+    util = np.stack([0.80 + shift, 0.85 + shift])
+    time = np.stack([40 + 0 * shift, 55 + 0 * shift])
+    ci = hypervolume_interval(util, time, draws=500)
+    assert ci.value == pytest.approx(hypervolume(util.mean(1), time.mean(1)))
+    assert ci.lo < ci.value < ci.hi and ci.n == 50
+    flat = hypervolume_interval(np.full((2, 5), 0.8), np.full((2, 5), 40.0), draws=50)
+    assert flat.lo == flat.value == flat.hi == pytest.approx(0.1 * 30)
+    with pytest.raises(ConfigError, match="one shape"):
+        hypervolume_interval(util, time[:, :3])
+
+
+def test_pareto_sweep_writes_every_episode_and_the_interval(tmp_path):
+    import json
+
+    import torch
+
+    from step_sim.rl.checkpoint import save_checkpoint
+    from step_sim.rl.configs import get_config
+    from step_sim.rl.networks import StepNet
+    from step_sim.rl.sweep import EPISODES_FILE, pareto_sweep
+    from step_sim.rl.train_config import config_to_dict
+
+    cfg = get_config("tiny")
+    torch.manual_seed(0)
+    ck = save_checkpoint(tmp_path / "t.pt", {"config": config_to_dict(cfg),
+                                             "model": StepNet(cfg.model).state_dict()})  # fmt: skip
+    res = pareto_sweep(ck, 1, 4, tmp_path / "sweep", points=2, n_ems=10)
+    saved = json.loads((tmp_path / "sweep" / EPISODES_FILE).read_text())
+    util, time = np.array(saved["utilization"]), np.array(saved["total_time"])
+    assert saved["w_space"] == [0.0, 1.0] and util.shape == time.shape == (2, 4)
+    assert res["hypervolume"] == pytest.approx(hypervolume(util.mean(1), time.mean(1)))
+    assert res["hypervolume_low"] <= res["hypervolume"] <= res["hypervolume_high"]
+    on_disk = json.loads((tmp_path / "sweep" / "hypervolume.json").read_text())
+    assert on_disk["hypervolume_high"] == res["hypervolume_high"]
