@@ -20,6 +20,8 @@ sys.path.insert(0, str(ROOT))
 CHECKPOINTS = ROOT / "assets" / "checkpoints"
 RESULTS = ROOT / "experiments" / "results"
 W_PAPER = (0.95, 0.05)
+PAPER_STEP = {1: (81.76, 53.84), 3: (87.45, 54.89), 5: (89.72, 53.89)}
+"""The paper's STEP-k rows at W_PAPER (util %, time): its buffer-generalization table."""
 
 
 def shown(path) -> str:

@@ -20,7 +20,16 @@ import json
 import time
 
 import numpy as np
-from common import CHECKPOINTS, W_PAPER, markdown_table, parser, run_policy, run_step, write
+from common import (
+    CHECKPOINTS,
+    PAPER_STEP,
+    W_PAPER,
+    markdown_table,
+    parser,
+    run_policy,
+    run_step,
+    write,
+)
 
 from step_sim.stats import bootstrap_mean
 
@@ -29,7 +38,6 @@ PAPER = {
     "ReorientSpace-1": (84.05, 96.60, "reorient-space", 1),
     "ReorientTime-1": (75.98, 36.08, "reorient-time", 1),
 }
-PAPER_STEP = {1: (81.76, 53.84), 3: (87.45, 54.89), 5: (89.72, 53.89)}
 PLACEMENTS = ("cem", "cem-fits", "learned", "learned-contactkey")
 STEP_ROWS = (("step_k5.pt", "contact"), ("step_k5.pt", "cem"), ("step_cemfits_k1.pt", "cem-fits"))
 """``--step``: (checkpoint, placement) pairs; each checkpoint's training placement, and the

@@ -7,12 +7,9 @@ than 0 adds ``_s<seed>``, so the default fronts stay as they are."""
 
 from __future__ import annotations
 
-from common import CHECKPOINTS, markdown_table, parser, write
+from common import CHECKPOINTS, PAPER_STEP, markdown_table, parser, write
 
 from step_sim.files import save_figure
-
-# paper, buffer-generalization table, w = (0.95, 0.05): (util %, time)
-PAPER = {1: (81.76, 53.84), 3: (87.45, 54.89), 5: (89.72, 53.89)}
 
 
 def main() -> None:
@@ -58,7 +55,7 @@ def main() -> None:
         front = np.array([r["pareto"] == "1" for r in pts])
         line = ax.plot(t[front][np.argsort(t[front])], u[front][np.argsort(t[front])], "-o", ms=3,
                        label=f"STEP-{k} (HV {res['hypervolume']:.3f})")[0]  # fmt: skip
-        pu, pt = PAPER.get(k, (None, None))
+        pu, pt = PAPER_STEP.get(k, (None, None))
         if pu is not None:
             ax.plot([pt], [pu], "x", ms=9, color=line.get_color())
             dom = bool(((u >= pu) & (t <= pt)).any())
