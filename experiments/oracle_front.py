@@ -38,8 +38,13 @@ W_SPACE = (0.3, 0.5, 0.7, 0.85, 0.95)
 """Preferences searched (w_time = 1 - w_space)."""
 
 
-def beam_episode(env: PackingEnv, seed: int, lam: float, beam: int) -> tuple[float, float, int]:
-    """(util %, time, items) of the best finished episode the beam search finds."""
+def beam_episode(
+    env: PackingEnv, seed: int, lam: float, beam: int, end_weight: float = 0.0
+) -> tuple[float, float, int]:
+    """(util %, time, items) of the best finished episode the beam search finds.
+    ``end_weight`` > 0 ranks the unfinished children lower by that much times their share
+    of valid actions: a pull towards states near their end, since at a high w_time an
+    episode that ends sooner places fewer items and costs less time."""
     env.reset(seed=seed)
     scale = float(env.cost_model.scale)
     states = [env.snapshot()]
@@ -58,19 +63,22 @@ def beam_episode(env: PackingEnv, seed: int, lam: float, beam: int) -> tuple[flo
                     if best is None or score > best[0]:
                         best = (score, 100.0 * util, t, len(st.placements))
                 else:
-                    children.append((score, env.snapshot()))
+                    near_end = end_weight * float(env.action_mask.mean())
+                    children.append((score - near_end, env.snapshot()))
         children.sort(key=lambda c: -c[0])
         states = [s for _, s in children[:beam]]
     assert best is not None  # an episode always ends
     return best[1], best[2], best[3]
 
 
-def search_points(env: PackingEnv, seeds: list[int], w_space, beam: int) -> list[dict]:
+def search_points(
+    env: PackingEnv, seeds: list[int], w_space, beam: int, end_weight: float = 0.0
+) -> list[dict]:
     """One point per preference: the episodes' (util, time, items) and their means."""
     points = []
     for w in w_space:
         t0 = time.time()
-        eps = np.array([beam_episode(env, s, (1 - w) / w, beam) for s in seeds])
+        eps = np.array([beam_episode(env, s, (1 - w) / w, beam, end_weight) for s in seeds])
         u, t = bootstrap_mean(eps[:, 0]), bootstrap_mean(eps[:, 1])
         points.append({"w_space": w, "util": _fields(u), "time": _fields(t),
                        "items": float(eps[:, 2].mean()), "seconds": time.time() - t0,
@@ -103,6 +111,8 @@ def main() -> None:
     p.add_argument("--placement", default="cem-fits")
     p.add_argument("--w-space", type=float, nargs="+", default=W_SPACE,
                    help="preferences to search (w_time = 1 - w_space)")  # fmt: skip
+    p.add_argument("--end-weight", type=float, default=0.0,
+                   help="pull the beam towards states near their end (see beam_episode)")  # fmt: skip
     p.add_argument("--tag", default="", help="suffix of the output files' names")
     p.add_argument("--front", type=Path, help="a network sweep's pareto.csv on the same "
                    "episodes (same --seed, --episodes): its hypervolume alone and with these "
@@ -115,13 +125,13 @@ def main() -> None:
         with open(args.out / f"{name}.json") as f:
             saved = json.load(f)
         points = saved["points"]
-        for key in ("buffer", "episodes", "seed", "beam", "placement"):
+        for key in ("buffer", "episodes", "seed", "beam", "placement", "end_weight"):
             setattr(args, key, saved[key])
         args.w_space = [q["w_space"] for q in points]
     else:
         env = PackingEnv(buffer_size=args.buffer, placement=args.placement)
         points = search_points(env, episode_seeds(args.seed, args.episodes), args.w_space,
-                               args.beam)  # fmt: skip
+                               args.beam, args.end_weight)  # fmt: skip
     ours = np.array([[q["util"]["mean"], q["time"]["mean"]] for q in points])
     hv = _hv(ours)
     front = pareto_mask(ours[:, 0], ours[:, 1])
@@ -130,7 +140,8 @@ def main() -> None:
     head = (f"# Clairvoyant beam search, k = {args.buffer} ({args.episodes} episodes, seed "
             f"{args.seed}, beam {args.beam}, placement {args.placement})\n\n"
             f"Command: `python experiments/oracle_front.py --buffer {args.buffer} --episodes "
-            f"{args.episodes} --beam {args.beam} --seed {args.seed} --w-space "
+            f"{args.episodes} --beam {args.beam} --seed {args.seed} --end-weight "
+            f"{args.end_weight:g} --w-space "
             f"{' '.join(str(w) for w in args.w_space)}`. Assigned costs; 95 % "
             f"bootstrap intervals over episodes. Hypervolume of these points (reference util "
             f"0.70, time 70): **{hv:.2f}**.\n\n")  # fmt: skip
@@ -146,6 +157,7 @@ def main() -> None:
     out = write(args.out, f"{name}.md", head + table + "\n")
     write_json(out.with_suffix(".json"), {"buffer": args.buffer, "episodes": args.episodes,
                "seed": args.seed, "beam": args.beam, "placement": args.placement,
+               "end_weight": args.end_weight,
                **summary, "points": points})  # fmt: skip
     print(out)
 
