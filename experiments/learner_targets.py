@@ -3,7 +3,8 @@
 Reads, for one network's sweeps (``pareto_fronts.py --checkpoint C --placement P --seed S``,
 folders ``pareto_<P>[_s<S>]_k<K>/`` under ``--fronts``):
 
-* the hypervolume of each front with its 95 % bootstrap interval (``hypervolume.json``);
+* the hypervolume of each front with its 95 % bootstrap interval (``hypervolume.json``),
+  and of the seeds' episodes pooled;
 * the point dominating each paper STEP-k row, or the fastest point with the row's util;
 * whether time falls as w_time rises: the largest rise between neighbouring preferences
   and its paired 95 % interval over the same episodes (``episodes.json``);
@@ -29,6 +30,7 @@ from common import PAPER_STEP, RESULTS, markdown_table, parser, shown, write
 
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
+from step_sim.rl.pareto import hypervolume_interval
 from step_sim.stats import bootstrap_mean
 
 HV_TARGET = {1: 3.7, 3: 6.0, 5: 7.1}
@@ -106,6 +108,19 @@ def time_rise(sweep: dict) -> str:
     return f"{rise:+.2f} [{rise - h:+.2f}, {rise + h:+.2f}] (w_space {a:g} to {b:g}, unpaired)"
 
 
+def pooled_hypervolume(sweeps: list[dict]):
+    """The hypervolume of the sweeps' episodes pooled (their seeds' streams together, same
+    preferences), with its interval; None unless every sweep kept its episodes and there
+    are at least two."""
+    eps = [sw["episodes"] for sw in sweeps]
+    if len(eps) < 2 or any(e is None for e in eps) or any(e["w_space"] != eps[0]["w_space"]
+                                                          for e in eps):  # fmt: skip
+        return None
+    util = np.concatenate([np.array(e["utilization"]) for e in eps], axis=1)
+    time = np.concatenate([np.array(e["total_time"]) for e in eps], axis=1)
+    return hypervolume_interval(util, time)
+
+
 def baselines(path: Path, placement: str) -> dict[str, dict]:
     data = json.loads(path.read_text())["baselines"]
     return {name: data[f"{name}|{placement}"]["util"] for name in PAPER_K1}
@@ -122,8 +137,10 @@ def main() -> None:
     ks = [int(k) for k in args.buffers.split(",")]
     hv_rows, row_rows, mono_rows, out = [], [], [], {"fronts": shown(args.fronts), "cells": []}
     for k in ks:
+        sweeps = []
         for s in seeds:
             sw = load_sweep(sweep_dir(args.fronts, args.placement, s, k))
+            sweeps.append(sw)
             hv = sw["hv"]
             lo, hi = hv.get("hypervolume_low"), hv.get("hypervolume_high")
             text = f"{hv['hypervolume']:.2f}" + (f" [{lo:.2f}, {hi:.2f}]" if lo is not None else "")
@@ -136,6 +153,13 @@ def main() -> None:
             out["cells"].append({"k": k, "seed": s, "hypervolume": hv["hypervolume"],
                                  "hypervolume_low": lo, "hypervolume_high": hi,
                                  "hv_target_met": met, "paper_row_dominated": dom})  # fmt: skip
+        pooled = pooled_hypervolume(sweeps)
+        if pooled is not None:
+            hv_rows.append([f"k = {k}", "pooled", f"{pooled.value:.2f} [{pooled.lo:.2f}, "
+                            f"{pooled.hi:.2f}]", HV_TARGET[k], PAPER_HV[k],
+                            "yes" if pooled.value >= HV_TARGET[k] else "no"])  # fmt: skip
+            out["cells"].append({"k": k, "seed": "pooled", "hypervolume": pooled.value,
+                                 "hypervolume_low": pooled.lo, "hypervolume_high": pooled.hi})  # fmt: skip
     base_rows = []
     for s in seeds:
         f = RESULTS / ("k1_targets.json" if s == 0 else f"k1_targets_seed{s}/k1_targets.json")
