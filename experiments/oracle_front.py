@@ -142,7 +142,8 @@ def main() -> None:
             f"Command: `python experiments/oracle_front.py --buffer {args.buffer} --episodes "
             f"{args.episodes} --beam {args.beam} --seed {args.seed} --end-weight "
             f"{args.end_weight:g} --w-space "
-            f"{' '.join(str(w) for w in args.w_space)}`. Assigned costs; 95 % "
+            f"{' '.join(str(w) for w in args.w_space)}"
+            f"{f' --tag {args.tag}' if args.tag else ''}`. Assigned costs; 95 % "
             f"bootstrap intervals over episodes. Hypervolume of these points (reference util "
             f"0.70, time 70): **{hv:.2f}**.\n\n")  # fmt: skip
     summary = {"hypervolume": hv}
