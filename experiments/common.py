@@ -104,6 +104,40 @@ def row_values(s: dict, keys=COLUMNS) -> list[str]:
     ]
 
 
+def interval(values) -> dict:
+    """Mean of ``values`` with its 95 % bootstrap interval, rounded for tables."""
+    from step_sim.stats import bootstrap_mean
+
+    iv = bootstrap_mean(values)
+    return {"mean": round(iv.value, 2), "lo": round(iv.lo, 2), "hi": round(iv.hi, 2)}
+
+
+def with_interval(iv: dict) -> str:
+    """``mean [lo, hi]`` of an :func:`interval` dict."""
+    return f"{iv['mean']:.2f} [{iv['lo']:.2f}, {iv['hi']:.2f}]"
+
+
+def normal_interval(mean: float, sd: float, n: int) -> str:
+    """``mean [lo, hi]``, the normal 95 % interval of a mean of n (sweep rows keep sd only)."""
+    h = 1.96 * sd / np.sqrt(n)
+    return f"{mean:.2f} [{mean - h:.2f}, {mean + h:.2f}]"
+
+
+def read_sweep_rows(folder: Path) -> list[dict]:
+    """The rows of a sweep folder's ``pareto.csv`` (``step-sim pareto``), as strings."""
+    import csv
+
+    with open(Path(folder) / "pareto.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def dominating_row(rows: list[dict], paper_util: float, paper_time: float) -> dict | None:
+    """The sweep row with util >= and time <= a paper row and the largest util margin."""
+    dom = [r for r in rows
+           if float(r["util_mean"]) >= paper_util and float(r["time_mean"]) <= paper_time]  # fmt: skip
+    return max(dom, key=lambda r: float(r["util_mean"])) if dom else None
+
+
 def markdown_table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]

@@ -24,14 +24,14 @@ from common import (
     CHECKPOINTS,
     PAPER_STEP,
     W_PAPER,
+    interval,
     markdown_table,
     parser,
     run_policy,
     run_step,
+    with_interval,
     write,
 )
-
-from step_sim.stats import bootstrap_mean
 
 PAPER = {
     "TopFaceSpace-1": (75.59, 57.87, "top-face-space", 1),
@@ -44,20 +44,11 @@ STEP_ROWS = (("step_k5.pt", "contact"), ("step_k5.pt", "cem"), ("step_cemfits_k1
 shipped contact-trained network on ``cem``."""
 
 
-def interval(values) -> dict:
-    iv = bootstrap_mean(values)
-    return {"mean": round(iv.value, 2), "lo": round(iv.lo, 2), "hi": round(iv.hi, 2)}
-
-
 def describe(records, seconds) -> dict:
     return {"util": interval([100 * r["utilization"] for r in records]),
             "time": interval([r["total_time"] for r in records]),
             "items": round(float(np.mean([len(r["placements"]) for r in records])), 2),
             "s_per_episode": round(seconds / len(records), 3)}  # fmt: skip
-
-
-def with_interval(iv: dict) -> str:
-    return f"{iv['mean']:.2f} [{iv['lo']:.2f}, {iv['hi']:.2f}]"
 
 
 def main() -> None:

@@ -21,12 +21,21 @@ Writes ``learner_targets.md`` and ``.json`` under ``--out``.
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
 import numpy as np
-from common import PAPER_STEP, RESULTS, markdown_table, parser, shown, write
+from common import (
+    PAPER_STEP,
+    RESULTS,
+    dominating_row,
+    markdown_table,
+    normal_interval,
+    parser,
+    read_sweep_rows,
+    shown,
+    write,
+)
 
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
@@ -51,19 +60,13 @@ def load_sweep(d: Path) -> dict:
     """hypervolume.json, pareto.csv rows and (if kept) the per-episode arrays of a sweep."""
     try:
         hv = json.loads((d / "hypervolume.json").read_text())
-        with open(d / "pareto.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
+        rows = read_sweep_rows(d)
     except (OSError, ValueError) as e:
         raise ConfigError(f"sweep folder {d} is missing or unreadable ({e}); run "
                           "experiments/pareto_fronts.py for it first") from None  # fmt: skip
     eps = d / "episodes.json"
     episodes = json.loads(eps.read_text()) if eps.is_file() else None
     return {"hv": hv, "rows": rows, "episodes": episodes}
-
-
-def _iv(mean: float, sd: float, n: int) -> str:
-    h = 1.96 * sd / np.sqrt(n)
-    return f"{mean:.2f} [{mean - h:.2f}, {mean + h:.2f}]"
 
 
 def paper_row(rows: list[dict], k: int) -> tuple[bool, str]:
@@ -73,19 +76,20 @@ def paper_row(rows: list[dict], k: int) -> tuple[bool, str]:
     util = np.array([float(r["util_mean"]) for r in rows])
     time = np.array([float(r["time_mean"]) for r in rows])
 
-    def point(i: int) -> str:
-        r, n = rows[i], int(rows[i]["episodes"])
-        return (f"w {float(r['w_space']):g}: {_iv(util[i], float(r['util_std']), n)} / "
-                f"{_iv(time[i], float(r['time_std']), n)}")  # fmt: skip
+    def point(r: dict) -> str:
+        n = int(r["episodes"])
+        return (f"w {float(r['w_space']):g}: "
+                f"{normal_interval(float(r['util_mean']), float(r['util_std']), n)} / "
+                f"{normal_interval(float(r['time_mean']), float(r['time_std']), n)}")  # fmt: skip
 
-    dom = np.flatnonzero((util >= pu) & (time <= pt))
-    if len(dom):
-        return True, point(int(dom[np.argmax(util[dom])]))
+    dom = dominating_row(rows, pu, pt)
+    if dom is not None:
+        return True, point(dom)
     reach = np.flatnonzero(util >= pu)
     if not len(reach):
         return False, f"no point reaches util {pu} (best {util.max():.2f})"
     i = int(reach[np.argmin(time[reach])])
-    return False, f"{point(i)} (time over by {time[i] - pt:.2f})"
+    return False, f"{point(rows[i])} (time over by {time[i] - pt:.2f})"
 
 
 def time_rise(sweep: dict) -> str:

@@ -19,20 +19,18 @@ Writes ``oracle_front_k{K}.md`` and ``.json``.
 
 from __future__ import annotations
 
-import csv
 import json
 import time
 from pathlib import Path
 
 import numpy as np
-from common import markdown_table, parser, shown, write
+from common import interval, markdown_table, parser, read_sweep_rows, shown, with_interval, write
 
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
 from step_sim.packing import PackingEnv
 from step_sim.rl.evaluate import episode_seeds
 from step_sim.rl.pareto import hypervolume, pareto_mask
-from step_sim.stats import bootstrap_mean
 
 W_SPACE = (0.3, 0.5, 0.7, 0.85, 0.95)
 """Preferences searched (w_time = 1 - w_space)."""
@@ -79,8 +77,7 @@ def search_points(
     for w in w_space:
         t0 = time.time()
         eps = np.array([beam_episode(env, s, (1 - w) / w, beam, end_weight) for s in seeds])
-        u, t = bootstrap_mean(eps[:, 0]), bootstrap_mean(eps[:, 1])
-        points.append({"w_space": w, "util": _fields(u), "time": _fields(t),
+        points.append({"w_space": w, "util": interval(eps[:, 0]), "time": interval(eps[:, 1]),
                        "items": float(eps[:, 2].mean()), "seconds": time.time() - t0,
                        "episodes": eps.tolist()})  # fmt: skip
         print({k: v for k, v in points[-1].items() if k != "episodes"}, flush=True)
@@ -96,8 +93,8 @@ def read_front(path: Path, seed: int, episodes: int) -> np.ndarray:
         raise ConfigError(f"--front {path}: its sweep's seed / episodes "
                           f"{meta.get('seed')} / {meta.get('episodes')} (from {meta_path}) are "
                           f"not this search's {seed} / {episodes}")  # fmt: skip
-    with open(path, newline="") as f:
-        return np.array([[float(r["util_mean"]), float(r["time_mean"])] for r in csv.DictReader(f)])
+    rows = read_sweep_rows(path.parent)
+    return np.array([[float(r["util_mean"]), float(r["time_mean"])] for r in rows])
 
 
 def _hv(points: np.ndarray) -> float:
@@ -135,7 +132,8 @@ def main() -> None:
     ours = np.array([[q["util"]["mean"], q["time"]["mean"]] for q in points])
     hv = _hv(ours)
     front = pareto_mask(ours[:, 0], ours[:, 1])
-    rows = [[f"{q['w_space']:.2f}", _ci(q["util"]), _ci(q["time"]), f"{q['items']:.2f}",
+    rows = [[f"{q['w_space']:.2f}", with_interval(q["util"]), with_interval(q["time"]),
+             f"{q['items']:.2f}",
              "yes" if f else ""] for q, f in zip(points, front, strict=True)]  # fmt: skip
     head = (f"# Clairvoyant beam search, k = {args.buffer} ({args.episodes} episodes, seed "
             f"{args.seed}, beam {args.beam}, placement {args.placement})\n\n"
@@ -161,14 +159,6 @@ def main() -> None:
                "end_weight": args.end_weight,
                **summary, "points": points})  # fmt: skip
     print(out)
-
-
-def _fields(i) -> dict:
-    return {"mean": i.value, "low": i.lo, "high": i.hi}
-
-
-def _ci(s: dict) -> str:
-    return f"{s['mean']:.2f} [{s['low']:.2f}, {s['high']:.2f}]"
 
 
 if __name__ == "__main__":

@@ -7,7 +7,16 @@ than 0 adds ``_s<seed>``, so the default fronts stay as they are."""
 
 from __future__ import annotations
 
-from common import CHECKPOINTS, PAPER_STEP, markdown_table, parser, write
+from common import (
+    CHECKPOINTS,
+    PAPER_STEP,
+    dominating_row,
+    markdown_table,
+    normal_interval,
+    parser,
+    read_sweep_rows,
+    write,
+)
 
 from step_sim.files import save_figure
 
@@ -47,9 +56,7 @@ def main() -> None:
                 args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed,
                 placement=args.placement, extra=extra,
             )  # fmt: skip
-        import csv
-
-        pts = list(csv.DictReader(open(out / "pareto.csv")))
+        pts = read_sweep_rows(out)
         u = np.array([float(r["util_mean"]) for r in pts])
         t = np.array([float(r["time_mean"]) for r in pts])
         front = np.array([r["pareto"] == "1" for r in pts])
@@ -144,22 +151,14 @@ def _reusable(args, out, k: int, extra) -> dict | None:
 
 def _dominating(points: list[dict], paper_util: float, paper_time: float) -> str:
     """The sweep point dominating the paper's row with the largest util margin, with 95 %
-    normal intervals (mean +- 1.96 sd / sqrt(n)); '-' if none."""
-    import math
-
-    dom = [r for r in points
-           if float(r["util_mean"]) >= paper_util and float(r["time_mean"]) <= paper_time]  # fmt: skip
-    if not dom:
+    normal intervals over the episodes; '-' if none."""
+    r = dominating_row(points, paper_util, paper_time)
+    if r is None:
         return "-"
-    r = max(dom, key=lambda r: float(r["util_mean"]) - paper_util)
     n = int(r["episodes"])
-
-    def iv(key: str) -> str:
-        m, sd = float(r[f"{key}_mean"]), float(r[f"{key}_std"])
-        h = 1.96 * sd / math.sqrt(n)
-        return f"{m:.2f} [{m - h:.2f}, {m + h:.2f}]"
-
-    return f"{float(r['w_space']):g}: {iv('util')}, {iv('time')}"
+    util = normal_interval(float(r["util_mean"]), float(r["util_std"]), n)
+    time = normal_interval(float(r["time_mean"]), float(r["time_std"]), n)
+    return f"{float(r['w_space']):g}: {util}, {time}"
 
 
 if __name__ == "__main__":
