@@ -54,12 +54,11 @@ def beam_episode(
             for a in np.flatnonzero(env.action_mask):
                 env.restore(snap)
                 _, done = env.step_fast(int(a))
-                st = env.unwrapped._state
-                util, t = st.bin.utilization, st.total_time
+                util, t = env.bin.utilization, env.total_time
                 score = util - lam * t / scale
                 if done:
                     if best is None or score > best[0]:
-                        best = (score, 100.0 * util, t, len(st.placements))
+                        best = (score, 100.0 * util, t, len(env.placements))
                 else:
                     near_end = end_weight * float(env.action_mask.mean())
                     children.append((score - near_end, env.snapshot()))
