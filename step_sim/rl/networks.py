@@ -31,6 +31,9 @@ from torch import nn
 from step_sim.errors import ConfigError
 from step_sim.rl.configs import ModelConfig
 
+ITEM_FACE_COLUMNS = 7
+"""Width of an ``item_faces`` observation row (placed size, position, rotated flag; see
+step_sim.packing.env): the item embedding reads these, then the face features."""
 FACE_FEATURE_SCALE = 25.0
 """Divides the face features (hollow cells, side-contact cell faces: 0 to a few tens)."""
 
@@ -41,7 +44,7 @@ def widen_face_features(state: dict, n_features: int) -> dict:
     embedding (the last ones) start at zero, so the wider network computes exactly what the
     old one did until training moves them."""
     w = state["item_embed.0.weight"]
-    extra = torch.zeros(w.shape[0], 7 + n_features - w.shape[1], dtype=w.dtype)
+    extra = torch.zeros(w.shape[0], ITEM_FACE_COLUMNS + n_features - w.shape[1], dtype=w.dtype)
     return {**state, "item_embed.0.weight": torch.cat([w, extra], 1)}
 
 
@@ -104,7 +107,7 @@ class StepNet(nn.Module):
         self.cfg = cfg
         d = cfg.d_model
         self.ems_embed = mlp(6, d, d)
-        self.item_embed = mlp(7 + cfg.face_features, d, d // 2)
+        self.item_embed = mlp(ITEM_FACE_COLUMNS + cfg.face_features, d, d // 2)
         self.time_embed = mlp(1, d, d - d // 2)
         self.blocks = nn.ModuleList(TransformerSelectBlock(cfg) for _ in range(cfg.n_blocks))
         self.pref_embed = mlp(2, d, d)
