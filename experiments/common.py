@@ -123,12 +123,40 @@ def normal_interval(mean: float, sd: float, n: int) -> str:
     return f"{mean:.2f} [{mean - h:.2f}, {mean + h:.2f}]"
 
 
+def sweep_suffix(placement: str | None, seed: int) -> str:
+    """The name suffix of ``pareto_fronts.py``'s files and sweep folders for a placement
+    other than the checkpoint's own and a seed other than 0."""
+    return (f"_{placement}" if placement else "") + (f"_s{seed}" if seed else "")
+
+
 def read_sweep_rows(folder: Path) -> list[dict]:
     """The rows of a sweep folder's ``pareto.csv`` (``step-sim pareto``), as strings."""
     import csv
 
     with open(Path(folder) / "pareto.csv", newline="") as f:
         return list(csv.DictReader(f))
+
+
+def read_sweep(folder: Path) -> dict:
+    """A sweep folder: ``hv`` (its hypervolume.json), ``rows`` (pareto.csv) and
+    ``episodes`` (episodes.json, None for sweeps that did not keep them)."""
+    import json
+
+    from step_sim.errors import ConfigError
+
+    folder = Path(folder)
+    try:
+        hv = json.loads((folder / "hypervolume.json").read_text())
+        rows = read_sweep_rows(folder)
+    except (OSError, ValueError) as e:
+        raise ConfigError(f"sweep folder {folder} is missing or unreadable ({e}); run "
+                          "experiments/pareto_fronts.py for it first") from None  # fmt: skip
+    eps = folder / "episodes.json"
+    return {
+        "hv": hv,
+        "rows": rows,
+        "episodes": json.loads(eps.read_text()) if eps.is_file() else None,
+    }
 
 
 def dominating_row(rows: list[dict], paper_util: float, paper_time: float) -> dict | None:

@@ -32,12 +32,12 @@ from common import (
     markdown_table,
     normal_interval,
     parser,
-    read_sweep_rows,
+    read_sweep,
     shown,
+    sweep_suffix,
     write,
 )
 
-from step_sim.errors import ConfigError
 from step_sim.files import write_json
 from step_sim.rl.pareto import hypervolume_interval
 from step_sim.stats import bootstrap_mean
@@ -50,23 +50,6 @@ PAPER_K1 = {"TopFaceSpace-1": 75.59, "ReorientSpace-1": 84.05, "ReorientTime-1":
 """The paper's comparison table, utilization % (``k1_targets.PAPER`` has the full rows)."""
 BASELINE_GAP = 2.0
 """Issue #12: a learned k = 1 baseline within this many points of the paper's row."""
-
-
-def sweep_dir(fronts: Path, placement: str, seed: int, k: int) -> Path:
-    return fronts / f"pareto_{placement}{f'_s{seed}' if seed else ''}_k{k}"
-
-
-def load_sweep(d: Path) -> dict:
-    """hypervolume.json, pareto.csv rows and (if kept) the per-episode arrays of a sweep."""
-    try:
-        hv = json.loads((d / "hypervolume.json").read_text())
-        rows = read_sweep_rows(d)
-    except (OSError, ValueError) as e:
-        raise ConfigError(f"sweep folder {d} is missing or unreadable ({e}); run "
-                          "experiments/pareto_fronts.py for it first") from None  # fmt: skip
-    eps = d / "episodes.json"
-    episodes = json.loads(eps.read_text()) if eps.is_file() else None
-    return {"hv": hv, "rows": rows, "episodes": episodes}
 
 
 def paper_row(rows: list[dict], k: int) -> tuple[bool, str]:
@@ -143,7 +126,7 @@ def main() -> None:
     for k in ks:
         sweeps = []
         for s in seeds:
-            sw = load_sweep(sweep_dir(args.fronts, args.placement, s, k))
+            sw = read_sweep(args.fronts / f"pareto{sweep_suffix(args.placement, s)}_k{k}")
             sweeps.append(sw)
             hv = sw["hv"]
             lo, hi = hv.get("hypervolume_low"), hv.get("hypervolume_high")

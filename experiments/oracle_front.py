@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from common import interval, markdown_table, parser, read_sweep_rows, shown, with_interval, write
+from common import interval, markdown_table, parser, read_sweep, shown, with_interval, write
 
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
@@ -86,14 +86,12 @@ def search_points(
 def read_front(path: Path, seed: int, episodes: int) -> np.ndarray:
     """(n, 2) util %, time of a sweep's ``pareto.csv`` (``pareto_fronts.py``), after checking
     by its ``hypervolume.json`` that the sweep played the same episodes."""
-    meta_path = path.parent / "hypervolume.json"
-    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
-    if (meta.get("seed"), meta.get("episodes")) != (seed, episodes):
-        raise ConfigError(f"--front {path}: its sweep's seed / episodes "
-                          f"{meta.get('seed')} / {meta.get('episodes')} (from {meta_path}) are "
-                          f"not this search's {seed} / {episodes}")  # fmt: skip
-    rows = read_sweep_rows(path.parent)
-    return np.array([[float(r["util_mean"]), float(r["time_mean"])] for r in rows])
+    sweep = read_sweep(path.parent)
+    made = (sweep["hv"].get("seed"), sweep["hv"].get("episodes"))
+    if made != (seed, episodes):
+        raise ConfigError(f"--front {path}: its sweep's seed / episodes {made[0]} / {made[1]} "
+                          f"are not this search's {seed} / {episodes}")  # fmt: skip
+    return np.array([[float(r["util_mean"]), float(r["time_mean"])] for r in sweep["rows"]])
 
 
 def _hv(points: np.ndarray) -> float:
@@ -118,8 +116,11 @@ def main() -> None:
     args = p.parse_args()
     name = f"oracle_front_k{args.buffer}{args.tag}"
     if args.tabulate:
-        with open(args.out / f"{name}.json") as f:
-            saved = json.load(f)
+        saved_path = args.out / f"{name}.json"
+        if not saved_path.is_file():
+            raise ConfigError(f"--tabulate: no search saved at {saved_path}; run the search "
+                              "with the same --buffer, --tag and --out first")  # fmt: skip
+        saved = json.loads(saved_path.read_text())
         points = saved["points"]
         for key in ("buffer", "episodes", "seed", "beam", "placement", "end_weight"):
             setattr(args, key, saved[key])

@@ -15,6 +15,7 @@ from common import (
     normal_interval,
     parser,
     read_sweep_rows,
+    sweep_suffix,
     write,
 )
 
@@ -42,9 +43,7 @@ def main() -> None:
 
     from step_sim.rl.sweep import pareto_sweep
 
-    suffix = (f"_{args.placement}" if args.placement else "") + (
-        f"_s{args.seed}" if args.seed else ""
-    )
+    suffix = sweep_suffix(args.placement, args.seed)
     rows, fig = [], plt.figure(figsize=(6, 4.5))
     ax = fig.gca()
     for k in [int(b) for b in args.buffers.split(",")]:
@@ -65,8 +64,8 @@ def main() -> None:
         pu, pt = PAPER_STEP.get(k, (None, None))
         if pu is not None:
             ax.plot([pt], [pu], "x", ms=9, color=line.get_color())
-            dom = bool(((u >= pu) & (t <= pt)).any())
             best = _dominating(pts, pu, pt)
+            dom = best != "-"
         else:
             dom, best = "-", "-"
         i95 = int(np.argmin(np.abs(np.array([float(r["w_space"]) for r in pts]) - 0.95)))
