@@ -238,20 +238,25 @@ def linear_scan(h, height, fx, fy, fz, weights):
 KEY_SCALE = 1e6
 """Score-to-key factor of a proposal (keys are integers, scores floats of order 1-1000)."""
 
-OBJECTIVE_FACES = {"top-face-space": 1, "reorient-space": 3}
+OBJECTIVE_FACES = {"top-face-space": 1, "reorient-space": 3, "reorient-time": 3}
 """The buffer-1 rules an episode loop plays, by how many of the principal faces (top, front,
 left, in that order: :data:`step_sim.packing.faces.PRINCIPAL_FACES`) they choose among."""
 
+TIMED_OBJECTIVES = frozenset({"reorient-time"})
+"""The rules that choose the least time cost first (the space score breaks ties); the others
+give every principal face cost 0."""
+
 
 @njit(cache=True)
-def packed_volume(items, height, weights, shape, n_faces) -> int:
-    """Volume a buffer-1 episode packs under a space rule over the first ``n_faces`` principal
-    faces (1: top-face-space, 3: reorient-space). Each face's placed size goes to its best
-    position over both in-plane rotations (the unrotated one on ties); the faces compare as
-    the baselines' space score does, by rounded key, then larger footprint, lower height,
-    lower face index. The episode ends at the first item that fits nowhere. ``items`` (n, 3)
-    dims; ``shape`` (L, W) of the bin. Returns -1 if every item fitted (the stream was too
-    short to end the episode)."""
+def packed_volume(items, costs, height, weights, shape, n_faces) -> int:
+    """Volume a buffer-1 episode packs under a rule over the first ``n_faces`` principal
+    faces (1: top-face-space, 3: reorient-space and reorient-time). Each face's placed size
+    goes to its best position over both in-plane rotations (the unrotated one on ties); the
+    faces compare by time cost (``costs`` (n, 3): the least cost of the faces that place
+    each principal size, all 0 for a space rule), then as the baselines' space score does:
+    by rounded key, larger footprint, lower height, lower face index. The episode ends at the
+    first item that fits nowhere. ``items`` (n, 3) dims; ``shape`` (L, W) of the bin.
+    Returns -1 if every item fitted (the stream was too short to end the episode)."""
     h = np.zeros((shape[0], shape[1]), dtype=np.int64)
     fx = np.empty(2 * n_faces, dtype=np.int64)
     fy = np.empty(2 * n_faces, dtype=np.int64)
@@ -265,14 +270,14 @@ def packed_volume(items, height, weights, shape, n_faces) -> int:
             fx[2 * f + 1], fy[2 * f + 1], fz[2 * f + 1] = v, u, w
         s, bx, by, bz = linear_scan(h, height, fx, fy, fz, weights)
         r = -1
-        best_key, best_area, best_sz = 0, 0, 0
+        best_cost, best_key, best_area, best_sz = 0.0, 0, 0, 0
         for f in range(n_faces):
             q = 2 * f + 1 if s[2 * f + 1] < s[2 * f] else 2 * f
             if not np.isfinite(s[q]):
                 continue
-            key, area, sz = round(s[q] * KEY_SCALE), fx[q] * fy[q], fz[q]
-            if r < 0 or (key, -area, sz) < (best_key, -best_area, best_sz):
-                r, best_key, best_area, best_sz = q, key, area, sz
+            cost, key, area, sz = costs[t, f], round(s[q] * KEY_SCALE), fx[q] * fy[q], fz[q]
+            if r < 0 or (cost, key, -area, sz) < (best_cost, best_key, -best_area, best_sz):
+                r, best_cost, best_key, best_area, best_sz = q, cost, key, area, sz
         if r < 0:
             return volume
         for i in range(bx[r], bx[r] + fx[r]):

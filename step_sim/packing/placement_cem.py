@@ -28,7 +28,14 @@ import numpy as np
 from step_sim.errors import CheckpointError, ConfigError, unknown_name
 from step_sim.files import read_json, write_json, write_text
 from step_sim.jit import njit, prange
-from step_sim.packing._linear_kernel import FEATURES, N_FEATURES, OBJECTIVE_FACES, packed_volume
+from step_sim.packing._linear_kernel import (
+    FEATURES,
+    N_FEATURES,
+    OBJECTIVE_FACES,
+    TIMED_OBJECTIVES,
+    packed_volume,
+)
+from step_sim.packing.costs import AssignedCost
 from step_sim.packing.items import episode_sampler
 from step_sim.packing.placement_linear import PlacementWeights, load_weights
 
@@ -45,7 +52,9 @@ class CemConfig:
     """Root seed (training and validation streams, weight draws)."""
     objective: str = "top-face-space"
     """The buffer-1 rule whose utilization is maximised: ``top-face-space`` (top face only,
-    the shipped ``cem`` weights) or ``reorient-space`` (best of the principal faces)."""
+    the shipped ``cem`` weights), ``reorient-space`` (best of the principal faces) or
+    ``reorient-time`` (the least assigned time cost of the five faces, space breaking ties:
+    the faces a policy at the time end of the front picks)."""
     generations: int = 60
     """Generations to run."""
     population: int = 48
@@ -100,13 +109,25 @@ START = np.zeros(N_FEATURES)
 START[:6] = (1.0, -0.01, 0.005, 0.0, 1e-4, 1e-5)  # the rest: 0
 
 
-def streams(cfg: CemConfig, env_seeds) -> np.ndarray:
-    """(n, stream_items, 3) item dims: the streams ``PackingEnv.reset(seed=s)`` draws."""
-    out = np.zeros((len(env_seeds), cfg.stream_items, 3), dtype=np.int64)
+# the faces that place each principal size (top; front or back; left or right)
+_SIZE_FACES = (("top",), ("front", "back"), ("left", "right"))
+
+
+def streams(cfg: CemConfig, env_seeds) -> tuple[np.ndarray, np.ndarray]:
+    """The streams ``PackingEnv.reset(seed=s)`` draws: (n, stream_items, 3) item dims and
+    (n, stream_items, 3) time costs, per principal placed size the least assigned cost of the
+    faces that place it (all 0 unless the objective is timed)."""
+    dims = np.zeros((len(env_seeds), cfg.stream_items, 3), dtype=np.int64)
+    costs = np.zeros((len(env_seeds), cfg.stream_items, 3), dtype=np.float64)
+    timed, model = cfg.objective in TIMED_OBJECTIVES, AssignedCost()
     for i, s in enumerate(env_seeds):
         sampler = episode_sampler(s, cfg.item_low, cfg.item_high, bin_size=cfg.bin_size)
-        out[i] = [sampler.next().dims for _ in range(cfg.stream_items)]
-    return out
+        for t in range(cfg.stream_items):
+            item = sampler.next()
+            dims[i, t] = item.dims
+            if timed:
+                costs[i, t] = [min(model.time_cost(item, f) for f in fs) for fs in _SIZE_FACES]
+    return dims, costs
 
 
 def stream_seeds(cfg: CemConfig, tag: int, n: int, start: int = 0) -> list[int]:
@@ -122,18 +143,23 @@ def validation_seeds(cfg: CemConfig, n: int, start: int = 0) -> list[int]:
 
 
 @njit(parallel=True, cache=True)
-def _volumes(items, height, weights, shape, n_faces):
+def _volumes(items, costs, height, weights, shape, n_faces):
     n, m = weights.shape[0], items.shape[0]
     out = np.zeros((n, m), dtype=np.int64)
     for q in prange(n * m):
-        out[q // m, q % m] = packed_volume(items[q % m], height, weights[q // m], shape, n_faces)
+        w, e = weights[q // m], q % m
+        out[q // m, e] = packed_volume(items[e], costs[e], height, w, shape, n_faces)
     return out
 
 
-def utilizations(cfg: CemConfig, items: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """(vectors, episodes) utilization of each weight vector on each stream."""
+def utilizations(
+    cfg: CemConfig, items: tuple[np.ndarray, np.ndarray], weights: np.ndarray
+) -> np.ndarray:
+    """(vectors, episodes) utilization of each weight vector on each stream (``items``: what
+    :func:`streams` returns)."""
     L, W, H = cfg.bin_size
-    vol = _volumes(items, H, np.atleast_2d(weights).astype(np.float64), np.array([L, W]),
+    dims, costs = items
+    vol = _volumes(dims, costs, H, np.atleast_2d(weights).astype(np.float64), np.array([L, W]),
                    OBJECTIVE_FACES[cfg.objective])  # fmt: skip
     if (vol < 0).any():
         raise ConfigError(f"cem stream_items={cfg.stream_items} is too short: an episode placed "

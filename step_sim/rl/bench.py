@@ -3,6 +3,7 @@ with 1 and 2 env worker processes, measured in one run. Prints JSON; asserts not
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 import time
 
@@ -77,14 +78,29 @@ def matmul_gflop_per_s(n: int = 1024, seconds: float = 1.0) -> float:
     return 2 * n**3 * runs / (time.perf_counter() - t0) / 1e9
 
 
-def _train_throughput(workers: int, updates: int, seed: int, sgd_threads: int = 1) -> dict:
+TRAINING_ROWS = (  # (attention, workers, sgd_threads, rollout_threads)
+    ("module", 2, 1, 1),  # the figure before the written-out attention and threads
+    ("written", 1, 1, 1),
+    ("written", 2, 1, 1),
+    ("written", 2, 2, 1),
+    ("written", 2, 2, 2),
+)
+"""Training-throughput rows; ``module``: ``nn.MultiheadAttention``'s own forward."""
+
+
+def _train_throughput(
+    workers: int, updates: int, seed: int, sgd_threads: int = 1, rollout_threads: int = 1,
+    attention: str = "written",
+) -> dict:  # fmt: skip
     from step_sim.rl.configs import get_config
+    from step_sim.rl.networks import module_attention
     from step_sim.rl.train import Trainer
 
     cfg = get_config("step-cpu")
     cfg.seed, cfg.workers, cfg.bc_updates, cfg.ppo_updates = seed, workers, 0, updates + 1
-    cfg.sgd_threads = sgd_threads
-    with tempfile.TemporaryDirectory() as tmp:
+    cfg.sgd_threads, cfg.rollout_threads = sgd_threads, rollout_threads
+    swap = module_attention() if attention == "module" else contextlib.nullcontext()
+    with tempfile.TemporaryDirectory() as tmp, swap:
         cfg.checkpoint_every = 10**9
         tr = Trainer(cfg, tmp)
         try:
@@ -96,7 +112,8 @@ def _train_throughput(workers: int, updates: int, seed: int, sgd_threads: int = 
             steps = tr.env_steps - steps0
         finally:
             tr.close()
-    return {"workers": workers, "sgd_threads": sgd_threads, "env_steps": steps,
+    return {"attention": attention, "workers": workers, "sgd_threads": sgd_threads,
+            "rollout_threads": rollout_threads, "env_steps": steps,
             "seconds": round(dt, 3),
             "env_steps_per_s": round(steps / dt, 1)}  # fmt: skip
 
@@ -145,8 +162,13 @@ def run(args) -> dict:
         }  # fmt: skip
     updates = 2 if quick else 8
     result["training"] = [
-        _train_throughput(w, updates, seed, t) for w, t in ((1, 1), (2, 1), (2, 2))
+        _train_throughput(w, updates, seed, sgd, roll, attention)
+        for attention, w, sgd, roll in TRAINING_ROWS
     ]
+    old, best = result["training"][0], max(result["training"], key=lambda r: r["env_steps_per_s"])
+    result["training_speedup_over_module_attention"] = round(
+        best["env_steps_per_s"] / old["env_steps_per_s"], 2
+    )
     # the arithmetic of a MOPPO env step: the rollout's forward (plus the bootstrap's, one
     # per env per collect) and ppo_epochs forward + backward passes over its sample
     cfg = get_config("step-cpu")
@@ -166,6 +188,7 @@ def run(args) -> dict:
         "batch1/batch64: the TorchScript trace StepPolicy uses; *_eager: plain module"
     )
     result["training_note"] = (
-        "step-cpu config, MOPPO updates (collect 32 envs x 3 steps + 2 epochs SGD)"
+        "step-cpu config, MOPPO updates (collect 32 envs x 3 steps + 2 epochs SGD); "
+        "attention 'module': nn.MultiheadAttention's forward, 'written': _Attn.attend"
     )
     return result

@@ -30,6 +30,7 @@ _TRAIN_RANGES = {
     "num_envs": (True, 1, None, False),
     "workers": (True, 0, None, False),
     "sgd_threads": (True, 1, None, False),
+    "rollout_threads": (True, 1, None, False),
     "bc_updates": (True, 0, None, False),
     "bc_steps": (True, 1, None, False),
     "bc_lr": (False, 0, None, True),

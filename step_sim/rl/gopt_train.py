@@ -42,7 +42,7 @@ from step_sim.rl.gopt_env import (
 from step_sim.rl.learned_placement import batch, load_gopt, save_gopt
 from step_sim.rl.ppo_core import Rollout, collect_rollout, ppo_epochs, ppo_objective
 from step_sim.rl.run_files import CsvLog, checkpoint_due, restore_rngs, rng_states
-from step_sim.rl.sgd import minibatch_epochs
+from step_sim.rl.sgd import adam, minibatch_epochs
 
 __all__ = ["CONFIGS", "GoptTrainConfig", "collect_bc", "greedy_utilization", "train"]
 
@@ -118,7 +118,7 @@ def collect_bc(cfg: GoptTrainConfig, rng: np.random.Generator):
 
 
 def _bc(net: GoptNet, cfg: GoptTrainConfig, data, gen: torch.Generator) -> float:
-    opt = torch.optim.Adam(net.parameters(), lr=cfg.bc_lr)
+    opt = adam(net.parameters(), cfg.bc_lr)
     acts = torch.tensor([a for _, a, _ in data])
     rets = torch.tensor([g for _, _, g in data], dtype=torch.float32) * cfg.reward_scale
 
@@ -225,7 +225,7 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
         st = data["state"]
         restore_rngs({"np_rng": rng, "torch_rng": gen}, st)
         update, cpu_used = st["update"], st["cpu_minutes"]
-        opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+        opt = adam(net.parameters(), cfg.lr)
         opt.load_state_dict(st["optimizer"])
         log.truncate(update)
     else:
@@ -237,7 +237,7 @@ def train(cfg: GoptTrainConfig, out: Path, resume: bool = False) -> Path:
         data, skipped = collect_bc(cfg, rng)
         ce = _bc(net, cfg, data, gen)
         update, cpu_used = 0, (time.process_time() - cpu0) / 60
-        opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+        opt = adam(net.parameters(), cfg.lr)
         note = f"bc ce {ce:.3f}, {skipped} teacher states not among the candidates"
         log.start()
         log.append(dict(zip(LOG_FIELDS, [0, f"{cpu_used:.2f}", len(data), f"{greedy():.4f}", "", note], strict=True)))  # fmt: skip

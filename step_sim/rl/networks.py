@@ -23,9 +23,11 @@ the logits the same way, and one set of weights serves any buffer size k.
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 from step_sim.errors import ConfigError
@@ -61,7 +63,14 @@ def _safe_pad(mask: torch.Tensor) -> torch.Tensor:
 
 
 class _Attn(nn.Module):
-    """Multi-head attention + residual + LayerNorm, then FFN + residual + LayerNorm."""
+    """Multi-head attention + residual + LayerNorm, then FFN + residual + LayerNorm.
+
+    The weights live in an ``nn.MultiheadAttention`` (so checkpoints keep its names), but
+    the forward pass is written out: one packed projection for self-attention, two for
+    cross-attention, and a plain softmax over the few tokens here. On CPU at these sizes
+    (d 64, 25-30 tokens) that is about 1.3x faster for a training step than the module's
+    own path, whose fused attention kernel is built for long sequences (``step-sim bench
+    policy``, ``attention`` rows); the outputs agree to float rounding (tested)."""
 
     def __init__(self, cfg: ModelConfig):
         super().__init__()
@@ -71,10 +80,43 @@ class _Attn(nn.Module):
         self.ffn = mlp(d, d * cfg.ffn_mult, d)
         self.norm2 = nn.LayerNorm(d)
 
+    def attend(self, q: torch.Tensor, kv: torch.Tensor, kv_pad: torch.Tensor) -> torch.Tensor:
+        """``attn(q, kv, kv)`` with ``key_padding_mask=kv_pad``, its output only."""
+        a = self.attn
+        (b, n, d), m, h = q.shape, kv.shape[1], a.num_heads
+        w, bias = a.in_proj_weight, a.in_proj_bias
+        if q is kv:
+            qs, ks, vs = F.linear(q, w, bias).split(d, -1)
+        else:
+            qs = F.linear(q, w[:d], bias[:d])
+            ks, vs = F.linear(kv, w[d:], bias[d:]).split(d, -1)
+        qs = qs.reshape(b, n, h, d // h).transpose(1, 2)
+        ks = ks.reshape(b, m, h, d // h).transpose(1, 2)
+        vs = vs.reshape(b, m, h, d // h).transpose(1, 2)
+        att = (qs @ ks.transpose(-1, -2)) * (d // h) ** -0.5
+        att = att.masked_fill(kv_pad[:, None, None, :], float("-inf")).softmax(-1)
+        return a.out_proj((att @ vs).transpose(1, 2).reshape(b, n, d))
+
     def forward(self, q: torch.Tensor, kv: torch.Tensor, kv_pad: torch.Tensor) -> torch.Tensor:
-        out, _ = self.attn(q, kv, kv, key_padding_mask=kv_pad, need_weights=False)
-        x = self.norm1(q + out)
+        x = self.norm1(q + self.attend(q, kv, kv_pad))
         return self.norm2(x + self.ffn(x))
+
+
+def _module_attend(self, q, kv, kv_pad):
+    return self.attn(q, kv, kv, key_padding_mask=kv_pad, need_weights=False)[0]
+
+
+@contextlib.contextmanager
+def module_attention():
+    """Inside the block every :class:`_Attn` runs ``nn.MultiheadAttention``'s own forward
+    instead of :meth:`_Attn.attend` (the benchmark's old figure, and the test that the two
+    agree). Not for use while another thread runs a network."""
+    written = _Attn.attend
+    _Attn.attend = _module_attend
+    try:
+        yield
+    finally:
+        _Attn.attend = written
 
 
 class TransformerSelectBlock(nn.Module):

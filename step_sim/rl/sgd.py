@@ -40,10 +40,17 @@ def minibatch_epochs(
     return stats
 
 
+def adam(params, lr: float) -> torch.optim.Adam:
+    """The learners' optimizer: Adam with its fused CPU kernel (one update of all 126
+    tensors of step-cpu's network takes about 1 ms instead of 5 with the per-tensor loop)."""
+    return torch.optim.Adam(params, lr=lr, fused=True)
+
+
 @contextlib.contextmanager
-def sgd_threads(n: int):
-    """Torch's intra-op threads at ``n`` inside the block (the update), 1 after it (the
-    rollout's small per-step batches, where a second thread only spins)."""
+def torch_threads(n: int):
+    """Torch's intra-op threads at ``n`` inside the block (an update, or a collection whose
+    env workers idle while the policy runs), 1 after it (what the rest of the training
+    process, e.g. in-process envs and the teacher, assumes)."""
     torch.set_num_threads(n)
     try:
         yield

@@ -49,7 +49,7 @@ from step_sim.rl.run_files import (
     restore_rngs,
     rng_states,
 )
-from step_sim.rl.sgd import sgd_threads
+from step_sim.rl.sgd import adam, torch_threads
 from step_sim.rl.vec_env import VecEnv, env_kwargs, episode_end_from
 from step_sim.rl.warm_start import warm_start_weights
 
@@ -97,7 +97,7 @@ class Trainer:
         self.net = StepNet(cfg.model)
         if cfg.init_checkpoint and data is None:
             self.net.load_state_dict(warm_start_weights(Path(cfg.init_checkpoint), cfg.model))
-        self.opt = torch.optim.Adam(self.net.parameters(), lr=cfg.lr)
+        self.opt = adam(self.net.parameters(), cfg.lr)
         self.vec = (make_vec or VecEnv)(env_kwargs(cfg), cfg.num_envs, cfg.workers)
         self.update = self.env_steps = self.episodes = 0
         self.wall = 0.0
@@ -237,8 +237,9 @@ class Trainer:
             phase = "bc"
             for g in self.opt.param_groups:
                 g["lr"] = self.cfg.bc_lr
-            batch = self._bc_batch()
-            with sgd_threads(self.cfg.sgd_threads):
+            with torch_threads(self.cfg.rollout_threads):
+                batch = self._bc_batch()
+            with torch_threads(self.cfg.sgd_threads):
                 s = bc_update(self.net, self.opt, batch, self.cfg, self.sgd_rng)
             la, lb, extra = s["bc_loss"], s["bc_acc"], 0.0
         else:
@@ -246,8 +247,9 @@ class Trainer:
             for g in self.opt.param_groups:
                 g["lr"] = self.cfg.lr
             warm = self.update - self.cfg.bc_updates < self.cfg.critic_warmup
-            batch = self._ppo_batch()
-            with sgd_threads(self.cfg.sgd_threads):
+            with torch_threads(self.cfg.rollout_threads):
+                batch = self._ppo_batch()
+            with torch_threads(self.cfg.sgd_threads):
                 s = ppo_update(self.net, self.opt, batch, self.cfg, self.sgd_rng, policy=not warm)
             la, lb, extra = s["policy_loss"], s["value_loss"], s["entropy"]
         dt = time.perf_counter() - t0

@@ -114,3 +114,17 @@ def test_a_refinement_starts_at_a_weights_file_and_a_bad_one_fails_first(tmp_pat
     with pytest.raises(RecordError, match="does not exist"):
         tune(CemConfig(**TINY, start=str(tmp_path / "missing.json")), tmp_path / "run2")
     assert not (tmp_path / "run2").exists()
+
+
+def test_the_time_rule_prices_each_placed_size_and_packs_otherwise():
+    """reorient-time streams carry the least assigned cost per principal size (top 0-4,
+    front or back from 1, left or right from 2); the space rules carry none."""
+    seeds = [1, 2, 3, 4, 5, 6]
+    timed, space = CemConfig(objective="reorient-time"), CemConfig(objective="reorient-space")
+    dims, costs = streams(timed, seeds)
+    dims_s, costs_s = streams(space, seeds)
+    assert (dims == dims_s).all() and not costs_s.any()
+    assert costs[..., 0].max() <= 4 and costs[..., 1].min() >= 1 and costs[..., 2].min() >= 2
+    assert set(np.unique(costs[..., 0])) == {0.0, 2.0, 4.0}
+    ut = utilizations(timed, (dims, costs), START)
+    assert (ut != utilizations(space, (dims_s, costs_s), START)).any()

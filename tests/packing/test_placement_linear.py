@@ -123,9 +123,10 @@ def test_the_env_plays_what_the_tuner_scores(objective):
                      placement=LinearPlacement(PlacementWeights(tuple(w))))  # fmt: skip
     seeds = episode_seeds(0, 3)
     played = [run_episode(env, policy, s, r, np.array([0.5, 0.5])) for s, r in seeds]
-    items = streams(CemConfig(), [s for s, _ in seeds])
+    dims, costs = streams(CemConfig(objective=objective), [s for s, _ in seeds])
     n_faces = OBJECTIVE_FACES[objective]
-    fast = [packed_volume(i, 10, w, np.array([10, 10]), n_faces) / 1000 for i in items]
+    fast = [packed_volume(d, c, 10, w, np.array([10, 10]), n_faces) / 1000
+            for d, c in zip(dims, costs, strict=True)]  # fmt: skip
     assert [r["utilization"] for r in played] == pytest.approx(fast)
     vox = Voxels((10, 10, 10))
     for p in env.placements:  # the last episode's placements are physically valid

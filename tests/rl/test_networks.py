@@ -136,3 +136,20 @@ def test_a_network_widened_to_the_key_margin_computes_what_it_did(obs_batch):
         (a, va), (b, vb) = small(batch), wide(batch)
     torch.testing.assert_close(a, b)
     torch.testing.assert_close(va, vb)
+
+
+def test_written_out_attention_is_the_modules_attention():
+    """_Attn.attend computes what nn.MultiheadAttention's own forward does with its
+    weights (self- and cross-attention, padded keys), so checkpoints mean the same."""
+    from step_sim.rl.networks import _Attn
+
+    torch.manual_seed(0)
+    layer = _Attn(ModelConfig(d_model=32, n_heads=4))
+    x, kv = torch.randn(3, 5, 32), torch.randn(3, 7, 32)
+    pad = torch.zeros(3, 7, dtype=torch.bool)
+    pad[0, 4:], pad[2, 1:] = True, True
+    for q, k, p in ((x, x, pad[:, :5]), (x, kv, pad)):
+        want, _ = layer.attn(q, k, k, key_padding_mask=p, need_weights=False)
+        torch.testing.assert_close(layer.attend(q, k, p), want, atol=1e-6, rtol=1e-5)
+    want, _ = layer.attn(x, kv, kv, key_padding_mask=pad, need_weights=False)
+    assert not torch.allclose(layer.attend(x, kv, torch.zeros_like(pad)), want, atol=1e-3)

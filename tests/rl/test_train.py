@@ -179,11 +179,13 @@ def test_face_feature_run_starts_from_a_plain_checkpoint(tmp_path):
     assert b.net.item_embed[0].weight[:, 7:].abs().sum() > 0
 
 
-def test_sgd_threads_apply_to_the_sgd_only_and_resume_exactly(tmp_path, monkeypatch):
+def test_sgd_and_rollout_threads_apply_where_they_say_and_resume_exactly(tmp_path, monkeypatch):
     from step_sim.rl import train as train_mod
 
-    cfg = apply_overrides(get_config("tiny"), ["bc_updates=1", "ppo_updates=1", "sgd_threads=2"])
-    seen = []
+    cfg = apply_overrides(
+        get_config("tiny"), ["bc_updates=1", "ppo_updates=1", "sgd_threads=2", "rollout_threads=3"]
+    )
+    seen, acting = [], set()
     for name in ("bc_update", "ppo_update"):
         inner = getattr(train_mod, name)
 
@@ -192,10 +194,17 @@ def test_sgd_threads_apply_to_the_sgd_only_and_resume_exactly(tmp_path, monkeypa
             return _inner(*a, **k)
 
         monkeypatch.setattr(train_mod, name, spy)
+    policy = Trainer._policy
+
+    def acting_spy(self, *a):
+        acting.add(torch.get_num_threads())
+        return policy(self, *a)
+
+    monkeypatch.setattr(Trainer, "_policy", acting_spy)
     a = Trainer(cfg, tmp_path / "a")
     a.run(progress=False)
     a.close()
-    assert seen == [2, 2] and torch.get_num_threads() == 1  # collection stays on one
+    assert seen == [2, 2] and acting == {3} and torch.get_num_threads() == 1
     b = Trainer(cfg, tmp_path / "b")
     b.run(progress=False, stop_after=1)
     b.close()
