@@ -80,6 +80,7 @@ def matmul_gflop_per_s(n: int = 1024, seconds: float = 1.0) -> float:
 
 TRAINING_ROWS = (  # (attention, workers, sgd_threads, rollout_threads)
     ("module", 2, 1, 1),  # the figure before the written-out attention and threads
+    ("module", 2, 2, 2),
     ("written", 1, 1, 1),
     ("written", 2, 1, 1),
     ("written", 2, 2, 1),

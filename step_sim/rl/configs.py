@@ -194,6 +194,8 @@ def _tiny() -> TrainConfig:
         buffer_size=2,
         num_envs=4,
         workers=0,
+        sgd_threads=1,  # the suite runs two test processes on two cores
+        rollout_threads=1,
         ppo_updates=4,
         batch_size=8,
         checkpoint_every=2,

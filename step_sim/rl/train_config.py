@@ -66,14 +66,15 @@ class TrainConfig:
     """Parallel environments (split across `workers` processes)."""
     workers: int = 2
     """Env worker processes; 0 runs the envs in the training process."""
-    sgd_threads: int = 1
+    sgd_threads: int = 2
     """Torch threads of the SGD passes (BC and MOPPO). The env workers idle meanwhile, so 2
-    on 2 cores costs the collection nothing (``step-sim bench policy``'s training rows).
-    Float sums then differ from a 1-thread run: a resumed run replays bit for bit only with
-    the same value."""
-    rollout_threads: int = 1
+    on 2 cores costs the collection nothing (``step-sim bench policy``'s training rows:
+    MOPPO 1.4x faster than with 1). Float sums then differ from a 1-thread run: a resumed
+    run replays bit for bit only with the same value."""
+    rollout_threads: int = 2
     """Torch threads of the policy's forward passes while collecting (the workers wait for
-    its actions meanwhile). Like ``sgd_threads``, part of what a resumed run must match."""
+    its actions meanwhile; another 1.08x in the same rows). Like ``sgd_threads``, part of
+    what a resumed run must match."""
     # behaviour-cloning warm start (our deviation from the paper: see docs in train.py)
     bc_updates: int = 0
     """Number of DAgger/BC updates before MOPPO (0 = no warm start)."""
