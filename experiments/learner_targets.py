@@ -158,8 +158,8 @@ def main() -> None:
                               PAPER_K1[name], f"{gap:+.2f}",
                               "yes" if gap <= BASELINE_GAP else "no"])  # fmt: skip
     oracle_rows = []
-    for k in ks:
-        f = RESULTS / f"oracle_front_k{k}.json"
+    for k, s in ((k, s) for k in ks for s in seeds):
+        f = RESULTS / f"oracle_front_k{k}{'' if s == 0 else f'_s{s}'}.json"
         if f.is_file():
             o = json.loads(f.read_text())
             oracle_rows.append([f"k = {k}", o["seed"], o["episodes"], o["beam"],
