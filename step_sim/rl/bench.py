@@ -1,5 +1,7 @@
-"""`step-sim bench policy`: STEP decisions/s (batch 1 and 64) and training throughput
-with 1 and 2 env worker processes, measured in one run. Prints JSON; asserts nothing."""
+"""`step-sim bench policy`: STEP decisions/s (batch 1 and 64) and MOPPO training
+throughput (env steps/s) of the learner before and after its speed-ups, with 1 and 2 env
+worker processes and 1 or 2 torch threads, measured in one run. Prints JSON; asserts
+nothing."""
 
 from __future__ import annotations
 
@@ -78,20 +80,22 @@ def matmul_gflop_per_s(n: int = 1024, seconds: float = 1.0) -> float:
     return 2 * n**3 * runs / (time.perf_counter() - t0) / 1e9
 
 
-TRAINING_ROWS = (  # (attention, workers, sgd_threads, rollout_threads)
-    ("module", 2, 1, 1),  # the figure before the written-out attention and threads
-    ("module", 2, 2, 2),
-    ("written", 1, 1, 1),
-    ("written", 2, 1, 1),
-    ("written", 2, 2, 1),
-    ("written", 2, 2, 2),
+TRAINING_ROWS = (  # (legacy, workers, sgd_threads, rollout_threads)
+    (True, 2, 1, 1),  # the figure before the speed-ups, at the old defaults
+    (True, 2, 2, 2),
+    (False, 1, 1, 1),
+    (False, 2, 1, 1),
+    (False, 2, 2, 1),
+    (False, 2, 2, 2),
 )
-"""Training-throughput rows; ``module``: ``nn.MultiheadAttention``'s own forward."""
+"""Training-throughput rows. ``legacy``: the learner as it was before its speed-ups, i.e.
+``nn.MultiheadAttention``'s own forward, the eager module for acting and the per-tensor
+Adam loop; otherwise the written-out attention, the acting trace and the fused Adam."""
 
 
 def _train_throughput(
     workers: int, updates: int, seed: int, sgd_threads: int = 1, rollout_threads: int = 1,
-    attention: str = "written",
+    legacy: bool = False,
 ) -> dict:  # fmt: skip
     from step_sim.rl.configs import get_config
     from step_sim.rl.networks import module_attention
@@ -100,10 +104,13 @@ def _train_throughput(
     cfg = get_config("step-cpu")
     cfg.seed, cfg.workers, cfg.bc_updates, cfg.ppo_updates = seed, workers, 0, updates + 1
     cfg.sgd_threads, cfg.rollout_threads = sgd_threads, rollout_threads
-    swap = module_attention() if attention == "module" else contextlib.nullcontext()
+    swap = module_attention() if legacy else contextlib.nullcontext()
     with tempfile.TemporaryDirectory() as tmp, swap:
         cfg.checkpoint_every = 10**9
         tr = Trainer(cfg, tmp)
+        if legacy:
+            tr.acting_net = tr.net
+            tr.opt = torch.optim.Adam(tr.net.parameters(), lr=cfg.lr, foreach=False)
         try:
             tr.train_one()  # warm-up (worker start, first allocations)
             steps0, t0 = tr.env_steps, time.perf_counter()
@@ -113,7 +120,7 @@ def _train_throughput(
             steps = tr.env_steps - steps0
         finally:
             tr.close()
-    return {"attention": attention, "workers": workers, "sgd_threads": sgd_threads,
+    return {"legacy": legacy, "workers": workers, "sgd_threads": sgd_threads,
             "rollout_threads": rollout_threads, "env_steps": steps,
             "seconds": round(dt, 3),
             "env_steps_per_s": round(steps / dt, 1)}  # fmt: skip
@@ -161,13 +168,19 @@ def run(args) -> dict:
             "decisions_per_s_batch1": round(_decisions_per_s(fast, o, 1, seconds), 1),
             "decisions_per_s_batch64": round(_decisions_per_s(fast, o, 64, seconds), 1),
         }  # fmt: skip
-    updates = 2 if quick else 8
-    result["training"] = [
-        _train_throughput(w, updates, seed, sgd, roll, attention)
-        for attention, w, sgd, roll in TRAINING_ROWS
-    ]
+    # the rows take turns, three rounds; each row reports its median round (the machine is
+    # shared, so a burst of other load hits one round of a row, not the whole row)
+    updates, rounds = (2, 1) if quick else (8, 3)
+    runs = [[_train_throughput(w, updates, seed, sgd, roll, legacy)
+             for legacy, w, sgd, roll in TRAINING_ROWS] for _ in range(rounds)]  # fmt: skip
+    result["training"] = []
+    for i in range(len(TRAINING_ROWS)):
+        by_rate = sorted((run[i] for run in runs), key=lambda r: r["env_steps_per_s"])
+        row = dict(by_rate[len(by_rate) // 2])
+        row["env_steps_per_s_rounds"] = [run[i]["env_steps_per_s"] for run in runs]
+        result["training"].append(row)
     old, best = result["training"][0], max(result["training"], key=lambda r: r["env_steps_per_s"])
-    result["training_speedup_over_module_attention"] = round(
+    result["training_speedup_over_legacy"] = round(
         best["env_steps_per_s"] / old["env_steps_per_s"], 2
     )
     # the arithmetic of a MOPPO env step: the rollout's forward (plus the bootstrap's, one
@@ -189,7 +202,7 @@ def run(args) -> dict:
         "batch1/batch64: the TorchScript trace StepPolicy uses; *_eager: plain module"
     )
     result["training_note"] = (
-        "step-cpu config, MOPPO updates (collect 32 envs x 3 steps + 2 epochs SGD); "
-        "attention 'module': nn.MultiheadAttention's forward, 'written': _Attn.attend"
+        "step-cpu config, MOPPO updates (collect 32 envs x 3 steps + 2 epochs SGD); legacy: "
+        "nn.MultiheadAttention's forward, eager acting, per-tensor Adam (the code before)"
     )
     return result

@@ -206,6 +206,21 @@ def masked_distribution(logits: torch.Tensor) -> torch.distributions.Categorical
     return torch.distributions.Categorical(logits=logits)
 
 
+def acting_trace(net: StepNet, example: dict[str, torch.Tensor]):
+    """TorchScript trace of ``net`` for a learner's rollouts: not frozen, so it reads the
+    module's own parameters and follows every optimizer step and ``load_state_dict``.
+    MOPPO collects 1.1-1.2x faster with it than with the eager module (``step-sim bench
+    policy``'s training rows). Falls back to the eager module if tracing fails."""
+    import warnings
+
+    try:
+        with torch.no_grad(), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return torch.jit.trace(net, (example,), strict=False, check_trace=False)
+    except (RuntimeError, TypeError):  # pragma: no cover - depends on the torch build
+        return net
+
+
 def traced(net: StepNet, example: dict[str, torch.Tensor]):
     """TorchScript trace of ``net`` for inference (~2.5x faster at batch 1 on CPU: the
     eager model is bound by per-op Python overhead). Shapes stay dynamic: the graph has

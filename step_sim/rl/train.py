@@ -38,7 +38,7 @@ from step_sim.rl.config_checks import check_config
 from step_sim.rl.configs import TrainConfig, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
 from step_sim.rl.moppo import Batch, bc_update, ppo_update
-from step_sim.rl.networks import StepNet, masked_distribution
+from step_sim.rl.networks import StepNet, acting_trace, masked_distribution
 from step_sim.rl.ppo_core import collect_rollout
 from step_sim.rl.preferences import PreferenceSampler
 from step_sim.rl.run_files import (
@@ -105,6 +105,7 @@ class Trainer:
         self.ends: deque = deque(maxlen=100)
         self.prefs = np.stack([self.pref.sample() for _ in range(cfg.num_envs)])
         self.obs = self.vec.reset(self._seeds(cfg.num_envs))
+        self.acting_net = acting_trace(self.net, obs_to_tensors(stack_obs(self.obs), self.prefs))
         if data is not None:
             self._restore(data, resume)
 
@@ -185,7 +186,7 @@ class Trainer:
 
     def _policy(self, obs: list[dict], prefs: np.ndarray):
         with torch.no_grad():
-            logits, values = self.net(obs_to_tensors(stack_obs(obs), prefs))
+            logits, values = self.acting_net(obs_to_tensors(stack_obs(obs), prefs))
         dist = masked_distribution(logits)
         actions = torch.multinomial(dist.probs, 1, generator=self.gen).squeeze(1)
         return actions.numpy(), dist.log_prob(actions).numpy(), values.numpy()

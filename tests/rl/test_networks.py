@@ -153,3 +153,23 @@ def test_written_out_attention_is_the_modules_attention():
         torch.testing.assert_close(layer.attend(q, k, p), want, atol=1e-6, rtol=1e-5)
     want, _ = layer.attn(x, kv, kv, key_padding_mask=pad, need_weights=False)
     assert not torch.allclose(layer.attend(x, kv, torch.zeros_like(pad)), want, atol=1e-3)
+
+
+def test_the_acting_trace_follows_the_modules_parameters(obs_batch):
+    """A learner acts through the trace while SGD and resumes change the module's weights
+    in place: the trace must compute what the module computes after each change."""
+    from step_sim.rl.networks import acting_trace
+
+    torch.manual_seed(0)
+    net = StepNet(ModelConfig(d_model=16, n_blocks=1, n_heads=2))
+    batch = obs_to_tensors(*obs_batch)
+    trace = acting_trace(net, batch)
+    assert trace is not net
+    with torch.no_grad():
+        before = trace(batch)[1].clone()
+        for p in net.parameters():
+            p.mul_(1.5)
+        torch.testing.assert_close(trace(batch)[1], net(batch)[1])
+        assert not torch.allclose(trace(batch)[1], before)
+        net.load_state_dict(StepNet(net.cfg).state_dict())
+        torch.testing.assert_close(trace(batch)[1], net(batch)[1])
