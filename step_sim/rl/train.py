@@ -29,11 +29,7 @@ import numpy as np
 import torch
 
 from step_sim.errors import CheckpointError
-from step_sim.rl.checkpoint import (
-    check_model_config,
-    load_checkpoint,
-    save_checkpoint,
-)
+from step_sim.rl.checkpoint import check_model_config, load_checkpoint, save_checkpoint
 from step_sim.rl.config_checks import check_config
 from step_sim.rl.configs import TrainConfig, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
@@ -98,16 +94,20 @@ class Trainer:
         if cfg.init_checkpoint and data is None:
             self.net.load_state_dict(warm_start_weights(Path(cfg.init_checkpoint), cfg.model))
         self.opt = adam(self.net.parameters(), cfg.lr)
+        self.acting_net = None  # the trace the rollouts act through, made at the first act
         self.vec = (make_vec or VecEnv)(env_kwargs(cfg), cfg.num_envs, cfg.workers)
-        self.update = self.env_steps = self.episodes = 0
-        self.wall = 0.0
-        self.log = CsvLog(self.out / "log.csv", LOG_FIELDS)
-        self.ends: deque = deque(maxlen=100)
-        self.prefs = np.stack([self.pref.sample() for _ in range(cfg.num_envs)])
-        self.obs = self.vec.reset(self._seeds(cfg.num_envs))
-        self.acting_net = acting_trace(self.net, obs_to_tensors(stack_obs(self.obs), self.prefs))
-        if data is not None:
-            self._restore(data, resume)
+        try:  # the workers run from here: a failure (or Ctrl-C) below must stop them
+            self.update = self.env_steps = self.episodes = 0
+            self.wall = 0.0
+            self.log = CsvLog(self.out / "log.csv", LOG_FIELDS)
+            self.ends: deque = deque(maxlen=100)
+            self.prefs = np.stack([self.pref.sample() for _ in range(cfg.num_envs)])
+            self.obs = self.vec.reset(self._seeds(cfg.num_envs))
+            if data is not None:
+                self._restore(data, resume)
+        except BaseException:
+            self.vec.close()
+            raise
 
     def _seeds(self, n: int) -> np.ndarray:
         return self.env_rng.integers(0, 2**31 - 1, size=n)
@@ -185,8 +185,11 @@ class Trainer:
         return rewards, dones
 
     def _policy(self, obs: list[dict], prefs: np.ndarray):
+        batch = obs_to_tensors(stack_obs(obs), prefs)
+        if self.acting_net is None:
+            self.acting_net = acting_trace(self.net, batch)
         with torch.no_grad():
-            logits, values = self.acting_net(obs_to_tensors(stack_obs(obs), prefs))
+            logits, values = self.acting_net(batch)
         dist = masked_distribution(logits)
         actions = torch.multinomial(dist.probs, 1, generator=self.gen).squeeze(1)
         return actions.numpy(), dist.log_prob(actions).numpy(), values.numpy()

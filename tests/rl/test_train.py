@@ -213,3 +213,29 @@ def test_sgd_and_rollout_threads_apply_where_they_say_and_resume_exactly(tmp_pat
     c.close()
     for k, v in a.net.state_dict().items():
         assert torch.equal(v, c.net.state_dict()[k]), k
+
+
+def test_a_failure_after_the_workers_started_stops_them(tmp_path, monkeypatch):
+    """Trainer.__init__ starts the env backend, then resets and restores it; if that
+    fails (a checkpoint that does not match, a Ctrl-C) the backend is closed, not leaked."""
+    from step_sim.rl.vec_env import VecEnv
+
+    cfg = apply_overrides(get_config("tiny"), ["ppo_updates=1"])
+    t = Trainer(cfg, tmp_path / "a")
+    t.run(progress=False)
+    t.close()
+    closed = []
+
+    def make_vec(*args):
+        vec = VecEnv(*args)
+        inner = vec.close
+        vec.close = lambda: (closed.append(True), inner())
+        return vec
+
+    def fail(self, data, path):
+        raise CheckpointError("does not match this run")
+
+    monkeypatch.setattr(Trainer, "_restore", fail)
+    with pytest.raises(CheckpointError, match="does not match"):
+        Trainer(cfg, tmp_path / "b", resume=tmp_path / "a", make_vec=make_vec)
+    assert closed == [True]
