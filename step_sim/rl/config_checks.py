@@ -44,6 +44,8 @@ _TRAIN_RANGES = {
     "rollout_steps": (True, 1, None, False),
     "batch_size": (True, 1, None, False),
     "critic_warmup": (True, 0, None, False),
+    "anchor_coef": (False, 0, None, False),
+    "anchor_decay": (False, 0, 1, True),
     "ppo_epochs": (True, 1, None, False),
     "lr": (False, 0, None, True),
     "gamma": (False, 0, 1, False),

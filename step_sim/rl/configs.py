@@ -178,6 +178,19 @@ def _step_cem_k1_margin() -> TrainConfig:
     return cfg
 
 
+def _step_moppo_k1() -> TrainConfig:
+    """MOPPO at k = 1 from the shipped imitation (``step_margin_k1.pt``, cem-fits): a
+    critic warm-up, then the paper's PPO settings with a KL anchor to the start that
+    decays (issue #12: RL where the teacher is greedy in time, e.g. a face that keeps the
+    bin open for later items)."""
+    cfg = _step_cem_k1_margin()
+    cfg.init_checkpoint = "assets/checkpoints/step_margin_k1.pt"
+    cfg.bc_updates, cfg.ppo_updates, cfg.critic_warmup = 0, 3000, 100
+    cfg.anchor_coef, cfg.anchor_decay = 1.0, 0.9995
+    cfg.checkpoint_every, cfg.keep_every = 100, 500
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -226,6 +239,7 @@ CONFIGS = {
     "step-cem": _step_cem,
     "step-cem-k1": _step_cem_k1,
     "step-cem-k1-margin": _step_cem_k1_margin,
+    "step-moppo-k1": _step_moppo_k1,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),

@@ -51,18 +51,35 @@ def ppo_settings(cfg) -> PPOSettings:
     )  # fmt: skip
 
 
-def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg, policy=True):
-    """Returns (loss, stats). ``cfg`` is a TrainConfig; ``policy=False`` trains the critic only."""
+def anchor_kl(anchor: StepNet, mb: dict, dist: torch.distributions.Categorical) -> torch.Tensor:
+    """KL(anchor || policy) over each sample's feasible actions, averaged over the batch
+    (the anchor: the policy MOPPO started from; no gradient flows into it)."""
+    with torch.no_grad():
+        start = masked_distribution(anchor(mb)[0])
+    p = start.probs
+    return torch.where(p > 0, p * (start.logits - dist.logits), torch.zeros_like(p)).sum(-1).mean()
+
+
+def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg, policy=True,
+             anchor: StepNet | None = None, anchor_coef: float = 0.0):  # fmt: skip
+    """Returns (loss, stats). ``cfg`` is a TrainConfig; ``policy=False`` trains the critic only;
+    ``anchor_coef > 0`` adds that times :func:`anchor_kl` to the policy's loss."""
     logits, values = net(mb)
     adv = (adv_vec * mb["preference"]).sum(-1)  # scalarize: w^T A
     adv = (adv - adv.mean()) / (adv.std() + 1e-8) if len(adv) > 1 else adv
     scale = torch.tensor([1.0, cfg.time_value_scale])
     value_loss = (((values - returns) * scale) ** 2).sum(-1).mean()
     dist = masked_distribution(logits)
-    return ppo_objective(dist, actions, old_logp, adv, value_loss, ppo_settings(cfg), policy)
+    loss, stats = ppo_objective(dist, actions, old_logp, adv, value_loss, ppo_settings(cfg), policy)
+    if policy and anchor is not None and anchor_coef > 0:
+        kl = anchor_kl(anchor, mb, dist)
+        loss = loss + anchor_coef * kl
+        stats["anchor_kl"] = float(kl.detach())
+    return loss, stats
 
 
-def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator, policy=True) -> dict:
+def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator, policy=True,
+               anchor: StepNet | None = None, anchor_coef: float = 0.0) -> dict:  # fmt: skip
     """``cfg.ppo_epochs`` passes of minibatch SGD; returns the mean stats."""
 
     def loss(idx):
@@ -75,6 +92,8 @@ def ppo_update(net, optimizer, batch: Batch, cfg, rng: np.random.Generator, poli
             torch.as_tensor(batch.returns[idx]),
             cfg,
             policy,
+            anchor,
+            anchor_coef,
         )
 
     return ppo_epochs(net, optimizer, len(batch), ppo_settings(cfg), rng.permutation, loss)

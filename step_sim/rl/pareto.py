@@ -69,6 +69,31 @@ def hypervolume_interval(util, time, draws: int = BOOTSTRAP_DRAWS, seed: int = 0
     return Interval(value, float(lo), float(hi), n)
 
 
+def hypervolume_difference_interval(
+    first: tuple, second: tuple, draws: int = BOOTSTRAP_DRAWS, seed: int = 0
+) -> Interval:
+    """HV(second) - HV(first) of two sweeps that played the same episodes (each a (util,
+    time) pair of (preferences, episodes) arrays), with its 95 % percentile-bootstrap
+    interval: a draw resamples the episode indices once and uses them in both sweeps, so
+    the streams' shared variation cancels (a paired comparison of two policies)."""
+    (ua, ta), (ub, tb) = ([np.asarray(x, float) for x in pair] for pair in (first, second))
+    if not ua.shape == ta.shape == ub.shape == tb.shape or ua.ndim != 2 or ua.shape[1] < 1:
+        raise ConfigError(f"hypervolume_difference_interval needs four (preferences, episodes) "
+                          f"arrays of one shape, got {ua.shape}, {ta.shape}, {ub.shape}, "
+                          f"{tb.shape}")  # fmt: skip
+
+    def diff(idx) -> float:
+        return hypervolume(ub[:, idx].mean(1), tb[:, idx].mean(1)) - hypervolume(
+            ua[:, idx].mean(1), ta[:, idx].mean(1)
+        )
+
+    n = ua.shape[1]
+    rng = np.random.default_rng(seed)
+    draws_ = np.array([diff(rng.integers(0, n, n)) for _ in range(draws)])
+    lo, hi = np.quantile(draws_, [0.025, 0.975])
+    return Interval(diff(np.arange(n)), float(lo), float(hi), n)
+
+
 def sweep_preferences(n: int = 21, extra: tuple[float, ...] = ()) -> np.ndarray:
     """``n`` preferences evenly spaced on the simplex (w_space 0..1), plus the w_space values
     in ``extra`` (a denser look where the front bends), sorted, duplicates dropped."""

@@ -20,6 +20,7 @@ states, preferences and every RNG are part of the checkpoint.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import time
 from collections import deque
@@ -95,6 +96,7 @@ class Trainer:
             self.net.load_state_dict(warm_start_weights(Path(cfg.init_checkpoint), cfg.model))
         self.opt = adam(self.net.parameters(), cfg.lr)
         self.acting_net = None  # the trace the rollouts act through, made at the first act
+        self.anchor: StepNet | None = None  # MOPPO's start, when anchor_coef > 0
         self.vec = (make_vec or VecEnv)(env_kwargs(cfg), cfg.num_envs, cfg.workers)
         try:  # the workers run from here: a failure (or Ctrl-C) below must stop them
             self.update = self.env_steps = self.episodes = 0
@@ -139,6 +141,7 @@ class Trainer:
             "envs": self.vec.get_state(),
             "prefs": torch.from_numpy(np.asarray(self.prefs, np.float32)),
             "ends": [dataclasses.asdict(e) for e in self.ends],
+            "anchor": None if self.anchor is None else self.anchor.state_dict(),
         }
 
     def _restore(self, data: dict, path) -> None:
@@ -156,6 +159,9 @@ class Trainer:
                 self.obs = self.vec.set_state(data["envs"])
                 self.prefs = torch.as_tensor(data["prefs"]).numpy().astype(np.float32)
             self.ends = deque((episode_end_from(e) for e in data["ends"]), maxlen=100)
+            if data.get("anchor") is not None:
+                self.anchor = StepNet(self.cfg.model).requires_grad_(False)
+                self.anchor.load_state_dict(data["anchor"])
         except (KeyError, ValueError, RuntimeError, TypeError, AttributeError) as exc:
             raise CheckpointError(
                 f"checkpoint {str(path)!r} does not match this run: {exc!r}"
@@ -250,11 +256,17 @@ class Trainer:
             phase = "ppo"
             for g in self.opt.param_groups:
                 g["lr"] = self.cfg.lr
-            warm = self.update - self.cfg.bc_updates < self.cfg.critic_warmup
-            with torch_threads(self.cfg.rollout_threads):
+            c, ppo_update_index = self.cfg, self.update - self.cfg.bc_updates
+            warm = ppo_update_index < c.critic_warmup
+            if c.anchor_coef > 0 and self.anchor is None:
+                self.anchor = copy.deepcopy(self.net).requires_grad_(False)
+            coef = c.anchor_coef * c.anchor_decay ** max(0, ppo_update_index - c.critic_warmup)
+            with torch_threads(c.rollout_threads):
                 batch = self._ppo_batch()
-            with torch_threads(self.cfg.sgd_threads):
-                s = ppo_update(self.net, self.opt, batch, self.cfg, self.sgd_rng, policy=not warm)
+            with torch_threads(c.sgd_threads):
+                s = ppo_update(
+                    self.net, self.opt, batch, c, self.sgd_rng, not warm, self.anchor, coef
+                )
             la, lb, extra = s["policy_loss"], s["value_loss"], s["entropy"]
         dt = time.perf_counter() - t0
         self.wall += dt

@@ -110,6 +110,13 @@ class TrainConfig:
     """Minibatch size (paper: 128)."""
     critic_warmup: int = 0
     """First MOPPO updates that train only the critic (after BC the critic is untrained)."""
+    anchor_coef: float = 0.0
+    """> 0: MOPPO's policy loss adds this times KL(anchor || policy), the anchor being the
+    network as MOPPO's first update found it (after BC, or ``init_checkpoint``'s weights),
+    so the fine-tune stays near the imitation start while the critic is still poor."""
+    anchor_decay: float = 1.0
+    """The anchor's coefficient is multiplied by this once per MOPPO update after the
+    critic warm-up (1: constant)."""
     ppo_epochs: int = 2
     """SGD passes over each collected batch."""
     lr: float = 3e-5

@@ -83,3 +83,20 @@ def test_pareto_sweep_writes_every_episode_and_the_interval(tmp_path):
     assert res["hypervolume_low"] <= res["hypervolume"] <= res["hypervolume_high"]
     on_disk = json.loads((tmp_path / "sweep" / "hypervolume.json").read_text())
     assert on_disk["hypervolume_high"] == res["hypervolume_high"]
+
+
+def test_the_paired_hypervolume_difference_cancels_the_shared_stream_variation():
+    from step_sim.rl.pareto import hypervolume_difference_interval, hypervolume_interval
+
+    rng = np.random.default_rng(0)
+    stream = rng.normal(0, 0.05, 60)  # each episode's stream moves every policy's util alike
+    util = 0.8 + stream + np.linspace(-0.05, 0.05, 5)[:, None]
+    time = np.linspace(30, 60, 5)[:, None] + rng.normal(0, 1, (5, 60))
+    better = (util + 0.01, time)
+    d = hypervolume_difference_interval((util, time), better, draws=400)
+    alone = hypervolume_interval(util, time, draws=400)
+    assert d.lo > 0 and d.hi - d.lo < (alone.hi - alone.lo) / 3
+    same = hypervolume_difference_interval((util, time), (util, time), draws=50)
+    assert same.value == same.lo == same.hi == 0
+    with pytest.raises(ConfigError, match="one shape"):
+        hypervolume_difference_interval((util, time), (util[:, :3], time[:, :3]))
