@@ -18,3 +18,21 @@ def play_valid_episode(env, policy, seed: int, w=(0.95, 0.05), max_steps: int = 
             break
     assert term or trunc, "the episode did not end"
     return env.record(getattr(policy, "name", "policy"), w)
+
+
+def assert_resume_replays(cfg, finished, folder, stop_after: int) -> None:
+    """A run of ``cfg`` stopped after ``stop_after`` updates (its checkpoint) and resumed in
+    ``folder`` ends with exactly the weights of ``finished``, the uninterrupted run's
+    Trainer."""
+    import torch
+
+    from step_sim.rl.train import Trainer
+
+    b = Trainer(cfg, folder)
+    b.run(progress=False, stop_after=stop_after)
+    b.close()
+    c = Trainer(cfg, folder, resume=folder)
+    c.run(progress=False)
+    c.close()
+    for k, v in finished.net.state_dict().items():
+        assert torch.equal(v, c.net.state_dict()[k]), k

@@ -12,6 +12,8 @@ from step_sim.rl.moppo import anchor_kl
 from step_sim.rl.networks import StepNet, masked_distribution
 from step_sim.rl.train import Trainer
 
+from .helpers import assert_resume_replays
+
 
 def test_anchor_kl_is_zero_at_the_start_positive_away_from_it_and_finite(obs_batch):
     torch.manual_seed(0)
@@ -44,14 +46,7 @@ def test_the_anchor_is_the_start_of_moppo_and_survives_a_resume(tmp_path):
         assert torch.equal(v, after_bc[k]), k
     assert not all(torch.equal(v, after_bc[k]) for k, v in a.net.state_dict().items())
 
-    b = Trainer(cfg, tmp_path / "b")
-    b.run(progress=False, stop_after=2)  # checkpoint inside MOPPO, anchor made
-    b.close()
-    c = Trainer(cfg, tmp_path / "b", resume=tmp_path / "b")
-    c.run(progress=False)
-    c.close()
-    for k, v in a.net.state_dict().items():
-        assert torch.equal(v, c.net.state_dict()[k]), k
+    assert_resume_replays(cfg, a, tmp_path / "b", stop_after=2)  # stopped inside MOPPO
 
 
 def test_a_bad_anchor_setting_fails_before_work(tmp_path):

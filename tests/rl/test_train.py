@@ -10,6 +10,8 @@ from step_sim.errors import CheckpointError
 from step_sim.rl.configs import apply_overrides, get_config
 from step_sim.rl.train import Trainer
 
+from .helpers import assert_resume_replays
+
 pytest.importorskip("step_sim.packing.env")
 
 
@@ -205,14 +207,7 @@ def test_sgd_and_rollout_threads_apply_where_they_say_and_resume_exactly(tmp_pat
     a.run(progress=False)
     a.close()
     assert seen == [2, 2] and acting == {3} and torch.get_num_threads() == 1
-    b = Trainer(cfg, tmp_path / "b")
-    b.run(progress=False, stop_after=1)
-    b.close()
-    c = Trainer(cfg, tmp_path / "b", resume=tmp_path / "b")
-    c.run(progress=False)
-    c.close()
-    for k, v in a.net.state_dict().items():
-        assert torch.equal(v, c.net.state_dict()[k]), k
+    assert_resume_replays(cfg, a, tmp_path / "b", stop_after=1)
 
 
 def test_a_failure_after_the_workers_started_stops_them(tmp_path, monkeypatch):
