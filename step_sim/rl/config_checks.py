@@ -20,6 +20,8 @@ _MODEL_RANGES = {
     "time_scale": (False, 0, None, True),
     "face_features": (True, 0, 3, False),
 }
+ADVANTAGE_NORMS = ("scalarized", "per-objective")
+"""The allowed ``advantage_norm`` values (step_sim.rl.moppo.ppo_loss)."""
 _TRAIN_RANGES = {
     "seed": (True, 0, None, False),
     "buffer_size": (True, 1, None, False),
@@ -99,6 +101,8 @@ def check_config(cfg: TrainConfig) -> TrainConfig:
             f"config field teacher_key_unit {cfg.teacher_key_unit} needs teacher_horizon 0 "
             f"(got {cfg.teacher_horizon}) and a cem placement (got {cfg.placement!r})"
         )
+    if cfg.advantage_norm not in ADVANTAGE_NORMS:
+        raise unknown_name("config field advantage_norm", cfg.advantage_norm, ADVANTAGE_NORMS)
     if not isinstance(cfg.cost_model, str) or not cfg.cost_model:
         raise ConfigError(
             f"config field cost_model {cfg.cost_model!r} must be 'assigned' or a table path"

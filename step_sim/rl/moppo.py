@@ -65,6 +65,8 @@ def ppo_loss(net: StepNet, mb: dict, actions, old_logp, adv_vec, returns, cfg, p
     """Returns (loss, stats). ``cfg`` is a TrainConfig; ``policy=False`` trains the critic only;
     ``anchor_coef > 0`` adds that times :func:`anchor_kl` to the policy's loss."""
     logits, values = net(mb)
+    if cfg.advantage_norm == "per-objective" and len(adv_vec) > 1:
+        adv_vec = (adv_vec - adv_vec.mean(0)) / (adv_vec.std(0) + 1e-8)
     adv = (adv_vec * mb["preference"]).sum(-1)  # scalarize: w^T A
     adv = (adv - adv.mean()) / (adv.std() + 1e-8) if len(adv) > 1 else adv
     scale = torch.tensor([1.0, cfg.time_value_scale])

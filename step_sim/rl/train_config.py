@@ -114,6 +114,10 @@ class TrainConfig:
     """> 0: MOPPO's policy loss adds this times KL(anchor || policy), the anchor being the
     network as MOPPO's first update found it (after BC, or ``init_checkpoint``'s weights),
     so the fine-tune stays near the imitation start while the critic is still poor."""
+    advantage_norm: str = "scalarized"
+    """How MOPPO normalizes a minibatch's advantages: ``scalarized`` (the scalar w^T A,
+    the paper's) or ``per-objective`` (each objective's advantage first, so neither
+    objective's scale dominates the minibatch the preferences share; then the scalar)."""
     anchor_decay: float = 1.0
     """The anchor's coefficient is multiplied by this once per MOPPO update after the
     critic warm-up (1: constant)."""

@@ -56,3 +56,28 @@ def test_a_bad_anchor_setting_fails_before_work(tmp_path):
         with pytest.raises(ConfigError, match="anchor_"):
             Trainer(apply_overrides(get_config("tiny"), [bad]), tmp_path / bad)
     assert not np.any([p.exists() and any(p.iterdir()) for p in tmp_path.iterdir()])
+
+
+def test_per_objective_normalization_removes_each_objectives_scale(obs_batch):
+    """With advantage_norm=per-objective, multiplying the time advantages by 100 leaves the
+    loss as it was; with the paper's scalarized normalization it does not."""
+    from step_sim.rl.moppo import ppo_loss
+
+    torch.manual_seed(0)
+    net = StepNet(ModelConfig(d_model=16, n_blocks=1, n_heads=2))
+    mb = obs_to_tensors(*obs_batch)
+    n = len(mb["preference"])
+    with torch.no_grad():
+        dist = masked_distribution(net(mb)[0])
+        actions = dist.sample()
+        gen = torch.Generator().manual_seed(1)
+        old = dist.log_prob(actions) + 0.2 * torch.randn(n, generator=gen)
+    adv = torch.randn(n, 2, generator=gen)
+    returns = torch.zeros(n, 2)
+    scaled = adv * torch.tensor([1.0, 100.0])
+    for norm, invariant in (("per-objective", True), ("scalarized", False)):
+        cfg = apply_overrides(get_config("tiny"), [f"advantage_norm={norm}"])
+        _, a = ppo_loss(net, mb, actions, old, adv, returns, cfg)
+        _, b = ppo_loss(net, mb, actions, old, scaled, returns, cfg)
+        same = abs(a["policy_loss"] - b["policy_loss"]) < 1e-6
+        assert same is invariant and abs(a["policy_loss"]) > 1e-3, (norm, a, b)
