@@ -20,15 +20,11 @@ import json
 from pathlib import Path
 
 import numpy as np
-from common import markdown_table, parser, shown, write
+from common import SWEEP_EXTRA_W, TUNING_SEED, markdown_table, parser, shown, write
 
 from step_sim.files import write_json
 from step_sim.rl.pareto import hypervolume_difference_interval
 from step_sim.rl.sweep import EPISODES_FILE, pareto_sweep
-
-TUNING_SEED = 999
-EXTRA_W = (0.875, 0.925, 0.96, 0.97, 0.98, 0.99)
-"""``pareto_fronts.py``'s default extra preferences, where the front bends."""
 
 
 def _arrays(episodes: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -49,7 +45,7 @@ def main() -> None:
         for i, ckpt in enumerate(args.checkpoints):
             sweep_dir = folder / f"{i:02d}_k{k}"
             res = pareto_sweep(ckpt, k, args.episodes, sweep_dir, seed=TUNING_SEED,
-                               placement=args.placement, extra=EXTRA_W)  # fmt: skip
+                               placement=args.placement, extra=SWEEP_EXTRA_W)  # fmt: skip
             sweeps.append(json.loads((sweep_dir / EPISODES_FILE).read_text()))
             d = hypervolume_difference_interval(_arrays(sweeps[0]), _arrays(sweeps[-1]))
             rows.append([f"k = {k}", f"`{shown(ckpt)}`",
@@ -66,7 +62,7 @@ def main() -> None:
             f"Command: `python experiments/checkpoint_fronts.py --buffers {args.buffers} "
             f"--episodes {args.episodes} --tag {args.tag} "
             + " ".join(shown(c) for c in args.checkpoints) + "`. Assigned costs; 21 uniform "
-            f"preferences plus {', '.join(map(str, EXTRA_W))}; intervals 95 % (bootstrap "
+            f"preferences plus {', '.join(map(str, SWEEP_EXTRA_W))}; intervals 95 % (bootstrap "
             "over episodes, paired for the difference).\n\n")  # fmt: skip
     table = markdown_table(["front", "checkpoint", "hypervolume", "minus the first"], rows)
     path = write(args.out, f"checkpoint_fronts_{args.tag}.md", head + table + "\n")

@@ -31,6 +31,13 @@ def shown(path) -> str:
     return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(path)
 
 
+TUNING_SEED = 999
+"""Root seed of the tuning episodes (seeds of SeedSequence(999)): choosing among
+checkpoints or policies happens there, never on the fronts' evaluation seeds."""
+SWEEP_EXTRA_W = (0.875, 0.925, 0.96, 0.97, 0.98, 0.99)
+"""w_space values the Pareto sweeps add to their uniform ones, where the front bends."""
+
+
 def parser(doc: str, episodes: int = 100) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=doc.splitlines()[0])
     p.add_argument("--episodes", type=int, default=episodes, help="episodes per row")

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from common import (
     CHECKPOINTS,
+    TUNING_SEED,
     interval,
     markdown_table,
     parser,
@@ -32,7 +33,6 @@ from step_sim.rl.pareto import hypervolume
 from step_sim.rl.teacher import KEY_UNIT
 
 W_SPACE = (0.0, 0.5, 0.8, 0.9, 0.95, 0.97, 1.0)
-TUNING_SEED = 999
 
 
 def front(records_by_w: list[list[dict]]) -> list[dict]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from common import (
     CHECKPOINTS,
     PAPER_STEP,
+    SWEEP_EXTRA_W,
     dominating_row,
     markdown_table,
     normal_interval,
@@ -29,7 +30,7 @@ def main() -> None:
     p.add_argument("--buffers", default="1,3,5")
     p.add_argument("--placement", default=None,
                    help="placement module (default: the checkpoint's own, contact)")  # fmt: skip
-    p.add_argument("--extra-w", default="0.875,0.925,0.96,0.97,0.98,0.99",
+    p.add_argument("--extra-w", default=",".join(map(str, SWEEP_EXTRA_W)),
                    help="w_space values added to the uniform sweep, where the front bends")  # fmt: skip
     p.add_argument("--reuse", action="store_true",
                    help="keep a buffer's sweep already in --out when it was made with the same "

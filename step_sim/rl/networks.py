@@ -70,7 +70,7 @@ class _Attn(nn.Module):
     cross-attention, and a plain softmax over the few tokens here. On CPU at these sizes
     (d 64, 25-30 tokens) that is about 1.3x faster for a training step than the module's
     own path, whose fused attention kernel is built for long sequences (``step-sim bench
-    policy``, ``attention`` rows); the outputs agree to float rounding (tested)."""
+    policy``, ``legacy`` rows); the outputs agree to float rounding (tested)."""
 
     def __init__(self, cfg: ModelConfig):
         super().__init__()

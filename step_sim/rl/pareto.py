@@ -45,6 +45,17 @@ def hypervolume(util, time, ref_util: float = REF_UTIL, ref_time: float = REF_TI
     return float(area)
 
 
+def _episode_bootstrap(stat, n: int, draws: int, seed: int) -> tuple[float, float]:
+    """95 % percentile interval of ``stat(idx)`` over ``draws`` resamples of ``n`` episode
+    indices (one draw of indices per resample, used by every preference and sweep)."""
+    if draws < 1:
+        raise ConfigError(f"bootstrap draws must be >= 1, got {draws}")
+    rng = np.random.default_rng(seed)
+    values = np.array([stat(rng.integers(0, n, n)) for _ in range(draws)])
+    lo, hi = np.quantile(values, [0.025, 0.975])
+    return float(lo), float(hi)
+
+
 def hypervolume_interval(util, time, draws: int = BOOTSTRAP_DRAWS, seed: int = 0) -> Interval:
     """Hypervolume of the mean points with its 95 % percentile-bootstrap interval.
 
@@ -56,17 +67,11 @@ def hypervolume_interval(util, time, draws: int = BOOTSTRAP_DRAWS, seed: int = 0
     if u.ndim != 2 or u.shape != t.shape or u.shape[1] < 1:
         raise ConfigError(f"hypervolume_interval needs two (preferences, episodes) arrays of one "
                           f"shape, got {u.shape} and {t.shape}")  # fmt: skip
-    if draws < 1:
-        raise ConfigError(f"bootstrap draws must be >= 1, got {draws}")
-    value = hypervolume(u.mean(1), t.mean(1))
     n = u.shape[1]
-    rng = np.random.default_rng(seed)
-    hvs = np.empty(draws)
-    for d in range(draws):
-        idx = rng.integers(0, n, n)
-        hvs[d] = hypervolume(u[:, idx].mean(1), t[:, idx].mean(1))
-    lo, hi = np.quantile(hvs, [0.025, 0.975])
-    return Interval(value, float(lo), float(hi), n)
+    lo, hi = _episode_bootstrap(
+        lambda idx: hypervolume(u[:, idx].mean(1), t[:, idx].mean(1)), n, draws, seed
+    )
+    return Interval(hypervolume(u.mean(1), t.mean(1)), lo, hi, n)
 
 
 def hypervolume_difference_interval(
@@ -88,10 +93,8 @@ def hypervolume_difference_interval(
         )
 
     n = ua.shape[1]
-    rng = np.random.default_rng(seed)
-    draws_ = np.array([diff(rng.integers(0, n, n)) for _ in range(draws)])
-    lo, hi = np.quantile(draws_, [0.025, 0.975])
-    return Interval(diff(np.arange(n)), float(lo), float(hi), n)
+    lo, hi = _episode_bootstrap(diff, n, draws, seed)
+    return Interval(diff(np.arange(n)), lo, hi, n)
 
 
 def sweep_preferences(n: int = 21, extra: tuple[float, ...] = ()) -> np.ndarray:
