@@ -101,25 +101,86 @@ def first_nonfinite(data: Any, where: str = "value") -> str | None:
     return None
 
 
+MAX_DEPTH = 64
+"""Deepest nesting of arrays / objects :func:`read_json` accepts (the deepest step-sim
+file, a physics record, nests 5 levels); deeper input is refused before any reader walks
+it, so no check recurses past Python's limit."""
+
+
 def _reject_constant(name: str):
     raise ValueError(f"{name} is not JSON (NaN and infinity are not allowed)")
 
 
+def json_depth(data: Any) -> int:
+    """Nesting depth of parsed JSON (a scalar is 0, ``[]`` and ``[1]`` are 1); iterative."""
+    deepest, stack = 0, [(data, 0)]
+    while stack:
+        value, depth = stack.pop()
+        if isinstance(value, dict):
+            value = list(value.values())
+        elif not isinstance(value, list):
+            continue
+        deepest = max(deepest, depth + 1)
+        stack.extend((v, depth + 1) for v in value if isinstance(v, dict | list))
+    return deepest
+
+
+def parse_json(
+    text: str,
+    what: str,
+    error: type[Exception] = RecordError,
+    max_depth: int = MAX_DEPTH,
+    allow_nan: bool = False,
+):
+    """Strict JSON from ``text`` (NaN / infinity refused unless ``allow_nan``: a
+    measurement log's "not measured"; at most ``max_depth`` levels of nesting); ``error``
+    names ``what`` and the problem in one line. The one JSON parser of step-sim:
+    :func:`read_json` and the line-wise readers (calibration checkpoints) use it."""
+    try:
+        data = json.loads(text, parse_constant=None if allow_nan else _reject_constant)
+    except RecursionError:
+        raise error(f"{what} nests deeper than {max_depth} levels") from None
+    except ValueError as exc:  # JSONDecodeError and the constants refused above
+        raise error(f"{what} is not valid JSON: {exc}") from None
+    if json_depth(data) > max_depth:
+        raise error(f"{what} nests deeper than {max_depth} levels")
+    return data
+
+
 def read_json(path: str | Path, what: str, error: type[Exception] = RecordError):
-    """Strict JSON from a UTF-8 file; ``error`` names the file and the problem in one line."""
+    """Strict JSON from a UTF-8 file (:func:`parse_json`: no NaN, at most
+    :data:`MAX_DEPTH` levels); ``error`` names the file and the problem in one line."""
     p = Path(path)
     if p.is_dir():
         raise error(f"{what} {str(p)!r} is a folder; expected a JSON file")
     try:
-        return json.loads(p.read_bytes().decode("utf-8"), parse_constant=_reject_constant)
+        text = p.read_bytes().decode("utf-8")
     except FileNotFoundError:
         raise error(f"{what} {str(p)!r} does not exist") from None
     except UnicodeDecodeError as exc:
         raise error(f"{what} {str(p)!r} is not UTF-8 text (byte {exc.start})") from None
-    except ValueError as exc:  # JSONDecodeError and the constants refused above
-        raise error(f"{what} {str(p)!r} is not valid JSON: {exc}") from None
     except OSError as exc:
         raise error(f"{what} {str(p)!r} cannot be read: {exc.strerror}") from None
+    return parse_json(text, f"{what} {str(p)!r}", error)
+
+
+def expect(value, field: str, kind, error: type[Exception] = RecordError):
+    """``value`` if it has JSON type ``kind`` (a type or tuple; ``bool`` is never an
+    ``int`` here), else ``error`` naming the field, the value and the type wanted."""
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    if isinstance(value, bool) and bool not in kinds or not isinstance(value, kinds):
+        names = " or ".join(_JSON_NAMES.get(k, k.__name__) for k in kinds)
+        raise error(f"{field} {_short(value)} must be {names}")
+    return value
+
+
+_JSON_NAMES = {dict: "an object", list: "a list", str: "a string", int: "an integer",
+               float: "a number", bool: "true or false"}  # fmt: skip
+
+
+def _short(value, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def nan_to_none(data: Any) -> Any:

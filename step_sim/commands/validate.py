@@ -3,9 +3,11 @@
 A path is a record file or a folder (every ``*.json`` below it, sorted). Every record of
 every file is checked; the command prints one line per file (its count of valid and
 invalid records, and the first problems), a total, and exits non-zero if any record or
-file is invalid. In a folder, a JSON file that declares another step-sim schema (a
-store's ``meta.json``: ``step-sim.store-meta/1``) is no record file and is skipped, with
-a line saying so; a record without its schema is still checked (and found invalid).
+file is invalid. In a folder, a JSON file that declares one of the other step-sim schemas
+this version writes (:data:`OTHER_SCHEMAS`: a store's ``meta.json``, a cost table, ...) is
+no record file and is skipped, with a line saying so; a schema it does not know (another
+version of the episode record, ``step-sim.episode/2``) is refused by name, not skipped,
+and a record without its schema is still checked (and found invalid).
 """
 
 from __future__ import annotations
@@ -18,6 +20,14 @@ from step_sim.errors import ConfigError, RecordError
 
 SHOWN_PER_FILE = 3
 """Problems printed per file (the count covers all of them)."""
+OTHER_SCHEMAS = (
+    "step-sim.store-meta/1",
+    "step-sim.costs/1",
+    "step-sim.reach/1",
+    "step-sim.placement-weights/1",
+    "step-sim.placement-cem-state/1",
+)
+"""The step-sim file schemas that are not episode records (skipped in a folder)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -55,6 +65,11 @@ def run(args: argparse.Namespace) -> int:
         try:
             data = read_json(path, "record file")
             other = _other_schema(data, RECORD_SCHEMA)
+            if other and other not in OTHER_SCHEMAS:
+                raise RecordError(
+                    f"unknown schema {other!r}: this step-sim reads {RECORD_SCHEMA} records "
+                    f"(and skips {', '.join(OTHER_SCHEMAS)})"
+                )
             if in_folder and other:
                 print(f"{path}: skipped, not an episode record (schema {other!r})")
                 skipped += 1

@@ -24,12 +24,14 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from step_sim.errors import InvalidActionError, RecordError
+from step_sim.errors import ConfigError, InvalidActionError, RecordError
 from step_sim.files import first_nonfinite, read_json, write_json
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import AssignedCost
 from step_sim.packing.faces import FACES, placed_size
 from step_sim.packing.items import Item
+from step_sim.packing.preference import check_preference
+from step_sim.packing.records_sim import check_block_fits, check_sim
 
 RECORD_SCHEMA = "step-sim.episode/1"
 _KEYS = {
@@ -45,6 +47,9 @@ _KEYS = {
     "total_time": (int, float),
 }
 _TOL = 1e-6
+COST_MODELS = ("assigned", "table", "measured")
+"""``cost_model.name`` of a record: the paper's costs, a calibrated table, or the
+measured seconds of a physics episode (which then needs its ``sim`` block)."""
 
 
 def _fail(i: int | None, msg: str):
@@ -66,10 +71,12 @@ def _check_item(j: int, it) -> Item:
     if (
         not isinstance(surf, dict)
         or set(surf) != set(FACES)
-        or any(v not in (0, 1, 2) for v in surf.values())
+        or any(not _is_int(v) or v not in (0, 1, 2) for v in surf.values())
     ):
         _fail(None, f"items[{j}] surfaces {surf!r} must map each of {FACES} to 0, 1 or 2")
-    return Item(int(it["id"]), tuple(dims), dict(surf))
+    if not _is_int(it["id"]):
+        _fail(None, f"items[{j}] id {it['id']!r} must be an integer")
+    return Item(it["id"], tuple(dims), dict(surf))
 
 
 def _is_int(v) -> bool:
@@ -97,8 +104,20 @@ def validate_record(rec: dict) -> None:
     k = rec["buffer_size"]
     if k < 1:
         _fail(None, f"buffer_size {k} must be >= 1")
-    if len(rec["preference"]) != 2:
-        _fail(None, f"preference {rec['preference']!r} must be [w_space, w_time]")
+    pref = rec["preference"]
+    if len(pref) != 2 or not all(
+        isinstance(w, int | float) and not isinstance(w, bool) for w in pref
+    ):
+        _fail(None, f"preference {pref!r} must be two numbers [w_space, w_time]")
+    try:
+        check_preference(pref)
+    except ConfigError as exc:
+        _fail(None, str(exc))
+    model = rec["cost_model"].get("name")
+    if model not in COST_MODELS:
+        _fail(None, f"cost_model name {model!r}; allowed: {', '.join(COST_MODELS)}")
+    if "checkpoint" in rec:
+        _check_checkpoint(rec["checkpoint"])
     items = [_check_item(j, it) for j, it in enumerate(rec["items"])]
     if [it.id for it in items] != list(range(len(items))):
         _fail(None, "item ids must be 0, 1, 2, ... in stream order")
@@ -133,7 +152,7 @@ def validate_record(rec: dict) -> None:
             r = queue.pop(0)
             spent += _apply_removed(r, items, placed, k, bin_)
         while moved and moved[0]["after"] <= n:
-            _apply_obstacle(moved.pop(0), placed, bin_)
+            _apply_obstacle(moved.pop(0), items, placed, bin_)
         return spent
 
     for i, p in enumerate(rec["placements"]):
@@ -164,7 +183,7 @@ def validate_record(rec: dict) -> None:
         if iid not in window:
             _fail(i, f"item {iid} was not in the buffer window {window}")
         want = placed_size(items[iid].dims, face, p["rotated"])
-        if list(want) != list(p["size"]):
+        if not isinstance(p["size"], list) or list(want) != p["size"]:
             _fail(
                 i,
                 f"size {p['size']} does not match item dims {list(items[iid].dims)} by face "
@@ -174,8 +193,11 @@ def validate_record(rec: dict) -> None:
             bin_.place(want, tuple(p["position"]))
         except (InvalidActionError, TypeError, ValueError) as exc:
             _fail(i, str(exc))
-        if not isinstance(p["time_cost"], int | float) or not math.isfinite(p["time_cost"]):
-            _fail(i, f"time_cost {p['time_cost']!r} must be a finite number")
+        cost = p["time_cost"]
+        if not isinstance(cost, int | float) or isinstance(cost, bool) or not math.isfinite(cost):
+            _fail(i, f"time_cost {cost!r} must be a finite number >= 0")
+        if cost < 0:
+            _fail(i, f"time_cost {cost!r} must be >= 0 (seconds or cost units)")
         if recompute:
             c = cost_model.time_cost(items[iid], face)
             if abs(c - p["time_cost"]) > _TOL:
@@ -183,6 +205,11 @@ def validate_record(rec: dict) -> None:
         total += float(p["time_cost"])
         placed.add(iid)
     total += withdraw_until(n_pl)
+    try:
+        check_sim(rec, [it.dims for it in items], rec["placements"], removed)
+    except RecordError as exc:  # the checks' own messages, under this function's prefix
+        msg = str(exc)
+        _fail(None, msg.removeprefix("invalid episode record: "))
     if abs(bin_.utilization - rec["utilization"]) > _TOL:
         _fail(None, f"utilization {rec['utilization']} but placements give {bin_.utilization}")
     if abs(total - rec["total_time"]) > 1e-6 * max(1.0, abs(total)):
@@ -213,28 +240,50 @@ def _apply_removed(r: dict, items: list[Item], consumed: set[int], k: int, bin_)
         _fail(None, f"{where} item {iid} was not in the buffer window {window}")
     block = r["block"]
     if block is not None:
-        try:
-            lo, hi = block
-            bin_.block(lo, hi)
-        except (InvalidActionError, TypeError, ValueError) as exc:
-            _fail(None, f"{where} block {block!r}: {exc}")
+        _check_block(block, items[iid].dims, bin_, where)
     cost = r["time_cost"]
     if not isinstance(cost, int | float) or isinstance(cost, bool) or not math.isfinite(cost):
-        _fail(None, f"{where} time_cost {cost!r} must be a finite number")
+        _fail(None, f"{where} time_cost {cost!r} must be a finite number >= 0")
+    if cost < 0:
+        _fail(None, f"{where} time_cost {cost!r} must be >= 0")
     consumed.add(iid)
     return float(cost)
 
 
-def _apply_obstacle(o: dict, placed: set[int], bin_) -> None:
+def _apply_obstacle(o: dict, items: list[Item], placed: set[int], bin_) -> None:
     """Check one ``obstacles`` entry (its item placed before it) and apply its block."""
     where = f"obstacles[{o['_j']}]"
-    if o["item"] not in placed:
+    if not _is_int(o["item"]) or o["item"] not in placed:
         _fail(None, f"{where} item {o['item']!r} was not placed before it")
+    _check_block(o["block"], items[o["item"]].dims, bin_, where)
+
+
+def _check_block(block, dims, bin_, where: str) -> None:
+    """A ``[[x0, y0, z0], [x1, y1, z1]]`` block inside the bin that fits an item of
+    ``dims`` (``records_sim.check_block_fits``); applied to ``bin_``."""
+    if (
+        not isinstance(block, list)
+        or len(block) != 2
+        or not all(isinstance(c, list) and len(c) == 3 and all(map(_is_int, c)) for c in block)
+    ):
+        _fail(None, f"{where} block {block!r} must be [[x0, y0, z0], [x1, y1, z1]] integers")
     try:
-        lo, hi = o["block"]
-        bin_.block(lo, hi)
-    except (InvalidActionError, TypeError, ValueError) as exc:
-        _fail(None, f"{where} block {o['block']!r}: {exc}")
+        bin_.block(*block)
+    except InvalidActionError as exc:
+        _fail(None, f"{where} block {block!r}: {exc}")
+    check_block_fits(block, dims, bin_.size, where)
+
+
+def _check_checkpoint(ck) -> None:
+    """The record's ``checkpoint``: ``{"path": str, "sha256": 64 hex digits}``."""
+    if (
+        not isinstance(ck, dict)
+        or not isinstance(ck.get("path"), str)
+        or not isinstance(ck.get("sha256"), str)
+        or len(ck["sha256"]) != 64
+        or any(c not in "0123456789abcdef" for c in ck["sha256"])
+    ):
+        _fail(None, f"checkpoint {ck!r} must be {{'path': str, 'sha256': 64 hex digits}}")
 
 
 def load_records(path: str | Path) -> list[dict]:

@@ -144,8 +144,11 @@ def test_write_and_load(tmp_path, record):
 
 def test_extra_keys_allowed(record):
     r = copy.deepcopy(record)
-    r["sim"] = {"task": "x"}
+    r["notes"] = {"task": "x"}
     validate_record(r)
+    r["sim"] = {"task": "x"}  # the physics block is no extra: it is checked
+    with pytest.raises(RecordError, match="sim.actions None must be a list"):
+        validate_record(r)
     assert np.isclose(r["utilization"], sum(np.prod(p["size"]) for p in r["placements"]) / 1000)
 
 
