@@ -12,6 +12,12 @@ import math
 
 from step_sim.errors import ConfigError
 
+MAX_SECONDS = 3600.0
+"""The most seconds one action's figure in a cost table may hold (a mean, an addend, a
+term): an hour, where measured means are 3-30 s. Larger values are refused when the table
+loads (a mean of 1e308 would overflow the first sum to infinity, and fail only when a
+record is written)."""
+
 
 def _describe(lo, hi, lo_open: bool, hi_open: bool) -> str:
     parts = []

@@ -143,3 +143,42 @@ def test_a_trial_on_a_used_cell_gives_the_record_of_a_fresh_cell():
     trial._ENVS.clear()
     fresh.pop("wall_s"), used.pop("wall_s")
     assert used == fresh
+
+
+def _git(cwd, *args):
+    import subprocess
+
+    return subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True).stdout
+
+
+def test_provenance_is_the_package_checkout_with_git_hooks_off(tmp_path, monkeypatch):
+    """Issue 31 row 11: run inside another repository whose core.fsmonitor is a command."""
+    from step_sim.calibrate.run import PACKAGE_ROOT, checkout_commit
+
+    other = tmp_path / "other"
+    other.mkdir()
+    marker = tmp_path / "fsmonitor-ran"
+    _git(other, "init", "-q")
+    _git(other, "-c", "user.email=a@b", "-c", "user.name=a", "commit", "-q", "--allow-empty",
+         "-m", "other")  # fmt: skip
+    _git(other, "config", "core.fsmonitor", f"touch {marker}")
+    monkeypatch.chdir(other)
+    got = checkout_commit()
+    assert not marker.exists()
+    own = _git(PACKAGE_ROOT, "rev-parse", "--short", "HEAD").strip()
+    assert own and got.removesuffix("-dirty") == own
+    assert not got.startswith(_git(other, "rev-parse", "--short", "HEAD").strip())
+
+
+def test_a_package_outside_its_checkout_is_named_by_its_sources(tmp_path):
+    import shutil
+
+    from step_sim.calibrate.run import PACKAGE_ROOT, checkout_commit, source_hash
+
+    copy = tmp_path / "site"
+    shutil.copytree(PACKAGE_ROOT / "step_sim", copy / "step_sim",
+                    ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    got = checkout_commit(copy)
+    assert got == f"source-{source_hash(copy)}" and got != "unknown"
+    (copy / "step_sim" / "cli.py").write_text("# changed\n")
+    assert checkout_commit(copy) != got  # other code, another identity: a resume refuses

@@ -102,3 +102,31 @@ def test_height_flags_are_checked_before_any_work(tmp_path, capsys, extra, messa
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_height_from_validates_its_records_first(tmp_path, capsys):
+    """Issue 31 row 5: records whose actions carry total_s = -1e6 fit no term."""
+    import shutil
+
+    store = tmp_path / "store"
+    store.mkdir()
+    for p in sorted(STORE_ROW.glob("e*.json"))[:2]:
+        shutil.copy(p, store / p.name)
+    first = sorted(store.glob("e*.json"))[0]
+    data = json.loads(first.read_text())
+    for rec in data.get("episodes", [data]):
+        for a in rec["sim"]["actions"]:
+            a["total_s"] = -1e6
+    first.write_text(json.dumps(data))
+    out = tmp_path / "h.json"
+    args = ["calibrate", "--height-for", str(SLOT_TABLE), "--height-from", str(store)]
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"--height-from '{first}' episode 0" in err and "total_s -1000000" in err
+    assert not out.exists()
+
+
+def test_a_height_term_beyond_an_hour_is_refused_at_load():
+    table = json.loads(SLOT_TABLE.read_text())
+    with pytest.raises(RecordError, match="height.per_cell -1000000.0 must be >= -3600"):
+        TableCost({**table, "height": {"offset": 0.0, "per_cell": -1e6}})

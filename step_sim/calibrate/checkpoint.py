@@ -6,7 +6,9 @@ the plan's hash), then ``{"key": ..., "result": ...}`` lines. ``step-sim calibra
 --resume`` reads it back and runs only the trials it lacks; the file is removed once the
 table is written. A resume refuses a checkpoint whose trials ran other code or another
 plan (their figures would mix), and one that is corrupt; a torn last line (the run was
-killed while writing it) is dropped, and that trial runs again.
+killed while writing it) is cut off before the resume appends, and that trial runs again.
+A checkpoint belongs to one plan: a run of another plan (``--quick`` or not) on its
+``--out`` is refused unless ``--overwrite`` discards it.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import os
 from pathlib import Path
 
 from step_sim.errors import ConfigError
+from step_sim.files import parse_json
 
 SCHEMA = "step-sim.calibration-checkpoint/1"
 
@@ -38,24 +41,53 @@ def plan_hash(plan: list[dict]) -> str:
     return h.hexdigest()[:16]
 
 
+def _rows(path: Path) -> tuple[list, int]:
+    """The parsed lines of the checkpoint and the byte length of its sound prefix: a last
+    line cut short by a kill (no newline, or not JSON) is left out of both."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"cannot read the calibration checkpoint {str(path)!r}: {exc}") from None
+    lines = data.split(b"\n")
+    if lines and lines[-1] == b"":
+        lines.pop()  # the newline that ends the last complete line
+    torn = not data.endswith(b"\n")  # the last line never got its newline
+    rows, good = [], 0
+    for n, raw in enumerate(lines):
+        last = n == len(lines) - 1
+        try:
+            if last and torn:
+                raise ConfigError("torn")
+            rows.append(
+                parse_json(
+                    raw.decode("utf-8", "replace"), f"line {n + 1}", ConfigError, allow_nan=True
+                )
+            )
+        except ConfigError:
+            if last and n > 0:
+                break  # a torn last line: dropped, that trial runs again
+            raise ConfigError(
+                f"calibration checkpoint {str(path)!r} line {n + 1} is not JSON"
+            ) from None
+        good += len(raw) + 1
+    return rows, good
+
+
+def read_header(path: Path) -> dict | None:
+    """The header of the checkpoint at ``path`` (None: not a calibration checkpoint)."""
+    try:
+        rows, _ = _rows(path)
+    except ConfigError:
+        return None
+    head = rows[0] if rows else None
+    return head if isinstance(head, dict) and head.get("schema") == SCHEMA else None
+
+
 def load(path: Path, commit: str, plan: list[dict]) -> dict[str, dict]:
     """The finished trials of the checkpoint at ``path`` by key; ConfigError when it ran
     other code or another plan, or is corrupt."""
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise ConfigError(f"cannot read the calibration checkpoint {str(path)!r}: {exc}") from None
-    rows = []
-    for n, line in enumerate(lines):
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:
-            if n == len(lines) - 1 and n > 0:
-                break  # a torn last line: that trial runs again
-            raise ConfigError(
-                f"calibration checkpoint {str(path)!r} line {n + 1} is not JSON"
-            ) from None
+    rows, _ = _rows(path)
     if not rows or not isinstance(rows[0], dict) or rows[0].get("schema") != SCHEMA:
         raise ConfigError(f"{str(path)!r} is not a calibration checkpoint (schema {SCHEMA})")
     head = rows[0]
@@ -66,8 +98,9 @@ def load(path: Path, commit: str, plan: list[dict]) -> dict[str, dict]:
         )
     if head.get("plan") != plan_hash(plan):
         raise ConfigError(
-            f"checkpoint {str(path)!r} is for another plan (--trials, --seed, --levels, "
-            "--low-trials differ); delete it or pass the same arguments"
+            f"checkpoint {str(path)!r} is for another plan (--quick, --trials, --seed, "
+            "--levels or --low-trials differ): pass the same arguments, or --overwrite to "
+            f"discard its {len(rows) - 1} finished trial(s)"
         )
     keys = {trial_key(t) for t in plan}
     done = {}
@@ -78,12 +111,28 @@ def load(path: Path, commit: str, plan: list[dict]) -> dict[str, dict]:
     return done
 
 
+def repair(path: Path) -> None:
+    """Cut a torn last line off the checkpoint at ``path`` (so appending starts on a line
+    of its own; :func:`load` already left that trial out)."""
+    path = Path(path)
+    _, good = _rows(path)
+    if good < path.stat().st_size:
+        with open(path, "r+b") as f:
+            f.truncate(good)
+            f.flush()
+            os.fsync(f.fileno())
+
+
 class Writer:
-    """Appends finished trials to a checkpoint (a fresh one unless ``resume``)."""
+    """Appends finished trials to a checkpoint (a fresh one unless ``resume``, which
+    first cuts a torn last line off the old one). Missing folders are created."""
 
     def __init__(self, path: Path, commit: str, plan: list[dict], resume: bool):
         self.path = Path(path)
-        if not resume:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if resume:
+            repair(self.path)
+        else:
             self._write("w", {"schema": SCHEMA, "commit": commit, "plan": plan_hash(plan)})
 
     def add(self, trial: dict, result: dict) -> None:

@@ -114,13 +114,23 @@ def _by_height(z: np.ndarray, y: np.ndarray) -> list[dict]:
 
 
 def episode_records(dirs: list[Path]) -> list[dict]:
-    """Every stored episode (``e*.json``, validated) under ``dirs``, in path order."""
-    from step_sim.packing.records import load_records
+    """Every stored episode (``e*.json``) under ``dirs``, in path order, each checked by
+    ``validate_record`` (its physics block included) before any is used: one tampered
+    or torn record refuses the fit, naming its file."""
+    from step_sim.packing.records import load_records, validate_record
 
     paths = sorted(p for d in dirs for p in Path(d).rglob("e*.json"))
     if not paths:
         raise RecordError(f"no episode records (e*.json) under {', '.join(map(str, dirs))}")
-    return [r for p in paths for r in load_records(p)]
+    out = []
+    for p in paths:
+        for i, rec in enumerate(load_records(p)):
+            try:
+                validate_record(rec)
+            except RecordError as exc:
+                raise RecordError(f"--height-from {str(p)!r} episode {i}: {exc}") from None
+            out.append(rec)
+    return out
 
 
 def height_block(dirs: list[Path], table: dict, seed: int = 0) -> dict:

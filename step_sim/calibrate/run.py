@@ -11,7 +11,9 @@ side by side through ``step_sim.files`` (atomic writes).
 from __future__ import annotations
 
 import datetime
+import hashlib
 import json
+import os
 import subprocess
 import time
 from pathlib import Path
@@ -41,10 +43,12 @@ def calibrate(
     quick: bool = False,
     checkpoint: Path | None = None,
     resume: bool = False,
+    overwrite: bool = False,
 ):
     """Run the plan (``quick``: :func:`~step_sim.calibrate.plan.quick_plan`) -> (table
     dict, trial results, wall seconds). ``checkpoint``: append each finished trial there
-    (:mod:`.checkpoint`; not for ``quick``); ``resume``: run only the trials it lacks."""
+    (:mod:`.checkpoint`); ``resume``: run only the trials it lacks; ``overwrite``: discard
+    a checkpoint found there (else a run that does not resume it is refused)."""
     from step_sim.calibrate import checkpoint as ckpt
     from step_sim.control.cost_table import build_table
     from step_sim.errors import ConfigError
@@ -61,7 +65,9 @@ def calibrate(
     code_commit = checkout_commit()
     finished: dict[str, dict] = {}
     writer = None
-    if checkpoint is not None and not quick:
+    if resume and overwrite:
+        raise ConfigError("--resume goes on from the checkpoint, --overwrite discards it: pick one")
+    if checkpoint is not None:
         if resume:
             if code_commit.endswith("-dirty"):
                 raise ConfigError(
@@ -69,10 +75,18 @@ def calibrate(
                     "the checkpoint's trials could not be matched to the code they ran"
                 )
             finished = ckpt.load(checkpoint, code_commit, plan)
-        elif Path(checkpoint).exists():
+        elif Path(checkpoint).exists() and not overwrite:
+            head = ckpt.read_header(checkpoint)
+            same = head is not None and head.get("plan") == ckpt.plan_hash(plan)
             raise ConfigError(
-                f"a calibration checkpoint exists at {str(checkpoint)!r}: pass --resume to "
-                "go on from it, or delete it to start afresh"
+                f"a calibration checkpoint exists at {str(checkpoint)!r}"
+                + (
+                    ": pass --resume to go on from it"
+                    if same
+                    else " for another plan (--quick, --trials, --seed, --levels or "
+                    "--low-trials differ): rerun its arguments with --resume"
+                )
+                + ", or --overwrite to discard it and start afresh"
             )
         writer = ckpt.Writer(checkpoint, code_commit, plan, resume)
     todo = [t for t in plan if ckpt.trial_key(t) not in finished]
@@ -118,18 +132,48 @@ def calibrate(
     return build_table(results, source, complete=not quick), results, wall
 
 
-def _git(*args: str) -> str:
-    return subprocess.run(["git", *args], capture_output=True, text=True, check=True).stdout
+PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+"""The folder that holds the ``step_sim`` package: the project's checkout when it runs
+from one (an editable install), else an installation folder."""
 
 
-def checkout_commit() -> str:
-    """The checkout's short commit, ``-dirty`` when tracked files differ from it (the
-    trials then ran code no commit holds)."""
+def _git(root: Path, *args: str) -> str:
+    """``git`` in ``root`` with the repository's command hooks off (``core.fsmonitor``
+    would run a configured command on ``status``) and no locks taken."""
+    cmd = ["git", "-C", str(root), "-c", "core.fsmonitor=false", "-c", "core.hooksPath=/dev/null",
+           *args]  # fmt: skip
+    env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0", "GIT_TERMINAL_PROMPT": "0"}
+    for key in ("GIT_DIR", "GIT_WORK_TREE", "GIT_INDEX_FILE"):  # the package's own, only
+        env.pop(key, None)
+    done = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env, timeout=30)
+    return done.stdout
+
+
+def source_hash(root: Path | None = None) -> str:
+    """First 12 hex digits of the SHA-256 over the package's ``*.py`` files (path and
+    bytes, sorted): the code's identity where no checkout records it."""
+    pkg = (root or PACKAGE_ROOT) / "step_sim"
+    h = hashlib.sha256()
+    for p in sorted(pkg.rglob("*.py")):
+        h.update(str(p.relative_to(pkg)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def checkout_commit(root: Path | None = None) -> str:
+    """The short commit of the checkout the package runs from (``root``, default
+    :data:`PACKAGE_ROOT`; never the current folder), ``-dirty`` when tracked files differ
+    from it (the trials then ran code no commit holds). A package outside any checkout of
+    its own (installed, or inside another repository) is ``source-<hash>`` of its files
+    (:func:`source_hash`), so a resume still compares the code."""
+    root = Path(root or PACKAGE_ROOT)
     try:
-        head = _git("rev-parse", "--short", "HEAD").strip()
-        dirty = _git("status", "--porcelain", "--untracked-files=no").strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+        top = Path(_git(root, "rev-parse", "--show-toplevel").strip()).resolve()
+        if top != root.resolve():
+            raise LookupError(f"{root} is inside the repository {top}, not its checkout")
+        head = _git(root, "rev-parse", "--short", "HEAD").strip()
+        dirty = _git(root, "status", "--porcelain", "--untracked-files=no").strip()
+    except (OSError, LookupError, subprocess.SubprocessError):
+        return f"source-{source_hash(root)}"
     return head + ("-dirty" if dirty else "")
 
 

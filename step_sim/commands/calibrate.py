@@ -11,6 +11,11 @@ from pathlib import Path
 
 from step_sim.commands._ray import add_ray_argument
 
+DEFAULT_OUT = Path("assets/costs/measured.json")
+"""Where a full calibration writes its table (the shipped one, run from the project root)."""
+QUICK_OUT = Path("out/calibrate/quick.json")
+"""Where ``--quick`` writes its partial table unless ``--out`` says otherwise."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     from step_sim.calibrate.plan import DEFAULT_LOW_TRIALS
@@ -20,7 +25,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--trials", type=int, default=20, help="boxes per face x mass class (x surface x level)"
     )
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", type=Path, default=Path("assets/costs/measured.json"))
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help=f"the table (default {DEFAULT_OUT}; with --quick {QUICK_OUT}, never the shipped "
+        "table: a smoke run's partial table does not price episodes)",
+    )
     p.add_argument("--workers", type=int, default=2, help="parallel worker processes")
     add_ray_argument(p, "the trials as Ray tasks")
     p.add_argument(
@@ -44,6 +55,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--resume",
         action="store_true",
         help="go on from the checkpoint of an interrupted run (<out stem>_partial.jsonl)",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="discard a checkpoint of another run at --out (its finished trials are lost), "
+        "and let --quick replace a complete table",
     )
     p.add_argument(
         "--from-trials",
@@ -89,7 +106,11 @@ def run(args: argparse.Namespace) -> int:
     from step_sim.files import check_writable, read_json
     from step_sim.packing.costs import TableCost
 
+    if args.out is None:
+        args.out = QUICK_OUT if args.quick else DEFAULT_OUT
     check_writable(args.out, "--out")
+    if args.quick and not args.overwrite:
+        _refuse_complete_table(args.out)
     if args.from_trials is not None:
         paths = rebuild(args.from_trials, args.out)
         print("rebuilt " + ", ".join(str(p) for p in paths))
@@ -119,6 +140,7 @@ def run(args: argparse.Namespace) -> int:
     table, results, wall = calibrate(
         args.trials, args.seed, args.workers, levels, ray=args.ray,
         low_trials=args.low_trials, quick=args.quick, checkpoint=checkpoint, resume=args.resume,
+        overwrite=args.overwrite,
     )  # fmt: skip
     runs = []
     if args.slot_boxes:
@@ -129,6 +151,28 @@ def run(args: argparse.Namespace) -> int:
     checkpoint.unlink(missing_ok=True)  # the table holds every trial now
     print(f"{len(results)} trials in {wall:.0f} s; wrote " + ", ".join(str(p) for p in paths))
     return 0
+
+
+def _refuse_complete_table(out: Path) -> None:
+    """ConfigError if ``out`` holds a complete cost table (the shipped one, say) that a
+    ``--quick`` run's partial table would replace."""
+    from step_sim.errors import ConfigError, RecordError
+    from step_sim.files import read_json
+
+    if not out.is_file():
+        return
+    try:
+        table = read_json(out, "cost table")
+    except RecordError:
+        return  # not a table: check_writable already allowed replacing it
+    source = table.get("source") if isinstance(table, dict) else None
+    if isinstance(source, dict) and not source.get("quick"):
+        n = source.get("n_trials", "?")
+        raise ConfigError(
+            f"--out {str(out)!r} holds a complete cost table ({n} trials); a --quick run's "
+            f"3-trial table would replace it: pass another --out (default {QUICK_OUT}), or "
+            "--overwrite"
+        )
 
 
 def _height(args: argparse.Namespace) -> int:

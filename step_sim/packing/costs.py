@@ -46,7 +46,7 @@ import math
 from pathlib import Path
 from typing import Protocol
 
-from step_sim.checks import number
+from step_sim.checks import MAX_SECONDS, number
 from step_sim.errors import ConfigError, RecordError, unknown_name
 from step_sim.files import read_json
 from step_sim.packing.costs_height import height_term
@@ -182,13 +182,15 @@ class TableCost:
         return out
 
 
-def _number(value, field: str, positive: bool = False) -> float:
-    """A finite number >= 0 (> 0 with ``positive``) for table field ``field``."""
-    return number(value, f"cost table {field}", lo=0.0, lo_open=positive, error=RecordError)
+def _number(value, field: str, positive: bool = False, hi: float | None = MAX_SECONDS) -> float:
+    """A finite number >= 0 (> 0 with ``positive``), at most ``hi`` (seconds:
+    :data:`~step_sim.checks.MAX_SECONDS`), for table field ``field``."""
+    return number(value, f"cost table {field}", lo=0.0, lo_open=positive, hi=hi, error=RecordError)
 
 
-CELL_FIELDS = {"std": False, "retries": False, "speed_level": False, "n": False}
-"""Optional numeric fields of a table cell (all >= 0); ``fail_rate`` is checked to [0, 1]."""
+CELL_FIELDS = {"std": MAX_SECONDS, "retries": None, "speed_level": None, "n": None}
+"""Optional numeric fields of a table cell (all >= 0, seconds at most the bound given);
+``fail_rate`` is checked to [0, 1]."""
 
 
 def _cell(cats, where: str, category: int) -> float:
@@ -197,9 +199,9 @@ def _cell(cats, where: str, category: int) -> float:
     if not isinstance(cell, dict) or "mean" not in cell:
         raise RecordError(f"cost table {where} needs categories '0','1','2', each with a 'mean'")
     where = f"{where}.{category}"
-    for key in CELL_FIELDS:
+    for key, hi in CELL_FIELDS.items():
         if key in cell and cell[key] is not None:
-            _number(cell[key], f"{where}.{key}")
+            _number(cell[key], f"{where}.{key}", hi=hi)
     if cell.get("fail_rate") is not None and _number(cell["fail_rate"], f"{where}.fail_rate") > 1:
         raise RecordError(f"cost table {where}.fail_rate {cell['fail_rate']} must be in [0, 1]")
     return _number(cell["mean"], f"{where}.mean")
@@ -212,7 +214,7 @@ def _size_class(block) -> dict | None:
     edges, add = (block.get("edges"), block.get("add")) if isinstance(block, dict) else (0, 0)
     if not isinstance(edges, list) or not isinstance(add, list) or len(add) != len(edges) + 1:
         raise RecordError("cost table 'size_class' needs 'edges' (n) and 'add' (n + 1) lists")
-    edges = [_number(e, f"size_class.edges[{i}]") for i, e in enumerate(edges)]
+    edges = [_number(e, f"size_class.edges[{i}]", hi=None) for i, e in enumerate(edges)]
     add = [_number(a, f"size_class.add[{i}]") for i, a in enumerate(add)]
     if any(b <= a for a, b in zip(edges, edges[1:], strict=False)):
         raise RecordError(f"cost table size_class.edges {edges} must increase strictly")

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from step_sim.checks import number
+from step_sim.checks import MAX_SECONDS, number
 from step_sim.errors import RecordError
 
 
@@ -47,6 +47,18 @@ def height_term(data: dict) -> HeightTerm | None:
     if not isinstance(block, dict) or "offset" not in block or "per_cell" not in block:
         raise RecordError("cost table 'height' needs 'offset' and 'per_cell' (seconds)")
     return HeightTerm(
-        number(block["offset"], "cost table height.offset", error=RecordError),
-        number(block["per_cell"], "cost table height.per_cell", error=RecordError),
+        number(
+            block["offset"],
+            "cost table height.offset",
+            -MAX_SECONDS,
+            MAX_SECONDS,
+            error=RecordError,
+        ),
+        number(
+            block["per_cell"],
+            "cost table height.per_cell",
+            -MAX_SECONDS,
+            MAX_SECONDS,
+            error=RecordError,
+        ),  # fmt: skip
     )

@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from step_sim.cartons import CELL_M, carton_mass, mass_class
-from step_sim.checks import number
+from step_sim.checks import MAX_SECONDS, number
 from step_sim.errors import RecordError
 
 CATEGORIES = ("0", "1", "2")
@@ -56,7 +56,9 @@ def _fail(msg: str) -> RecordError:
 
 
 def _number(value, field: str, positive: bool = False) -> float:
-    return number(value, f"cost table {field}", lo=0.0, lo_open=positive, error=RecordError)
+    return number(
+        value, f"cost table {field}", lo=0.0, lo_open=positive, hi=MAX_SECONDS, error=RecordError
+    )
 
 
 def _classes(block) -> tuple[tuple[str, ...], tuple[float, ...], float]:

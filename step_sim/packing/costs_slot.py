@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from step_sim.checks import number
+from step_sim.checks import MAX_SECONDS, number
 from step_sim.errors import RecordError
 from step_sim.packing.faces import FACES
 
@@ -55,7 +55,9 @@ def slot_term(data: dict) -> SlotTerm | None:
         if not isinstance(row, list) or not row:
             raise RecordError(f"cost table slot.add.{face} {row!r} must be a non-empty list")
         rows[face] = tuple(
-            number(v, f"cost table slot.add.{face}[{i}]", error=RecordError)
+            number(
+                v, f"cost table slot.add.{face}[{i}]", -MAX_SECONDS, MAX_SECONDS, error=RecordError
+            )
             for i, v in enumerate(row)
         )
         if width is not None and len(row) != width:

@@ -70,3 +70,66 @@ def test_quick_calibration_writes_a_partial_table_trials_and_report(tmp_path, ca
     assert "Dex-Net 3.0" in report and "| top | smooth | 0 | 1 |" in report
     with pytest.raises(RecordError, match="'faces' must have exactly"):
         TableCost(table)  # a smoke run is not a cost table
+
+
+@pytest.fixture
+def fake_trials(monkeypatch):
+    """Trials without physics (in process: --workers 1), the commit fixed."""
+    import step_sim.calibrate.run as run
+
+    def trial(t):
+        total = 2.0 + sum(t["dims"]) / 10.0 + t["category"]
+        return {**t, "total_s": total, "transport_s": total / 2, "reorient_s": 0.0,
+                "retry_s": 0.0, "retries": 0, "placed": True, "outcome": "placed",
+                "status": "placed", "level_used": t["level"], "safety_factor": 2.0,
+                "failures": [], "wall_s": 0.01}  # fmt: skip
+
+    monkeypatch.setattr(run, "run_trial", trial)
+    monkeypatch.setattr(run, "checkout_commit", lambda: "abc1234")
+
+
+def test_out_folders_are_created(tmp_path, capsys, fake_trials):
+    """Issue 31 row 9: `--out calA/t.json` where calA/ does not exist yet."""
+    out = tmp_path / "calA" / "t.json"
+    argv = ["calibrate", "--trials", "1", "--low-trials", "0", "--workers", "1"]
+    assert main([*argv, "--out", str(out)]) == 0
+    assert out.is_file() and (tmp_path / "calA" / "t_trials.json").is_file()
+    assert not (tmp_path / "calA" / "t_partial.jsonl").exists()  # the table holds them now
+
+
+def test_quick_never_writes_the_shipped_table_by_default(tmp_path, monkeypatch, fake_trials):
+    """Issue 31 row 10: `calibrate --quick` from the project root, default --out."""
+    shipped = tmp_path / "assets" / "costs" / "measured.json"
+    shipped.parent.mkdir(parents=True)
+    shipped.write_text(open("assets/costs/measured.json").read())
+    before = shipped.read_bytes()
+    monkeypatch.chdir(tmp_path)
+    assert main(["calibrate", "--quick", "--workers", "1"]) == 0
+    assert shipped.read_bytes() == before
+    assert json.loads((tmp_path / "out/calibrate/quick.json").read_text())["source"]["quick"]
+
+
+def test_quick_refuses_to_replace_a_complete_table(tmp_path, capsys, fake_trials):
+    out = tmp_path / "measured.json"
+    out.write_text(open("assets/costs/measured.json").read())
+    assert main(["calibrate", "--quick", "--workers", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "holds a complete cost table" in err and len(err.strip().splitlines()) == 1
+    assert TableCost(json.loads(out.read_text()))  # untouched
+    assert main(["calibrate", "--quick", "--workers", "1", "--out", str(out), "--overwrite"]) == 0
+
+
+def test_quick_on_an_interrupted_full_run_is_refused_and_keeps_its_trials(
+    tmp_path, capsys, fake_trials
+):
+    """Issue 31 row 1, through the command: the checkpoint and its trials stay."""
+    out = tmp_path / "t.json"
+    partial = tmp_path / "t_partial.jsonl"
+    partial.write_text('{"schema": "step-sim.calibration-checkpoint/1", "commit": "abc1234", '
+                       '"plan": "0123456789abcdef"}\n')  # fmt: skip
+    before = partial.read_bytes()
+    for extra in ([], ["--resume"]):
+        assert main(["calibrate", "--quick", "--workers", "1", "--out", str(out), *extra]) == 2
+        err = capsys.readouterr().err
+        assert "another plan" in err and len(err.strip().splitlines()) == 1
+        assert partial.read_bytes() == before and not out.exists()

@@ -128,3 +128,34 @@ def test_a_negative_table_cannot_make_a_negative_episode_time(tmp_path):
     path = tmp_path / "neg.json"
     path.write_text(json.dumps(_table(size_class={"edges": [1], "add": [0.0, -100.0]})))
     assert main(["evaluate", "--episodes", "1", "--buffer", "1", "--cost-model", str(path)]) == 2
+
+
+@pytest.mark.parametrize(
+    "where, message",
+    [
+        ("mean", "faces.top.0.mean 1e+308 must be >= 0 and <= 3600"),
+        ("mass", "faces.top.0.mass.light.mean 1e+308 must be >= 0 and <= 3600"),
+        ("slot", "slot.add.top[0] 1e+308 must be >= -3600 and <= 3600"),
+    ],
+)
+def test_a_mean_of_1e308_is_refused_when_the_table_loads(tmp_path, where, message):
+    """Issue 31 row 16: such a table overflowed the first episode's total to infinity and
+    failed only when the record was written."""
+    from step_sim.cli import main
+
+    table = json.loads(open("assets/costs/measured_slot.json").read())
+    cell = table["faces"]["top"]["0"]
+    if where == "mean":
+        cell["mean"] = 1e308
+    elif where == "mass":
+        cell["mass"]["light"]["mean"] = 1e308
+    else:
+        table["slot"]["add"]["top"][0] = 1e308
+    with pytest.raises(RecordError, match=re.escape(message)):
+        TableCost(table)
+    path = tmp_path / "huge.json"
+    path.write_text(json.dumps(table))
+    out = tmp_path / "recs"
+    argv = ["evaluate", "--episodes", "1", "--buffer", "1", "--cost-model", str(path)]
+    assert main([*argv, "--records", str(out)]) == 2
+    assert not out.exists() or not list(out.iterdir())
