@@ -21,7 +21,15 @@ boxes are off their cells; sweeping through a neighbour overlaps by far more."""
 
 
 class ArmCollision:
-    """``arm_collides`` and the last collision it found (see module docstring)."""
+    """``arm_collides`` and the last collision it found (see module docstring).
+
+    Two implementations give the same answers: the legacy one collides the whole model on
+    the scratch data and walks every contact in Python; with a :class:`PlanningModel`
+    (``self._planning``, set by the cell) the collision runs on a collision-only copy of
+    the model in which boxes do not collide with each other (those pairs can never be a
+    hit), and only the contacts that can be one are looked at."""
+
+    _planning: PlanningModel | None = None
 
     def arm_collides(
         self, q: np.ndarray, box: int | None, held=None, clearance: float = 0.0
@@ -33,10 +41,12 @@ class ArmCollision:
         walls and placed boxes as the arm does). ``clearance`` (m): the arm must also stay
         that far from every box it does not ignore (boxes are pushed by a graze that the
         2 mm contact tolerance lets through)."""
-        s = self._scratch
+        plan = self._planning
+        m = self.m if plan is None else plan.model
+        s = self._scratch if plan is None else plan.data
         s.qpos[:] = self.d.qpos
         s.qpos[self._qadr] = q
-        mujoco.mj_kinematics(self.m, s)
+        mujoco.mj_kinematics(m, s)
         ignore = self._box_geom[box] if box is not None else -1
         carried = -1
         if held is not None and box is not None:
@@ -47,9 +57,12 @@ class ArmCollision:
             quat = np.zeros(4)
             mujoco.mju_mat2Quat(quat, (R_t @ np.asarray(held[1], float).reshape(3, 3)).ravel())
             s.qpos[adr + 3 : adr + 7] = quat
-            mujoco.mj_kinematics(self.m, s)
+            mujoco.mj_kinematics(m, s)
             carried, ignore = ignore, -1
         widened = self._robot_geoms
+        if plan is not None:
+            plan.collide(s, carried, clearance)
+            return self._scan_contacts(s, ignore, carried, clearance)
         if clearance > 0:
             # contacts are generated up to a geom's margin: widened on the robot's geoms
             # for this check only (the boxes' would add every pair of neighbours in the
@@ -65,27 +78,114 @@ class ArmCollision:
         """The last collision found was the carried box's (not the arm's or gripper's)."""
         for i in range(s.ncon):
             c = s.contact[i]
-            near = clearance > 0 and (
-                c.geom1 in self._box_geom_set or c.geom2 in self._box_geom_set
-            )
-            if (c.dist > -0.002 and not near) or ignore in (c.geom1, c.geom2):
-                continue
-            b1, b2 = self.m.geom_bodyid[c.geom1], self.m.geom_bodyid[c.geom2]
-            r1, r2 = b1 in self._robot_bodies, b2 in self._robot_bodies
-            if carried in (c.geom1, c.geom2):
-                if r1 or r2 or c.dist > -CARRIED_PENETRATION_M:
-                    continue  # the cups and plate hold it; flush neighbours are fine
-                self.last_collision = (
-                    f"carried box: {geom_label(self.m, c.geom1)} / {geom_label(self.m, c.geom2)}"
-                )
-                self.last_collision_boxes = tuple(
-                    self._box_geom.index(g) for g in (c.geom1, c.geom2) if g in self._box_geom
-                )
-                self.carried_collision = True
-                return True
-            if r1 != r2:
-                self.last_collision = (
-                    f"{geom_label(self.m, c.geom1)} / {geom_label(self.m, c.geom2)}"
-                )
+            if self._is_hit(c.geom1, c.geom2, c.dist, ignore, carried, clearance):
                 return True
         return False
+
+    def _scan_contacts(self, s, ignore: int, carried: int, clearance: float) -> bool:
+        """The contact loop of :meth:`arm_collides` over the planning data's contacts:
+        the same rule, in the same contact order, on the contacts that can be a hit
+        (one geom on the robot, or the carried box), selected as arrays first."""
+        self.carried_collision = False
+        n = s.ncon
+        if n == 0:
+            return False
+        con = s.contact
+        g1, g2 = con.geom1[:n], con.geom2[:n]
+        robot = self._planning.robot_body_of_geom
+        cand = (robot[g1] != robot[g2]) | (g1 == carried) | (g2 == carried)
+        for i in np.flatnonzero(cand).tolist():
+            if self._is_hit(int(g1[i]), int(g2[i]), float(con.dist[i]), ignore, carried, clearance):
+                return True
+        return False
+
+    def _is_hit(self, g1: int, g2: int, dist: float, ignore: int, carried: int, clearance):
+        """Whether one contact (geoms, distance) of a planning check is a collision, and
+        if so its diagnostics (``last_collision``, ``last_collision_boxes``,
+        ``carried_collision``)."""
+        near = clearance > 0 and (g1 in self._box_geom_set or g2 in self._box_geom_set)
+        if (dist > -0.002 and not near) or ignore in (g1, g2):
+            return False
+        b1, b2 = self.m.geom_bodyid[g1], self.m.geom_bodyid[g2]
+        r1, r2 = b1 in self._robot_bodies, b2 in self._robot_bodies
+        if carried in (g1, g2):
+            if r1 or r2 or dist > -CARRIED_PENETRATION_M:
+                return False  # the cups and plate hold it; flush neighbours are fine
+            self.last_collision = (
+                f"carried box: {geom_label(self.m, g1)} / {geom_label(self.m, g2)}"
+            )
+            self.last_collision_boxes = tuple(
+                self._box_geom.index(g) for g in (g1, g2) if g in self._box_geom
+            )
+            self.carried_collision = True
+            return True
+        if r1 != r2:
+            self.last_collision = f"{geom_label(self.m, g1)} / {geom_label(self.m, g2)}"
+            return True
+        return False
+
+
+class PlanningModel:
+    """A collision-only copy of the cell's model for planning checks.
+
+    The copy differs from the physics model only in its collision filter bits and in the
+    robot geoms' margins, which a check with a clearance widens here instead of on the
+    physics' own model. Boxes move their contype / conaffinity onto two bits no other
+    geom uses, and every other geom gains the matching bit exactly where it collided with
+    boxes before: box-other pairs collide as before, other-other pairs are untouched, and
+    box-box pairs (never a planning hit: neither geom is the robot's) are not generated.
+    A carried box is given both bits for its check, so it meets the other boxes again.
+    The copy never steps; its data is the planning scratch.
+    """
+
+    BOX_TYPE, BOX_AFFINITY = 1 << 30, 1 << 29
+    """The two filter bits of boxes in the copy (MuJoCo's masks are 32-bit ints)."""
+
+    def __init__(self, m, box_geoms, robot_geoms, robot_bodies) -> None:
+        import copy
+
+        self.model = copy.copy(m)
+        self.data = mujoco.MjData(self.model)
+        pm = self.model
+        boxes = np.asarray(box_geoms, int)
+        ct, ca = m.geom_contype[boxes], m.geom_conaffinity[boxes]
+        if len(set(ct.tolist())) > 1 or len(set(ca.tolist())) > 1:
+            from step_sim.errors import ConfigError
+
+            raise ConfigError("the planning model needs every box geom on the same filter bits")
+        ct_b, ca_b = (int(ct[0]), int(ca[0])) if boxes.size else (0, 0)
+        if (ct_b | ca_b) & (self.BOX_TYPE | self.BOX_AFFINITY) or np.any(
+            (m.geom_contype | m.geom_conaffinity) & (self.BOX_TYPE | self.BOX_AFFINITY)
+        ):
+            from step_sim.errors import ConfigError
+
+            raise ConfigError("the cell model already uses the planning model's filter bits")
+        others = np.setdiff1d(np.arange(m.ngeom), boxes)
+        meets_box_type = (ct_b & m.geom_conaffinity[others]) != 0
+        meets_box_aff = (m.geom_contype[others] & ca_b) != 0
+        pm.geom_conaffinity[others[meets_box_type]] |= self.BOX_TYPE
+        pm.geom_contype[others[meets_box_aff]] |= self.BOX_AFFINITY
+        pm.geom_contype[boxes] = self.BOX_TYPE
+        pm.geom_conaffinity[boxes] = self.BOX_AFFINITY
+        self._robot_geoms = np.asarray(robot_geoms, int)
+        self._margins = m.geom_margin[self._robot_geoms].copy()
+        self.robot_body_of_geom = np.isin(m.geom_bodyid, list(robot_bodies))
+        """Per geom: on a robot body (the arm's links and the gripper)."""
+
+    def collide(self, s, carried: int, clearance: float) -> None:
+        """``mj_collision`` on the copy for one check: the carried box (-1: none) meets
+        the other boxes, the robot geoms' margins are ``clearance`` where it is > 0."""
+        pm = self.model
+        if clearance > 0:
+            pm.geom_margin[self._robot_geoms] = clearance
+        if carried >= 0:
+            pm.geom_contype[carried] = self.BOX_TYPE | self.BOX_AFFINITY
+            pm.geom_conaffinity[carried] = self.BOX_TYPE | self.BOX_AFFINITY
+        try:
+            mujoco.mj_collision(pm, s)
+        finally:
+            if clearance > 0:
+                pm.geom_margin[self._robot_geoms] = self._margins
+            if carried >= 0:
+                pm.geom_contype[carried] = self.BOX_TYPE
+                pm.geom_conaffinity[carried] = self.BOX_AFFINITY

@@ -16,8 +16,9 @@ import mujoco
 import numpy as np
 
 from step_sim.control._monitor_kernel import carry_errors
-from step_sim.control.arm_collision import ArmCollision
+from step_sim.control.arm_collision import ArmCollision, PlanningModel
 from step_sim.control.arm_model import SUCTION_SITE, home_q, ik_arm_model
+from step_sim.control.cell_paths import FAST, CellPaths
 from step_sim.control.ik import IKSolver
 
 ARM_JOINTS = tuple(f"joint{i}_joint" for i in range(1, 7))
@@ -44,6 +45,7 @@ class PhysicsCell(ArmCollision):
         staging: tuple[np.ndarray, float] | None = None,
         substeps: int = 2,
         step_fn: Callable[[int], None] | None = None,
+        paths: CellPaths = FAST,
     ):
         self.physics = physics
         self.m = physics.model.ptr
@@ -93,6 +95,11 @@ class PhysicsCell(ArmCollision):
             int,
         )
         self._scratch = mujoco.MjData(self.m)
+        self.paths = paths
+        if paths.planning_model:
+            self._planning = PlanningModel(
+                self.m, self._box_geom, self._robot_geoms, self._robot_bodies
+            )
         self._v_tool, self._v_box = np.zeros(6), np.zeros(6)
         """Buffers of :meth:`carry_errors`' velocities (angular, linear)."""
         model = ik_arm_model()
@@ -244,8 +251,11 @@ def elliptic_friction(physics, impratio: float = 10.0) -> None:
         opt.impratio = max(float(opt.impratio), impratio)
 
 
-def task_cell(env, substeps: int = 1, stiff_friction: bool = True) -> PhysicsCell:
-    """A :class:`PhysicsCell` on a ``step_sim.sim.load(...)`` environment (after reset)."""
+def task_cell(
+    env, substeps: int = 1, stiff_friction: bool = True, paths: CellPaths = FAST
+) -> PhysicsCell:
+    """A :class:`PhysicsCell` on a ``step_sim.sim.load(...)`` environment (after reset),
+    running the hot-path implementations ``paths``."""
     task, physics = env.task, env.physics
     if stiff_friction:
         elliptic_friction(physics)
@@ -257,4 +267,5 @@ def task_cell(env, substeps: int = 1, stiff_friction: bool = True) -> PhysicsCel
         staging=(np.asarray(task.staging_top_center, float), 0.0),
         substeps=substeps,
         step_fn=functools.partial(task.step, physics),
+        paths=paths,
     )
