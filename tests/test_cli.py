@@ -24,8 +24,8 @@ def test_episode_writes_record_and_png(tmp_path, capsys):
         )
         == 0
     )
-    rec_path = tmp_path / "reorient-time-k2-s3.json"
-    png = tmp_path / "reorient-time-k2-s3.png"
+    (rec_path,) = tmp_path.glob("reorient-time-k2-s3-*.json")  # -<hash of the inputs>
+    png = rec_path.with_suffix(".png")
     assert rec_path.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rec = json.loads(rec_path.read_text())
     assert rec["schema"] == "step-sim.episode/1" and rec["buffer_size"] == 2
@@ -72,7 +72,7 @@ def test_evaluate_prints_row_and_writes_records(tmp_path, capsys):
     assert "| Method | Uti |" in out and "| top-face-space-1 |" in out
     summary = json.loads((tmp_path / "s.json").read_text())
     assert summary["episodes"] == 3 and summary["top_pct"] == 100.0
-    recs = tmp_path / "top-face-space-k1-s0.json"
+    (recs,) = tmp_path.glob("top-face-space-k1-s0-*.json")
     assert main(["validate", str(recs)]) == 0
     eps = json.loads(recs.read_text())["episodes"]
     assert summary["util_mean"] == pytest.approx(100 * sum(e["utilization"] for e in eps) / 3)

@@ -98,7 +98,6 @@ def test_record_names_tell_cost_models_apart(tmp_path):
     assert main([*EVAL, "--records", str(out), "--cost-model", str(table)]) == 0
     names = sorted(p.name for p in out.iterdir())
     assert len(names) == 2, names
-    assert any("-cost-costs-" in n for n in names)
     # a different table under the same file name gets another name again
     data = json.loads(table.read_text())
     data["scale"] = 99.0

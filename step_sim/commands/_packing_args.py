@@ -93,33 +93,78 @@ def build(args: argparse.Namespace):
     return env, policy
 
 
-def record_stem(args: argparse.Namespace, env) -> str:
-    """A record file name that tells apart every setting that changes the episodes.
-
-    ``{policy}-k{buffer}-s{seed}``, then, where not at their defaults: the placement
-    module, the cost table (its file stem and the first 8 hex digits of its content's
-    SHA-256, so two tables never share a name), the checkpoint's stem, MCTS simulations,
-    the variable-item share, and the preference.
-    """
+def file_sha256(path) -> str:
+    """The SHA-256 (hex) of a file's bytes."""
     import hashlib
     from pathlib import Path
 
-    stem = f"{args.policy}-k{args.buffer}-s{args.seed}"
-    if env.placement.name != "heuristic":
-        stem += f"-{env.placement.name}"
-    if args.cost_model != "assigned":
-        table = Path(cost_model_spec(args.cost_model)[len("table:") :])
-        digest = hashlib.sha256(table.read_bytes()).hexdigest()[:8]
-        stem += f"-cost-{table.stem}-{digest}"
-    if args.checkpoint is not None:
-        stem += f"-ckpt-{Path(args.checkpoint).stem}"
-    if args.simulations is not None:
-        stem += f"-sims{args.simulations}"
-    if args.variable_share is not None:
-        stem += f"-var{args.variable_share:g}"
-    if list(args.preference) != [0.5, 0.5]:  # keep runs at other preferences apart
-        stem += "-w" + "-".join(f"{w:g}" for w in args.preference)
-    return stem
+    h = hashlib.sha256()
+    with open(Path(path), "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def checkpoint_ref(checkpoint) -> dict | None:
+    """What a record says of its checkpoint: ``{"path", "sha256"}`` (None: no checkpoint)."""
+    if checkpoint is None:
+        return None
+    return {"path": str(checkpoint), "sha256": file_sha256(checkpoint)}
+
+
+def episode_inputs(
+    policy: str,
+    k: int,
+    seed: int,
+    placement: str,
+    cost_model: str,
+    checkpoint,
+    simulations,
+    variable_share,
+    preference,
+    episodes: int,
+    **physics,
+) -> dict:
+    """Everything that defines a run's episodes, as plain data: files by the SHA-256 of
+    their bytes (a checkpoint or cost table edited in place, or two files of one name,
+    are other inputs), ``physics``: the task, the action limit and the cell settings."""
+    cost = "assigned"
+    if cost_model != "assigned":
+        cost = {"table_sha256": file_sha256(cost_model_spec(cost_model)[len("table:") :])}
+    ckpt = checkpoint_ref(checkpoint)
+    return {
+        "policy": policy,
+        "k": int(k),
+        "seed": int(seed),
+        "placement": placement,
+        "cost_model": cost,
+        "checkpoint_sha256": None if ckpt is None else ckpt["sha256"],
+        "simulations": simulations,
+        "variable_share": variable_share,
+        "preference": [float(w) for w in preference],
+        "episodes": int(episodes),
+        **physics,
+    }
+
+
+def inputs_digest(inputs: dict) -> str:
+    """First 10 hex digits of the SHA-256 of ``inputs`` as canonical JSON."""
+    import hashlib
+    import json
+
+    text = json.dumps(inputs, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:10]
+
+
+def record_stem(args: argparse.Namespace, env, episodes: int = 1) -> str:
+    """A record file name unique for the run's inputs: ``{policy}-k{buffer}-s{seed}-{hash}``,
+    ``hash`` the :func:`inputs_digest` of :func:`episode_inputs` (placement, cost table
+    and checkpoint file hashes, MCTS simulations, variable share, preference, episodes)."""
+    inputs = episode_inputs(
+        args.policy, args.buffer, args.seed, env.placement.name, args.cost_model,
+        args.checkpoint, args.simulations, args.variable_share, args.preference, episodes,
+    )  # fmt: skip
+    return f"{args.policy}-k{args.buffer}-s{args.seed}-{inputs_digest(inputs)}"
 
 
 def episode_seeds(seed: int, n: int) -> list[tuple[int, np.random.Generator]]:

@@ -36,25 +36,20 @@ def physics_spec(args: argparse.Namespace, **overrides) -> EpisodeSpec:
     return EpisodeSpec(**fields)
 
 
-def physics_stem(spec: EpisodeSpec, env) -> str:
-    """Output file stem of a physics run: ``{policy}-{task}-s{seed}``, the settings that
-    ``record_stem`` adds for grid runs (placement, cost table + hash, checkpoint, ...),
-    then ``-sim``."""
-    from step_sim.commands._packing_args import record_stem
+def physics_stem(spec: EpisodeSpec, env, episodes: int = 1) -> str:
+    """Output file stem of a physics run, unique for its inputs:
+    ``{policy}-{task}-s{seed}-{hash}-sim``, ``hash`` the digest of everything that defines
+    the episodes (``_packing_args.episode_inputs``: checkpoint and cost table file hashes,
+    placement, preference, seed, the action limit, the start rule, the cell's face filter,
+    the number of episodes)."""
+    from step_sim.commands._packing_args import episode_inputs, inputs_digest
 
-    args = argparse.Namespace(
-        policy=spec.policy,
-        buffer=spec.k,
-        seed=spec.seed,
-        cost_model=spec.cost_model,
-        checkpoint=spec.checkpoint,
-        simulations=spec.simulations,
-        variable_share=spec.variable_share,
-        preference=list(spec.preference),
-    )
-    stem = record_stem(args, env)
-    head = f"{spec.policy}-k{spec.k}-s{spec.seed}"
-    return f"{spec.policy}-{spec.task}-s{spec.seed}{stem[len(head) :]}-sim"
+    inputs = episode_inputs(
+        spec.policy, spec.k, spec.seed, env.placement.name, spec.cost_model, spec.checkpoint,
+        spec.simulations, spec.variable_share, spec.preference, episodes, task=spec.task,
+        max_items=spec.max_items, start_rule=spec.start_rule, cell_faces=spec.cell_faces,
+    )  # fmt: skip
+    return f"{spec.policy}-{spec.task}-s{spec.seed}-{inputs_digest(inputs)}-sim"
 
 
 def action_line(a: dict) -> str:
@@ -73,6 +68,7 @@ def play_and_write(spec: EpisodeSpec, out: Path, verbose: bool = True) -> dict:
 
     from step_sim.bridge.closed_loop import run_closed_loop
     from step_sim.bridge.metrics import episode_metrics
+    from step_sim.commands._packing_args import checkpoint_ref
     from step_sim.files import check_writable_dir, write_json
     from step_sim.packing import validate_record, write_record
 
@@ -80,6 +76,9 @@ def play_and_write(spec: EpisodeSpec, out: Path, verbose: bool = True) -> dict:
     episode = spec.build()
     result = run_closed_loop(episode, (lambda a: print(action_line(a))) if verbose else None)
     rec = result.record
+    ckpt = checkpoint_ref(spec.checkpoint)
+    if ckpt is not None:
+        rec["checkpoint"] = ckpt
     validate_record(rec)
     stem = physics_stem(spec, episode.env)
     write_record(out / f"{stem}.json", rec)

@@ -12,6 +12,7 @@ from pathlib import Path
 from step_sim.commands._packing_args import (
     add_policy_args,
     build,
+    checkpoint_ref,
     episode_seeds,
     record_stem,
     run_episode,
@@ -55,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
     ((env_seed, rng),) = episode_seeds(args.seed, 1)
     rec = run_episode(env, policy, env_seed, rng, args.preference)
     rec["seed_root"] = args.seed
+    if args.checkpoint is not None:
+        rec["checkpoint"] = checkpoint_ref(args.checkpoint)
     stem = record_stem(args, env)
     write_record(args.out / f"{stem}.json", rec)
     png = render_record_png(rec, args.out / f"{stem}.png")

@@ -9,6 +9,7 @@ from pathlib import Path
 from step_sim.commands._packing_args import (
     add_policy_args,
     build,
+    checkpoint_ref,
     episode_seeds,
     record_stem,
     run_episode,
@@ -33,6 +34,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_ray_argument(p, "the episodes as Ray tasks (--sim)")
     p.add_argument("--video-dir", type=Path, default=None, help="an mp4 per episode (--sim)")
     p.add_argument("--max-items", type=int, default=None, help="actions per episode (--sim)")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="go on from the finished episodes of an interrupted run with these inputs "
+        "(--sim with --records: the run's .partial folder there)",
+    )
     p.set_defaults(func=run)
 
 
@@ -52,8 +59,11 @@ def run(args: argparse.Namespace) -> int:
         or args.max_items is not None
         or args.workers != 1
         or args.ray is not None
+        or args.resume
     ):
-        raise ConfigError("--task, --workers, --ray, --video-dir and --max-items need --sim")
+        raise ConfigError(
+            "--task, --workers, --ray, --video-dir, --max-items and --resume need --sim"
+        )
     if args.episodes < 1:
         raise ConfigError(f"--episodes {args.episodes} must be >= 1")
     if args.records is not None:
@@ -69,6 +79,10 @@ def run(args: argparse.Namespace) -> int:
         file=sys.stderr,
     ):
         records.append(run_episode(env, policy, env_seed, rng, args.preference))
+    if args.checkpoint is not None:
+        ckpt = checkpoint_ref(args.checkpoint)
+        for rec in records:
+            rec["checkpoint"] = ckpt
     summary = summarize(records)
     name = args.name or f"{args.policy}-{args.buffer}"
     summary.update(
@@ -85,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     print(TABLE_HEADER)
     print(table_row(name, summary))
     if args.records is not None:
-        path = args.records / f"{record_stem(args, env)}.json"
+        path = args.records / f"{record_stem(args, env, args.episodes)}.json"
         write_record(path, records)
         print(f"wrote {len(records)} records to {path}")
     if args.json is not None:

@@ -5,9 +5,13 @@ Episode i is ``EpisodeSpec(seed=S, index=i)``: its item stream, policy and physi
 come from ``SeedSequence(S).spawn(N)[i]``, so the records do not depend on ``--workers``.
 ``--workers 1`` plays in this process; more start a spawn pool whose workers die with the
 parent (``step_sim.workers.die_with_parent``) and run one episode at a time each. Every record is
-checked with ``validate_record`` before anything is written. ``--records D`` writes the
-records (one JSON list) and the per-action CSV into D (so ``step-sim validate D`` checks
-every JSON there); ``--json F`` writes the summary (the row with its intervals).
+checked with ``validate_record`` before anything is written. ``--records D`` writes each
+episode's record as it finishes into ``D/<stem>.partial/e<index>.json`` (a killed run keeps
+them; ``--resume`` plays only the episodes missing there), then the records (one JSON list,
+``<stem>.json``; the partial folder is removed) and the per-action CSV (so ``step-sim
+validate D`` checks every JSON there); ``--json F`` writes the summary (the row with its
+intervals, the workers actually used). The stem is unique for the run's inputs
+(``_physics.physics_stem``).
 """
 
 from __future__ import annotations
@@ -50,8 +54,27 @@ def write_actions_csv(path: Path, records: list[dict]) -> Path:
     return Path(path)
 
 
+def _partial_records(folder: Path, specs: list[EpisodeSpec]) -> dict[int, dict]:
+    """The finished episodes of an interrupted run in ``folder`` (``e<index>.json``),
+    each validated and checked to be the episode of its spec."""
+    from step_sim.packing import load_records, validate_record
+
+    done = {}
+    for path in sorted(folder.glob("e*.json")):
+        (rec,) = load_records(path)
+        validate_record(rec)
+        i = rec.get("sim", {}).get("episode")
+        if not isinstance(i, int) or not 0 <= i < len(specs) or path.name != f"e{i:04d}.json":
+            raise ConfigError(f"{str(path)!r} is not an episode of this run; delete it")
+        if rec.get("seed_root") != specs[i].seed or rec.get("policy") is None:
+            raise ConfigError(f"{str(path)!r} is not an episode of this run; delete it")
+        done[i] = rec
+    return done
+
+
 def run_sim(args: argparse.Namespace) -> int:
     from step_sim.bridge.metrics import NAME_WIDTH, physics_row, row_header, row_text
+    from step_sim.commands._packing_args import checkpoint_ref
     from step_sim.files import check_writable, check_writable_dir, write_json
     from step_sim.packing import write_record
 
@@ -59,10 +82,12 @@ def run_sim(args: argparse.Namespace) -> int:
         raise ConfigError(f"--episodes {args.episodes} must be >= 1")
     if args.workers < 1:
         raise ConfigError(f"--workers {args.workers} must be >= 1")
+    if args.resume and args.records is None:
+        raise ConfigError("--resume reads the finished episodes under --records: pass it")
     t0 = time.perf_counter()
     base = physics_spec(args)
     first = base.build()  # a policy or checkpoint that does not load fails here, not in a worker
-    stem = physics_stem(base, first.env)
+    stem = physics_stem(base, first.env, args.episodes)
     for folder, what in ((args.records, "--records"), (args.video_dir, "--video-dir")):
         if folder is not None:
             check_writable_dir(folder, what)
@@ -76,9 +101,26 @@ def run_sim(args: argparse.Namespace) -> int:
         )
         for i in range(args.episodes)
     ]
+    partial = None if args.records is None else args.records / f"{stem}.partial"
+    finished: dict[int, dict] = {}
+    if partial is not None and partial.is_dir() and any(partial.iterdir()):
+        if not args.resume:
+            raise ConfigError(
+                f"{str(partial)!r} holds the finished episodes of an interrupted run of "
+                "these inputs: pass --resume to go on from them, or delete it"
+            )
+        finished = _partial_records(partial, specs)
+        print(f"resuming: {len(finished)} of {len(specs)} episodes from {partial}")
+    ckpt = checkpoint_ref(base.checkpoint)
+    todo = [s for s in specs if s.index not in finished]
+    used = min(args.workers, max(1, len(todo)))
 
     def log(rec):
+        if ckpt is not None:
+            rec["checkpoint"] = ckpt
         m = rec["sim"]
+        if partial is not None:  # as it finishes: a killed run keeps it
+            write_record(partial / f"e{m['episode']:04d}.json", rec)
         print(
             f"episode {m['episode']}: {len(m['actions'])} actions, "
             f"{m['outcomes']['placed']} on target, util {100 * rec['utilization']:.1f} %, "
@@ -86,7 +128,9 @@ def run_sim(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
 
-    records = play_all(specs, min(args.workers, args.episodes), log, ray=args.ray)
+    fresh = play_all(todo, used, log, ray=args.ray) if todo else []
+    by_index = {**finished, **{s.index: r for s, r in zip(todo, fresh, strict=True)}}
+    records = [by_index[i] for i in range(len(specs))]
     row = physics_row(records, seed=base.seed)
     name = args.name or f"{base.policy}-{base.task}"
     summary = {
@@ -96,12 +140,14 @@ def run_sim(args: argparse.Namespace) -> int:
         "seed": base.seed,
         "preference": list(base.preference),
         "cost_model": base.cost_model,
+        "checkpoint": ckpt,
         "placement": records[0]["env"]["placement"],
         "max_items": base.max_items,
         **row,
         "wall_s": round(time.perf_counter() - t0, 2),
         "episode_wall_s": round(sum(r["sim"]["wall_s"] for r in records), 2),
-        "workers": args.workers,
+        "workers": used,
+        "resumed_episodes": len(finished),
     }
     width = max(NAME_WIDTH, len(name))
     print(row_header(width))
@@ -111,6 +157,10 @@ def run_sim(args: argparse.Namespace) -> int:
     if args.records is not None:
         write_record(args.records / f"{stem}.json", records)
         write_actions_csv(args.records / f"{stem}-actions.csv", records)
+        if partial is not None and partial.is_dir():  # the list holds every episode now
+            for path in partial.glob("e*.json"):
+                path.unlink()
+            partial.rmdir()
         print(f"wrote {len(records)} records and the per-action CSV to {args.records}")
     if args.json is not None:
         write_json(args.json, summary)

@@ -11,7 +11,9 @@ from step_sim.bridge.metrics import ACTION_COLUMNS
 from step_sim.cli import main
 from step_sim.packing import load_records
 
-STEM = "top-face-space-pack_buffer3-s0-heuristic-tool-sim"
+STEM = "top-face-space-pack_buffer3-s0-"
+STORED = "experiments/results/physics_runs_r7/reorient-space/e000.json"
+"""A stored closed-loop episode: what the faked physics below returns."""
 
 
 def _evaluate(out, episodes, workers, max_items=1):
@@ -20,7 +22,73 @@ def _evaluate(out, episodes, workers, max_items=1):
     argv += ["--max-items", str(max_items), "--records", str(out)]
     argv += ["--json", str(out.parent / f"{out.name}-summary.json")]
     assert main(argv) == 0
-    return load_records(out / f"{STEM}.json")
+    (path,) = out.glob(f"{STEM}*-sim.json")
+    return load_records(path)
+
+
+@pytest.fixture
+def fake_physics(monkeypatch):
+    """``bridge.play.play_all`` without physics: each spec gets the stored episode (its
+    index and seed set), reported to ``on_record`` as it finishes; ``.kill_after`` stops
+    the run (KeyboardInterrupt) after that many episodes."""
+    import copy
+
+    import step_sim.bridge.play as play
+
+    (stored,) = load_records(STORED)
+    state = {"kill_after": None, "played": [], "workers": []}
+
+    def play_all(specs, workers=1, on_record=None, ray=None):
+        state["workers"].append(workers)
+        out = []
+        for i, spec in enumerate(specs):
+            if state["kill_after"] is not None and len(state["played"]) >= state["kill_after"]:
+                raise KeyboardInterrupt
+            rec = copy.deepcopy(stored)
+            rec["sim"]["episode"], rec["seed_root"] = spec.index, spec.seed
+            state["played"].append(spec.index)
+            out.append(rec)
+            on_record(i, rec)
+        return out
+
+    monkeypatch.setattr(play, "play_all", play_all)
+    return state
+
+
+SIM = ["evaluate", "--sim", "--task", "pack_buffer3", "--policy", "top-face-space"]
+
+
+def test_record_names_tell_max_items_apart(tmp_path, fake_physics):
+    """Issue 31 row 8: `--max-items 1` into a folder holding the `--max-items 2` record."""
+    out = tmp_path / "recs"
+    for n in ("2", "1"):
+        assert main([*SIM, "--episodes", "1", "--max-items", n, "--records", str(out)]) == 0
+    assert len(list(out.glob("*-sim.json"))) == 2
+
+
+def test_each_episode_is_written_as_it_finishes_and_a_resume_keeps_them(
+    tmp_path, fake_physics, capsys
+):
+    """Issue 31 row 16: a kill after finished episodes keeps them; --resume plays the rest;
+    the summary names the workers actually used (one: one episode left)."""
+    out, summary = tmp_path / "recs", tmp_path / "s.json"
+    argv = [*SIM, "--episodes", "3", "--records", str(out), "--json", str(summary)]
+    fake_physics["kill_after"] = 2
+    assert main([*argv, "--workers", "100000"]) == 130
+    (partial,) = out.glob("*.partial")
+    assert sorted(p.name for p in partial.iterdir()) == ["e0000.json", "e0001.json"]
+    assert main(["validate", str(out)]) == 0  # every finished episode is a whole record
+    assert main([*argv, "--workers", "100000"]) == 2  # not silently replayed
+    assert "pass --resume" in capsys.readouterr().err
+    fake_physics["kill_after"] = None
+    fake_physics["played"].clear()
+    assert main([*argv, "--workers", "100000", "--resume"]) == 0
+    assert fake_physics["played"] == [2] and fake_physics["workers"][-1] == 1
+    data = json.loads(summary.read_text())
+    assert data["workers"] == 1 and data["resumed_episodes"] == 2 and data["episodes"] == 3
+    (final,) = out.glob("*-sim.json")
+    assert [r["sim"]["episode"] for r in load_records(final)] == [0, 1, 2]
+    assert not partial.exists()
 
 
 def _strip(recs):
@@ -34,7 +102,8 @@ def test_one_episode_writes_valid_records_csv_and_summary(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "on target %" in out and "top-face-space-pack_buffer3" in out
     assert main(["validate", str(tmp_path / "recs")]) == 0  # every JSON there is a record
-    with open(tmp_path / "recs" / f"{STEM}-actions.csv", newline="") as f:
+    (actions,) = (tmp_path / "recs").glob(f"{STEM}*-sim-actions.csv")
+    with open(actions, newline="") as f:
         rows = list(csv.DictReader(f))
     assert tuple(rows[0]) == ACTION_COLUMNS and len(rows) == len(rec["sim"]["actions"]) == 1
     assert rows[0]["outcome"] == rec["sim"]["actions"][0]["outcome"]

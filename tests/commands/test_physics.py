@@ -7,7 +7,13 @@ import pytest
 from step_sim.cli import main
 from step_sim.packing import load_records
 
-STEM = "top-face-space-pack_buffer3-s3-heuristic-tool-sim"
+STEM = "top-face-space-pack_buffer3-s3-"
+"""The records' stem up to the hash of the inputs (``-<hash>-sim``)."""
+
+
+def _stem(out) -> str:
+    (path,) = out.glob(f"{STEM}*-sim.json")
+    return path.stem
 
 
 def _episode(out, *extra):
@@ -18,10 +24,11 @@ def _episode(out, *extra):
 def test_episode_sim_prints_each_action_and_writes_record_and_metrics(tmp_path, capsys):
     assert _episode(tmp_path) == 0
     out = capsys.readouterr().out
-    (rec,) = load_records(tmp_path / f"{STEM}.json")
+    stem = _stem(tmp_path)
+    (rec,) = load_records(tmp_path / f"{stem}.json")
     (action,) = rec["sim"]["actions"]
     assert f"item {action['item']:3d} {action['face']:5s} L{action['level']} -> " in out
-    metrics = json.loads((tmp_path / f"{STEM}-metrics.json").read_text())
+    metrics = json.loads((tmp_path / f"{stem}-metrics.json").read_text())
     assert metrics["actions"] == 1 and metrics["outcomes"][action["outcome"]] == 1
     assert metrics["stopped"] and metrics["render"] is None
 
@@ -40,7 +47,7 @@ def test_episode_video_is_640x480_with_its_render_cost(tmp_path):
 
     video = tmp_path / "ep.mp4"
     assert _episode(tmp_path, "--video", str(video)) == 0
-    metrics = json.loads((tmp_path / f"{STEM}-metrics.json").read_text())
+    metrics = json.loads((tmp_path / f"{_stem(tmp_path)}-metrics.json").read_text())
     assert metrics["render"]["frames"] > 0 and metrics["render"]["render_s"] > 0
     frame = iio.imread(video, index=0)
     assert frame.shape == (480, 640, 3)
