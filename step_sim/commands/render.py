@@ -29,21 +29,38 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+MAX_SECONDS = 3600.0
+"""Longest video, in simulated seconds."""
+FPS = (1.0, 120.0)
+"""Frame rates the mp4 writer takes (ffmpeg refuses a rate near zero)."""
+SIZE = (16, 4096)
+"""Frame width and height range (px)."""
+
+
+def check_args(args: argparse.Namespace) -> None:
+    """Range-check every number before the cell is built (one-line ConfigErrors; NaN
+    never passes, so ``--seconds nan`` cannot run without bound)."""
+    from step_sim.checks import integer, number
+    from step_sim.errors import ConfigError
+
+    number(args.seconds, "--seconds", 0.0, MAX_SECONDS, lo_open=True)
+    number(args.fps, "--fps", *FPS)
+    integer(args.width, "--width", *SIZE)
+    integer(args.height, "--height", *SIZE)
+    integer(args.boxes, "--boxes", 1)
+    if args.out.suffix.lower() != ".mp4":
+        raise ConfigError(f"--out must end in .mp4, got {args.out}")
+
+
 def run(args: argparse.Namespace) -> int:
     from step_sim import sim
     from step_sim.bridge.setup import stream_specs
-    from step_sim.errors import ConfigError
     from step_sim.files import check_writable
     from step_sim.sim.render import VideoWriter, camera_id, render_frame
     from step_sim.sim.showcase import SPOTS, pick_and_place
 
-    if args.seconds <= 0 or args.fps <= 0:
-        raise ConfigError(f"--seconds and --fps must be positive, got {args.seconds}, {args.fps}")
-    if args.out.suffix.lower() != ".mp4":
-        raise ConfigError(f"--out must end in .mp4, got {args.out}")
+    check_args(args)
     check_writable(args.out, "--out")
-    if args.boxes < 1:
-        raise ConfigError(f"--boxes {args.boxes} must be >= 1")
     env = sim.load(args.task, seed=args.seed, specs=stream_specs(args.seed, args.boxes))
     env.reset()
     task, physics = env.task, env.physics

@@ -12,7 +12,6 @@ names the path.
 from __future__ import annotations
 
 import io
-import pickle
 from pathlib import Path
 from typing import Any
 
@@ -41,7 +40,7 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
         raise CheckpointError(f"checkpoint {str(path)!r} does not exist")
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
-    except pickle.UnpicklingError as exc:
+    except Exception as exc:  # UnpicklingError and the rest: one line naming the file
         why = _first_line(exc)
         if "global" in why.lower():  # a class or function to import: refused, nothing ran
             raise CheckpointError(
@@ -50,10 +49,6 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
             ) from None
         raise CheckpointError(
             f"checkpoint {str(path)!r} is corrupt or not a torch file: {why}"
-        ) from None
-    except Exception as exc:
-        raise CheckpointError(
-            f"checkpoint {str(path)!r} is corrupt or not a torch file: {_first_line(exc)}"
         ) from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         got = data.get("format") if isinstance(data, dict) else type(data).__name__
@@ -72,15 +67,26 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     return data
 
 
+TORCH_ADVICE = ("weights_only", "Weights only load failed", "Check the documentation",
+                "Do it only if", "allowlist", "add_safe_globals", "safe_globals")  # fmt: skip
+"""Phrases of torch's load errors that advise turning the safe loader off (or widening
+it): never repeated in a refusal, which must not suggest running the file's code."""
+
+
 def _first_line(exc: Exception) -> str:
-    """The informative line of torch's multi-paragraph load errors."""
+    """The informative line of torch's multi-paragraph load errors (never its advice)."""
     lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
     for i, ln in enumerate(lines):
         if "Unsupported global" in ln:
             return ln.split(" was not an allowed global")[0]
+        if "unsupported GLOBAL" in ln:  # a global of a module torch blocks (os, posix, ...)
+            return ln.split(" whose module")[0].removeprefix("Trying to load ")
         if ln.endswith("WeightsUnpickler error:") and i + 1 < len(lines):
             return lines[i + 1]
-    return lines[0] if lines else type(exc).__name__
+    plain = [ln for ln in lines if not any(a in ln for a in TORCH_ADVICE)]
+    if plain:
+        return plain[0].split(". ")[0].rstrip(".")
+    return "refused by the weights-only loader" if lines else type(exc).__name__
 
 
 def load_network(path: str | Path) -> tuple[StepNet, dict[str, Any]]:

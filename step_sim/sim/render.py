@@ -57,7 +57,8 @@ class VideoWriter:
 
     ffmpeg writes ``.<name>.part.mp4`` beside ``path``; :meth:`close` renames it onto
     ``path`` once the file is complete, so a killed run never leaves a torn video there
-    (the same rule as :mod:`step_sim.files`).
+    (the same rule as :mod:`step_sim.files`). As a context manager, a block that raises
+    calls :meth:`abort` instead: the partial file is removed, ``path`` untouched.
     """
 
     def __init__(self, path: str | Path, fps: float = 20.0) -> None:
@@ -85,5 +86,19 @@ class VideoWriter:
     def __enter__(self) -> VideoWriter:
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def abort(self) -> None:
+        """Stop writing and remove the partial file; ``path`` is left as it was."""
+        if self._writer is None:
+            return
+        try:
+            self._writer.close()
+        except Exception:  # the encoder may be what failed: the file is dropped anyway
+            pass
+        self._writer = None
+        self._part.unlink(missing_ok=True)
+
+    def __exit__(self, exc_type, *exc) -> None:
+        if exc_type is None:
+            self.close()
+        else:  # a failed recording never lands at the final path
+            self.abort()

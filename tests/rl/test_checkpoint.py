@@ -123,3 +123,30 @@ def test_a_run_with_finished_episodes_checkpoints_plain_data(tmp_path):
     data = load_checkpoint(tmp_path / "last.pt")
     assert data["ends"], "no episode finished: the test would not cover ends"
     assert all(type(e["env_index"]) is int for e in data["ends"])
+
+
+class _Shell:
+    """A pickle that calls ``os.system`` (a module torch's loader blocks outright)."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        import os
+
+        return (os.system, (f"touch {self.marker}",))
+
+
+def test_a_refusal_never_repeats_torchs_advice_to_turn_the_safe_loader_off(tmp_path):
+    """Issue 31 row 16: the message quoted 'Re-running torch.load with weights_only set to
+    False will likely succeed'."""
+    marker = tmp_path / "code-ran"
+    _, payload = _payload()
+    path = tmp_path / "shell.pt"
+    torch.save({"format": "step-sim.checkpoint/1", **payload, "x": _Shell(marker)}, path)
+    for bad in (path, _crafted_checkpoint(tmp_path)[0]):
+        with pytest.raises(CheckpointError, match="other than tensors and plain data") as err:
+            load_checkpoint(bad)
+        text = str(err.value)
+        assert "weights_only" not in text and "False" not in text and "\n" not in text
+    assert not marker.exists()

@@ -88,3 +88,18 @@ def test_render_cli_rejects_bad_task(tmp_path, capsys) -> None:
         main(["render", "--task", "nope", "--seconds", "1", "--out", str(tmp_path / "x.mp4")]) == 2
     )
     assert "pack_buffer3" in capsys.readouterr().err
+
+
+def test_a_failed_recording_leaves_no_file_at_the_final_path(tmp_path) -> None:
+    """Issue 31 row 15: the video writer moved a partial file into place on failure."""
+    from step_sim.sim.render import VideoWriter
+
+    out = tmp_path / "v.mp4"
+    with pytest.raises(RuntimeError, match="render failed"):
+        with VideoWriter(out, fps=10) as video:
+            video.add(np.zeros((64, 64, 3), np.uint8))
+            raise RuntimeError("render failed")
+    assert not out.exists() and not list(tmp_path.iterdir())
+    with VideoWriter(out, fps=10) as video:  # a clean exit still moves it into place
+        video.add(np.zeros((64, 64, 3), np.uint8))
+    assert out.exists() and [p.name for p in tmp_path.iterdir()] == ["v.mp4"]
