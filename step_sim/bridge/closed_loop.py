@@ -40,6 +40,8 @@ from step_sim.bridge.cell_checks import (
 )
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
 from step_sim.bridge.setup import CELL_ITEMS, box_specs, episode_items, start_levels
+from step_sim.bridge.video import VIDEO_STYLE, VideoStyle
+from step_sim.control.cell_paths import FAST, CellPaths
 from step_sim.episodes import Episode
 from step_sim.errors import ConfigError, SimulationError
 from step_sim.packing.faces import N_FACES
@@ -71,10 +73,16 @@ class PhysicsEpisode:
 
 
 def run_closed_loop(
-    episode: Episode, on_action: Callable[[dict], None] | None = None
+    episode: Episode,
+    on_action: Callable[[dict], None] | None = None,
+    paths: CellPaths = FAST,
+    video_style: VideoStyle = VIDEO_STYLE,
 ) -> PhysicsEpisode:
     """Play ``episode`` (a physics :class:`~step_sim.episodes.EpisodeSpec`, built) in the
-    MuJoCo cell. ``on_action`` sees each action's record entry as it ends (progress)."""
+    MuJoCo cell. ``on_action`` sees each action's record entry as it ends (progress).
+    ``paths`` and ``video_style`` choose implementations, not outcomes: the legacy ones
+    (``control.cell_paths.LEGACY``, ``bridge.video.LEGACY_STYLE``) play the same episode
+    slower (``step-sim bench physics`` runs both)."""
     from step_sim import sim
     from step_sim.bridge.video import EpisodeVideo
     from step_sim.control.executor import Executor, PlaceTarget
@@ -97,8 +105,12 @@ def run_closed_loop(
             f"packing bin {tuple(env.config.bin_size)} is not the cell's grid "
             f"{tuple(task.bin.grid)} (CellLayout.grid)"
         )
-    cell = task_cell(cell_env)
-    video = EpisodeVideo(spec.video, cell, physics) if spec.video is not None else None
+    cell = task_cell(cell_env, paths=paths)
+    video = (
+        EpisodeVideo(spec.video, cell, physics, style=video_style)
+        if spec.video is not None
+        else None
+    )
     executor = Executor(cell)
     index = {int(b.spec.item_id): i for i, b in enumerate(task.boxes)}
     levels = start_levels(spec.cost_model, spec.start_rule)

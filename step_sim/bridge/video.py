@@ -1,6 +1,8 @@
-"""The mp4 of a physics episode: the overview camera every ``1 / fps`` s of control steps,
-with a caption per action (item, face, speed level while it runs; measured seconds and
-outcome once it ended), and what the rendering cost in wall time.
+"""The mp4 of a physics episode: the overview camera every ``1 / fps`` s of control steps
+and, beside it, a top-down view into the bin with the arm hidden (the bin's near wall and
+the arm hide the packed boxes from the overview), with a caption per action (item, face,
+speed level while it runs; measured seconds and outcome once it ended), and what the
+rendering cost in wall time.
 
 ``sim.render.VideoWriter`` writes beside the target under a temporary name and moves the
 file into place when the episode ends, so a reader never sees a truncated video.
@@ -9,9 +11,12 @@ file into place when the episode ends, so a reader never sees a truncated video.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from step_sim.sim.render import FAST_QUALITY, MODEL_QUALITY, RenderQuality
 
 VIDEO_SIZE = (640, 480)
 """Frame width and height (px)."""
@@ -24,13 +29,59 @@ physics` (both with other jobs on the cores), so rendering dominates an episode 
 run's own figure."""
 
 
+BIN_PANEL_WIDTH = 320
+"""Width (px) of the top-down bin view beside the overview; the bin (0.92 x 1.12 m) stands
+upright in it, at the overview's height."""
+
+
+@dataclass(frozen=True)
+class VideoStyle:
+    """How an episode's frames are rendered (visual only)."""
+
+    quality: RenderQuality = FAST_QUALITY
+    """Offscreen render settings (``sim.render.RenderQuality``)."""
+    bin_panel: bool = True
+    """Add the top-down bin view (``bin_top``, arm hidden, no shadows) right of the
+    overview: frames are (640 + :data:`BIN_PANEL_WIDTH`) x 480."""
+
+
+VIDEO_STYLE = VideoStyle()
+"""The default: fast settings and the bin view."""
+LEGACY_STYLE = VideoStyle(quality=MODEL_QUALITY, bin_panel=False)
+"""The video before the fast cell: the overview alone at the model's settings."""
+
+
+def compose_frame(physics, style: VideoStyle, size=VIDEO_SIZE) -> np.ndarray:
+    """One uncaptioned frame of ``style``: the overview at ``size``, and the bin view."""
+    from step_sim.sim.render import render_frame
+
+    w, h = size
+    frame = render_frame(physics, camera="overview", width=w, height=h)
+    if not style.bin_panel:
+        return frame
+    panel = render_frame(physics, "bin_top", BIN_PANEL_WIDTH, h, hide_arm=True, shadows=False)
+    return np.concatenate([frame, panel], axis=1)
+
+
+_FONTS: dict[int, object] = {}
+
+
+def _font(size: int):
+    """PIL's default font at ``size`` px, loaded once (every frame is captioned)."""
+    from PIL import ImageFont
+
+    if size not in _FONTS:
+        _FONTS[size] = ImageFont.load_default(size=size)
+    return _FONTS[size]
+
+
 def overlay(frame: np.ndarray, lines: list[str]) -> np.ndarray:
     """``frame`` with ``lines`` of text on a dark band along its top edge."""
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw
 
     img = Image.fromarray(np.asarray(frame, np.uint8))
     draw = ImageDraw.Draw(img, "RGBA")
-    font = ImageFont.load_default(size=max(12, img.height // 30))
+    font = _font(max(12, img.height // 30))
     line_h = int(font.size * 1.3)
     draw.rectangle([0, 0, img.width, 8 + line_h * len(lines)], fill=(0, 0, 0, 150))
     for i, text in enumerate(lines):
@@ -41,11 +92,20 @@ def overlay(frame: np.ndarray, lines: list[str]) -> np.ndarray:
 class EpisodeVideo:
     """Hooks the cell's control steps (``cell.on_step``) and records captioned frames."""
 
-    def __init__(self, path: Path, cell, physics, fps: int = VIDEO_FPS, size=VIDEO_SIZE):
-        from step_sim.sim.render import VideoWriter, render_frame
+    def __init__(
+        self,
+        path: Path,
+        cell,
+        physics,
+        fps: int = VIDEO_FPS,
+        size=VIDEO_SIZE,
+        style: VideoStyle = VIDEO_STYLE,
+    ):
+        from step_sim.sim.render import VideoWriter, set_quality
 
         self.path = Path(path)
-        self._render, self._physics = render_frame, physics
+        self._physics, self.style = physics, style
+        set_quality(physics, style.quality)
         self.writer = VideoWriter(self.path, fps)
         self.every = max(1, int(round(1.0 / (fps * cell.control_dt))))
         self.size, self.k = size, 0
@@ -73,8 +133,7 @@ class EpisodeVideo:
         self.k += 1
         if self.k % self.every == 0:
             t0 = time.perf_counter()
-            w, h = self.size
-            frame = self._render(self._physics, camera="overview", width=w, height=h)
+            frame = compose_frame(self._physics, self.style, self.size)
             lines = [f"t {float(self._physics.data.time):6.1f} s   {self.current}"]
             if self.last:
                 lines.append(f"last: {self.last}")
@@ -88,9 +147,10 @@ class EpisodeVideo:
         self.render_s += time.perf_counter() - t0
 
     def stats(self) -> dict:
+        w, h = self.size
         return {
             "path": str(self.path),
             "frames": self.frames,
-            "size": list(self.size),
+            "size": [w + (BIN_PANEL_WIDTH if self.style.bin_panel else 0), h],
             "render_s": round(self.render_s, 2),
         }

@@ -231,6 +231,29 @@ class Mover(FreeMoveChecks):
         tau, rate, slowed, k = 0.0, 1.0, False, 0
         k_slow, slow = 0, None  # the step of the onset; the override's schedule from it
         duration = traj.duration
+        fused = getattr(getattr(cell, "paths", None), "fused_steps", False) and n > 0
+        if fused and tau < duration - 1e-12:
+            # the loop below, unslowed, in one call of the cell (CellPaths.fused_steps)
+            clock = [tau]
+            label_at, half_dt = traj.label_at, 0.5 * rate * dt
+
+            def tick() -> bool:
+                t = clock[0] = min(duration, clock[0] + dt)
+                lab = label_at(t - half_dt)
+                by_label[lab] = by_label.get(lab, 0.0) + dt
+                return t < duration - 1e-12
+
+            def check() -> str | None:
+                reason = self._check(monitor, box)
+                if reason:
+                    return reason
+                return "" if monitor is not None and monitor.onset else None
+
+            k, reason = cell.track(q_all, qd_all, k, n, check, tick)
+            tau = clock[0]
+            if reason:
+                return MoveOutcome(False, reason, cell.time - t0, by_label, slowed)
+            slowed = reason == ""
         while tau < duration - 1e-12:
             if slowed:
                 if slow is None:
@@ -267,7 +290,18 @@ class Mover(FreeMoveChecks):
     def hold(self, seconds: float, q: np.ndarray | None = None) -> None:
         """Hold a configuration (default: the current one) for ``seconds``."""
         q = self.cell.arm_q() if q is None else q
-        for _ in range(int(round(seconds / self.cell.control_dt))):
+        n = int(round(seconds / self.cell.control_dt))
+        if n > 0 and getattr(getattr(self.cell, "paths", None), "fused_steps", False):
+            left = [n]
+
+            def tick() -> bool:
+                left[0] -= 1
+                return left[0] > 0
+
+            refs = np.asarray(q, float)[None]
+            self.cell.track(refs, np.zeros_like(refs), 0, 1, lambda: None, tick)
+            return
+        for _ in range(n):
             self.cell.step(q)
 
     def _check(self, monitor: GraspMonitor | None, box: int | None) -> str | None:

@@ -150,6 +150,68 @@ class PhysicsCell(ArmCollision):
         if self.on_step is not None:
             self.on_step()
 
+    def track(
+        self, q_all: np.ndarray, qd_all: np.ndarray, k: int, n: int, check, tick
+    ) -> tuple[int, str | None]:
+        """Steps ``k``.. of the references ``q_all`` / ``qd_all`` (row ``min(k, n - 1)``)
+        as :meth:`step` takes them, one loop that calls MuJoCo directly
+        (``CellPaths.fused_steps``): servo, seal, belt, stepping and the divergence checks
+        in the order :meth:`step` and the task's ``step`` run them. After every step
+        ``tick()`` (the mover's segment clock: False once the trajectory is done) and
+        ``check()`` (the grasp monitor: a loss reason, or None; the loop also stops at a
+        slip onset, which ``check`` reports as ``""``). Returns (steps taken, reason)."""
+        task_step = getattr(self.step_fn, "func", None)
+        task = getattr(task_step, "__self__", None)
+        if task is None or self.substeps != 1 or self.on_step is not None:
+            return self._track_by_steps(q_all, qd_all, k, n, check, tick)
+        m, d, physics = self.m, self.d, self.physics
+        ctrl, qpos = d.ctrl, d.qpos
+        act_ix, vel_ix, has_vel = self._act_ix, self._vel_ix, bool(self._vel_act.size)
+        seal, belt = self.gripper.update_seal, task._belt_control
+        step1, step2 = mujoco.mj_step1, mujoco.mj_step2
+        warnings = d.warning.number
+        bad_qacc, bad_qpos = task.bad_warnings
+        isfinite = math.isfinite
+        last = n - 1
+        while True:
+            row = k if k < last else last
+            ctrl[act_ix] = q_all[row]
+            if has_vel:
+                ctrl[vel_ix] = qd_all[row]
+            before = warnings[bad_qacc] + warnings[bad_qpos]
+            seal(physics)
+            belt(physics, d, m)
+            step2(m, d)
+            step1(m, d)
+            if warnings[bad_qacc] + warnings[bad_qpos] > before:
+                task.diverged(d)
+            if not isfinite(float(qpos.sum())):
+                from step_sim.errors import SimulationError
+
+                raise SimulationError(f"physics diverged at t={self.time:.3f} s (NaN state)")
+            k += 1
+            more = tick()
+            reason = check()
+            if reason is not None:
+                return k, reason
+            if not more:
+                return k, None
+
+    def _track_by_steps(self, q_all, qd_all, k, n, check, tick) -> tuple[int, str | None]:
+        """:meth:`track` through :meth:`step` (a cell with a video hook, substeps or a
+        custom stepper)."""
+        last = n - 1
+        while True:
+            row = k if k < last else last
+            self.step(q_all[row], qd_all[row])
+            k += 1
+            more = tick()
+            reason = check()
+            if reason is not None:
+                return k, reason
+            if not more:
+                return k, None
+
     # ---- gripper ------------------------------------------------------------------
     def set_vacuum(self, on: bool) -> None:
         self.gripper.set_vacuum(self.physics, on)

@@ -13,6 +13,7 @@ Usage::
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,47 @@ import numpy as np
 from step_sim.errors import ConfigError, unknown_name
 
 CAMERAS = ("overview", "bin_top", "gripper")
+ARM_GROUP = 2
+"""Geom group of the arm's and the gripper's visual geoms (assets/irb2600, the gripper
+MJCF); boxes are group 0. A view may hide it (the top-down bin view looks past the arm)."""
+
+
+@dataclass(frozen=True)
+class RenderQuality:
+    """Offscreen render settings. Visual only: no physics quantity reads them.
+
+    Measured on a loaded pack_buffer3 cell at 640 x 480, software EGL (llvmpipe) on this
+    project's 2-core machine, one run each: the model's own settings 88.7 ms a frame;
+    multisampling off 44.5 ms; with a 1024 shadow map as well 28.3 ms; with no shadow and
+    no reflection 10.7 ms (``step-sim bench physics`` reprices both presets each run)."""
+
+    offsamples: int | None = 0
+    """Multisample buffer samples (None: the model's ``visual/quality offsamples``, 4)."""
+    shadowsize: int | None = 1024
+    """Shadow map side (px; None: the model's, 4096). Shadows stay: they show where a
+    box is above the stack."""
+    reflections: bool = False
+    """Keep the materials' reflectance (the floor's mirror pass renders the scene twice)."""
+
+
+MODEL_QUALITY = RenderQuality(offsamples=None, shadowsize=None, reflections=True)
+"""The cell model's own settings (the legacy video)."""
+FAST_QUALITY = RenderQuality()
+"""The video preset."""
+
+
+def set_quality(physics, quality: RenderQuality) -> None:
+    """Apply ``quality`` to ``physics``'s model before it renders (an existing GL context
+    is freed, so the next frame builds one with these buffers)."""
+    m = physics.model.ptr
+    if quality.offsamples is not None:
+        m.vis.quality.offsamples = int(quality.offsamples)
+    if quality.shadowsize is not None:
+        m.vis.quality.shadowsize = int(quality.shadowsize)
+    if not quality.reflections:
+        m.mat_reflectance[:] = 0.0
+    if getattr(physics, "_contexts", None) is not None:
+        physics._free_rendering_contexts()
 
 
 def camera_id(physics, camera: str) -> int:
@@ -36,20 +78,40 @@ def camera_id(physics, camera: str) -> int:
 
 
 def render_frame(
-    physics, camera: str = "overview", width: int = 640, height: int = 480
+    physics,
+    camera: str = "overview",
+    width: int = 640,
+    height: int = 480,
+    hide_arm: bool = False,
+    shadows: bool = True,
 ) -> np.ndarray:
-    """(height, width, 3) uint8 RGB image from a named camera."""
+    """(height, width, 3) uint8 RGB image from a named camera. ``hide_arm``: without the
+    arm's and gripper's visual geoms (:data:`ARM_GROUP`); ``shadows`` False: no light
+    casts a shadow in this frame (the model is restored after it)."""
     if width <= 0 or height <= 0:
         raise ConfigError(f"image size must be positive, got {width}x{height}")
     cam = camera_id(physics, camera)
+    option = None
+    if hide_arm:
+        from dm_control.mujoco import wrapper
+
+        option = wrapper.MjvOption()
+        option.geomgroup[ARM_GROUP] = 0
+    cast = physics.model.ptr.light_castshadow
+    saved = None if shadows else cast.copy()
     try:
-        return physics.render(height=height, width=width, camera_id=cam)
+        if saved is not None:
+            cast[:] = 0
+        return physics.render(height=height, width=width, camera_id=cam, scene_option=option)
     except (RuntimeError, ImportError, OSError) as exc:  # no usable GL backend on this host
         backend = os.environ.get("MUJOCO_GL", "auto")
         raise ConfigError(
             f"rendering failed with MUJOCO_GL={backend!r} ({exc}); "
             "allowed backends: egl (headless GPU/Mesa), osmesa (software), glfw (display)"
         ) from exc
+    finally:
+        if saved is not None:
+            cast[:] = saved
 
 
 class VideoWriter:

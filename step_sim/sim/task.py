@@ -171,9 +171,18 @@ class PackingTask(composer.Task):
         # MuJoCo flags NaN/inf accelerations and positions itself (and then resets the
         # state), so a new warning of either kind is the divergence signal
         if warnings[bad_qacc] + warnings[bad_qpos] > before:
-            raise SimulationError(
-                f"physics diverged (NaN/bad qacc) at t={d.time:.3f} s; warnings {warnings.tolist()}"
-            )
+            self.diverged(d)
+
+    bad_warnings = tuple(_BAD_WARNINGS)
+    """The MuJoCo warnings (bad qacc, bad qpos) whose count rising means divergence."""
+
+    @staticmethod
+    def diverged(d) -> None:
+        """Raise the divergence error of a step at ``d.time`` (a bad-qacc/qpos warning)."""
+        raise SimulationError(
+            f"physics diverged (NaN/bad qacc) at t={d.time:.3f} s; "
+            f"warnings {d.warning.number.tolist()}"
+        )
 
     # ---- boxes ---------------------------------------------------------------------
     def park_position(self, i: int) -> np.ndarray:

@@ -26,3 +26,24 @@ def test_a_wrapped_call_is_timed_and_returns_its_value(monkeypatch):
     with timers(totals):
         assert PackingTask.step(None, None, 3) == 3
     assert totals["stepping"] >= 0.01 and totals["ik"] == 0.0
+
+
+def test_a_timed_call_inside_another_is_taken_out_of_the_outer_one(monkeypatch):
+    import time
+
+    from step_sim.control.physics_cell import PhysicsCell
+
+    def step(self, physics, n=1):
+        time.sleep(0.02)
+
+    def servo(self, q):
+        time.sleep(0.01)
+        PackingTask.step(None, None)
+
+    monkeypatch.setattr(PackingTask, "step", step)
+    monkeypatch.setattr(PhysicsCell, "step", servo)
+    totals: dict[str, float] = {}
+    with timers(totals):
+        PhysicsCell.step(None, None)
+    assert totals["stepping"] >= 0.02
+    assert 0.01 <= totals["servo"] < 0.02  # its own part, not the stepping inside it

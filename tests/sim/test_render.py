@@ -103,3 +103,28 @@ def test_a_failed_recording_leaves_no_file_at_the_final_path(tmp_path) -> None:
     with VideoWriter(out, fps=10) as video:  # a clean exit still moves it into place
         video.add(np.zeros((64, 64, 3), np.uint8))
     assert out.exists() and [p.name for p in tmp_path.iterdir()] == ["v.mp4"]
+
+
+def test_a_view_can_hide_the_arm_and_drop_shadows(env) -> None:
+    from step_sim.sim.render import ARM_GROUP, render_frame
+
+    physics = env.physics
+    full = _render_or_skip(physics, "overview")
+    cast = physics.model.light_castshadow.copy()
+    bare = render_frame(physics, "overview", 160, 120, hide_arm=True, shadows=False)
+    assert bare.shape == full.shape and not np.array_equal(bare, full)
+    np.testing.assert_array_equal(physics.model.light_castshadow, cast)  # restored
+    assert ARM_GROUP in set(physics.model.geom_group.tolist())
+
+
+def test_render_quality_is_applied_before_the_next_frame() -> None:
+    from step_sim.sim.render import FAST_QUALITY, render_frame, set_quality
+
+    e = sim.load("pack_buffer1", specs=[BoxSpec(0, (2, 2, 2), dict.fromkeys(FACES, 0))])
+    e.reset()
+    _render_or_skip(e.physics, "overview")
+    set_quality(e.physics, FAST_QUALITY)
+    m = e.physics.model
+    assert m.vis.quality.offsamples == 0 and m.vis.quality.shadowsize == 1024
+    assert float(m.mat_reflectance.max()) == 0.0
+    assert render_frame(e.physics, "overview", 160, 120).std() > 5  # a new context renders
