@@ -23,6 +23,8 @@ from collections import OrderedDict
 
 import numpy as np
 
+from step_sim.control.cell_paths import FAST, CellPaths
+
 CACHE_CELLS = 6
 """Compiled cells kept per worker (least recently used ones are dropped)."""
 
@@ -50,11 +52,12 @@ def env_for(dims, category: int):
     return _ENVS[key]
 
 
-def execute_trial(env, trial: dict, slot: int | None = None):
+def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = FAST):
     """Reset ``env`` and pick a box by the trial's face, from the trial's start level, onto
     the trial's floor cell: box 0, or (``slot``) the box the reset put in that conveyor
     slot. Returns (measurement, executor). Shared by the main trials and the slot runs
-    (``slots.run_slot_trial``)."""
+    (``slots.run_slot_trial``). ``paths``: the cell's hot-path implementations (the
+    legacy ones measure the same trial, slower)."""
     from step_sim.bridge import placement_target
     from step_sim.bridge.pose import slide_direction
     from step_sim.control.executor import Executor, PlaceTarget
@@ -64,7 +67,7 @@ def execute_trial(env, trial: dict, slot: int | None = None):
 
     env.reset()
     task = env.task
-    cell = task_cell(env)
+    cell = task_cell(env, paths=paths)
     box = 0 if slot is None else task.slots[slot]
     size = (np.abs(place_rotation(trial["face"])) @ np.array(trial["dims"], float)).astype(int)
     placement = {
