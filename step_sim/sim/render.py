@@ -31,20 +31,22 @@ class RenderQuality:
     """Offscreen render settings. Visual only: no physics quantity reads them.
 
     Measured on a loaded pack_buffer3 cell at 640 x 480, software EGL (llvmpipe) on this
-    project's 2-core machine, one run each: the model's own settings 88.7 ms a frame;
-    multisampling off 44.5 ms; with a 1024 shadow map as well 28.3 ms; with no shadow and
-    no reflection 10.7 ms (``step-sim bench physics`` reprices both presets each run)."""
+    project's 2-core machine, one run each: the model's own settings (4 samples, a 4096
+    shadow map, the floor's mirror pass) 88.7 ms a frame; multisampling off 44.5 ms; with
+    a 1024 shadow map as well 28.3 ms; without shadows 16.6 ms; without the mirror pass
+    too 10.7 ms. The shadow pass, not its map size, is the cost (512 and 256 cost as much
+    as 1024). ``step-sim bench physics`` reprices both presets on every run."""
 
     offsamples: int | None = 0
     """Multisample buffer samples (None: the model's ``visual/quality offsamples``, 4)."""
-    shadowsize: int | None = 1024
-    """Shadow map side (px; None: the model's, 4096). Shadows stay: they show where a
-    box is above the stack."""
+    shadows: bool = False
+    """Keep the lights' shadows (the boxes on the belt and in the bin stay readable
+    without them; the top-down bin view shows the stack's heights)."""
     reflections: bool = False
     """Keep the materials' reflectance (the floor's mirror pass renders the scene twice)."""
 
 
-MODEL_QUALITY = RenderQuality(offsamples=None, shadowsize=None, reflections=True)
+MODEL_QUALITY = RenderQuality(offsamples=None, shadows=True, reflections=True)
 """The cell model's own settings (the legacy video)."""
 FAST_QUALITY = RenderQuality()
 """The video preset."""
@@ -52,12 +54,13 @@ FAST_QUALITY = RenderQuality()
 
 def set_quality(physics, quality: RenderQuality) -> None:
     """Apply ``quality`` to ``physics``'s model before it renders (an existing GL context
-    is freed, so the next frame builds one with these buffers)."""
+    is freed, so the next frame builds one with these buffers). It only lowers settings:
+    a model rendered at a preset keeps it."""
     m = physics.model.ptr
     if quality.offsamples is not None:
         m.vis.quality.offsamples = int(quality.offsamples)
-    if quality.shadowsize is not None:
-        m.vis.quality.shadowsize = int(quality.shadowsize)
+    if not quality.shadows:
+        m.light_castshadow[:] = 0
     if not quality.reflections:
         m.mat_reflectance[:] = 0.0
     if getattr(physics, "_contexts", None) is not None:
@@ -139,7 +142,12 @@ class VideoWriter:
         self.frames += 1
 
     def close(self) -> None:
+        """Finish the file and move it onto ``path``; with no frame written there is no
+        video, and nothing is put at ``path``."""
         if self._writer is None:
+            return
+        if self.frames == 0:
+            self.abort()
             return
         self._writer.close()
         self._writer = None

@@ -125,6 +125,14 @@ def test_render_quality_is_applied_before_the_next_frame() -> None:
     _render_or_skip(e.physics, "overview")
     set_quality(e.physics, FAST_QUALITY)
     m = e.physics.model
-    assert m.vis.quality.offsamples == 0 and m.vis.quality.shadowsize == 1024
+    assert m.vis.quality.offsamples == 0 and not m.light_castshadow.any()
     assert float(m.mat_reflectance.max()) == 0.0
     assert render_frame(e.physics, "overview", 160, 120).std() > 5  # a new context renders
+
+
+def test_a_video_without_frames_leaves_no_file(tmp_path) -> None:
+    from step_sim.sim.render import VideoWriter
+
+    w = VideoWriter(tmp_path / "empty.mp4", fps=5)
+    w.close()
+    assert not (tmp_path / "empty.mp4").exists() and not list(tmp_path.iterdir())
