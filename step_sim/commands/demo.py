@@ -2,10 +2,16 @@
 
 Uses the learned ``step`` policy with ``assets/checkpoints/step_k5.pt`` when that file
 exists and loads, else the ``reorient-time`` baseline (and says so). The grid decisions
-use the physics-calibrated cost table ``assets/costs/measured.json`` when shipped. The
-arm executes the first ``--items`` placements in the MuJoCo cell; an mp4 and the
-record + metrics JSON are written to DIR. The
-video is captioned per action (``step_sim.bridge.video``).
+use the physics-calibrated cost table ``assets/costs/measured.json`` when shipped, at the
+paper's preference (w_space 0.95). The arm executes the first ``--items`` placements in
+the MuJoCo cell; an mp4 (the overview and a top-down view into the bin) and the record +
+metrics JSON are written to DIR. The video is captioned per action
+(``step_sim.bridge.video``).
+
+The default seed shows what the cell is for, a reorientation: with the shipped STEP at
+that preference, seed 13 is the first of seeds 0-13 whose episode picks a box by a side
+face within its first three actions (the others start with top picks; searched once,
+eight actions each).
 """
 
 from __future__ import annotations
@@ -16,13 +22,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 CHECKPOINT = ROOT / "assets" / "checkpoints" / "step_k5.pt"
 TABLE = ROOT / "assets" / "costs" / "measured.json"
+DEMO_SEED = 13
+"""Root seed of the demo episode (see the module docstring)."""
+DEMO_PREFERENCE = (0.95, 0.05)
+"""[w_space, w_time]: the paper's preference."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="short headless physics episode with the shipped policy")
     p.add_argument("--out", type=Path, default=Path("out/demo"))
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--items", type=int, default=3, help="placements executed in physics")
+    p.add_argument("--seed", type=int, default=DEMO_SEED)
+    p.add_argument("--items", type=int, default=4, help="placements executed in physics")
     p.add_argument("--task", default="pack_buffer3")
     p.add_argument("--no-video", action="store_true", help="skip the mp4 (faster)")
     p.set_defaults(func=run)
@@ -55,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
         checkpoint=checkpoint,
         cost_model=cost,
         task=args.task,
+        preference=DEMO_PREFERENCE,
         max_items=args.items,
         video=None if args.no_video else out / "demo.mp4",
     )
