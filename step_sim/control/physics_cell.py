@@ -160,10 +160,26 @@ class PhysicsCell(ArmCollision):
         ``tick()`` (the mover's segment clock: False once the trajectory is done) and
         ``check()`` (the grasp monitor: a loss reason, or None; the loop also stops at a
         slip onset, which ``check`` reports as ``""``). Returns (steps taken, reason)."""
-        task_step = getattr(self.step_fn, "func", None)
-        task = getattr(task_step, "__self__", None)
+        step = self._fused_step() or self.step
+        last = n - 1
+        while True:
+            row = k if k < last else last
+            step(q_all[row], qd_all[row])
+            k += 1
+            more = tick()
+            reason = check()
+            if reason is not None:
+                return k, reason
+            if not more:
+                return k, None
+
+    def _fused_step(self) -> Callable[[np.ndarray, np.ndarray], None] | None:
+        """One :meth:`step` (references, seal, belt, MuJoCo, divergence checks) bound to
+        the raw model and data, for :meth:`track`; None where the per-step path must run
+        (a video hook on ``on_step``, substeps, a stepper that is not the task's)."""
+        task = getattr(getattr(self.step_fn, "func", None), "__self__", None)
         if task is None or self.substeps != 1 or self.on_step is not None:
-            return self._track_by_steps(q_all, qd_all, k, n, check, tick)
+            return None
         m, d, physics = self.m, self.d, self.physics
         ctrl, qpos = d.ctrl, d.qpos
         act_ix, vel_ix, has_vel = self._act_ix, self._vel_ix, bool(self._vel_act.size)
@@ -172,12 +188,11 @@ class PhysicsCell(ArmCollision):
         warnings = d.warning.number
         bad_qacc, bad_qpos = task.bad_warnings
         isfinite = math.isfinite
-        last = n - 1
-        while True:
-            row = k if k < last else last
-            ctrl[act_ix] = q_all[row]
+
+        def step(q_ref: np.ndarray, qd_ref: np.ndarray) -> None:
+            ctrl[act_ix] = q_ref
             if has_vel:
-                ctrl[vel_ix] = qd_all[row]
+                ctrl[vel_ix] = qd_ref
             before = warnings[bad_qacc] + warnings[bad_qpos]
             seal(physics)
             belt(physics, d, m)
@@ -188,29 +203,9 @@ class PhysicsCell(ArmCollision):
             if not isfinite(float(qpos.sum())):
                 from step_sim.errors import SimulationError
 
-                raise SimulationError(f"physics diverged at t={self.time:.3f} s (NaN state)")
-            k += 1
-            more = tick()
-            reason = check()
-            if reason is not None:
-                return k, reason
-            if not more:
-                return k, None
+                raise SimulationError(f"physics diverged at t={d.time:.3f} s (NaN state)")
 
-    def _track_by_steps(self, q_all, qd_all, k, n, check, tick) -> tuple[int, str | None]:
-        """:meth:`track` through :meth:`step` (a cell with a video hook, substeps or a
-        custom stepper)."""
-        last = n - 1
-        while True:
-            row = k if k < last else last
-            self.step(q_all[row], qd_all[row])
-            k += 1
-            more = tick()
-            reason = check()
-            if reason is not None:
-                return k, reason
-            if not more:
-                return k, None
+        return step
 
     # ---- gripper ------------------------------------------------------------------
     def set_vacuum(self, on: bool) -> None:
