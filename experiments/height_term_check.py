@@ -24,6 +24,7 @@ import numpy as np
 from step_sim.calibrate.height import episode_records, height_rows
 from step_sim.files import read_json, write_json
 from step_sim.packing.costs_height import height_term
+from step_sim.stats import percentile_bounds, resample
 
 sys.path.insert(0, str(Path(__file__).parent))
 from common import markdown_table, write  # noqa: E402
@@ -37,10 +38,9 @@ def _episode_gain(per_action: np.ndarray, ep: np.ndarray, seed: int) -> dict:
     eps = np.unique(ep)
     sums = np.array([per_action[ep == e].sum() for e in eps])
     counts = np.array([(ep == e).sum() for e in eps])
-    rng = np.random.default_rng(seed)
-    idx = rng.integers(0, len(eps), size=(10_000, len(eps)))
-    boot = sums[idx].sum(1) / counts[idx].sum(1)
-    lo, hi = np.percentile(boot, [2.5, 97.5])
+    # 10,000 resamples: the committed table was drawn with them
+    idx = resample(len(eps), seed, draws=10_000)
+    lo, hi = percentile_bounds(sums[idx].sum(1) / counts[idx].sum(1))
     return {"value": round(float(sums.sum() / counts.sum()), 3), "lo": round(float(lo), 3),
             "hi": round(float(hi), 3), "episodes": int(len(eps))}  # fmt: skip
 

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from step_sim.files import read_json, write_json
+from step_sim.stats import percentile_bounds, resample
 
 sys.path.insert(0, str(Path(__file__).parent))
 from common import write  # noqa: E402
@@ -90,12 +91,8 @@ def main() -> None:
     X, y, keys = features(trials)
     beta, means = fit(X, y, keys)
     resid = y - predict(X, keys, beta, means, float(y.mean()))
-    rng = np.random.default_rng(args.seed)
-    boots = []
-    for _ in range(2000):
-        i = rng.integers(0, len(y), len(y))
-        boots.append(fit(X[i], y[i], [keys[j] for j in i])[0])
-    lo, hi = np.quantile(np.asarray(boots), [0.025, 0.975], axis=0)
+    boots = [fit(X[i], y[i], [keys[j] for j in i])[0] for i in resample(len(y), args.seed)]
+    lo, hi = percentile_bounds(boots)
     base_cv = cv_rmse(X, y, keys, False, args.folds, args.seed)
     terms_cv = cv_rmse(X, y, keys, True, args.folds, args.seed)
     result = {

@@ -34,7 +34,7 @@ import numpy as np
 
 from step_sim.files import check_writable_dir, write_json
 from step_sim.packing import write_record
-from step_sim.stats import bootstrap_mean
+from step_sim.stats import bootstrap_mean, percentile_bounds, resample
 
 sys.path.insert(0, str(Path(__file__).parent))
 import physics_store as store  # noqa: E402
@@ -74,16 +74,16 @@ def paired_in_order(step: list[dict], base: list[dict], seed: int) -> dict:
     t_b = np.array([r["total_time"] for r in base])
     u_s = 100 * np.array([r["utilization"] for r in step])
     u_b = 100 * np.array([r["utilization"] for r in base])
-    rng = np.random.default_rng(seed)
-    idx = rng.integers(0, len(t_s), size=(10_000, len(t_s)))
-    saved = 100 * (1 - t_s[idx].mean(1) / t_b[idx].mean(1))
+    # 10,000 resamples: the committed table was drawn with them
+    idx = resample(len(t_s), seed, draws=10_000)
+    saved_lo, saved_hi = percentile_bounds(100 * (1 - t_s[idx].mean(1) / t_b[idx].mean(1)))
     point = 100 * (1 - t_s.mean() / t_b.mean())
     lost = bootstrap_mean(u_b - u_s, seed)
     return {
         "time_saved_pct": {
             "value": round(float(point), 2),
-            "lo": round(float(np.quantile(saved, 0.025)), 2),
-            "hi": round(float(np.quantile(saved, 0.975)), 2),
+            "lo": round(saved_lo, 2),
+            "hi": round(saved_hi, 2),
             "n": len(t_s),
         },
         "util_lost_pts": lost.to_json(2),

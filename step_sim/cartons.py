@@ -1,6 +1,6 @@
 """The cartons' physical constants, shared by the grid core and the physics cell.
 
-One definition of the carton density, the edge clearance and the mass of a box of grid
+One definition of the graspable faces, the carton density, the edge clearance and the mass of a box of grid
 size (l, w, h): ``step_sim.sim.boxes`` builds its MuJoCo boxes with it, the packing
 ``TableCost`` prices an item by its mass class with it, and the calibration draws its
 boxes by class with it. It lives at the top level because neither layer may import the
@@ -30,6 +30,11 @@ import numpy as np
 
 from step_sim.errors import ConfigError
 
+FACES: tuple[str, ...] = ("top", "front", "back", "left", "right")
+"""A carton's five graspable faces by outward normal in the conveyor frame (top +z, front -y,
+back +y, left -x, right +x; the bottom is never grasped), in the packing core's action order
+(``packing.faces``: action = slot * 5 + index). One list for the grid, the cell, the cost
+table and the calibration."""
 CELL_M = 0.08
 """Default grid cell edge (m), docs/design.md "Frames, faces, units"."""
 CARTON_DENSITY = 200.0

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from step_sim.errors import ConfigError, unknown_name
+from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 
 TOOL_VARIANTS = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
 """Physics episodes plan with the tool-aware variant of the placement a policy would use
@@ -70,8 +71,9 @@ class EpisodeSpec:
     """Root seed of the run the episode belongs to."""
     index: int = 0
     """Which child of ``SeedSequence(seed)`` this episode is (0 for a single episode)."""
-    preference: tuple[float, float] = (0.5, 0.5)
-    """[w_space, w_time] on the simplex (``packing.preference.check_preference``)."""
+    preference: Preference = DEFAULT_PREFERENCE
+    """[w_space, w_time] on the simplex; two numbers or ``'a,b'`` are read by
+    ``Preference.of``."""
     cost_model: str = "assigned"
     """``assigned`` or the path of a ``step-sim.costs/1`` table (optionally ``table:PATH``)."""
     checkpoint: str | None = None
@@ -100,10 +102,7 @@ class EpisodeSpec:
 
         if self.policy not in POLICIES:
             raise unknown_name("policy", self.policy, POLICIES)
-        from step_sim.packing.preference import check_preference
-
-        w = tuple(float(v) for v in check_preference(self.preference))
-        object.__setattr__(self, "preference", w)
+        object.__setattr__(self, "preference", Preference.of(self.preference))
         if self.index < 0:
             raise ConfigError(f"episode index {self.index} must be >= 0")
         if self.buffer_size is not None and self.buffer_size < 1:
@@ -193,9 +192,7 @@ class EpisodeSpec:
         if hasattr(policy, "bind"):
             policy.bind(env)
         env_seed, rng, physics_seed = self.seeds()
-        return Episode(
-            self, env, policy, np.asarray(self.preference, float), env_seed, rng, physics_seed
-        )
+        return Episode(self, env, policy, self.preference.array(), env_seed, rng, physics_seed)
 
 
 @dataclass

@@ -65,6 +65,37 @@ def wilson(successes: int, trials: int, z: float = Z95) -> Interval:
     return Interval(p, max(0.0, centre - half), min(1.0, centre + half), trials)
 
 
+def resample(
+    n: int, seed: int | np.random.Generator = 0, draws: int = BOOTSTRAP_DRAWS
+) -> np.ndarray:
+    """``(draws, n)`` indices into ``n`` observations, each row one bootstrap resample drawn
+    with replacement (a seed or a generator the caller goes on drawing from)."""
+    if draws < 1:
+        raise ConfigError(f"bootstrap draws must be >= 1, got {draws}")
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    return rng.integers(0, n, size=(draws, n))
+
+
+def percentile_bounds(samples, level: float = 0.95) -> tuple:
+    """The percentile method's [lo, hi] of bootstrap ``samples`` along their first axis
+    (floats for one statistic per resample, arrays for a vector statistic)."""
+    if not 0 < level < 1:
+        raise ConfigError(f"interval level must be in (0, 1), got {level}")
+    a = (1 - level) / 2
+    lo, hi = np.quantile(np.asarray(samples, float), [a, 1 - a], axis=0)
+    if np.ndim(lo) == 0:
+        return float(lo), float(hi)
+    return lo, hi
+
+
+def bootstrap(
+    stat, n: int, seed: int = 0, draws: int = BOOTSTRAP_DRAWS, level: float = 0.95
+) -> tuple[float, float]:
+    """Percentile interval of ``stat(idx)`` over ``draws`` resamples ``idx`` of ``n``
+    observations (for a statistic that is not a plain mean: a ratio, a hypervolume, a fit)."""
+    return percentile_bounds([stat(idx) for idx in resample(n, seed, draws)], level)
+
+
 def bootstrap_mean(
     values: Sequence[float], seed: int = 0, draws: int = BOOTSTRAP_DRAWS, level: float = 0.95
 ) -> Interval:
@@ -78,8 +109,5 @@ def bootstrap_mean(
         return Interval(0.0, 0.0, 0.0, 0)
     if x.size == 1:
         return Interval(float(x[0]), float(x[0]), float(x[0]), 1)
-    rng = np.random.default_rng(seed)
-    means = x[rng.integers(0, x.size, size=(draws, x.size))].mean(axis=1)
-    a = (1 - level) / 2
-    lo, hi = np.quantile(means, [a, 1 - a])
-    return Interval(float(x.mean()), float(lo), float(hi), int(x.size))
+    lo, hi = percentile_bounds(x[resample(x.size, seed, draws)].mean(axis=1), level)
+    return Interval(float(x.mean()), lo, hi, int(x.size))

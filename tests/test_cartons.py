@@ -79,3 +79,16 @@ def test_boxes_drawn_in_a_class_cover_that_class_of_the_stream():
         draw_dims_in_class(rng, "huge")
     with pytest.raises(ConfigError, match="no box of 1..1 cells is heavy"):
         draw_dims_in_class(rng, "heavy", 1, 1)
+
+
+def test_one_face_list_for_the_grid_the_cell_and_the_tables():
+    from step_sim.calibrate.plan import FACES as plan_faces
+    from step_sim.cartons import FACES
+    from step_sim.control.cost_table import FACES as table_faces
+    from step_sim.packing.faces import FACES as grid_faces
+    from step_sim.rl.train_config import TrainConfig
+    from step_sim.sim.boxes import FACES as cell_faces
+
+    assert FACES == ("top", "front", "back", "left", "right")
+    assert all(f is FACES for f in (plan_faces, table_faces, grid_faces, cell_faces))
+    assert TrainConfig().faces is FACES

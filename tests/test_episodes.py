@@ -6,6 +6,7 @@ import pytest
 from step_sim.commands._packing_args import episode_seeds
 from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError, UnknownNameError
+from step_sim.packing.preference import Preference
 
 
 @pytest.mark.parametrize(
@@ -65,7 +66,8 @@ def test_physics_episodes_plan_with_the_tool_aware_placement():
 
 def test_preference_is_stored_as_floats():
     spec = EpisodeSpec(preference=[1, 0])
-    assert spec.preference == (1.0, 0.0)
+    assert spec.preference == Preference(1.0, 0.0)
+    assert tuple(spec.preference) == (1.0, 0.0)
     np.testing.assert_array_equal(spec.build().preference, [1.0, 0.0])
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from step_sim.errors import ConfigError
-from step_sim.stats import Interval, bootstrap_mean, wilson
+from step_sim.stats import Interval, bootstrap, bootstrap_mean, percentile_bounds, resample, wilson
 
 
 def test_wilson_matches_the_closed_form():
@@ -43,3 +43,18 @@ def test_interval_text_and_scaling():
     assert iv.text() == "25.0 [4.6, 69.9]"
     assert Interval(0, 0, 1, 0).text() == "-"
     assert iv.to_json(1) == {"value": 25.0, "lo": 4.6, "hi": 69.9, "n": 4}
+
+
+def test_one_resampling_behind_every_bootstrap():
+    x = np.random.default_rng(2).normal(size=40)
+    idx = resample(x.size, seed=5)
+    assert idx.shape == (2000, 40) and idx.min() >= 0 and idx.max() < 40
+    # the mean's interval is the general one applied to the mean
+    iv = bootstrap_mean(x, seed=5)
+    assert bootstrap(lambda i: x[i].mean(), x.size, seed=5) == (iv.lo, iv.hi)
+    lo, hi = percentile_bounds(np.c_[x, 2 * x])  # a vector statistic: one bound per column
+    assert hi[1] == pytest.approx(2 * hi[0])
+    with pytest.raises(ConfigError, match="draws"):
+        resample(3, draws=0)
+    with pytest.raises(ConfigError, match="level"):
+        percentile_bounds(x, level=1.0)

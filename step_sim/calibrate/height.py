@@ -18,11 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from step_sim.errors import RecordError
+from step_sim.stats import percentile_bounds, resample
 
 FOLDS = 5
 """Held-out folds of episodes."""
-BOOTSTRAP = 2000
-"""Bootstrap resamples of episodes for the coefficients' intervals."""
 
 
 def height_rows(records: list[dict], table: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -70,11 +69,11 @@ def fit_height(records: list[dict], table: dict, seed: int = 0) -> dict:
     n_ep = int(ep.max()) + 1
     rows_of = [np.flatnonzero(ep == e) for e in range(n_ep)]
     boot = []
-    for _ in range(BOOTSTRAP):
-        idx = np.concatenate([rows_of[e] for e in rng.integers(0, n_ep, n_ep)])
+    for eps in resample(n_ep, rng):  # whole episodes; a resample of one height fits no line
+        idx = np.concatenate([rows_of[e] for e in eps])
         if len(np.unique(z[idx])) > 1:
             boot.append(_fit(z[idx], y[idx]))
-    lo, hi = np.percentile(np.array(boot), [2.5, 97.5], axis=0)
+    lo, hi = percentile_bounds(boot)
     fold = rng.permutation(n_ep) % FOLDS
     without, with_term = [], []
     for k in range(FOLDS):

@@ -24,10 +24,9 @@ import itertools
 
 import numpy as np
 
-from step_sim.cartons import MASS_CLASSES, carton_mass, draw_dims_in_class, mass_class
+from step_sim.cartons import FACES, MASS_CLASSES, carton_mass, draw_dims_in_class, mass_class
 from step_sim.errors import ConfigError
 
-FACES = ("top", "front", "back", "left", "right")
 CATEGORIES = (0, 1, 2)
 DEFAULT_LEVELS = (0,)
 """Start levels of the main trials: 0, the load rule's choice (see the module docstring)."""

@@ -13,17 +13,16 @@ from step_sim.episodes import (  # noqa: F401 - re-exported for the commands
     resolve_placement,
 )
 from step_sim.errors import ConfigError
+from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 
 DEFAULT_BUFFER = 5
 """Buffer size k of the grid commands when --buffer is not given."""
 
 
-def preference(text: str) -> list[float]:
-    """``--preference a,b`` as [w_space, w_time] on the simplex (packing.preference)."""
-    from step_sim.packing.preference import parse_preference
-
+def preference(text: str) -> Preference:
+    """``--preference a,b`` as a checked :class:`Preference`."""
     try:
-        return [float(w) for w in parse_preference(text)]
+        return Preference.of(text)
     except ConfigError as exc:  # argparse prints this one line with the option's name
         raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -36,9 +35,9 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--preference",
         type=preference,
-        default=[0.5, 0.5],
+        default=DEFAULT_PREFERENCE,
         metavar="A,B",
-        help="[w_space, w_time] (default 0.5,0.5)",
+        help=f"[w_space, w_time] (default {DEFAULT_PREFERENCE.text()})",
     )
     p.add_argument(
         "--cost-model",

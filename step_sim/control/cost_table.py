@@ -31,6 +31,7 @@ from step_sim.cartons import (
     CARTON_DENSITY,
     CELL_M,
     CLEARANCE_M,
+    FACES,
     MASS_CLASSES,
     MASS_EDGES_KG,
     carton_mass,
@@ -41,7 +42,6 @@ from step_sim.files import write_json
 from step_sim.stats import bootstrap_mean, wilson
 
 SCHEMA = "step-sim.costs/1"
-FACE_NAMES = ("top", "front", "back", "left", "right")
 CATEGORIES = ("0", "1", "2")
 LOW_H_CELLS = 1
 """A box at most this many cells high is *low*: its side faces are one cell high."""
@@ -128,7 +128,7 @@ def aggregate(trials: list[dict], fallback_s: float | None = None) -> dict[str, 
     done = [tr["total_s"] for tr in trials if tr["placed"]]
     fallback = (max(done) if done else 0.0) if fallback_s is None else float(fallback_s)
     faces: dict[str, dict[str, dict]] = {}
-    for face in FACE_NAMES:
+    for face in FACES:
         for cat in CATEGORIES:
             levels = {
                 lv: group_stats(g, fallback)
@@ -171,7 +171,7 @@ def build_table(trials: list[dict], source: dict, complete: bool = True) -> dict
     main = [tr for tr in trials if tr.get("size_class") is None]
     low = [tr for tr in trials if tr.get("size_class") == "low"]
     faces = aggregate(main)
-    missing = [f"{f}/{c}" for f in FACE_NAMES for c in CATEGORIES if c not in faces.get(f, {})]
+    missing = [f"{f}/{c}" for f in FACES for c in CATEGORIES if c not in faces.get(f, {})]
     if missing and (complete or not faces):
         raise RecordError(f"calibration has no trials for: {', '.join(missing)}")
     # the largest mean the table charges an item (a mass class's mean included)

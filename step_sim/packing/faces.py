@@ -11,10 +11,10 @@ and the 90-degree in-plane rotation swaps sx and sy.
 
 from __future__ import annotations
 
+# the list itself is shared with the physics cell (step_sim/cartons.py): action order of the
+# faces inside one buffer slot, action = slot * 5 + FACES.index(face)
+from step_sim.cartons import FACES as FACES
 from step_sim.errors import unknown_name
-
-FACES: tuple[str, ...] = ("top", "front", "back", "left", "right")
-"""Action order of the faces inside one buffer slot: action = slot * 5 + FACES.index(face)."""
 
 N_FACES = len(FACES)
 

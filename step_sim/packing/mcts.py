@@ -22,6 +22,7 @@ import numpy as np
 
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.faces import FACES
+from step_sim.packing.preference import DEFAULT_PREFERENCE
 
 
 class _Node:
@@ -56,7 +57,7 @@ class MCTSPolicy:
 
     def act(self, env, obs: dict, preference=None) -> int:
         env = env.unwrapped  # search needs the env itself, not a gymnasium wrapper
-        w = np.array([0.5, 0.5] if preference is None else preference, dtype=float)
+        w = np.array(DEFAULT_PREFERENCE if preference is None else preference, dtype=float)
         valid = np.flatnonzero(np.asarray(obs["action_mask"])).tolist()
         if not valid:
             raise InvalidActionError("mcts: no valid action (the episode is over)")

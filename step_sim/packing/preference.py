@@ -10,6 +10,7 @@ parse preferences without importing torch).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -49,3 +50,51 @@ def parse_preference(text: str) -> np.ndarray:
             f"preference {text!r} must be two numbers 'a,b', e.g. 0.95,0.05"
         ) from None
     return check_preference(parts, f"preference {text!r}")
+
+
+@dataclass(frozen=True)
+class Preference:
+    """A checked preference: ``space`` + ``time`` = 1, both finite and >= 0.
+
+    Iterates as ``(space, time)`` and converts with ``np.asarray`` to the float64 array
+    the policies and the env take."""
+
+    space: float
+    """w_space: the weight of the utilization objective."""
+    time: float
+    """w_time: the weight of the time objective."""
+
+    def __post_init__(self) -> None:
+        w = check_preference((self.space, self.time))
+        object.__setattr__(self, "space", float(w[0]))
+        object.__setattr__(self, "time", float(w[1]))
+
+    @classmethod
+    def of(cls, w, what: str = "preference") -> Preference:
+        """``w`` as a Preference: a Preference, two numbers, or ``'a,b'`` text."""
+        if isinstance(w, Preference):
+            return w
+        values = parse_preference(w) if isinstance(w, str) else check_preference(w, what)
+        return cls(float(values[0]), float(values[1]))
+
+    def array(self) -> np.ndarray:
+        """[w_space, w_time] as a float64 array."""
+        return np.array([self.space, self.time], np.float64)
+
+    def __iter__(self):
+        yield self.space
+        yield self.time
+
+    def __len__(self) -> int:
+        return 2
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        return self.array() if dtype is None else self.array().astype(dtype)
+
+    def text(self) -> str:
+        """``'a,b'`` as ``--preference`` reads it."""
+        return f"{self.space:g},{self.time:g}"
+
+
+DEFAULT_PREFERENCE = Preference(0.5, 0.5)
+"""The preference of a command or spec that names none: the two objectives weighed alike."""

@@ -178,10 +178,7 @@ def validate_record(rec: dict) -> None:
             _fail(i, f"item {iid!r} is not in 'items'")
         if iid in placed:
             _fail(i, f"item {iid} is placed twice")
-        # the buffer holds the first k not-yet-placed items of the stream
-        window = [it.id for it in items if it.id not in placed][:k]
-        if iid not in window:
-            _fail(i, f"item {iid} was not in the buffer window {window}")
+        _check_in_window(iid, items, placed, k, i, "")
         want = placed_size(items[iid].dims, face, p["rotated"])
         if not isinstance(p["size"], list) or list(want) != p["size"]:
             _fail(
@@ -227,6 +224,14 @@ def _removed_after(j: int, r, n_placements: int, key: str = "removed") -> int:
     return a
 
 
+def _check_in_window(iid: int, items: list[Item], consumed: set[int], k: int, i, where: str):
+    """The buffer holds the first ``k`` items of the stream not yet placed or removed: an
+    entry (placement ``i``, or the named ``where``) may take only one of them."""
+    window = [it.id for it in items if it.id not in consumed][:k]
+    if iid not in window:
+        _fail(i, f"{where}item {iid} was not in the buffer window {window}")
+
+
 def _apply_removed(r: dict, items: list[Item], consumed: set[int], k: int, bin_) -> float:
     """Check one ``removed`` entry against the replay so far and apply its obstacle."""
     where = f"removed[{r['_j']}]"
@@ -235,9 +240,7 @@ def _apply_removed(r: dict, items: list[Item], consumed: set[int], k: int, bin_)
         _fail(None, f"{where} item {iid!r} is not in 'items'")
     if iid in consumed:
         _fail(None, f"{where} item {iid} is placed or removed twice")
-    window = [it.id for it in items if it.id not in consumed][:k]
-    if iid not in window:
-        _fail(None, f"{where} item {iid} was not in the buffer window {window}")
+    _check_in_window(iid, items, consumed, k, None, f"{where} ")
     block = r["block"]
     if block is not None:
         _check_block(block, items[iid].dims, bin_, where)

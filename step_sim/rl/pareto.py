@@ -15,7 +15,7 @@ import numpy as np
 
 from step_sim.errors import ConfigError
 from step_sim.files import atomic_writer, save_figure
-from step_sim.stats import BOOTSTRAP_DRAWS, Interval
+from step_sim.stats import BOOTSTRAP_DRAWS, Interval, bootstrap
 
 REF_UTIL = 0.70
 REF_TIME = 70.0
@@ -45,17 +45,6 @@ def hypervolume(util, time, ref_util: float = REF_UTIL, ref_time: float = REF_TI
     return float(area)
 
 
-def _episode_bootstrap(stat, n: int, draws: int, seed: int) -> tuple[float, float]:
-    """95 % percentile interval of ``stat(idx)`` over ``draws`` resamples of ``n`` episode
-    indices (one draw of indices per resample, used by every preference and sweep)."""
-    if draws < 1:
-        raise ConfigError(f"bootstrap draws must be >= 1, got {draws}")
-    rng = np.random.default_rng(seed)
-    values = np.array([stat(rng.integers(0, n, n)) for _ in range(draws)])
-    lo, hi = np.quantile(values, [0.025, 0.975])
-    return float(lo), float(hi)
-
-
 def hypervolume_interval(util, time, draws: int = BOOTSTRAP_DRAWS, seed: int = 0) -> Interval:
     """Hypervolume of the mean points with its 95 % percentile-bootstrap interval.
 
@@ -68,8 +57,8 @@ def hypervolume_interval(util, time, draws: int = BOOTSTRAP_DRAWS, seed: int = 0
         raise ConfigError(f"hypervolume_interval needs two (preferences, episodes) arrays of one "
                           f"shape, got {u.shape} and {t.shape}")  # fmt: skip
     n = u.shape[1]
-    lo, hi = _episode_bootstrap(
-        lambda idx: hypervolume(u[:, idx].mean(1), t[:, idx].mean(1)), n, draws, seed
+    lo, hi = bootstrap(
+        lambda idx: hypervolume(u[:, idx].mean(1), t[:, idx].mean(1)), n, seed, draws
     )
     return Interval(hypervolume(u.mean(1), t.mean(1)), lo, hi, n)
 
@@ -93,7 +82,7 @@ def hypervolume_difference_interval(
         )
 
     n = ua.shape[1]
-    lo, hi = _episode_bootstrap(diff, n, draws, seed)
+    lo, hi = bootstrap(diff, n, seed, draws)
     return Interval(diff(np.arange(n)), lo, hi, n)
 
 

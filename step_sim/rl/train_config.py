@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+from step_sim.cartons import FACES
 from step_sim.errors import ConfigError
 
 
@@ -48,7 +49,7 @@ class TrainConfig:
     """EMS tokens kept in the observation (paper: 80; 30 is enough on a 10^3 grid and 2.5x cheaper)."""
     cost_model: str = "assigned"
     """Cost model name or table path passed to the env."""
-    faces: tuple[str, ...] = ("top", "front", "back", "left", "right")
+    faces: tuple[str, ...] = FACES
     """Allowed grasp faces (baselines restrict them)."""
     placement: str = "heuristic"
     """Placement module of the training env (heuristic | contact); evaluation defaults to it."""

@@ -26,11 +26,10 @@ from dm_control import composer, mjcf
 # classes items by the same mass); re-exported here for the cell's readers
 from step_sim.cartons import CARTON_DENSITY as CARTON_DENSITY
 from step_sim.cartons import CLEARANCE_M as CLEARANCE_M
+from step_sim.cartons import FACES as FACES
 from step_sim.cartons import carton_mass, carton_size_m
 from step_sim.errors import ConfigError, unknown_name
 
-FACES = ("top", "front", "back", "left", "right")
-"""Graspable faces in the packing core's action order (the bottom is never grasped)."""
 FACE_NORMALS = {
     "top": np.array([0.0, 0.0, 1.0]),
     "front": np.array([0.0, -1.0, 0.0]),
