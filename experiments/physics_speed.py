@@ -140,6 +140,33 @@ def action_rows(rec: dict) -> list[dict]:
     return [{"outcome": a["outcome"], "total_s": a["total_s"]} for a in rec["sim"]["actions"]]
 
 
+def aligned_prefix(a: dict, b: dict) -> tuple[list[dict], list[dict]]:
+    """The two records' actions up to the first decision that differs (item, face, cell):
+    once physics settles a box elsewhere, later decisions differ and their actions are
+    not the same action any more."""
+    out_a, out_b = [], []
+    for x, y in zip(a["sim"]["actions"], b["sim"]["actions"], strict=False):
+        if (x["item"], x["face"], x["cell"]) != (y["item"], y["face"], y["cell"]):
+            break
+        out_a.append({"outcome": x["outcome"], "total_s": x["total_s"]})
+        out_b.append({"outcome": y["outcome"], "total_s": y["total_s"]})
+    return out_a, out_b
+
+
+def episode_summary(recs: list[dict]) -> dict:
+    """Per-episode figures of one variant: utilization, actions, placed share."""
+    util = [float(r["utilization"]) for r in recs]
+    acts = [len(r["sim"]["actions"]) for r in recs]
+    placed = sum(r["sim"]["outcomes"]["placed"] for r in recs)
+    ci = wilson(int(placed), int(sum(acts)))
+    return {
+        "utilization": bootstrap_mean(util).to_json(4),
+        "actions": int(sum(acts)),
+        "placed": int(placed),
+        "placed_rate_ci95": [round(float(ci.lo), 4), round(float(ci.hi), 4)],
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=10)
@@ -174,6 +201,11 @@ def main() -> None:
     same_records = [
         e["record"] == f["record"] for e, f in zip(b["episodes"], c["episodes"], strict=True)
     ]
+    prefix_b, prefix_c = [], []
+    for e, f in zip(b["episodes"], c["episodes"], strict=True):
+        pb, pc = aligned_prefix(e["record"], f["record"])
+        prefix_b += pb
+        prefix_c += pc
     out = {
         "baseline": args.baseline,
         "candidate": args.candidate,
@@ -183,6 +215,10 @@ def main() -> None:
         "identical_records": int(sum(same_records)),
         "actions": compare(acts_b, acts_c) if len(acts_b) == len(acts_c) else None,
         "actions_counts": [len(acts_b), len(acts_c)],
+        "aligned_actions": compare(prefix_b, prefix_c) if prefix_b else None,
+        "episode_figures": {
+            v: episode_summary([e["record"] for e in r["episodes"]]) for v, r in results.items()
+        },
         "calibration": compare(b["trials"], c["trials"]) if chosen else None,
         "loop_s": {
             v: {
@@ -218,7 +254,9 @@ def table(out: dict) -> str:
         "| set | n | outcome agrees | 95 % interval | mean abs diff (s) | mean abs rel diff | max abs diff (s) |",
         "|---|---|---|---|---|---|---|",
     ]
-    for label, row in (("episode actions", a), ("calibration trials", c)):
+    rows = (("episode actions", a), ("episode actions up to the first different decision",
+            out["aligned_actions"]), ("calibration trials", c))  # fmt: skip
+    for label, row in rows:
         if row is None:
             lines.append(f"| {label} | counts differ: {out['actions_counts']} | | | | | |")
             continue
@@ -231,6 +269,18 @@ def table(out: dict) -> str:
     lines += [
         "",
         f"Identical episode records (every key but wall clock): {out['identical_records']} of {out['episodes']}.",
+        "",
+        "| variant | utilization (mean [95 %]) | actions | placed | placed share 95 % |",
+        "|---|---|---|---|---|",
+    ]
+    for v, f in out["episode_figures"].items():
+        u = f["utilization"]
+        lo, hi = f["placed_rate_ci95"]
+        lines.append(
+            f"| {v} | {100 * u['value']:.1f} [{100 * u['lo']:.1f}, {100 * u['hi']:.1f}] % "
+            f"| {f['actions']} | {f['placed']} | {100 * lo:.1f}-{100 * hi:.1f} % |"
+        )
+    lines += [
         "",
         "| variant | loop wall s (sum) | mean per episode [95 %] | calibration trials wall s |",
         "|---|---|---|---|",
