@@ -20,8 +20,13 @@ from pathlib import Path
 
 from common import RESULTS, markdown_table, shown, write
 
-from step_sim.packing._linear_kernel import OBJECTIVE_FACES
-from step_sim.packing.placement_cem import CemConfig, streams, utilizations, validation_seeds
+from step_sim.packing.placement_cem import (
+    OBJECTIVE_FACES,
+    CemConfig,
+    streams,
+    utilizations,
+    validation_seeds,
+)
 from step_sim.packing.placement_linear import load_weights
 from step_sim.stats import bootstrap_mean
 

@@ -8,7 +8,6 @@ writes a markdown table beside the paper's numbers under ``experiments/results/`
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +15,6 @@ import numpy as np
 from step_sim.files import write_text
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 CHECKPOINTS = ROOT / "assets" / "checkpoints"
 RESULTS = ROOT / "experiments" / "results"
 W_PAPER = (0.95, 0.05)
@@ -85,15 +83,13 @@ def hypervolume_of(checkpoint: Path, buffer: int, episodes: int, seed: int) -> f
 def run_policy(name: str, buffer: int, preference, episodes: int, seed: int, policy_kwargs=None,
                **env) -> list[dict]:  # fmt: skip
     """Episodes of a registry policy, seeded exactly as `step-sim evaluate` seeds them."""
-    from step_sim.commands._packing_args import episode_seeds, run_episode
+    from step_sim.episodes import play_episodes
     from step_sim.packing import PackingEnv
     from step_sim.policies import make_policy
 
     policy = make_policy(name, buffer_size=buffer, **(policy_kwargs or {}))
     env_obj = PackingEnv(buffer_size=buffer, **env)
-    return [
-        run_episode(env_obj, policy, s, rng, preference) for s, rng in episode_seeds(seed, episodes)
-    ]
+    return play_episodes(env_obj, policy, preference, seed, episodes)
 
 
 def summary(records: list[dict]) -> dict:

@@ -16,19 +16,16 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+from common import markdown_table, write
 from scipy.stats import spearmanr
 
 from step_sim.files import save_figure, write_json
 from step_sim.packing import load_records
 from step_sim.stats import bootstrap_mean, wilson
-
-sys.path.insert(0, str(Path(__file__).parent))
-from common import markdown_table, write  # noqa: E402
 
 SURFACES = ("smooth", "taped", "labeled")
 MOVED_MM, TIPPED_DEG = 50.0, 15.0

@@ -20,14 +20,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from common import markdown_table, write
 
 from step_sim.calibrate.height import episode_records, height_rows
 from step_sim.files import read_json, write_json
 from step_sim.packing.costs_height import height_term
 from step_sim.stats import percentile_bounds, resample
-
-sys.path.insert(0, str(Path(__file__).parent))
-from common import markdown_table, write  # noqa: E402
 
 BANDS = ((0, 1), (2, 3), (4, 5), (6, 7), (8, 9))
 """Target heights (cells) grouped for the per-height rows."""

@@ -26,10 +26,10 @@ from pathlib import Path
 import numpy as np
 from common import interval, markdown_table, parser, read_sweep, shown, with_interval, write
 
+from step_sim.episodes import episode_seeds
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
 from step_sim.packing import PackingEnv
-from step_sim.rl.evaluate import episode_seeds
 from step_sim.rl.pareto import hypervolume, pareto_mask
 
 W_SPACE = (0.3, 0.5, 0.7, 0.85, 0.95)
@@ -127,7 +127,7 @@ def main() -> None:
         args.w_space = [q["w_space"] for q in points]
     else:
         env = PackingEnv(buffer_size=args.buffer, placement=args.placement)
-        points = search_points(env, episode_seeds(args.seed, args.episodes), args.w_space,
+        points = search_points(env, [s.env for s in episode_seeds(args.seed, args.episodes)], args.w_space,
                                args.beam, args.end_weight)  # fmt: skip
     ours = np.array([[q["util"]["mean"], q["time"]["mean"]] for q in points])
     hv = _hv(ours)

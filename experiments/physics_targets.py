@@ -17,18 +17,14 @@ sessions. ``--play 0`` only tabulates.
 
 from __future__ import annotations
 
-import sys
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
+import physics_store as store
+from common import markdown_table, write
 
-sys.path.insert(0, str(Path(__file__).parent))
-import physics_store as store  # noqa: E402
-from common import markdown_table, write  # noqa: E402
-
-from step_sim.bridge.metrics import lost_boxes, util_on_target  # noqa: E402
-from step_sim.stats import bootstrap_mean, wilson  # noqa: E402
+from step_sim.bridge.metrics import lost_boxes, util_on_target
+from step_sim.stats import bootstrap_mean, wilson
 
 POLICIES = ("step", "reorient-space", "top-face-space")
 SIDE = ("front", "back", "left", "right")
@@ -117,7 +113,7 @@ def main() -> None:
         f"Command: `python experiments/physics_targets.py --episodes {args.episodes} "
         f"--seed {args.seed}`; table `{store.TABLE}`; records in `{args.store}`. Grid "
         "utilization: the same spec played on the grid only (same item stream and policy "
-        "seed), with the mask of item-faces the cell's cups cannot hold (bridge/face_filter.py) "
+        "seed), with the mask of item-faces the cell's cups cannot hold (control/grip_check.py) "
         "as in physics; the grid without that mask is shown beside it. Items no face holds "
         "go down the reject lane on arrival. Intervals: Wilson over actions for rates, "
         "bootstrap over episodes for the utilization gap.\n\n"

@@ -21,16 +21,13 @@ and it lowers the held-out error.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
+from common import write
 
 from step_sim.files import read_json, write_json
 from step_sim.stats import percentile_bounds, resample
-
-sys.path.insert(0, str(Path(__file__).parent))
-from common import write  # noqa: E402
 
 TERMS = ("distance", "volume")
 

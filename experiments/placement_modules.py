@@ -14,7 +14,6 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
 from common import CHECKPOINTS, markdown_table, parser, row_values, summary, write
 
 from step_sim.files import write_text
@@ -34,24 +33,25 @@ ROWS = (
 
 
 def run_rows(policy_name: str, k: int, placement, episodes: int, seed: int) -> list[dict]:
-    from step_sim.commands._packing_args import episode_seeds, run_episode
+    from step_sim.episodes import play_episodes
     from step_sim.packing import PackingEnv
+    from step_sim.packing.preference import DEFAULT_PREFERENCE
     from step_sim.policies import make_policy
 
+    # ``placement`` may be a module object shared by the rows (its fallback count is read)
     policy = make_policy(policy_name, buffer_size=k)
     env = PackingEnv(buffer_size=k, faces=tuple(policy.faces), placement=placement)
-    pref = np.array([0.5, 0.5])  # as the baselines table; these heuristics ignore it
-    return [run_episode(env, policy, s, rng, pref) for s, rng in episode_seeds(seed, episodes)]
+    # as the baselines table; these heuristics ignore the preference
+    return play_episodes(env, policy, DEFAULT_PREFERENCE, seed, episodes)
 
 
 def run_var1(checkpoint: str, episodes: int, seed: int) -> tuple[list[dict], int]:
-    from step_sim.commands._packing_args import episode_seeds, run_episode
+    from step_sim.episodes import play_episodes
     from step_sim.rl.gopt_var1 import GoptVar1Policy, make_var1_env
 
     policy = GoptVar1Policy(checkpoint)
     env = make_var1_env(policy)
-    pref = np.array([1.0, 0.0])
-    recs = [run_episode(env, policy, s, rng, pref) for s, rng in episode_seeds(seed, episodes)]
+    recs = play_episodes(env, policy, (1.0, 0.0), seed, episodes)
     return recs, policy.placement.fallbacks
 
 

@@ -16,15 +16,13 @@ meet it with a margin, chosen here and then played once on the evaluation seed.
 from __future__ import annotations
 
 import argparse
-import sys
 from dataclasses import replace
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import physics_store as store  # noqa: E402
-from real_world_table import paired_in_order  # noqa: E402
+import physics_store as store
+from real_world_table import paired_in_order
 
-from step_sim.files import write_json  # noqa: E402
+from step_sim.files import write_json
 
 
 def twin(row: str, seed: int, episodes: int, w: tuple[float, float] | None = None) -> list:

@@ -31,14 +31,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import physics_store as store
+from common import markdown_table, write
 
 from step_sim.files import check_writable_dir, write_json
 from step_sim.packing import write_record
 from step_sim.stats import bootstrap_mean, percentile_bounds, resample
-
-sys.path.insert(0, str(Path(__file__).parent))
-import physics_store as store  # noqa: E402
-from common import markdown_table, write  # noqa: E402
 
 ROWS = {"step-measured-slot": "step-measured-slot",
         "step-measured-slot-w75": "step-measured-slot-w75",

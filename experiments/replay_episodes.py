@@ -12,15 +12,13 @@ placed).
 from __future__ import annotations
 
 import argparse
-import sys
 from dataclasses import replace
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import physics_store as store  # noqa: E402
+import physics_store as store
 
-from step_sim.bridge.play import play_record  # noqa: E402
-from step_sim.files import read_json, write_json  # noqa: E402
+from step_sim.bridge.play import play_record
+from step_sim.files import read_json, write_json
 
 
 def main() -> None:

@@ -19,12 +19,11 @@ import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import physics_store as store  # noqa: E402
-from common import markdown_table, write  # noqa: E402
-from real_world_table import paired_in_order  # noqa: E402
+import physics_store as store
+from common import markdown_table, write
+from real_world_table import paired_in_order
 
-from step_sim.files import check_writable_dir, write_json  # noqa: E402
+from step_sim.files import check_writable_dir, write_json
 
 
 def pairs_in(stores: list[Path], a: str, b: str, episodes: int) -> tuple[list, list]:

@@ -19,14 +19,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from common import markdown_table, write
 
 from step_sim.files import read_json, write_json
 from step_sim.packing import FACES
 from step_sim.packing.costs_slot import slot_term
 from step_sim.stats import bootstrap_mean
-
-sys.path.insert(0, str(Path(__file__).parent))
-from common import markdown_table, write  # noqa: E402
 
 
 def actions(folders: list[Path]) -> list[dict]:

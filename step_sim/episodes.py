@@ -1,21 +1,27 @@
-"""One episode, typed: what to play (:class:`EpisodeSpec`) and the objects that play it.
+"""One episode, typed: what to play (:class:`EpisodeSpec`), the objects that play it
+(:class:`Episode`), its seeds, the grid play loop and the names of its records.
 
 Commands, experiments and the physics join describe an episode by an ``EpisodeSpec``
 (never an ``argparse.Namespace``). The spec is validated when it is made, so a bad value
 fails in one line before any model is built, and :meth:`EpisodeSpec.build` makes the env,
-the policy, the placement module and the cost model exactly once (:class:`Episode`).
+the policy, the placement module and the cost model exactly once (:class:`Episode`); the
+built objects play any episode of the spec's run (:meth:`Episode.play_grid`). The closed
+loop in the physics cell is ``bridge.closed_loop.run_closed_loop(episode)``.
 
-Seeds (DESIGN.md, "Randomness"): episode ``index`` of a run with root seed ``seed`` draws
-from the child ``SeedSequence(seed).spawn(n)[index]``, which does not depend on ``n``: its
-first two children seed the item stream and the policy (as ``step-sim evaluate`` always
-did), the third the physics cell. Episode 3 of a 20-episode run is episode 3 of a
-5-episode run, in one process or in a pool.
+Seeds (docs/design.md, "Randomness"): episode ``index`` of a run with root seed ``seed``
+draws from the child ``SeedSequence(seed).spawn(n)[index]``, which does not depend on
+``n``: its first two children seed the item stream and the policy, the third the physics
+cell (:func:`episode_seeds`). Episode 3 of a 20-episode run is episode 3 of a 5-episode
+run, in one process or in a pool.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -58,6 +64,75 @@ def cost_model_spec(arg: str) -> str:
     return arg if arg == "assigned" or arg.startswith("table:") else f"table:{arg}"
 
 
+class EpisodeSeeds(NamedTuple):
+    """The seeds of one episode of a run."""
+
+    env: int
+    """The item stream's seed (``env.reset(seed=...)``)."""
+    rng: np.random.Generator
+    """The policy's generator (``policy.reset(rng)``)."""
+    physics: int
+    """The physics cell's seed (``sim.load(task, seed)``)."""
+
+
+def episode_seeds(seed: int, episodes: int = 1, start: int = 0) -> list[EpisodeSeeds]:
+    """The seeds of episodes ``start`` .. ``start + episodes - 1`` of the run with root
+    ``seed``: episode ``i`` from the child ``SeedSequence(seed).spawn(n)[i]`` (any n)."""
+    out = []
+    for index in range(start, start + episodes):
+        child = np.random.SeedSequence(seed, spawn_key=(index,))
+        env_c, pol_c, phys_c = child.spawn(3)
+        out.append(
+            EpisodeSeeds(
+                int(env_c.generate_state(1)[0] >> 1),
+                np.random.default_rng(pol_c),
+                int(phys_c.generate_state(1)[0] >> 1),
+            )
+        )
+    return out
+
+
+def play_grid(env, policy, preference, seeds: EpisodeSeeds, name: str | None = None) -> dict:
+    """Play one episode on the grid (no physics) with ``seeds``; returns its record, the
+    policy named ``name`` (default: the policy's own name)."""
+    obs, _ = env.reset(seed=seeds.env)
+    policy.reset(seeds.rng)
+    w = np.asarray(preference, dtype=float)
+    done = not bool(obs["action_mask"].any())
+    while not done:
+        obs, _, term, trunc, _ = env.step(policy.act(env, obs, w))
+        done = term or trunc
+    return env.record(name or getattr(policy, "name", str(policy)), w)
+
+
+def play_episodes(env, policy, preference, seed: int, episodes: int) -> list[dict]:
+    """The records of episodes 0 .. ``episodes - 1`` of the run with root ``seed``, played
+    on the grid by ``env`` and ``policy`` (built once; each episode resets both)."""
+    return [play_grid(env, policy, preference, s) for s in episode_seeds(seed, episodes)]
+
+
+def file_sha256(path) -> str:
+    """The SHA-256 (hex) of a file's bytes."""
+    h = hashlib.sha256()
+    with open(Path(path), "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def checkpoint_ref(checkpoint) -> dict | None:
+    """What a record says of its checkpoint: ``{"path", "sha256"}`` (None: no checkpoint)."""
+    if checkpoint is None:
+        return None
+    return {"path": str(checkpoint), "sha256": file_sha256(checkpoint)}
+
+
+def inputs_digest(inputs: dict) -> str:
+    """First 10 hex digits of the SHA-256 of ``inputs`` as canonical JSON."""
+    text = json.dumps(inputs, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:10]
+
+
 @dataclass(frozen=True)
 class EpisodeSpec:
     """Everything that decides one episode; equal specs play identical episodes."""
@@ -94,8 +169,8 @@ class EpisodeSpec:
     """Physics: the first speed level of each action, one of :data:`START_RULES`."""
     cell_faces: bool = True
     """Physics: the grid masks the item-faces the cell's cups cannot hold at any speed
-    (``bridge.face_filter``), in the closed loop and in its grid-only twin; False: the
-    grid plans every face and the cell refuses those (the ablation)."""
+    (``control.grip_check.CellGripFilter``), in the closed loop and in its grid-only twin;
+    False: the grid plans every face and the cell refuses those (the ablation)."""
 
     def __post_init__(self) -> None:
         from step_sim.policies import POLICIES
@@ -110,9 +185,12 @@ class EpisodeSpec:
         if self.cost_model != "assigned":
             path = Path(self.cost_model.removeprefix("table:"))
             if not path.is_file():
-                raise ConfigError(f"cost model {self.cost_model!r}: 'assigned' or a table file")
+                raise ConfigError(
+                    f"cost model {self.cost_model!r} does not exist; allowed: 'assigned' or the "
+                    "path of a step-sim.costs/1 table"
+                )
         if self.checkpoint is not None and not Path(self.checkpoint).is_file():
-            raise ConfigError(f"checkpoint {self.checkpoint!r} is not a file")
+            raise ConfigError(f"checkpoint {self.checkpoint!r} does not exist")
         if self.placement is not None and self.placement not in PLACEMENT_CHOICES:
             raise unknown_name("placement module", self.placement, PLACEMENT_CHOICES)
         if self.simulations is not None and self.simulations < 1:
@@ -150,15 +228,43 @@ class EpisodeSpec:
 
         return TASKS[self.task].buffer_size
 
-    def seeds(self) -> tuple[int, np.random.Generator, int]:
+    def seeds(self) -> EpisodeSeeds:
         """(item-stream seed, policy generator, physics seed) of this episode."""
-        child = np.random.SeedSequence(self.seed, spawn_key=(self.index,))
-        env_c, pol_c, phys_c = child.spawn(3)
-        return (
-            int(env_c.generate_state(1)[0] >> 1),
-            np.random.default_rng(pol_c),
-            int(phys_c.generate_state(1)[0] >> 1),
-        )
+        return episode_seeds(self.seed, 1, self.index)[0]
+
+    def inputs(self, placement: str, episodes: int = 1) -> dict:
+        """Everything that defines the run's episodes, as plain data: files by the SHA-256
+        of their bytes (a checkpoint or cost table edited in place, or two files of one
+        name, are other inputs); a physics spec adds the task, the action limit and the
+        cell settings. ``placement``: the built env's module name."""
+        cost = "assigned"
+        if self.cost_model != "assigned":
+            cost = {"table_sha256": file_sha256(self.cost_model.removeprefix("table:"))}
+        ckpt = checkpoint_ref(self.checkpoint)
+        inputs = {
+            "policy": self.policy,
+            "k": int(self.k),
+            "seed": int(self.seed),
+            "placement": placement,
+            "cost_model": cost,
+            "checkpoint_sha256": None if ckpt is None else ckpt["sha256"],
+            "simulations": self.simulations,
+            "variable_share": self.variable_share,
+            "preference": [float(w) for w in self.preference],
+            "episodes": int(episodes),
+        }
+        if self.physics:
+            inputs.update(task=self.task, max_items=self.max_items, start_rule=self.start_rule,
+                          cell_faces=self.cell_faces)  # fmt: skip
+        return inputs
+
+    def stem(self, placement: str, episodes: int = 1) -> str:
+        """A record file name unique for the run's inputs (:meth:`inputs`):
+        ``{policy}-k{k}-s{seed}-{hash}``, physics ``{policy}-{task}-s{seed}-{hash}-sim``."""
+        digest = inputs_digest(self.inputs(placement, episodes))
+        if self.physics:
+            return f"{self.policy}-{self.task}-s{self.seed}-{digest}-sim"
+        return f"{self.policy}-k{self.k}-s{self.seed}-{digest}"
 
     def build(self) -> Episode:
         """Env, policy, placement and cost model, each made once."""
@@ -178,7 +284,7 @@ class EpisodeSpec:
         placement = getattr(policy, "placement", None) or resolve_placement(name)
         face_filter = None
         if self.physics and self.cell_faces:
-            from step_sim.bridge.face_filter import CellGripFilter
+            from step_sim.control.grip_check import CellGripFilter
 
             face_filter = CellGripFilter()
         env = PackingEnv(
@@ -191,8 +297,7 @@ class EpisodeSpec:
         )
         if hasattr(policy, "bind"):
             policy.bind(env)
-        env_seed, rng, physics_seed = self.seeds()
-        return Episode(self, env, policy, self.preference.array(), env_seed, rng, physics_seed)
+        return Episode(self, env, policy, self.preference.array(), *self.seeds())
 
 
 @dataclass
@@ -224,13 +329,13 @@ class Episode:
         self.policy.reset(self.rng)
         return obs
 
-    def play_grid(self) -> dict:
-        """Play the whole episode on the grid (no physics); returns its record."""
-        obs = self.reset()
-        done = not bool(obs["action_mask"].any())
-        while not done:
-            obs, _, term, trunc, _ = self.env.step(self.policy.act(self.env, obs, self.preference))
-            done = term or trunc
-        rec = self.env.record(self.policy_name, self.preference)
+    def play_grid(self, seeds: EpisodeSeeds | None = None) -> dict:
+        """Play the episode on the grid (no physics); returns its record, which names the
+        run's root seed. ``seeds``: another episode of the run (:func:`episode_seeds`),
+        played by the same env and policy; its record names no root seed."""
+        if seeds is not None:
+            return play_grid(self.env, self.policy, self.preference, seeds, self.policy_name)
+        own = EpisodeSeeds(self.env_seed, self.rng, self.physics_seed)
+        rec = play_grid(self.env, self.policy, self.preference, own, self.policy_name)
         rec["seed_root"] = self.spec.seed
         return rec

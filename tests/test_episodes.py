@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from step_sim.commands._packing_args import episode_seeds
-from step_sim.episodes import EpisodeSpec
+from step_sim.episodes import EpisodeSpec, episode_seeds
 from step_sim.errors import ConfigError, UnknownNameError
 from step_sim.packing.preference import Preference
 
@@ -38,12 +37,16 @@ def test_bad_values_fail_in_one_line(kwargs, match):
 
 
 def test_seeds_are_the_evaluate_seeds_whatever_the_run_length():
-    for i, (env_seed, rng) in enumerate(episode_seeds(7, 4)):
+    # episode i: the children of SeedSequence(seed).spawn(n)[i], for any n
+    for i, child in enumerate(np.random.SeedSequence(7).spawn(4)):
+        env_c, pol_c = child.spawn(2)
+        env_seed, rng = int(env_c.generate_state(1)[0] >> 1), np.random.default_rng(pol_c)
         s_env, s_rng, s_phys = EpisodeSpec(seed=7, index=i).seeds()
-        assert s_env == env_seed
+        assert s_env == env_seed == episode_seeds(7, 4)[i].env
         assert s_rng.integers(1 << 30) == rng.integers(1 << 30)
         assert s_phys != s_env
-    assert EpisodeSpec(seed=7, index=2).seeds()[0] == episode_seeds(7, 9)[2][0]
+    assert EpisodeSpec(seed=7, index=2).seeds().env == episode_seeds(7, 9)[2].env
+    assert episode_seeds(7, 3, start=2)[0].env == episode_seeds(7, 9)[2].env
 
 
 def test_build_makes_env_and_policy_once_and_plays_the_grid_episode():

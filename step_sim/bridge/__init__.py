@@ -2,8 +2,6 @@
 
 * :mod:`~step_sim.bridge.pose`: grid placement <-> box pose in the cell (and the grid
   cells a box that physics left elsewhere occupies);
-* :mod:`~step_sim.bridge.face_filter`: the item-faces the cell's cups can hold, masked
-  in the grid before it plans;
 * :mod:`~step_sim.bridge.setup`: the box list the cell is built with (from the
   episode's own item stream; the cell never draws boxes itself) and the speed level
   each action starts at;

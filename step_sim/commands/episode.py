@@ -9,14 +9,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from step_sim.commands._packing_args import (
-    add_policy_args,
-    build,
-    checkpoint_ref,
-    episode_seeds,
-    record_stem,
-    run_episode,
-)
+from step_sim.commands._packing_args import add_policy_args, episode_spec
+from step_sim.episodes import checkpoint_ref
 from step_sim.errors import ConfigError
 from step_sim.files import check_writable, check_writable_dir
 
@@ -52,13 +46,12 @@ def run(args: argparse.Namespace) -> int:
     from step_sim.packing import write_record
     from step_sim.packing.render import render_record_png
 
-    env, policy = build(args)
-    ((env_seed, rng),) = episode_seeds(args.seed, 1)
-    rec = run_episode(env, policy, env_seed, rng, args.preference)
-    rec["seed_root"] = args.seed
-    if args.checkpoint is not None:
-        rec["checkpoint"] = checkpoint_ref(args.checkpoint)
-    stem = record_stem(args, env)
+    spec = episode_spec(args)
+    episode = spec.build()
+    rec = episode.play_grid()
+    if spec.checkpoint is not None:
+        rec["checkpoint"] = checkpoint_ref(spec.checkpoint)
+    stem = spec.stem(episode.env.placement.name)
     write_record(args.out / f"{stem}.json", rec)
     png = render_record_png(rec, args.out / f"{stem}.png")
     print(

@@ -6,15 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from step_sim.commands._packing_args import (
-    add_policy_args,
-    build,
-    checkpoint_ref,
-    episode_seeds,
-    record_stem,
-    run_episode,
-)
+from step_sim.commands._packing_args import add_policy_args, episode_spec
 from step_sim.commands._ray import add_ray_argument
+from step_sim.episodes import checkpoint_ref, episode_seeds
 from step_sim.errors import ConfigError
 from step_sim.files import check_writable, check_writable_dir, write_json
 
@@ -70,17 +64,19 @@ def run(args: argparse.Namespace) -> int:
         check_writable_dir(args.records, "--records")
     if args.json is not None:
         check_writable(args.json, "--json")
-    env, policy = build(args)
+    spec = episode_spec(args)
+    episode = spec.build()
+    env = episode.env
     records = []
-    for env_seed, rng in tqdm(
-        episode_seeds(args.seed, args.episodes),
-        desc=f"{args.policy} k={args.buffer}",
+    for seeds in tqdm(
+        episode_seeds(spec.seed, args.episodes),
+        desc=f"{spec.policy} k={spec.k}",
         unit="ep",
         file=sys.stderr,
     ):
-        records.append(run_episode(env, policy, env_seed, rng, args.preference))
-    if args.checkpoint is not None:
-        ckpt = checkpoint_ref(args.checkpoint)
+        records.append(episode.play_grid(seeds))
+    if spec.checkpoint is not None:
+        ckpt = checkpoint_ref(spec.checkpoint)
         for rec in records:
             rec["checkpoint"] = ckpt
     summary = summarize(records)
@@ -99,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     print(TABLE_HEADER)
     print(table_row(name, summary))
     if args.records is not None:
-        path = args.records / f"{record_stem(args, env, args.episodes)}.json"
+        path = args.records / f"{spec.stem(env.placement.name, args.episodes)}.json"
         write_record(path, records)
         print(f"wrote {len(records)} records to {path}")
     if args.json is not None:

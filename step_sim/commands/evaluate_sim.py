@@ -11,7 +11,7 @@ them; ``--resume`` plays only the episodes missing there), then the records (one
 ``<stem>.json``; the partial folder is removed) and the per-action CSV (so ``step-sim
 validate D`` checks every JSON there); ``--json F`` writes the summary (the row with its
 intervals, the workers actually used). The stem is unique for the run's inputs
-(``_physics.physics_stem``).
+(``EpisodeSpec.stem``).
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from step_sim.commands._physics import physics_spec, physics_stem
-from step_sim.episodes import EpisodeSpec
+from step_sim.commands._physics import physics_spec
+from step_sim.episodes import EpisodeSpec, checkpoint_ref
 from step_sim.errors import ConfigError
 
 
@@ -74,7 +74,6 @@ def _partial_records(folder: Path, specs: list[EpisodeSpec]) -> dict[int, dict]:
 
 def run_sim(args: argparse.Namespace) -> int:
     from step_sim.bridge.metrics import NAME_WIDTH, physics_row, row_header, row_text
-    from step_sim.commands._packing_args import checkpoint_ref
     from step_sim.files import check_writable, check_writable_dir, write_json
     from step_sim.packing import write_record
 
@@ -87,7 +86,7 @@ def run_sim(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     base = physics_spec(args)
     first = base.build()  # a policy or checkpoint that does not load fails here, not in a worker
-    stem = physics_stem(base, first.env, args.episodes)
+    stem = base.stem(first.env.placement.name, args.episodes)
     for folder, what in ((args.records, "--records"), (args.video_dir, "--video-dir")):
         if folder is not None:
             check_writable_dir(folder, what)

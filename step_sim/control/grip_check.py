@@ -1,9 +1,9 @@
 """Whether the cups that fit on a face can hold a box at all, before anything moves.
 
 One check for two users: the pick planner ranks and drops grasp candidates with it
-(``PickPlanner._grasp_variants``), and the join masks the item-faces no candidate holds
-before the grid plans them (``bridge.face_filter``), so the grid does not plan what the
-arm refuses.
+(``PickPlanner._grasp_variants``), and a physics episode's grid masks the item-faces no
+candidate holds before it plans them (:class:`CellGripFilter`, the env's ``face_filter``),
+so the grid does not plan what the arm refuses.
 
 A grasp candidate (:func:`step_sim.control.cups.grasp_candidates`) puts some cups on the
 face; with those cups at the force the face's surface seals to (``seal efficiency``
@@ -18,9 +18,11 @@ in the tool frame as it is).
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from step_sim.cartons import CELL_M, FACES, carton_mass, carton_size_m
 from step_sim.control.cups import (
     CUP_FORCE_N,
     CUP_POSITIONS,
@@ -81,3 +83,35 @@ def carriable_faces(
                 ok.add(face)
                 break
     return frozenset(ok)
+
+
+@dataclass
+class CellGripFilter:
+    """The env's ``face_filter`` (``packing.env_types.FaceFilter``) of the suction cell: the
+    faces by which some grasp candidate holds the box (:func:`carriable_faces`, cached per
+    dims and surfaces).
+
+    The executor refuses an item-face before anything moves when no cup placement that
+    fits the face holds the box at the slowest speed. That refusal depends on the box's
+    size, mass and surfaces only, so the grid can know it up front and plan only what the
+    cell can do, as an integrator's pattern planner knows its gripper
+    (``tests/control/test_grip_check.py`` compares the two on boxes on the belt). A
+    physics episode's grid-only twin (``Episode.play_grid``) uses the same filter, so grid
+    and physics are compared on the same problem."""
+
+    cell_m: float = CELL_M
+    """Grid cell edge (m): box size and mass as the cell builds them (``step_sim.cartons``)."""
+    name: str = "cell-grip"
+    """Recorded in the episode record's ``env.face_filter``."""
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def allowed(self, item) -> frozenset[str]:
+        from step_sim.sim.gripper import SealModel
+
+        key = (tuple(int(d) for d in item.dims), tuple(sorted(item.surfaces.items())))
+        if key not in self._cache:
+            seal = SealModel()  # the cell's seal model (sim.load builds it with the default)
+            eff = {f: seal.efficiency(int(item.surfaces[f])) for f in FACES}
+            he = carton_size_m(key[0], self.cell_m) / 2
+            self._cache[key] = carriable_faces(he, carton_mass(key[0], self.cell_m), eff, FACES)
+        return self._cache[key]

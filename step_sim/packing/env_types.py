@@ -20,7 +20,7 @@ from step_sim.packing.placement import PlacementModule
 
 class FaceFilter(Protocol):
     """The faces an executing cell can carry an item by (the physics join's grip check,
-    ``step_sim.bridge.face_filter``); the packing core only asks."""
+    ``step_sim.control.grip_check.CellGripFilter``); the packing core only asks."""
 
     name: str
     """Recorded in the episode record's ``env`` block."""

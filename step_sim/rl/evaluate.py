@@ -7,18 +7,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from step_sim.episodes import episode_seeds
 from step_sim.rl.features import obs_to_tensors, stack_obs
-
-
-def episode_seeds(seed: int, episodes: int) -> list[int]:
-    """Item-stream seed of each evaluation episode, derived exactly as `step-sim evaluate`
-    does (step_sim.commands._packing_args.episode_seeds), so both see the same items.
-    Shared by every preference: common random numbers make the sweep's points comparable."""
-    out = []
-    for child in np.random.SeedSequence(seed).spawn(episodes):
-        env_child, _ = child.spawn(2)
-        out.append(int(env_child.generate_state(1)[0] >> 1))
-    return out
 
 
 @torch.no_grad()
@@ -40,7 +30,9 @@ def evaluate_network(
     preferences = np.asarray(preferences, np.float32).reshape(-1, 2)
     if getattr(getattr(net, "cfg", None), "face_features", 0):
         env_kwargs = {**env_kwargs, "face_features": True}
-    seeds = episode_seeds(seed, episodes)
+    # the item streams of `step-sim evaluate`, shared by every preference: common random
+    # numbers make the sweep's points comparable
+    seeds = [s.env for s in episode_seeds(seed, episodes)]
     jobs = [(p, e) for p in range(len(preferences)) for e in range(episodes)]
     records: list[list[dict]] = [[None] * episodes for _ in preferences]
     envs = [PackingEnv(**env_kwargs) for _ in range(min(batch_envs, len(jobs)))]

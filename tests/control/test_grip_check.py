@@ -1,12 +1,12 @@
-"""The grid's mask of item-faces the cell's cups cannot hold (bridge.face_filter) agrees
+"""The grid's mask of item-faces the cell's cups cannot hold (control.grip_check.CellGripFilter) agrees
 with the executor's own refusal on boxes standing on the belt."""
 
 import numpy as np
 import pytest
 
 from step_sim import sim
-from step_sim.bridge.face_filter import CellGripFilter
 from step_sim.control.executor import Executor
+from step_sim.control.grip_check import CellGripFilter
 from step_sim.control.physics_cell import task_cell
 from step_sim.episodes import EpisodeSpec
 from step_sim.packing import FACES, Item

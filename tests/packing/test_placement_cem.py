@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from step_sim.commands._packing_args import episode_seeds
+from step_sim.episodes import episode_seeds
 from step_sim.errors import CheckpointError, ConfigError
 from step_sim.packing._linear_kernel import N_FEATURES
 from step_sim.packing.placement_cem import (
@@ -64,7 +64,7 @@ def test_a_few_generations_beat_the_starting_weights():
 
     with tempfile.TemporaryDirectory() as d:
         w = load_weights(tune(cfg, Path(d))).array()
-    held = streams(cfg, [s for s, _ in episode_seeds(11, 48)])
+    held = streams(cfg, [s.env for s in episode_seeds(11, 48)])
     u = utilizations(cfg, held, np.stack([START, w])).mean(axis=1)
     assert u[1] > u[0] + 0.01
 
@@ -79,7 +79,7 @@ def test_training_and_validation_streams_are_not_evaluation_streams():
     cfg = CemConfig()
     train = set(stream_seeds(cfg, _TRAIN_TAG, 5000))
     val = set(stream_seeds(cfg, _VALIDATION_TAG, cfg.validation_episodes))
-    evaluation = {s for seed in (0, 1, 2) for s, _ in episode_seeds(seed, 100)}
+    evaluation = {s.env for seed in (0, 1, 2) for s in episode_seeds(seed, 100)}
     assert not (train & val) and not (train | val) & evaluation
     # consecutive generations draw fresh streams
     assert stream_seeds(cfg, _TRAIN_TAG, 4, 4) == stream_seeds(cfg, _TRAIN_TAG, 8)[4:]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from step_sim.commands._packing_args import episode_seeds, run_episode
+from step_sim.episodes import episode_seeds, play_grid
 from step_sim.errors import RecordError
 from step_sim.packing import PackingEnv
 from step_sim.packing._linear_kernel import (
@@ -122,8 +122,8 @@ def test_the_env_plays_what_the_tuner_scores(objective):
     env = PackingEnv(buffer_size=1, faces=tuple(policy.faces),
                      placement=LinearPlacement(PlacementWeights(tuple(w))))  # fmt: skip
     seeds = episode_seeds(0, 3)
-    played = [run_episode(env, policy, s, r, np.array([0.5, 0.5])) for s, r in seeds]
-    dims, costs = streams(CemConfig(objective=objective), [s for s, _ in seeds])
+    played = [play_grid(env, policy, np.array([0.5, 0.5]), s) for s in seeds]
+    dims, costs = streams(CemConfig(objective=objective), [s.env for s in seeds])
     n_faces = OBJECTIVE_FACES[objective]
     fast = [packed_volume(d, c, 10, w, np.array([10, 10]), n_faces) / 1000
             for d, c in zip(dims, costs, strict=True)]  # fmt: skip
@@ -138,8 +138,8 @@ def test_shipped_weights_load_and_reorient_space_uses_them_across_faces():
     assert shipped.provenance["validation_util"] > 0
     policy = make_policy("reorient-space", buffer_size=1)
     env = PackingEnv(buffer_size=1, faces=tuple(policy.faces), placement="cem")
-    ((s, r),) = episode_seeds(7, 1)
-    rec = run_episode(env, policy, s, r, np.array([0.5, 0.5]))
+    (seeds,) = episode_seeds(7, 1)
+    rec = play_grid(env, policy, np.array([0.5, 0.5]), seeds)
     assert rec["utilization"] > 0.4
 
 

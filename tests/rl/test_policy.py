@@ -65,24 +65,22 @@ def test_teacher_prefers_cheap_faces_when_time_only():
     obs2, *_ = env.step(a)  # the snapshot/restore loop left the env unchanged
 
 
-def test_cli_env_uses_the_trained_placement(tmp_path):
-    import argparse
+def test_the_spec_uses_the_trained_placement(tmp_path):
+    from dataclasses import replace
 
-    from step_sim.commands._packing_args import build
+    from step_sim.episodes import EpisodeSpec
 
     cfg = get_config("tiny")
     cfg.placement = "contact"
     path = save_checkpoint(
         tmp_path / "c.pt", {"config": config_to_dict(cfg), "model": StepNet(cfg.model).state_dict()}
     )
-    args = argparse.Namespace(
-        buffer=3, checkpoint=str(path), simulations=None, policy="step",
-        cost_model="assigned", variable_share=None, placement=None,
-    )  # fmt: skip
-    env, policy = build(args)
-    assert policy.trained_placement == "contact" and env.placement.name == "contact"
-    args.placement = "heuristic"  # an explicit --placement wins
-    assert build(args)[0].placement.name == "heuristic"
+    spec = EpisodeSpec(policy="step", buffer_size=3, checkpoint=str(path))
+    episode = spec.build()
+    assert episode.policy.trained_placement == "contact"
+    assert episode.env.placement.name == "contact"
+    # an explicit placement wins
+    assert replace(spec, placement="heuristic").build().env.placement.name == "heuristic"
 
 
 @pytest.mark.parametrize("placement", ["heuristic", "contact"])

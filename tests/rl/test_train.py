@@ -68,12 +68,12 @@ def test_subprocess_workers_match_inprocess(tmp_path):
 
 
 def _random_per_item_time(kw, episodes, seed):
+    from step_sim.episodes import episode_seeds
     from step_sim.packing.env import PackingEnv
-    from step_sim.rl.evaluate import episode_seeds
 
     env, rng, out = PackingEnv(**kw), np.random.default_rng(seed), []
     for s in episode_seeds(seed, episodes):
-        obs, _ = env.reset(seed=s)
+        obs, _ = env.reset(seed=s.env)
         n = t = 0
         while obs["action_mask"].any():
             obs, _, term, trunc, info = env.step(
