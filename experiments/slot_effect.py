@@ -25,6 +25,7 @@ import numpy as np
 
 from step_sim.calibrate.plan import plan_trials
 from step_sim.calibrate.slots import run_slot_trial
+from step_sim.control.outcome import Outcome
 from step_sim.files import write_json
 from step_sim.stats import bootstrap_mean
 
@@ -67,7 +68,7 @@ def summarize(rows: list[dict]) -> dict:
     bootstrap intervals); printed as well."""
     placed = defaultdict(list)
     for r in rows:
-        if r["outcome"] == "placed":
+        if r["outcome"] == Outcome.PLACED:
             placed[(r["face"], r["slot"])].append(r)
     summary = {}
     for (face, slot), rs in sorted(placed.items()):

@@ -26,26 +26,16 @@ from typing import NamedTuple
 import numpy as np
 
 from step_sim.errors import ConfigError, unknown_name
+from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
+from step_sim.packing.placement import PLACEMENTS, tool_variant
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 
-TOOL_VARIANTS = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
-"""Physics episodes plan with the tool-aware variant of the placement a policy would use
-(step_sim/packing/placement_tool.py: no position where the gripper plate, lowered onto the
-item's top face, meets a taller neighbour or a wall) unless ``placement`` names one."""
 START_RULES = ("wilson", "fastest-mean", "no-fail")
 """How a physics action's first speed level is chosen (``bridge.setup.start_levels``); the
 first, ``wilson``, is the default."""
 # the learned modules need torch, so they are resolved here and not in step_sim.packing
 LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
-PLACEMENT_CHOICES = (
-    "heuristic",
-    "contact",
-    "heuristic-tool",
-    "contact-tool",
-    "cem",
-    "cem-fits",
-    *LEARNED_PLACEMENTS,
-)
+PLACEMENT_CHOICES = (*PLACEMENTS, *LEARNED_PLACEMENTS)
 
 
 def resolve_placement(name: str):
@@ -59,9 +49,10 @@ def resolve_placement(name: str):
     return name
 
 
-def cost_model_spec(arg: str) -> str:
-    """A cost model as ``make_cost_model`` reads it: any non-``assigned`` value is a table."""
-    return arg if arg == "assigned" or arg.startswith("table:") else f"table:{arg}"
+def cost_model_spec(value) -> CostModelSpec:
+    """The :class:`~step_sim.packing.costs.CostModelSpec` of a cost model's text
+    (``assigned`` or a table path), as ``bridge.setup`` reads it."""
+    return CostModelSpec.parse(value)
 
 
 class EpisodeSeeds(NamedTuple):
@@ -149,8 +140,9 @@ class EpisodeSpec:
     preference: Preference = DEFAULT_PREFERENCE
     """[w_space, w_time] on the simplex; two numbers or ``'a,b'`` are read by
     ``Preference.of``."""
-    cost_model: str = "assigned"
-    """``assigned`` or the path of a ``step-sim.costs/1`` table (optionally ``table:PATH``)."""
+    cost_model: CostModelSpec = ASSIGNED_COSTS
+    """The assigned costs or a ``step-sim.costs/1`` table; its text (``assigned``, a path,
+    ``table:PATH``) is read by ``CostModelSpec.parse``."""
     checkpoint: str | None = None
     """Checkpoint of a learned policy (``step``, ``step-search``, ``gopt-var1``)."""
     placement: str | None = None
@@ -182,13 +174,13 @@ class EpisodeSpec:
             raise ConfigError(f"episode index {self.index} must be >= 0")
         if self.buffer_size is not None and self.buffer_size < 1:
             raise ConfigError(f"buffer size {self.buffer_size} must be >= 1")
-        if self.cost_model != "assigned":
-            path = Path(self.cost_model.removeprefix("table:"))
-            if not path.is_file():
-                raise ConfigError(
-                    f"cost model {self.cost_model!r} does not exist; allowed: 'assigned' or the "
-                    "path of a step-sim.costs/1 table"
-                )
+        cost = CostModelSpec.parse(self.cost_model)
+        object.__setattr__(self, "cost_model", cost)
+        if not cost.assigned and not Path(cost.table).is_file():
+            raise ConfigError(
+                f"cost model {cost.table!r} does not exist; allowed: 'assigned' or the "
+                "path of a step-sim.costs/1 table"
+            )
         if self.checkpoint is not None and not Path(self.checkpoint).is_file():
             raise ConfigError(f"checkpoint {self.checkpoint!r} does not exist")
         if self.placement is not None and self.placement not in PLACEMENT_CHOICES:
@@ -238,8 +230,8 @@ class EpisodeSpec:
         name, are other inputs); a physics spec adds the task, the action limit and the
         cell settings. ``placement``: the built env's module name."""
         cost = "assigned"
-        if self.cost_model != "assigned":
-            cost = {"table_sha256": file_sha256(self.cost_model.removeprefix("table:"))}
+        if not self.cost_model.assigned:
+            cost = {"table_sha256": file_sha256(self.cost_model.table)}
         ckpt = checkpoint_ref(self.checkpoint)
         inputs = {
             "policy": self.policy,
@@ -279,7 +271,10 @@ class EpisodeSpec:
         policy = make_policy(self.policy, **kwargs)
         name = self.placement or getattr(policy, "trained_placement", "heuristic")
         if self.physics and self.placement is None:
-            name = TOOL_VARIANTS.get(name, name)
+            # the tool-aware variant of the module the policy would use (no position where
+            # the gripper plate, lowered onto the item's top face, meets a taller neighbour
+            # or a wall), unless ``placement`` names one
+            name = tool_variant(name)
         # a policy that chooses placements itself (GOPT_var1) brings its own module
         placement = getattr(policy, "placement", None) or resolve_placement(name)
         face_filter = None
@@ -289,7 +284,7 @@ class EpisodeSpec:
             face_filter = CellGripFilter()
         env = PackingEnv(
             buffer_size=self.k,
-            cost_model=cost_model_spec(self.cost_model),
+            cost_model=self.cost_model,
             faces=tuple(getattr(policy, "faces", FACES)),
             variable_share=self.variable_share,
             placement=placement,

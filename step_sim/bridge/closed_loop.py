@@ -113,7 +113,7 @@ def run_closed_loop(
     )
     executor = Executor(cell)
     index = {int(b.spec.item_id): i for i, b in enumerate(task.boxes)}
-    levels = start_levels(spec.cost_model, spec.start_rule)
+    levels = start_levels(spec.cost_model.text(), spec.start_rule)
     t_loop = time.perf_counter()
     entries: list[dict] = []
     rejected: list[dict] = []

@@ -14,6 +14,7 @@ import re
 import numpy as np
 
 from step_sim.calibrate.plan import CATEGORIES, FACES, LOW_FACES
+from step_sim.control.outcome import Outcome
 from step_sim.stats import bootstrap_mean, wilson
 
 # Paper, "Real World Experiments": transport 3 s smooth / 6 s taped-plastic / 10 s labeled;
@@ -183,7 +184,7 @@ def _low_section(table: dict, results: list[dict]) -> list[str]:
                 continue
             sel = [r for r in results if r.get("size_class") == "low" and r["face"] == face
                    and r["category"] == cat]  # fmt: skip
-            ng = sum(1 for r in sel if r.get("outcome") == "not_graspable")
+            ng = sum(1 for r in sel if r.get("outcome") == Outcome.NOT_GRASPABLE)
             lines.append(
                 f"| {face} | {SURFACES[cat]} | {e['n']} | {_ci(e, 'placed_rate')} | "
                 f"{_ci(e, 'mean', '.1f')} | {ng} | {table['faces'][face][str(cat)]['mean']:.1f} |"

@@ -8,6 +8,7 @@ import argparse
 
 from step_sim.episodes import PLACEMENT_CHOICES, EpisodeSpec
 from step_sim.errors import ConfigError
+from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 
 DEFAULT_BUFFER = 5
@@ -19,6 +20,14 @@ def preference(text: str) -> Preference:
     try:
         return Preference.of(text)
     except ConfigError as exc:  # argparse prints this one line with the option's name
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def cost_model(text: str) -> CostModelSpec:
+    """``--cost-model assigned|PATH`` (``table:PATH`` too) as a :class:`CostModelSpec`."""
+    try:
+        return CostModelSpec.parse(text)
+    except ConfigError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
@@ -36,7 +45,8 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--cost-model",
-        default="assigned",
+        type=cost_model,
+        default=ASSIGNED_COSTS,
         metavar="assigned|PATH",
         help="'assigned' or a step-sim.costs/1 JSON table",
     )

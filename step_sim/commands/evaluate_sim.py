@@ -138,7 +138,7 @@ def run_sim(args: argparse.Namespace) -> int:
         "task": base.task,
         "seed": base.seed,
         "preference": list(base.preference),
-        "cost_model": base.cost_model,
+        "cost_model": base.cost_model.text(),
         "checkpoint": ckpt,
         "placement": records[0]["env"]["placement"],
         "max_items": base.max_items,

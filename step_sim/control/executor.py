@@ -21,6 +21,8 @@ the successful attempt's start. The retreat and the settle wait are not counted.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from step_sim.control.cell import Cell
@@ -33,7 +35,7 @@ from step_sim.control.load import (
 )
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
 from step_sim.control.motion import APPROACH_CLEARANCE_M, MoveOutcome, Mover
-from step_sim.control.outcome import Outcome
+from step_sim.control.outcome import Attempt, Outcome
 from step_sim.control.paths import (
     PlaceTarget,
     target_rotation,
@@ -79,15 +81,15 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
         while True:
             t_attempt = cell.time
             res = self._attempt(box, face, dest, level)
-            if res["ok"]:
+            if res.ok:
                 out.retries = 0 if first_fail is None else out.retries
                 out.retry_s = 0.0 if first_fail is None else t_attempt - first_fail
-                out.transport_s = res["transport_s"]
-                out.reorient_s = res["reorient_s"]
-                out.level = res["level"]
-                out.safety_factor = res.get("safety_factor", 0.0)
-                out.slowed = bool(res.get("slowed", False))
-                out.total_s = res["t_release"] - t_start
+                out.transport_s = res.transport_s
+                out.reorient_s = res.reorient_s
+                out.level = res.level
+                out.safety_factor = res.safety_factor
+                out.slowed = bool(res.slowed)
+                out.total_s = res.t_release - t_start
                 if self.cfg.retreat:
                     self._retreat(dest.clear_z)
                 settle_mm, tilt = self._settle(box, dest)
@@ -99,15 +101,15 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
                     out.outcome = Outcome.OFF_TARGET
                     out.reason = f"off target by {settle_mm:.0f} mm"
                 return out
-            reason = res["reason"]
+            reason = res.reason
             self.failures.append(reason)
-            out.attempts.append(res["outcome"])
+            out.attempts.append(res.outcome)
             out.retries += 1
             if first_fail is None:
                 first_fail = t_attempt
-            level = res.get("level_used") or level
+            level = res.level_used or level
             nxt = slower(level) if level is not None else None
-            if res.get("fatal") or out.retries > self.cfg.retry_limit:
+            if res.fatal or out.retries > self.cfg.retry_limit:
                 break
             level = nxt or level
         out.total_s = cell.time - t_start
@@ -122,7 +124,7 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
             self._retreat(dest.clear_z)
         return out
 
-    def _attempt(self, box: int, face: str, dest: PlaceTarget, level: SpeedLevel) -> dict:
+    def _attempt(self, box: int, face: str, dest: PlaceTarget, level: SpeedLevel) -> Attempt:
         cell, cfg, mv = self.cell, self.cfg, self.mover
         staging_s = 0.0
         q0 = cell.arm_q()
@@ -131,20 +133,21 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
         self.blocked = False
         plan = self._pick_plan(box, face, dest, q0)
         if plan is None and self.blocked:
-            return {"ok": False, "fatal": True, "outcome": Outcome.COLLISION,
-                    "reason": self.plan_failure}  # fmt: skip
+            return Attempt.failed(Outcome.COLLISION, self.plan_failure, fatal=True)
         if plan is None and self.plan_failure_kind is Outcome.WEAK_GRIP:
             # turning the box on the staging table does not make the face hold it
-            return {"ok": False, "fatal": True, "outcome": Outcome.WEAK_GRIP,
-                    "reason": self.plan_failure}  # fmt: skip
+            return Attempt.failed(Outcome.WEAK_GRIP, self.plan_failure, fatal=True)
         if plan is None:
             why, why_kind = self.plan_failure, self.plan_failure_kind
             t0 = cell.time
             staged = self._stage(box, face, level, dest)
             if staged is not None:
-                if staged.get("fatal") and why:
-                    staged["reason"] += f" (direct plan: {why})"
-                    staged["outcome"] = why_kind or staged["outcome"]
+                if staged.fatal and why:
+                    staged = replace(
+                        staged,
+                        reason=f"{staged.reason} (direct plan: {why})",
+                        outcome=why_kind or staged.outcome,
+                    )
                 return staged  # a failure while staging
             staging_s = cell.time - t0
             plan = self._pick_plan(box, face, dest, cell.arm_q())
@@ -152,19 +155,17 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
                 # the follow-up pick planned for the pose the detour predicted; the box
                 # sits where it settled: the next attempt plans again from there,
                 # directly or through another turn (the box is on the table, not lost)
-                return {
-                    "ok": False,
-                    "fatal": False,
-                    "outcome": self.plan_failure_kind or Outcome.NOT_GRASPABLE,
-                    "reason": f"face {face} not graspable, even after staging ({self.plan_failure})",
-                }
-        first, rest_pred, labels_pred, _, dest = plan
+                return Attempt.failed(
+                    self.plan_failure_kind or Outcome.NOT_GRASPABLE,
+                    f"face {face} not graspable, even after staging ({self.plan_failure})",
+                )
+        first, rest_pred, labels_pred, dest = plan.first, plan.rest, plan.labels, plan.dest
         self._approach_and_grasp(first)
         cell.set_vacuum(True)
         mv.hold(cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
             cell.set_vacuum(False)
-            return {"ok": False, "outcome": Outcome.NO_SEAL, "reason": "no cup sealed on the face"}
+            return Attempt.failed(Outcome.NO_SEAL, "no cup sealed on the face")
         t_grasp = cell.time
         # re-plan the loaded part with the box-in-tool transform physics actually gives
         p_t, R_t = cell.tool_pose()
@@ -178,22 +179,16 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
             loaded, rest = (fk, labels_pred), rest_pred
         if rest is None:
             cell.set_vacuum(False)
-            return {
-                "ok": False,
-                "fatal": True,
-                "outcome": Outcome.NO_PATH,
-                "reason": "no path from the grasp to the bin",
-            }
+            return Attempt.failed(Outcome.NO_PATH, "no path from the grasp to the bin", fatal=True)
         choice = self._load_level(box, rel, loaded[0], level)
         if choice is not None and choice.factor < MIN_CARRY_FACTOR:
             cell.set_vacuum(False)
-            return {
-                "ok": False,
-                "fatal": True,
-                "outcome": Outcome.WEAK_GRIP,
-                "reason": f"the cups that sealed reach safety factor {choice.factor:.2f} "
+            return Attempt.failed(
+                Outcome.WEAK_GRIP,
+                f"the cups that sealed reach safety factor {choice.factor:.2f} "
                 f"at the slowest level (< {MIN_CARRY_FACTOR}): not lifted",
-            }
+                fatal=True,
+            )
         level = choice.level if choice is not None else level
         monitor = GraspMonitor()
         monitor.start(p_t, R_t, p_b, R_b)
@@ -201,24 +196,21 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
         if not res.ok:
             cell.set_vacuum(False)
             mv.hold(0.8)  # the box comes to rest where physics puts it
-            return {
-                "ok": False,
-                "outcome": Outcome.SUCTION_LOST,
-                "reason": f"{res.reason} at level {level.index}",
-                "level_used": level,
-            }
+            return Attempt.failed(
+                Outcome.SUCTION_LOST, f"{res.reason} at level {level.index}", level_used=level
+            )
         cell.set_vacuum(False)
         mv.hold(cfg.release_s)
         t_rel = cell.time
-        return {
-            "ok": True,
-            "t_release": t_rel,
-            "transport_s": t_rel - t_grasp,
-            "reorient_s": res.by_label.get("reorient", 0.0) + staging_s,
-            "level": level.index,
-            "safety_factor": choice.factor if choice is not None else 0.0,
-            "slowed": res.slowed,
-        }
+        return Attempt(
+            Outcome.PLACED,
+            t_release=t_rel,
+            transport_s=t_rel - t_grasp,
+            reorient_s=res.by_label.get("reorient", 0.0) + staging_s,
+            level=level.index,
+            safety_factor=choice.factor if choice is not None else 0.0,
+            slowed=res.slowed,
+        )
 
     def _approach_and_grasp(self, first) -> None:
         """Run a pick plan's unloaded part: the approach (its joint waypoints but the last)

@@ -12,9 +12,14 @@ the enum existed.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING
 
 from step_sim.errors import unknown_name
+
+if TYPE_CHECKING:
+    from step_sim.control.speed import SpeedLevel
 
 
 class Outcome(StrEnum):
@@ -71,6 +76,42 @@ _PLANNING = frozenset(
         Outcome.NO_PATH,
     )
 )
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """How one attempt of an action ended: released at the target (``outcome`` PLACED,
+    the timings filled) or failed (another outcome, its ``reason``)."""
+
+    outcome: Outcome
+    """PLACED: the box was released at its target (how it settled is checked after)."""
+    reason: str = ""
+    """Why it failed, for people."""
+    fatal: bool = False
+    """A failure no retry at a slower level helps (the action stops)."""
+    level_used: SpeedLevel | None = None
+    """A failed carry: the level the box was carried at (the retry goes one slower)."""
+    t_release: float = 0.0
+    """Cell time of the release."""
+    transport_s: float = 0.0
+    """Grasp established -> release."""
+    reorient_s: float = 0.0
+    """The timed wrist reorientation plus any staging detour."""
+    level: int = 0
+    """Index of the speed level the box was carried at."""
+    safety_factor: float = 0.0
+    """The load check's safety factor at that level (0: the check was off)."""
+    slowed: bool = False
+    """The grasp monitor slowed the carry down."""
+
+    @property
+    def ok(self) -> bool:
+        """The box was released at its target."""
+        return self.outcome is Outcome.PLACED
+
+    @classmethod
+    def failed(cls, outcome: Outcome, reason: str, fatal: bool = False, level_used=None) -> Attempt:
+        return cls(outcome, reason, fatal, level_used)
 
 
 def parse_outcome(value: str | Outcome) -> Outcome:

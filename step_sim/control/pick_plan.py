@@ -10,7 +10,7 @@ grasp changes that). The methods use the executor's cell, config and mover
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -42,6 +42,22 @@ NUDGES = [np.zeros(3)] + [
 ]
 
 
+@dataclass(frozen=True)
+class PickPlan:
+    """A checked joint plan of one pick: the unloaded part, then the loaded part."""
+
+    first: list
+    """Joint waypoints of the approach and the straight move onto the face."""
+    rest: list
+    """Joint waypoints of the loaded part (lift, reorient, transport; the place last)."""
+    labels: list
+    """The segment label of each of ``rest`` (``reorient`` is timed)."""
+    grasp_R: np.ndarray
+    """Tool rotation at the grasp."""
+    dest: PlaceTarget
+    """The target the plan reaches (``dest`` or its 180 deg twin, maybe nudged)."""
+
+
 class PickPlanner:
     """``_pick_plan`` and its helpers of :class:`Executor`."""
 
@@ -51,7 +67,7 @@ class PickPlanner:
         """Joint plan (approach, grasp, lift, reorient, transport, place) or None, to
         ``dest`` or else its twin turned 180 deg about the vertical (same footprint; the
         arm may reach one and not the other, e.g. the forearm clears a bin wall).
-        Returns (first, rest, labels, grasp rotation, dest used) or None.
+        Returns a :class:`PickPlan` or None.
 
         Grasp candidates are tried in :meth:`_grasp_variants` order; each one's approach
         is planned once and then carried to either target. ``pose`` (position, rotation)
@@ -89,7 +105,7 @@ class PickPlanner:
                     rest = self.mover.plan(loaded[0], first[-1][-1], box, held=rel)
                     if rest is not None:
                         self._radius = radius
-                        return first, rest, loaded[1], g_R, d
+                        return PickPlan(first, rest, loaded[1], g_R, d)
                     self.plan_failure = f"carry: {self.mover.last_failure}"
                     self.plan_failure_kind = self.mover.last_failure_kind
                     if self._target_blocked(loaded[0]):
@@ -166,7 +182,7 @@ class PickPlanner:
             rest = self.mover.plan(loaded[0], first[-1][-1], self._box, held=rel)
             if rest is not None:
                 self._radius = radius
-                return first, rest, loaded[1], g_R, d
+                return PickPlan(first, rest, loaded[1], g_R, d)
         return None
 
     def _target_blocked(self, loaded_wps) -> bool:

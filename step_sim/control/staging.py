@@ -14,8 +14,9 @@ import numpy as np
 
 from step_sim.control.grasp import FACE_NORMALS, rot_z
 from step_sim.control.measure import GraspMonitor, relative_pose
-from step_sim.control.outcome import Outcome
+from step_sim.control.outcome import Attempt, Outcome
 from step_sim.control.paths import UP, PlaceTarget
+from step_sim.control.pick_plan import PickPlan
 from step_sim.control.speed import SpeedLevel
 
 TURNS = (0.0, np.pi, np.pi / 2, -np.pi / 2)
@@ -34,22 +35,20 @@ def presenting_turns(R_b, face: str, staging_pos, base_pos) -> list[float]:
 class StagingMixin:
     """``_stage``, ``_stage_plan`` and ``_run_plan`` of :class:`Executor`."""
 
-    def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> dict | None:
+    def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> Attempt | None:
         """Move the box to the staging table so ``face`` becomes graspable; None = done."""
         self.plan_failure = ""
         staged = self._stage_plan(box, face, final)
         if staged is None:
             why = f" (staging: {self.plan_failure})" if self.plan_failure else ""
-            return {
-                "ok": False,
-                "fatal": True,
-                "outcome": Outcome.NOT_GRASPABLE,
-                "reason": f"face {face} not graspable here and no staging turn makes it "
-                f"graspable{why}",
-            }
+            return Attempt.failed(
+                Outcome.NOT_GRASPABLE,
+                f"face {face} not graspable here and no staging turn makes it graspable{why}",
+                fatal=True,
+            )
         plan, dest = staged
-        res = self._run_plan(box, plan, dest, level)
-        if not res["ok"]:
+        res = self._run_plan(box, plan, level)
+        if not res.ok:
             return res
         self._retreat()
         self.mover.hold(0.3)
@@ -82,20 +81,16 @@ class StagingMixin:
             return plan, dest
         return None
 
-    def _run_plan(self, box: int, plan, dest: PlaceTarget, level: SpeedLevel) -> dict:
+    def _run_plan(self, box: int, plan: PickPlan, level: SpeedLevel) -> Attempt:
         """Execute an already checked pick plan (used for the staging detour)."""
         cell, mv = self.cell, self.mover
-        first, rest, labels, _, dest = plan
+        first, rest, labels, dest = plan.first, plan.rest, plan.labels, plan.dest
         self._approach_and_grasp(first)
         cell.set_vacuum(True)
         mv.hold(self.cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
             cell.set_vacuum(False)
-            return {
-                "ok": False,
-                "outcome": Outcome.NO_SEAL,
-                "reason": "no cup sealed while staging",
-            }
+            return Attempt.failed(Outcome.NO_SEAL, "no cup sealed while staging")
         rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
         choice = self._load_level(box, rel, [[(p, R)] for p, R in self._fk_poses(rest)], level)
         level = choice.level if choice is not None else level
@@ -104,8 +99,6 @@ class StagingMixin:
         res = self._carry(box, rest, labels, dest, level, monitor)
         cell.set_vacuum(False)
         mv.hold(self.cfg.release_s if res.ok else 0.8)
-        return {
-            "ok": res.ok,
-            "outcome": None if res.ok else Outcome.SUCTION_LOST,
-            "reason": f"{res.reason} while staging",
-        }
+        if res.ok:
+            return Attempt(Outcome.PLACED, f"{res.reason} while staging")
+        return Attempt.failed(Outcome.SUCTION_LOST, f"{res.reason} while staging")

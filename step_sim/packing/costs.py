@@ -43,6 +43,7 @@ placed at height z gets ``offset + per_cell * z`` last.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
@@ -271,16 +272,57 @@ def _low_box_faces(block) -> tuple[int, dict[str, dict[int, float]]] | None:
     return max_cells, faces
 
 
-def make_cost_model(name_or_path: str) -> CostModel:
-    """``"assigned"``, ``"table:<path>"`` or a path ending in ``.json``."""
-    if not isinstance(name_or_path, str):
-        if callable(getattr(name_or_path, "time_cost", None)) and hasattr(name_or_path, "scale"):
-            return name_or_path  # already a cost model object
-        raise ConfigError(f"cost model {name_or_path!r} is neither a name nor a cost model")
-    if name_or_path == "assigned":
-        return AssignedCost()
-    if name_or_path.startswith("table:"):
-        return TableCost.from_json(name_or_path[len("table:") :])
-    if name_or_path.endswith(".json"):
-        return TableCost.from_json(name_or_path)
-    raise unknown_name("cost model", name_or_path, ["assigned", "table:<path>", "<path>.json"])
+COST_MODEL_FORMS = ("assigned", "table:<path>", "<path>.json")
+"""How a command line or a config names a cost model (:meth:`CostModelSpec.parse`)."""
+
+
+@dataclass(frozen=True)
+class CostModelSpec:
+    """Which cost model prices the actions: the assigned units, or a measured table."""
+
+    table: str | None = None
+    """Path of a ``step-sim.costs/1`` table; None: the assigned costs."""
+
+    @classmethod
+    def parse(cls, value) -> CostModelSpec:
+        """A spec, or its text: ``assigned``, a table's path (``table:<path>`` too)."""
+        if isinstance(value, CostModelSpec):
+            return value
+        if not isinstance(value, str | Path):
+            raise ConfigError(f"cost model {value!r} is neither a name nor a table path")
+        text = str(value)
+        if text == "assigned":
+            return cls()
+        path = text.removeprefix("table:")
+        if not path:
+            raise unknown_name("cost model", text, COST_MODEL_FORMS)
+        return cls(path)
+
+    @property
+    def assigned(self) -> bool:
+        return self.table is None
+
+    def text(self) -> str:
+        """``assigned`` or the table's path (what :meth:`parse` reads back)."""
+        return "assigned" if self.table is None else self.table
+
+    def build(self) -> CostModel:
+        return AssignedCost() if self.table is None else TableCost.from_json(self.table)
+
+
+ASSIGNED_COSTS = CostModelSpec()
+"""The assigned cost model (the paper's units), the default everywhere."""
+
+
+def make_cost_model(spec) -> CostModel:
+    """The cost model of a :class:`CostModelSpec`, of its text (``assigned``,
+    ``table:<path>`` or a path ending in ``.json``), or a cost model object as it is."""
+    if not isinstance(spec, CostModelSpec | str):
+        if callable(getattr(spec, "time_cost", None)) and hasattr(spec, "scale"):
+            return spec  # already a cost model object
+        raise ConfigError(f"cost model {spec!r} is neither a name nor a cost model")
+    if isinstance(spec, str) and not (
+        spec == "assigned" or spec.startswith("table:") or spec.endswith(".json")
+    ):
+        raise unknown_name("cost model", spec, COST_MODEL_FORMS)
+    return CostModelSpec.parse(spec).build()

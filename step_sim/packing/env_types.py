@@ -13,7 +13,7 @@ from gymnasium import spaces
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.candidate_features import OBS_FEATURES
-from step_sim.packing.costs import CostModel
+from step_sim.packing.costs import CostModel, CostModelSpec
 from step_sim.packing.faces import FACES
 from step_sim.packing.placement import PlacementModule
 
@@ -40,8 +40,9 @@ class EnvConfig:
     """k: how many items are selectable at once."""
     n_ems: int = 80
     """EMS rows in the observation (extra EMS are dropped, missing ones zero padded)."""
-    cost_model: str | CostModel = "assigned"
-    """'assigned', 'table:<path>', a '.json' path, or a cost model object."""
+    cost_model: str | CostModelSpec | CostModel = "assigned"
+    """A :class:`~step_sim.packing.costs.CostModelSpec`, its text ('assigned', 'table:<path>',
+    a '.json' path), or a cost model object."""
     placement: str | PlacementModule = "heuristic"
     """Placement module name, or a PlacementModule object (records store its ``name``)."""
     item_low: int = 1

@@ -228,6 +228,15 @@ def contact_score(h: np.ndarray, height: int, size, position) -> int:
 
 
 PLACEMENTS = {"heuristic": HeuristicPlacement, "contact": ContactPlacement}
+TOOL_AWARE = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
+"""Base module -> its registered tool-aware variant (``placement_tool.ToolAwarePlacement``:
+the base restricted to positions the gripper plate can reach)."""
+
+
+def tool_variant(name: str) -> str:
+    """The tool-aware variant of the registered module ``name`` (:data:`TOOL_AWARE`), or
+    ``name`` itself where it has none (it is one already, or another kind of module)."""
+    return TOOL_AWARE.get(name, name)
 
 
 def make_placement(name: str | PlacementModule) -> PlacementModule:
@@ -268,9 +277,6 @@ def _linear(name: str):
     return make
 
 
-# the base module restricted to positions the gripper plate can reach (placement_tool.py)
-PLACEMENTS.update(
-    {"heuristic-tool": _tool_aware("heuristic"), "contact-tool": _tool_aware("contact")}
-)
+PLACEMENTS.update({variant: _tool_aware(base) for base, variant in TOOL_AWARE.items()})
 # the CEM-tuned linear afterstate score, shipped weights (placement_linear.py)
 PLACEMENTS.update({name: _linear(name) for name in ("cem", "cem-fits")})

@@ -33,6 +33,7 @@ from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.placement import (
     NO_PROPOSAL,
+    TOOL_AWARE,
     ContactPlacement,
     HeuristicPlacement,
     Proposal,
@@ -80,7 +81,7 @@ class ToolAwarePlacement:
                 f"wall_gap_m {wall_gap_m!r} must be four non-negative numbers (x-, x+, y-, y+; m)"
             )
         self.base = BASES[base]()
-        self.name = f"{base}-tool"
+        self.name = TOOL_AWARE[base]
         self.plate_half_m, self.cell_m, self.wall_gap_m = plate, float(cell_m), gaps
         self.wall_cells, self.level_ok = wall_cells, bool(level_ok)
 

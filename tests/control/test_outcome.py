@@ -54,3 +54,12 @@ def test_bad_names_are_refused():
         parse_outcome("dropped")
     with pytest.raises(RecordError, match="item"):
         MeasuredAction.from_record({"status": "placed"})
+
+
+def test_an_attempt_is_typed_by_its_outcome():
+    from step_sim.control.outcome import Attempt
+
+    ok = Attempt(Outcome.PLACED, transport_s=2.0, level=3)
+    assert ok.ok and not ok.fatal and ok.level_used is None
+    bad = Attempt.failed(Outcome.NO_PATH, "no path from the grasp to the bin", fatal=True)
+    assert not bad.ok and bad.fatal and bad.reason.startswith("no path")

@@ -65,7 +65,7 @@ def test_left_face_against_the_stop_is_regrasped_through_staging(cell3):
     # the set-down is the turn whose follow-up pick was checked, never its 180 deg twin
     # (that turned the left face away from the robot: "IK 56-93 mm off even after staging")
     plan, dest = staged
-    np.testing.assert_allclose(plan[4].R, dest.R)
+    np.testing.assert_allclose(plan.dest.R, dest.R)
     left = dest.R @ np.array([-1.0, 0.0, 0.0])
     assert left[:2] @ -(dest.pos[:2] / np.linalg.norm(dest.pos[:2])) > 0.5  # toward the base
 

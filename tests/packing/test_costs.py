@@ -159,3 +159,17 @@ def test_a_mean_of_1e308_is_refused_when_the_table_loads(tmp_path, where, messag
     argv = ["evaluate", "--episodes", "1", "--buffer", "1", "--cost-model", str(path)]
     assert main([*argv, "--records", str(out)]) == 2
     assert not out.exists() or not list(out.iterdir())
+
+
+def test_a_cost_model_is_named_once_by_a_typed_spec(tmp_path):
+    from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
+
+    assert CostModelSpec.parse("assigned") == ASSIGNED_COSTS and ASSIGNED_COSTS.assigned
+    table = CostModelSpec.parse("table:x/t.json")
+    assert table == CostModelSpec.parse("x/t.json") == CostModelSpec("x/t.json")
+    assert table.text() == "x/t.json" and CostModelSpec.parse(table) is table
+    assert isinstance(make_cost_model(ASSIGNED_COSTS), AssignedCost)
+    with pytest.raises(UnknownNameError, match="table:<path>"):
+        CostModelSpec.parse("table:")
+    with pytest.raises(UnknownNameError, match="<path>.json"):
+        make_cost_model("measured")

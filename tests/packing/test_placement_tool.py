@@ -198,3 +198,12 @@ def test_bad_parameters():
         ToolAwarePlacement("contact", wall_gap_m=(0, 0))
     with pytest.raises(ConfigError, match="heuristic"):
         ToolAwarePlacement("nope")
+
+
+def test_each_base_names_its_tool_aware_variant_once():
+    from step_sim.packing.placement import TOOL_AWARE, tool_variant
+
+    for base, variant in TOOL_AWARE.items():
+        assert tool_variant(base) == variant == make_placement(variant).name
+        assert tool_variant(variant) == variant  # already tool-aware
+    assert tool_variant("cem") == "cem"  # no tool-aware variant
