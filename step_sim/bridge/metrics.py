@@ -65,6 +65,10 @@ def lost_boxes(rec: dict) -> int:
     )
 
 
+METRICS_SCHEMA = "step-sim.episode-metrics/1"
+"""Schema of the metrics file written beside a physics episode's record."""
+
+
 def episode_metrics(rec: dict) -> dict:
     """Summary of one physics episode record."""
     from step_sim.control.outcome import Outcome

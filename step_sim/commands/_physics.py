@@ -40,7 +40,7 @@ def play_and_write(spec: EpisodeSpec, out: Path, verbose: bool = True) -> dict:
     import json
 
     from step_sim.bridge.closed_loop import run_closed_loop
-    from step_sim.bridge.metrics import episode_metrics
+    from step_sim.bridge.metrics import METRICS_SCHEMA, episode_metrics
     from step_sim.files import check_writable_dir, write_json
     from step_sim.packing import validate_record, write_record
 
@@ -55,7 +55,7 @@ def play_and_write(spec: EpisodeSpec, out: Path, verbose: bool = True) -> dict:
     stem = spec.stem(episode.env.placement.name)
     write_record(out / f"{stem}.json", rec)
     metrics = episode_metrics(rec)
-    write_json(out / f"{stem}-metrics.json", metrics)
+    write_json(out / f"{stem}-metrics.json", {"schema": METRICS_SCHEMA, **metrics})
     print(json.dumps(metrics, indent=2))
     print(f"wrote {out / (stem + '.json')}" + (f" and {spec.video}" if spec.video else ""))
     return metrics

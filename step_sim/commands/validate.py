@@ -26,6 +26,7 @@ OTHER_SCHEMAS = (
     "step-sim.reach/1",
     "step-sim.placement-weights/1",
     "step-sim.placement-cem-state/1",
+    "step-sim.episode-metrics/1",
 )
 """The step-sim file schemas that are not episode records (skipped in a folder)."""
 

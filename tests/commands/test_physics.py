@@ -31,6 +31,9 @@ def test_episode_sim_prints_each_action_and_writes_record_and_metrics(tmp_path, 
     metrics = json.loads((tmp_path / f"{stem}-metrics.json").read_text())
     assert metrics["actions"] == 1 and metrics["outcomes"][action["outcome"]] == 1
     assert metrics["stopped"] and metrics["render"] is None
+    # the episode's own output folder validates: the metrics file names its schema
+    assert metrics["schema"] == "step-sim.episode-metrics/1"
+    assert main(["validate", str(tmp_path)]) == 0
 
 
 def test_an_unwritable_video_fails_before_the_episode(tmp_path, capsys):
