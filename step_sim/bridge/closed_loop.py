@@ -20,6 +20,14 @@ record and has its ``"sim"`` action entry. The record is the env's (schema
 step-sim.episode/1, with ``"removed"``) whose ``time_cost`` are the measured ``total_s``
 (cost model "measured"), plus the ``"sim"`` extras (docs/design.md). This module neither
 prints nor writes files: :func:`run_closed_loop` returns a :class:`PhysicsEpisode`.
+
+The loop is a :class:`ClosedLoop` (the episode's state: the cell, the executor and what
+the record accumulates) stepped by named phases: :meth:`~ClosedLoop.decide` (the grid
+chooses and places an item-face), :meth:`~ClosedLoop.execute` (the arm runs it),
+:meth:`~ClosedLoop.check` (a refusal on the belt: the grid decides again),
+:meth:`~ClosedLoop.account` (the grid takes what physics did, the action's entry) and
+:meth:`~ClosedLoop.settle` (the belt moves up, moved boxes become obstacles);
+:meth:`~ClosedLoop.record` assembles the record at the end.
 """
 
 from __future__ import annotations
@@ -49,10 +57,6 @@ from step_sim.packing.support import support_case
 
 BELT_WAIT_S = 1.5
 """Seconds the arm waits after a pick for the belt (runs 1 s after a feed) to settle."""
-REPLAN = True
-"""An item-face the executor could not plan before the box moved is masked in the grid
-(``PackingEnv.forbid``) and the policy decides again; False: the action is reported
-failed and the box leaves the cell (the behaviour before; kept for comparisons)."""
 WALL_CLOCK_KEYS = ("wall_s", "render")
 """Keys of ``record["sim"]`` that depend on the machine, not on the seed."""
 
@@ -72,6 +76,36 @@ class PhysicsEpisode:
     the physics, which lives as long as this does; not picklable)."""
 
 
+@dataclass
+class Decision:
+    """One grid decision, placed in the grid and turned into the arm's target."""
+
+    before: object
+    """The grid's bin before the placement (``BinState``)."""
+    snapshot: object
+    """The env before the placement (restored when the cell refuses it)."""
+    planned_s: float
+    """The grid's time cost of the action."""
+    placement: object
+    """The grid's placement (``packing.env.Placement``)."""
+    support: str
+    """The grid's support case of the placement, on the heightmap it was made on."""
+    box: int
+    """The cell's box index of the item."""
+    slot: int
+    """The belt slot the box stands in."""
+    start_pose: tuple
+    """The box's pose before the action."""
+    target: object
+    """Where the arm sets the box down (``control.paths.PlaceTarget``)."""
+    surface: int
+    """The surface category of the grasped face."""
+    level: int
+    """The speed level the action starts at."""
+    truncated: bool
+    """The grid's step truncated the episode."""
+
+
 def run_closed_loop(
     episode: Episode,
     on_action: Callable[[dict], None] | None = None,
@@ -83,214 +117,279 @@ def run_closed_loop(
     ``paths`` and ``video_style`` choose implementations, not outcomes: the legacy ones
     (``control.cell_paths.LEGACY``, ``bridge.video.LEGACY_STYLE``) play the same episode
     slower (``step-sim bench physics`` runs both)."""
-    from step_sim import sim
-    from step_sim.bridge.video import EpisodeVideo
-    from step_sim.control.executor import Executor, PlaceTarget
-    from step_sim.control.outcome import Outcome
-    from step_sim.control.physics_cell import task_cell
+    return ClosedLoop(episode, on_action, paths, video_style).run()
 
-    spec, env = episode.spec, episode.env
-    if spec.task is None:
-        raise SimulationError(f"episode spec of {spec.policy} has no physics task")
-    t0 = time.perf_counter()
-    obs = episode.reset()
-    n_actions = CELL_ITEMS if spec.max_items is None else int(spec.max_items)
-    items = episode_items(env, n_actions)
-    by_id = {it.id: it for it in items}
-    cell_env = sim.load(spec.task, episode.physics_seed, specs=box_specs(items))
-    cell_env.reset()
-    task, physics = cell_env.task, cell_env.physics
-    if tuple(env.config.bin_size) != tuple(task.bin.grid):
-        raise ConfigError(
-            f"packing bin {tuple(env.config.bin_size)} is not the cell's grid "
-            f"{tuple(task.bin.grid)} (CellLayout.grid)"
-        )
-    cell = task_cell(cell_env, paths=paths)
-    video = (
-        EpisodeVideo(spec.video, cell, physics, style=video_style)
-        if spec.video is not None
-        else None
-    )
-    executor = Executor(cell)
-    index = {int(b.spec.item_id): i for i, b in enumerate(task.boxes)}
-    levels = start_levels(spec.cost_model.text(), spec.start_rule)
-    t_loop = time.perf_counter()
-    entries: list[dict] = []
-    rejected: list[dict] = []
-    diverted: list[int] = []
-    pending_s = 0.0
-    measured: dict[int, float] = {}
-    faces: dict[str, int] = {}
-    stopped = None
-    moved: dict[int, tuple | None] = {}  # item -> the obstacle block its real pose claims
-    done = not bool(obs["action_mask"].any())
-    try:
-        while not done:
-            if len(entries) + len(diverted) >= n_actions:
-                stopped = f"the cell holds {len(items)} boxes ({n_actions} actions)"
-                break
-            before = env.bin.copy()
-            snap = env.snapshot()
-            action = episode.policy.act(env, obs, episode.preference)
-            planned_s = env.time_cost(action)
-            obs, _, term, trunc, info = env.step(action)
-            done = term or trunc
-            pl = info["placement"]
-            # the grid's support rule for this placement, on the heightmap it was made on
-            support = support_case(before.heightmap, pl.size, pl.position)
-            item = by_id[int(pl.item)]
-            box = index[int(pl.item)]
-            if box not in task.slots:
-                raise SimulationError(f"item {pl.item} is not on the conveyor (slots {task.slots})")
-            slot = task.slots.index(box)
-            if slot != action // N_FACES:  # the table's slot term prices buffer positions
-                raise SimulationError(
-                    f"item {pl.item} stands in belt slot {slot} but buffer position "
-                    f"{action // N_FACES}: the grid's buffer and the belt disagree"
-                )
-            start_pose = cell.box_pose(box)
-            centre, R, wall_top = placement_target(task, pl.to_json(), item.dims)
-            slide = slide_direction(
-                before.heightmap, pl.position, pl.size, task.bin.layout.wall_gaps
+
+class ClosedLoop:
+    """The state of one closed-loop episode and the phases that step it."""
+
+    def __init__(self, episode: Episode, on_action, paths: CellPaths, video_style: VideoStyle):
+        spec = episode.spec
+        if spec.task is None:
+            raise SimulationError(f"episode spec of {spec.policy} has no physics task")
+        self.t0 = time.perf_counter()
+        self.episode, self.spec, self.env, self.on_action = episode, spec, episode.env, on_action
+        self.obs = episode.reset()
+        self.n_actions = CELL_ITEMS if spec.max_items is None else int(spec.max_items)
+        self.items = episode_items(self.env, self.n_actions)
+        self.by_id = {it.id: it for it in self.items}
+        self._build_cell(paths, video_style)
+        self.levels = start_levels(spec.cost_model.text(), spec.start_rule)
+        self.t_loop = time.perf_counter()
+        self.entries: list[dict] = []
+        """The record entry of each executed action."""
+        self.rejected: list[dict] = []
+        """Item-faces the cell refused with the box still on the belt."""
+        self.diverted: list[int] = []
+        """Items sent down the reject lane (no face the cell can do, or tipped)."""
+        self.pending_s = 0.0
+        """Arm seconds of refusals not yet charged to an action."""
+        self.measured: dict[int, float] = {}
+        """Item -> the measured seconds its action took."""
+        self.faces: dict[str, int] = {}
+        """Executed actions per face."""
+        self.moved: dict[int, tuple | None] = {}
+        """Item -> the obstacle block its real pose claims (None: outside the bin)."""
+        self.stopped: str | None = None
+        """Why the loop stopped before the grid's episode ended."""
+        self.done = not bool(self.obs["action_mask"].any())
+
+    def _build_cell(self, paths: CellPaths, video_style: VideoStyle) -> None:
+        """The physics cell of the episode's boxes, its executor and the video."""
+        from step_sim import sim
+        from step_sim.bridge.video import EpisodeVideo
+        from step_sim.control.executor import Executor
+        from step_sim.control.physics_cell import task_cell
+
+        env, spec = self.env, self.spec
+        self.cell_env = sim.load(spec.task, self.episode.physics_seed, specs=box_specs(self.items))
+        self.cell_env.reset()
+        self.task, self.physics = self.cell_env.task, self.cell_env.physics
+        if tuple(env.config.bin_size) != tuple(self.task.bin.grid):
+            raise ConfigError(
+                f"packing bin {tuple(env.config.bin_size)} is not the cell's grid "
+                f"{tuple(self.task.bin.grid)} (CellLayout.grid)"
             )
-            target = PlaceTarget(centre, R, wall_top, slide)
-            surface = int(item.surfaces[pl.face])
-            level = levels.get((pl.face, surface), 0)
-            if video is not None:
-                video.start_action(int(pl.item), pl.face, level)
-            m = executor.execute(box, int(pl.item), pl.face, target, start_level=level)
-            belt = left_on_belt(m, start_pose, cell.box_pose(box), task, slot)
-            if REPLAN and belt is not OnBelt.NO:
-                # the cell cannot do this item-face where the box stands: the grid
-                # decides again without it (the box stays on the belt, nothing is lost);
-                # a box that tipped on the belt goes down the reject lane
-                env.restore(snap)
-                if belt is OnBelt.UPRIGHT:
-                    obs, done = env.forbid(int(pl.item), pl.face)
-                pending_s += float(m.total_s)
-                refusal = {"item": int(pl.item), "face": pl.face, "outcome": m.outcome.value,
-                           "reason": m.reason, "sim_s": round(float(m.total_s), 4)}  # fmt: skip
-                if executor.blocked:
-                    refusal["blockers"] = blockers(cell, box, env.placements, task, by_id, index)
-                rejected.append(refusal)
-                if belt is OnBelt.TIPPED or all(
-                    (int(pl.item), f) in env.forbidden for f in env.config.faces
-                ):
-                    # no face works: the box goes down the reject lane, the belt moves up
-                    task.park_box(physics, box)
-                    task.advance(physics, slot)
-                    executor.mover.hold(BELT_WAIT_S)
-                    why = (
-                        "tipped on the belt" if belt is OnBelt.TIPPED else "no face the cell can do"
+        self.cell = task_cell(self.cell_env, paths=paths)
+        self.video = None
+        if spec.video is not None:
+            self.video = EpisodeVideo(spec.video, self.cell, self.physics, style=video_style)
+        self.executor = Executor(self.cell)
+        self.index = {int(b.spec.item_id): i for i, b in enumerate(self.task.boxes)}
+
+    # ------------------------------------------------------------------- the loop
+    def run(self) -> PhysicsEpisode:
+        try:
+            while not self.done:
+                if len(self.entries) + len(self.diverted) >= self.n_actions:
+                    self.stopped = (
+                        f"the cell holds {len(self.items)} boxes ({self.n_actions} actions)"
                     )
-                    obs, done = env.divert(int(pl.item), f"diverted: {why}")
-                    diverted.append(int(pl.item))
-                continue
-            m.total_s += pending_s  # time the arm spent on rejected plans before this one
-            pending_s = 0.0
-            faces[pl.face] = faces.get(pl.face, 0) + 1
-            measured[int(pl.item)] = float(m.total_s)
-            if m.outcome is not Outcome.PLACED:
-                p_box, R_box = cell.box_pose(box)
-                block = None
-                if in_bin(task.bin, p_box):
-                    tilted = m.tilt_deg > executor.cfg.tipped_deg
-                    he = cell.box_half_extents(box)
-                    block = obstacle_cells(task.bin, env.bin.size, p_box, R_box, he, tilted)
-                    m.note(
-                        f"(in the bin: obstacle {block[0]}..{block[1]})"
-                        if block
-                        else "(in the bin, outside the grid)"
-                    )
-                else:  # out of the bin (belt, floor, rim): the box leaves the cell
-                    task.park_box(physics, box)
-                    m.outcome = Outcome.OUTSIDE
-                    m.note("(outside the bin: removed from the cell)")
-                obs, term = env.withdraw_last(
-                    before, block, time_cost=round(float(m.total_s), 4), reason=m.status
-                )
-                done = term or trunc
-            p_end = cell.box_pose(box)[0]
-            entry = m.to_record() | {
-                "settle_xy_mm": round(float(np.linalg.norm(p_end[:2] - centre[:2]) * 1000), 2),
-                "face": pl.face,
-                "surface": surface,
-                "mass_kg": round(float(task.boxes[box].spec.mass), 4),
-                "start_level": int(level),
-                "planned_s": round(float(planned_s), 4),
-                "support": support.value,
-                "cell": [int(v) for v in pl.position],
-                "slot": int(slot),
-            }
-            entries.append(entry)
-            if video is not None:
-                video.end_action(int(pl.item), pl.face, m.level, m.total_s, m.outcome)
-            if on_action is not None:
-                on_action(entry)
-            task.advance(physics, slot)
-            # the belt brings the next box up to its stop (not part of any action's time,
-            # as in the paper); this also refreshes the poses of teleported boxes
-            executor.mover.hold(BELT_WAIT_S)
-            # placed boxes physics moved (knocked, settled tilted) become obstacles where
-            # they really lie; otherwise the next plans aim at the space they took (seen:
-            # one such box made every later target "blocked" and 62 boxes were diverted)
-            for moved_item, block in moved_blocks(
-                env.placements, task, cell, by_id, index, env.bin.size
-            ):
-                if moved.get(moved_item, ()) == block:
+                    break
+                d = self.decide()
+                m = self.execute(d)
+                if self.check(d, m):
                     continue
-                moved[moved_item] = block
-                if block is not None:
-                    obs, done = env.obstruct(block, moved_item, "moved after its placement")
-    finally:
-        if video is not None:
-            video.close()
-    if pending_s and entries:
-        # refusals after the last action (then a diversion, or the end): their arm time
-        # goes to the last action, as a refusal's goes to the next one
-        last = entries[-1]
-        last["total_s"] = round(last["total_s"] + pending_s, 4)
-        measured[int(last["item"])] += pending_s
-        pending_s = 0.0
-    rec = env.record(episode.policy_name, episode.preference)
-    rec["cost_model"] = {"name": "measured", "units": "s", "planning": rec["cost_model"]}
-    for p in rec["placements"]:
-        p["time_cost"] = round(measured[int(p["item"])], 4)
-    removed = rec.get("removed", [])
-    for r in removed:
-        if int(r["item"]) in measured:
-            r["time_cost"] = round(measured[int(r["item"])], 4)
-    rec["total_time"] = float(
-        sum(p["time_cost"] for p in rec["placements"]) + sum(r["time_cost"] for r in removed)
-    )
-    rec["seed_root"] = spec.seed
-    knocked_off = disturbed(env.placements, task, cell, by_id, index, executor.cfg)
-    t_end = time.perf_counter()
-    lane = set(diverted) | set(env.filtered)  # the reject lane, not lost boxes
-    rec["sim"] = {
-        "task": spec.task,
-        "cell_m": float(task.bin.cell_m),
-        "closed_loop": True,
-        "episode": spec.index,
-        "physics_seed": episode.physics_seed,
-        "actions": entries,
-        "rejected": rejected,
-        "diverted": diverted,
-        "filtered": env.filtered,
-        "rejected_s": round(sum(r["sim_s"] for r in rejected), 4),
-        "unassigned_s": round(pending_s, 4),
-        "outcomes": count_outcomes(entries),
-        "obstacles": sum(1 for r in removed if r["block"] is not None),
-        "outside_bin": sum(1 for r in removed if r["block"] is None and r["item"] not in lane),
-        "disturbed": knocked_off,
-        "moved_outside": sorted(i for i, b in moved.items() if b is None),
-        "faces": faces,
-        "stopped": stopped,
-        "sim_s": round(float(physics.data.time), 2),
-        "wall_s": round(t_end - t0, 2),
-    }
-    stats = video.stats() if video is not None else None
-    if stats is not None:
-        rec["sim"]["render"] = stats
-    timings = {"build": t_loop - t0, "loop": t_end - t_loop}
-    return PhysicsEpisode(rec, stats, timings, cell_env)
+                self.account(d, m)
+                self.settle(d)
+        finally:
+            if self.video is not None:
+                self.video.close()
+        return self.record()
+
+    def decide(self) -> Decision:
+        """The policy chooses an item-face, the grid places it; its target in the cell."""
+        from step_sim.control.executor import PlaceTarget
+
+        env, task = self.env, self.task
+        before, snap = env.bin.copy(), env.snapshot()
+        action = self.episode.policy.act(env, self.obs, self.episode.preference)
+        planned_s = env.time_cost(action)
+        self.obs, _, term, trunc, info = env.step(action)
+        self.done = term or trunc
+        pl = info["placement"]
+        item, box = self.by_id[int(pl.item)], self.index[int(pl.item)]
+        if box not in task.slots:
+            raise SimulationError(f"item {pl.item} is not on the conveyor (slots {task.slots})")
+        slot = task.slots.index(box)
+        if slot != action // N_FACES:  # the table's slot term prices buffer positions
+            raise SimulationError(
+                f"item {pl.item} stands in belt slot {slot} but buffer position "
+                f"{action // N_FACES}: the grid's buffer and the belt disagree"
+            )
+        centre, R, wall_top = placement_target(task, pl.to_json(), item.dims)
+        slide = slide_direction(before.heightmap, pl.position, pl.size, task.bin.layout.wall_gaps)
+        surface = int(item.surfaces[pl.face])
+        return Decision(
+            before=before, snapshot=snap, planned_s=planned_s, placement=pl,
+            support=support_case(before.heightmap, pl.size, pl.position).value,
+            box=box, slot=slot, start_pose=self.cell.box_pose(box),
+            target=PlaceTarget(centre, R, wall_top, slide), surface=surface,
+            level=self.levels.get((pl.face, surface), 0), truncated=trunc,
+        )  # fmt: skip
+
+    def execute(self, d: Decision):
+        """The arm runs the decision; its ``MeasuredAction``."""
+        pl = d.placement
+        if self.video is not None:
+            self.video.start_action(int(pl.item), pl.face, d.level)
+        return self.executor.execute(d.box, int(pl.item), pl.face, d.target, start_level=d.level)
+
+    def check(self, d: Decision, m) -> bool:
+        """True where the cell could not do the item-face before the box moved: the grid
+        decides again without it (the box stays on the belt, nothing is lost); a box
+        that tipped on the belt, or has no face left, goes down the reject lane."""
+        env, pl, task = self.env, d.placement, self.task
+        belt = left_on_belt(m, d.start_pose, self.cell.box_pose(d.box), task, d.slot)
+        if belt is OnBelt.NO:
+            return False
+        env.restore(d.snapshot)
+        if belt is OnBelt.UPRIGHT:
+            self.obs, self.done = env.forbid(int(pl.item), pl.face)
+        self.pending_s += float(m.total_s)
+        refusal = {"item": int(pl.item), "face": pl.face, "outcome": m.outcome.value,
+                   "reason": m.reason, "sim_s": round(float(m.total_s), 4)}  # fmt: skip
+        if self.executor.blocked:
+            refusal["blockers"] = blockers(
+                self.cell, d.box, env.placements, task, self.by_id, self.index
+            )
+        self.rejected.append(refusal)
+        if belt is OnBelt.TIPPED or all(
+            (int(pl.item), f) in env.forbidden for f in env.config.faces
+        ):
+            task.park_box(self.physics, d.box)
+            task.advance(self.physics, d.slot)
+            self.executor.mover.hold(BELT_WAIT_S)
+            why = "tipped on the belt" if belt is OnBelt.TIPPED else "no face the cell can do"
+            self.obs, self.done = env.divert(int(pl.item), f"diverted: {why}")
+            self.diverted.append(int(pl.item))
+        return True
+
+    def account(self, d: Decision, m) -> None:
+        """Charge the action its time (with the refusals before it), let the grid take
+        what physics did, and write the action's record entry."""
+        pl = d.placement
+        m.total_s += self.pending_s  # time the arm spent on rejected plans before this one
+        self.pending_s = 0.0
+        self.faces[pl.face] = self.faces.get(pl.face, 0) + 1
+        self.measured[int(pl.item)] = float(m.total_s)
+        if not m.outcome.on_target:
+            self._withdraw(d, m)
+        p_end = self.cell.box_pose(d.box)[0]
+        entry = m.to_record() | {
+            "settle_xy_mm": round(float(np.linalg.norm(p_end[:2] - d.target.pos[:2]) * 1000), 2),
+            "face": pl.face,
+            "surface": d.surface,
+            "mass_kg": round(float(self.task.boxes[d.box].spec.mass), 4),
+            "start_level": int(d.level),
+            "planned_s": round(float(d.planned_s), 4),
+            "support": d.support,
+            "cell": [int(v) for v in pl.position],
+            "slot": int(d.slot),
+        }
+        self.entries.append(entry)
+        if self.video is not None:
+            self.video.end_action(int(pl.item), pl.face, m.level, m.total_s, m.outcome)
+        if self.on_action is not None:
+            self.on_action(entry)
+
+    def _withdraw(self, d: Decision, m) -> None:
+        """A box that did not settle on target leaves the grid: an obstacle where it lies
+        in the bin, or (outside the bin) out of the cell as ``Outcome.OUTSIDE``."""
+        from step_sim.control.outcome import Outcome
+
+        cell, task, box = self.cell, self.task, d.box
+        p_box, R_box = cell.box_pose(box)
+        block = None
+        if in_bin(task.bin, p_box):
+            tilted = m.tilt_deg > self.executor.cfg.tipped_deg
+            he = cell.box_half_extents(box)
+            block = obstacle_cells(task.bin, self.env.bin.size, p_box, R_box, he, tilted)
+            m.note(
+                f"(in the bin: obstacle {block[0]}..{block[1]})"
+                if block
+                else "(in the bin, outside the grid)"
+            )
+        else:  # out of the bin (belt, floor, rim): the box leaves the cell
+            task.park_box(self.physics, box)
+            m.outcome = Outcome.OUTSIDE
+            m.note("(outside the bin: removed from the cell)")
+        self.obs, term = self.env.withdraw_last(
+            d.before, block, time_cost=round(float(m.total_s), 4), reason=m.status
+        )
+        self.done = term or d.truncated
+
+    def settle(self, d: Decision) -> None:
+        """The belt brings the next box up (no action's time, as in the paper; this also
+        refreshes teleported boxes' poses), and placed boxes physics moved (knocked,
+        settled tilted) become obstacles where they really lie, else the next plans aim
+        at the space they took."""
+        self.task.advance(self.physics, d.slot)
+        self.executor.mover.hold(BELT_WAIT_S)
+        for item, block in moved_blocks(
+            self.env.placements, self.task, self.cell, self.by_id, self.index, self.env.bin.size
+        ):
+            if self.moved.get(item, ()) == block:
+                continue
+            self.moved[item] = block
+            if block is not None:
+                self.obs, self.done = self.env.obstruct(block, item, "moved after its placement")
+
+    # ----------------------------------------------------------------- the record
+    def record(self) -> PhysicsEpisode:
+        """The episode record: the env's, priced by the measured seconds, with ``sim``."""
+        if self.pending_s and self.entries:
+            # refusals after the last action (then a diversion, or the end): their arm
+            # time goes to the last action, as a refusal's goes to the next one
+            last = self.entries[-1]
+            last["total_s"] = round(last["total_s"] + self.pending_s, 4)
+            self.measured[int(last["item"])] += self.pending_s
+            self.pending_s = 0.0
+        rec = self.env.record(self.episode.policy_name, self.episode.preference)
+        rec["cost_model"] = {"name": "measured", "units": "s", "planning": rec["cost_model"]}
+        for p in rec["placements"]:
+            p["time_cost"] = round(self.measured[int(p["item"])], 4)
+        removed = rec.get("removed", [])
+        for r in removed:
+            if int(r["item"]) in self.measured:
+                r["time_cost"] = round(self.measured[int(r["item"])], 4)
+        rec["total_time"] = float(
+            sum(p["time_cost"] for p in rec["placements"]) + sum(r["time_cost"] for r in removed)
+        )
+        rec["seed_root"] = self.spec.seed
+        knocked_off = disturbed(
+            self.env.placements, self.task, self.cell, self.by_id, self.index, self.executor.cfg
+        )
+        t_end = time.perf_counter()
+        rec["sim"] = self._sim_block(removed, knocked_off, t_end)
+        stats = self.video.stats() if self.video is not None else None
+        if stats is not None:
+            rec["sim"]["render"] = stats
+        timings = {"build": self.t_loop - self.t0, "loop": t_end - self.t_loop}
+        return PhysicsEpisode(rec, stats, timings, self.cell_env)
+
+    def _sim_block(self, removed: list[dict], knocked_off, t_end: float) -> dict:
+        """The record's ``sim`` extras."""
+        lane = set(self.diverted) | set(self.env.filtered)  # the reject lane, not lost boxes
+        return {
+            "task": self.spec.task,
+            "cell_m": float(self.task.bin.cell_m),
+            "closed_loop": True,
+            "episode": self.spec.index,
+            "physics_seed": self.episode.physics_seed,
+            "actions": self.entries,
+            "rejected": self.rejected,
+            "diverted": self.diverted,
+            "filtered": self.env.filtered,
+            "rejected_s": round(sum(r["sim_s"] for r in self.rejected), 4),
+            "unassigned_s": round(self.pending_s, 4),
+            "outcomes": count_outcomes(self.entries),
+            "obstacles": sum(1 for r in removed if r["block"] is not None),
+            "outside_bin": sum(1 for r in removed if r["block"] is None and r["item"] not in lane),
+            "disturbed": knocked_off,
+            "moved_outside": sorted(i for i, b in self.moved.items() if b is None),
+            "faces": self.faces,
+            "stopped": self.stopped,
+            "sim_s": round(float(self.physics.data.time), 2),
+            "wall_s": round(t_end - self.t0, 2),
+        }
