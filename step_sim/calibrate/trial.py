@@ -52,12 +52,13 @@ def env_for(dims, category: int):
     return _ENVS[key]
 
 
-def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = FAST):
+def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = FAST, config=None):
     """Reset ``env`` and pick a box by the trial's face, from the trial's start level, onto
     the trial's floor cell: box 0, or (``slot``) the box the reset put in that conveyor
     slot. Returns (measurement, executor). Shared by the main trials and the slot runs
     (``slots.run_slot_trial``). ``paths``: the cell's hot-path implementations (the
-    legacy ones measure the same trial, slower)."""
+    legacy ones measure the same trial, slower). ``config``: the executor's
+    ``ExecutorConfig`` (default: the episode's, less its untimed retreat)."""
     from step_sim.bridge import placement_target
     from step_sim.bridge.pose import slide_direction
     from step_sim.control.executor import Executor, PlaceTarget
@@ -80,7 +81,7 @@ def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = 
     empty = np.zeros(task.bin.grid[:2], int)
     slide = slide_direction(empty, trial["position"], size, task.bin.layout.wall_gaps)
     # the trial ends at the settled release: no untimed retreat (ExecutorConfig.retreat)
-    ex = Executor(cell, ExecutorConfig(retreat=False))
+    ex = Executor(cell, ExecutorConfig(retreat=False) if config is None else config)
     target = PlaceTarget(centre, R, wall, slide)
     return ex.execute(box, box, trial["face"], target, start_level=trial["level"]), ex
 

@@ -82,6 +82,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="run only the slot trials and write this existing table with their slot term to --out",
     )
     p.add_argument(
+        "--drops-for",
+        type=Path,
+        default=None,
+        help="run only the forced-level drop trials (load rule off, one attempt, top face, "
+        "every level x surface) and write this existing table with their drop-rate curve "
+        "(the 'drops' block) to --out",
+    )
+    p.add_argument(
+        "--drop-carries",
+        type=int,
+        default=20,
+        help="boxes per mass class of the drop trials (each at 6 levels x 3 surfaces)",
+    )
+    p.add_argument(
         "--height-for",
         type=Path,
         default=None,
@@ -128,6 +142,8 @@ def run(args: argparse.Namespace) -> int:
                           "or --quick")  # fmt: skip
     if args.slot_boxes:
         slot_plan(args.slot_boxes, args.seed)  # its range check, before any trial runs
+    if args.drops_for is not None:
+        return _drops(args)
     if args.slots_for is not None:
         table = read_json(args.slots_for, "cost table")
         TableCost(table, str(args.slots_for))  # a valid table, before the trials
@@ -150,6 +166,31 @@ def run(args: argparse.Namespace) -> int:
         paths = (*paths, *write_slot_outputs(table, runs, args.out)[1:])
     checkpoint.unlink(missing_ok=True)  # the table holds every trial now
     print(f"{len(results)} trials in {wall:.0f} s; wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+def _drops(args: argparse.Namespace) -> int:
+    """``--drops-for TABLE``: the drop trials alone, added to an existing table."""
+    from step_sim.calibrate.drops import calibrate_drops, drop_plan, write_drop_outputs
+    from step_sim.errors import ConfigError
+    from step_sim.files import read_json
+    from step_sim.packing.costs import TableCost
+
+    if args.quick or args.slots_for is not None or args.slot_boxes:
+        raise ConfigError(
+            "--drops-for runs the drop trials alone: drop --quick / --slot-boxes / --slots-for"
+        )
+    drop_plan(args.drop_carries, args.seed)  # its range check, before any trial runs
+    if args.out.resolve() == Path(args.drops_for).resolve():
+        raise ConfigError(
+            f"--out {str(args.out)!r} is the table --drops-for reads: write a new file"
+        )
+    table = read_json(args.drops_for, "cost table")
+    TableCost(table, str(args.drops_for))  # a valid table, before the trials
+    block, runs = calibrate_drops(args.drop_carries, args.seed, args.workers, args.ray)
+    paths = write_drop_outputs({**table, "drops": block}, runs, args.out)
+    print(f"{len(runs)} drop trials in {block['source']['wall_s']:.0f} s; wrote "
+          + ", ".join(str(p) for p in paths))  # fmt: skip
     return 0
 
 

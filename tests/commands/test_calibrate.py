@@ -133,3 +133,36 @@ def test_quick_on_an_interrupted_full_run_is_refused_and_keeps_its_trials(
         err = capsys.readouterr().err
         assert "another plan" in err and len(err.strip().splitlines()) == 1
         assert partial.read_bytes() == before and not out.exists()
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--drop-carries", "0"], "drop carries 0 must be an integer >= 1"),
+        (["--quick"], "--drops-for runs the drop trials alone"),
+        (["--slot-boxes", "2"], "--drops-for runs the drop trials alone"),
+    ],
+)
+def test_bad_drop_runs_fail_in_one_line_before_work(extra, message, tmp_path, capsys, monkeypatch):
+    import step_sim.calibrate.drops
+
+    def refuse(*_a, **_k):
+        raise AssertionError("the drop trials started despite bad input")
+
+    monkeypatch.setattr(step_sim.calibrate.drops, "calibrate_drops", refuse)
+    table = os.path.join(
+        os.path.dirname(step_sim.__file__), "..", "assets", "costs", "measured.json"
+    )
+    argv = ["calibrate", "--drops-for", table, "--out", str(tmp_path / "d.json"), *extra]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_drop_run_never_writes_over_the_table_it_reads(tmp_path, capsys):
+    table = tmp_path / "t.json"
+    table.write_text("{}")
+    assert main(["calibrate", "--drops-for", str(table), "--out", str(table)]) == 2
+    assert "is the table --drops-for reads" in capsys.readouterr().err
+    assert table.read_text() == "{}"
