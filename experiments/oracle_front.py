@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 from common import interval, markdown_table, parser, read_sweep, shown, with_interval, write
 
-from step_sim.episodes import episode_seeds
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
 from step_sim.packing import PackingEnv
 from step_sim.rl.pareto import hypervolume, pareto_mask
+from step_sim.seeds import episode_seeds
 
 W_SPACE = (0.3, 0.5, 0.7, 0.85, 0.95)
 """Preferences searched (w_time = 1 - w_space)."""

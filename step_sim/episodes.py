@@ -8,11 +8,9 @@ the policy, the placement module and the cost model exactly once (:class:`Episod
 built objects play any episode of the spec's run (:meth:`Episode.play_grid`). The closed
 loop in the physics cell is ``bridge.closed_loop.run_closed_loop(episode)``.
 
-Seeds (docs/design.md, "Randomness"): episode ``index`` of a run with root seed ``seed``
-draws from the child ``SeedSequence(seed).spawn(n)[index]``, which does not depend on
-``n``: its first two children seed the item stream and the policy, the third the physics
-cell (:func:`episode_seeds`). Episode 3 of a 20-episode run is episode 3 of a 5-episode
-run, in one process or in a pool.
+Seeds: episode ``index`` of a run with root ``seed`` takes
+``step_sim.seeds.episode_seeds(seed, 1, index)`` (the one derivation; docs/design.md,
+"Randomness"), so its records do not depend on the run's length or its workers.
 """
 
 from __future__ import annotations
@@ -21,7 +19,6 @@ import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
@@ -29,6 +26,7 @@ from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
 from step_sim.packing.placement import PLACEMENTS, tool_variant
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
+from step_sim.seeds import EpisodeSeeds, episode_seeds
 
 START_RULES = ("wilson", "fastest-mean", "no-fail")
 """How a physics action's first speed level is chosen (``bridge.setup.start_levels``); the
@@ -53,34 +51,6 @@ def cost_model_spec(value) -> CostModelSpec:
     """The :class:`~step_sim.packing.costs.CostModelSpec` of a cost model's text
     (``assigned`` or a table path), as ``bridge.setup`` reads it."""
     return CostModelSpec.parse(value)
-
-
-class EpisodeSeeds(NamedTuple):
-    """The seeds of one episode of a run."""
-
-    env: int
-    """The item stream's seed (``env.reset(seed=...)``)."""
-    rng: np.random.Generator
-    """The policy's generator (``policy.reset(rng)``)."""
-    physics: int
-    """The physics cell's seed (``sim.load(task, seed)``)."""
-
-
-def episode_seeds(seed: int, episodes: int = 1, start: int = 0) -> list[EpisodeSeeds]:
-    """The seeds of episodes ``start`` .. ``start + episodes - 1`` of the run with root
-    ``seed``: episode ``i`` from the child ``SeedSequence(seed).spawn(n)[i]`` (any n)."""
-    out = []
-    for index in range(start, start + episodes):
-        child = np.random.SeedSequence(seed, spawn_key=(index,))
-        env_c, pol_c, phys_c = child.spawn(3)
-        out.append(
-            EpisodeSeeds(
-                int(env_c.generate_state(1)[0] >> 1),
-                np.random.default_rng(pol_c),
-                int(phys_c.generate_state(1)[0] >> 1),
-            )
-        )
-    return out
 
 
 def play_grid(env, policy, preference, seeds: EpisodeSeeds, name: str | None = None) -> dict:

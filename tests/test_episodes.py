@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from step_sim.episodes import EpisodeSpec, episode_seeds
+from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError, UnknownNameError
 from step_sim.packing.preference import Preference
+from step_sim.seeds import episode_seeds
 
 
 @pytest.mark.parametrize(

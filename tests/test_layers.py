@@ -1,4 +1,4 @@
-"""The import rules between layers (docs/design.md, "Data flow"), read from the source."""
+"""The import rules of the module map (docs/design.md, "Module map"), read from the source."""
 
 import ast
 from pathlib import Path
@@ -7,13 +7,38 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "step_sim"
 
-# layer -> module prefixes it must never import
-FORBIDDEN = {
-    "packing": ("mujoco", "dm_control", "torch", "step_sim.sim", "step_sim.control"),
-    "rl": ("mujoco", "dm_control", "step_sim.sim", "step_sim.control"),
-    "sim": ("step_sim.packing", "step_sim.rl", "step_sim.bridge", "step_sim.episodes"),
-    "control": ("step_sim.packing", "step_sim.rl", "step_sim.bridge", "step_sim.episodes"),
-    "bridge": ("step_sim.commands",),
+FOUNDATION = ("errors", "files", "checks", "cartons", "stats", "seeds", "jit", "workers")
+ROOT_PACKAGE = "step_sim"
+"""The package root itself (``from step_sim import sim``, the gymnasium id)."""
+
+# group -> the step_sim groups it may import (docs/design.md, "Module map")
+ALLOWED = {
+    **{name: FOUNDATION for name in FOUNDATION},
+    "packing": (*FOUNDATION, ROOT_PACKAGE),
+    "rl": (*FOUNDATION, "packing"),
+    "sim": (*FOUNDATION, ROOT_PACKAGE),
+    "control": (*FOUNDATION, "sim"),
+    "policies": FOUNDATION,
+    "episodes": (*FOUNDATION, "packing", "policies", "rl", "sim", "control"),
+    "parallel": (*FOUNDATION, "dist"),
+    "bridge": (*FOUNDATION, "packing", "sim", "control", "episodes", "parallel", ROOT_PACKAGE),
+    "calibrate": (
+        *FOUNDATION,
+        "packing",
+        "sim",
+        "control",
+        "bridge",
+        "parallel",
+        ROOT_PACKAGE,
+    ),  # fmt: skip
+    "dist": (*FOUNDATION, "parallel", "episodes", "rl", "bridge", "calibrate"),
+}
+# group -> third-party packages it must never import
+NEVER = {
+    "packing": ("mujoco", "dm_control", "torch", "mink", "ray"),
+    "rl": ("mujoco", "dm_control", "mink", "ray"),
+    "sim": ("torch", "ray"),
+    "control": ("torch", "ray"),
 }
 
 
@@ -27,13 +52,43 @@ def imports(path: Path) -> set[str]:
     return out
 
 
-@pytest.mark.parametrize("layer", sorted(FORBIDDEN))
-def test_layer_never_imports_what_it_must_not(layer):
+def group(path: Path) -> str:
+    rel = path.relative_to(ROOT)
+    return rel.parts[0] if len(rel.parts) > 1 else rel.stem
+
+
+def step_sim_group(module: str) -> str | None:
+    """The group a ``step_sim`` module belongs to (None: not a step_sim module)."""
+    parts = module.split(".")
+    if parts[0] != "step_sim":
+        return None
+    return parts[1] if len(parts) > 1 else ROOT_PACKAGE
+
+
+def test_the_module_map_names_every_group():
+    groups = {group(p) for p in ROOT.rglob("*.py")} - {"__init__", "cli", "commands"}
+    assert groups == set(ALLOWED), sorted(groups ^ set(ALLOWED))
+
+
+@pytest.mark.parametrize("name", sorted(ALLOWED))
+def test_a_group_imports_only_what_the_map_allows(name):
+    files = [p for p in ROOT.rglob("*.py") if group(p) == name]
+    bad = set()
+    for p in files:
+        for m in imports(p):
+            g = step_sim_group(m)
+            if g is not None and g != name and g not in ALLOWED[name]:
+                bad.add(f"{p.relative_to(ROOT)}: {m}")
+            if m.split(".")[0] in NEVER.get(name, ()):
+                bad.add(f"{p.relative_to(ROOT)}: {m}")
+    assert not bad, sorted(bad)
+
+
+def test_only_dist_imports_ray():
     bad = {
-        f"{p.relative_to(ROOT)}: {m}"
-        for p in (ROOT / layer).rglob("*.py")
-        for m in imports(p)
-        if m.startswith(FORBIDDEN[layer])
+        str(p.relative_to(ROOT))
+        for p in ROOT.rglob("*.py")
+        if group(p) != "dist" and any(m.split(".")[0] == "ray" for m in imports(p))
     }
     assert not bad, sorted(bad)
 

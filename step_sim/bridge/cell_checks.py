@@ -19,8 +19,8 @@ SLANT_DEG = 5.0
 """Tilt (deg) of a placed box above which nothing is stacked on it: its columns become an
 obstacle up to the grid top (a slanted top tips what lands on it). A box settled 12 deg
 tilted still counts as on target (``ExecutorConfig.tipped_deg`` 15 deg) but rises into its
-neighbours' cells: in reorient-space round 9 episode 1 every later target beside one such
-box was "blocked" and 24 boxes were diverted, because the grid still held it flat."""
+neighbours' cells: while the grid held such a box flat, every later target beside it was
+"blocked" (24 boxes of one episode diverted)."""
 MOVED_TOL_M = 0.010
 """A placed box claims a neighbouring grid cell only where it reaches more than this into
 it (m): up to that the executor nudges the next box's target clear

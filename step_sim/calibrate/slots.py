@@ -4,9 +4,8 @@ The main calibration runs every trial on ``pack_buffer1``: one box alone on the 
 the middle of the three slots an episode picks from. An episode on ``pack_buffer3``
 picks from slot 0, 1 or 2 (-0.46 / 0 / +0.46 m along the belt), with neighbours on the
 others, and the reorientation depends on that: the staging detours and the wrist's way
-round the neighbours differ by slot (round 11 of
-``experiments/results/physics_episodes.md``: left-face reorientation 4.0 s from slot 0,
-8.1 s from slot 2, 1.3 s alone).
+round the neighbours differ by slot (``experiments/results/physics_episodes.md``:
+left-face reorientation 4.0 s from slot 0, 8.1 s from slot 2, 1.3 s alone).
 
 The slot trials measure it as a paired difference. For each face, ``boxes`` trials of the
 main plan (surface 0, start level 0, seeded sample) each run four times: alone on

@@ -8,9 +8,10 @@ from pathlib import Path
 
 from step_sim.commands._packing_args import add_policy_args, episode_spec
 from step_sim.commands._ray import add_ray_argument
-from step_sim.episodes import checkpoint_ref, episode_seeds
+from step_sim.episodes import checkpoint_ref
 from step_sim.errors import ConfigError
 from step_sim.files import check_writable, check_writable_dir, write_json
+from step_sim.seeds import episode_seeds
 
 
 def register(sub: argparse._SubParsersAction) -> None:

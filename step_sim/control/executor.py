@@ -13,7 +13,7 @@ time is measured and added to ``reorient_s``. A suction loss (GraspMonitor) swit
 vacuum off, lets the box come to rest where physics puts it, and re-picks it from there
 at the next slower speed level, up to ``retry_limit`` failures.
 
-Time accounting (DESIGN.md): ``total_s`` approach start -> release; ``transport_s`` grasp
+Time accounting (docs/design.md): ``total_s`` approach start -> release; ``transport_s`` grasp
 established -> release of the successful attempt; ``reorient_s`` = the timed wrist
 reorientation segment (+ the staging detour); ``retry_s`` first failed attempt's start ->
 the successful attempt's start. The retreat and the settle wait are not counted.

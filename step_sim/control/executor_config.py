@@ -25,7 +25,7 @@ class ExecutorConfig:
     case slowly (a reduced approach speed for the last centimetres): at level 0 the cups
     reached a free-standing 3 x 1 x 5 slab on the staging table fast enough to push it
     9 and 17 mm off (past the vacuum's 4 mm reach, no seal) and the third try toppled it
-    off the table (r17 reorient-space e1)."""
+    off the table."""
     grasp_a_m_s2: float = 2.5
     """Tool acceleration bound (m/s^2) of that move."""
     lift_m: float = 0.10
@@ -86,6 +86,6 @@ class ExecutorConfig:
     face edge, half or whole cup pitch) after the centred ones, in the order of the
     speed level the load check predicts for them, when no centred one plans (a plate
     larger than the face next to a wall or a neighbour, a low side face on the belt or
-    the staging table). Off until round 4 (boxes on fewer cups slipped more often: six
-    episodes, 113 -> 107 on target); with speed from the load a grasp on fewer cups is
-    carried slower instead (experiments/results/physics_episodes.md, round 4)."""
+    the staging table). With speed from the load a grasp on fewer cups is carried slower,
+    so it does not slip more often than a centred one
+    (experiments/results/physics_episodes.md)."""

@@ -1,4 +1,4 @@
-"""Grasp and place poses from box and face geometry (frames as in DESIGN.md).
+"""Grasp and place poses from box and face geometry (frames as in docs/design.md).
 
 Box frame: l along x, w along y, h along z; faces by outward normal: top +z, front -y,
 back +y, left -x, right +x. The suction site's +z axis points out of the cups, so a

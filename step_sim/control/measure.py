@@ -1,7 +1,7 @@
 """What one executed action measured, and physics-based suction-failure detection.
 
 :class:`MeasuredAction` is exactly the per-action entry of a physics episode record's
-``"sim"`` extras (DESIGN.md, "Episode record"). :class:`GraspMonitor` decides from
+``"sim"`` extras (docs/design.md, "Episode record"). :class:`GraspMonitor` decides from
 simulated state, never from a coin flip, that a held box was lost: the box slipped
 relative to the cups beyond a threshold, too few cups still touch it, or it no longer
 moves with the tool.

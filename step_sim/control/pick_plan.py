@@ -256,7 +256,7 @@ class PickPlanner:
         """World z the straight lift must clear before the box moves sideways: the belt
         neighbours' tops, the top of a box waiting on the staging table (the swing from
         the belt's downstream slot passes over the table: a stick picked there hit a
-        3 x 5 x 4 box left on the table and tore off, r17 reorient-space e5), and for a
+        3 x 5 x 4 box left on the table and tore off), and for a
         pick from the table ``dest.clear_z`` (the bin rim): the table stands 0.4 m from
         the bin's near corner, inside the swing's climb (``paths.CLIMB_SHARE``), and a
         1 x 5 x 3 box picked there by its top scraped wall_left's top edge."""

@@ -4,7 +4,7 @@ from the plan are the action's placement error).
 
 A mixin of :class:`~step_sim.control.executor.Executor`: it uses the executor's ``cell``,
 ``cfg`` (:class:`~step_sim.control.executor_config.ExecutorConfig`) and ``mover``. Neither
-step is counted in the action's measured time (DESIGN.md's time accounting).
+step is counted in the action's measured time (docs/design.md, "Time accounting").
 """
 
 from __future__ import annotations

@@ -96,7 +96,7 @@ MEASURED_TABLE = "assets/costs/measured.json"
 
 
 def _step_measured() -> TrainConfig:
-    """The shipped recipe (step-features: DAgger from the non-privileged lookahead search
+    """The step-features recipe (DAgger from the non-privileged lookahead search
     with face features) on the measured cost table, in seconds, starting from the shipped
     assigned-cost weights. The time input is normalised by the table's scale instead of the
     assigned 7 units. Re-train after a recalibration the same way, starting from the
@@ -144,7 +144,7 @@ def _step_measured_height() -> TrainConfig:
 
 
 def _step_cem() -> TrainConfig:
-    """The shipped recipe (step-features) on the CEM-learned placement (``cem``), from the
+    """The step-features recipe on the CEM-learned placement (``cem``), from the
     shipped weights, which saw only the contact module's proposals."""
     cfg = _step_features()
     cfg.placement = "cem"

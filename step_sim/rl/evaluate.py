@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from step_sim.episodes import episode_seeds
 from step_sim.rl.features import obs_to_tensors, stack_obs
+from step_sim.seeds import episode_seeds
 
 
 @torch.no_grad()

@@ -31,35 +31,24 @@ from step_sim.packing.placement import side_contact
 WASTE_WEIGHT = 3.0
 """Trapped empty volume counts this many times its volume share against the space reward."""
 HEIGHT_PENALTY = 0.02
-"""Penalty per unit of relative top height (z + sz) / H, in space-reward units.
-
-Both weights were picked among (1, 0), (2, 0.01), (3, 0.02) on 10 episodes per
-preference w_space in {0.99, 0.97, 0.95} at k = 5 (mean util 0.890 / 0.897 / 0.905), with
-the heuristic placement. On the `contact` placement, which already minimizes the hollow
-cells, a waste weight of 1 is better (30 tuning episodes, seeds of SeedSequence(999),
-w_space 0.95 / 0.97 / 0.99, util / time: k = 3: 85.8 / 42.9, 86.8 / 47.4, 88.7 / 59.2
-against 85.6 / 44.6, 85.4 / 47.2, 87.6 / 59.7 with 3; k = 5: 89.7 / 47.4, 90.4 / 49.6,
-91.7 / 61.7 against 89.3 / 49.0, 89.8 / 50.5, 91.7 / 62.5); see ``waste_weight``."""
+"""Penalty per unit of relative top height (z + sz) / H, in space-reward units. Both
+weights are tuned on the heuristic placement (seeds of SeedSequence(999), never the
+evaluation seeds); the `contact` placement, which already minimizes the hollow cells,
+takes a waste weight of 1 (``waste_weight``). The tuning runs are in the commit history."""
 
 
 CONTACT_WEIGHT = 3.0
 """Side-contact weight of the ``lookahead`` / ``step-search`` searches and of the DAgger
-teacher of config ``step-lookahead``. Picked among 0 / 0.3 / 1 / 3 / 10 on tuning episodes
-(seeds of SeedSequence(999), contact placement, no privileged item); 3 moved the whole
-front out: k = 3, 30 episodes: w_space 0.90 / 0.93 gave 87.63 / 50.23, 88.28 / 54.57,
-where weight 0 gave at best 86.20 / 50.27 (w 0.98) and 87.81 / 58.43 (w 0.99); k = 5,
-20 episodes: w 0.85 90.75 / 52.95 against 90.10 / 51.55 (w 0.97) with 0. At k = 1 it
-gained less (50 episodes; weight 10, w 0.9: 78.92 / 56.18). The preference that reaches a
-given time moves down (the contact term enlarges the space score)."""
+teacher of config ``step-lookahead``, tuned on the tuning seeds (SeedSequence(999),
+contact placement, no privileged item), where it moves the whole front out. The contact
+term enlarges the space score, so the preference that reaches a given time moves down."""
 
 
 KEY_UNIT = 400.0
 """Placement-score units per space-reward unit of the key teacher (``key_unit``): minimizing
 ``key + lambda * time`` over the faces, with lambda = (w_time / w_space) * KEY_UNIT / the
-cost scale. Picked on 60 buffer-1 tuning episodes (seeds of SeedSequence(999), `cem`, all
-five faces) from lambda = 0, 0.5, 1, 2, 4, 8, 16, 32 (util / time: 82.20 / 72.17, 83.51 /
-65.70 at 1, 83.32 / 59.45 at 2, 80.62 / 51.37 at 4, 78.04 / 37.75 at 32): 400 puts
-w_space 0.95 at lambda 2.8 on the assigned costs (scale 7), between the 2 and the 4."""
+cost scale. 400 puts w_space 0.95 at lambda 2.8 on the assigned costs (scale 7), inside
+the range the buffer-1 tuning episodes (SeedSequence(999), `cem`) found best."""
 
 
 def _immediate(

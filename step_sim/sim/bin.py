@@ -2,7 +2,7 @@
 
 Bin frame = world axes translated to the inner front-left-bottom corner
 (`CellLayout.bin_origin`). The packing grid stands centred on the bin floor: grid cell
-(i, j, k) spans [i, i+1) * cell_m along x, etc. from `CellLayout.grid_origin` (DESIGN.md). The wall on the robot's side (bin x = 0) is the "front".
+(i, j, k) spans [i, i+1) * cell_m along x, etc. from `CellLayout.grid_origin` (docs/design.md). The wall on the robot's side (bin x = 0) is the "front".
 """
 
 from __future__ import annotations

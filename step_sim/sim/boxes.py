@@ -1,6 +1,6 @@
 """Carton boxes for packing items: size, mass, per-face surface categories and face frames.
 
-Item frame (DESIGN.md): l along local x, w along local y, h along local z; the top face
+Item frame (docs/design.md): l along local x, w along local y, h along local z; the top face
 is +z, front -y, back +y, left -x, right +x. On the conveyor the box is yawed so that its
 front face (-y) looks toward the robot base.
 

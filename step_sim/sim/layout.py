@@ -10,8 +10,8 @@ The 10 x 10 x 10 packing grid (80 cm cube) stands centred on the bin floor
 of the side walls, as a palletizing integrator centres a pattern on its pallet or in its
 cage: a box at the grid's edge is not set down flush against a wall. Flush, with the
 boxes' 2 mm of clearance a side, the few mm of creep in the cups and of tracking lag
-caught the wall's top edge on the way down (round-15 store: all 6 of reorient-space's
-first-attempt suction losses were at cells against the front or left wall). The
+caught the wall's top edge on the way down (every first-attempt suction loss of
+reorient-space in a 30-episode store was at a cell against the front or left wall). The
 conveyor runs behind the robot (world -x) along world y so that up to five 0.46 m slots
 stay within reach; the regrasp staging table stands on the robot's right (world -y).
 """

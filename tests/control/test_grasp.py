@@ -10,7 +10,7 @@ from step_sim.control.grasp import (
 )
 from step_sim.errors import UnknownNameError
 
-# the packing size mapping (DESIGN.md), written out independently
+# the packing size mapping (docs/design.md), written out independently
 EXPECTED = {
     "top": (0, 1, 2),
     "front": (0, 2, 1),

@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 
-from step_sim.episodes import episode_seeds
 from step_sim.errors import CheckpointError, ConfigError
 from step_sim.packing._linear_kernel import N_FEATURES
 from step_sim.packing.placement_cem import (
@@ -19,6 +18,7 @@ from step_sim.packing.placement_cem import (
     utilizations,
 )
 from step_sim.packing.placement_linear import load_weights
+from step_sim.seeds import episode_seeds
 
 TINY = dict(generations=3, population=6, elites=2, episodes=4, validation_episodes=4,
             validate_every=1)  # fmt: skip

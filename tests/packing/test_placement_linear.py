@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from step_sim.episodes import episode_seeds, play_grid
+from step_sim.episodes import play_grid
 from step_sim.errors import RecordError
 from step_sim.packing import PackingEnv
 from step_sim.packing._linear_kernel import (
@@ -29,6 +29,7 @@ from step_sim.packing.placement_linear import (
 )
 from step_sim.packing.support import is_stable
 from step_sim.policies import make_policy
+from step_sim.seeds import episode_seeds
 
 from .helpers import Voxels
 

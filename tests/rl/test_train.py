@@ -68,8 +68,8 @@ def test_subprocess_workers_match_inprocess(tmp_path):
 
 
 def _random_per_item_time(kw, episodes, seed):
-    from step_sim.episodes import episode_seeds
     from step_sim.packing.env import PackingEnv
+    from step_sim.seeds import episode_seeds
 
     env, rng, out = PackingEnv(**kw), np.random.default_rng(seed), []
     for s in episode_seeds(seed, episodes):
