@@ -13,8 +13,10 @@ Registered as ``step_sim/Packing-v0``. Observation (all float32 except int8 mask
 Action ``a = slot * 5 + FACES.index(face)``. Reward ``[volume / bin volume,
 -time_cost / cost_model.scale]`` (a vector, as mo-gymnasium expects; ``reward_space``
 describes it). The buffer keeps arrival order: the picked item leaves, the next item of the
-stream joins at the end; an item that fits nowhere stays. The episode terminates when no
-item-face in the buffer fits; it truncates after ``max_steps`` placements. A masked or out
+stream joins at the end; an item that fits nowhere stays. The episode terminates by its
+``EnvConfig.end_rule``: when no item-face in the buffer fits (``none-fits``, the default)
+or once the oldest item fits nowhere (``head-fits-nowhere``); it truncates after
+``max_steps`` placements. A masked or out
 of range action raises InvalidActionError. ``action_space.sample()`` without a mask draws
 among the currently valid actions.
 """
@@ -36,6 +38,7 @@ from step_sim.packing.env_actions import ActionCosts, propose_generic
 from step_sim.packing.env_edits import EpisodeEdits
 from step_sim.packing.env_filter import FaceFiltering
 from step_sim.packing.env_types import (
+    EndRule,
     EnvConfig,
     MaskedDiscrete,
     Placement,
@@ -154,6 +157,16 @@ class PackingEnv(FaceFiltering, EpisodeEdits, gymnasium.Env):
     def action_mask(self) -> np.ndarray:
         return self._mask.copy()
 
+    def ended(self) -> bool:
+        """Whether the episode is over by the config's end rule (:class:`EndRule`), on the
+        current mask: nothing fits, or (``head-fits-nowhere``) the oldest buffer item,
+        position 0, has no feasible item-face."""
+        if not self._mask.any():
+            return True
+        if self.config.end_rule is EndRule.HEAD_FITS_NOWHERE:
+            return not bool(self._mask[:N_FACES].any())
+        return False
+
     # ---- gymnasium API -----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -208,7 +221,7 @@ class PackingEnv(FaceFiltering, EpisodeEdits, gymnasium.Env):
             [size[0] * size[1] * size[2] / st.bin.volume, -cost / self.cost_model.scale],
             dtype=np.float32,
         )
-        terminated = not bool(self._mask.any())
+        terminated = self.ended()
         truncated = (not terminated) and len(st.placements) >= self.max_steps
         return pl, reward, terminated, truncated
 

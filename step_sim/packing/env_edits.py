@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
+from step_sim.packing.env_types import EndRule
 from step_sim.packing.faces import FACES
 from step_sim.packing.preference import check_preference
 from step_sim.packing.records import RECORD_SCHEMA
@@ -58,7 +59,7 @@ class EpisodeEdits:
         late = [dict(w, after=n) for w in self._withdrawn if w["after"] > n]
         self._withdrawn = [w for w in self._withdrawn if w["after"] <= n] + [entry] + late
         self._refresh()
-        return self._obs(), not bool(self._mask.any())
+        return self._obs(), self.ended()
 
     def obstruct(self, block, item_id: int, reason: str = ""):
         """Mark the cells ``block = (lo, hi)`` occupied by an obstacle now, for a placed item
@@ -80,7 +81,7 @@ class EpisodeEdits:
              "block": [[int(v) for v in lo], [int(v) for v in hi]], "reason": str(reason)}
         )  # fmt: skip
         self._refresh()
-        return self._obs(), not bool(self._mask.any())
+        return self._obs(), self.ended()
 
     def forbid(self, item_id: int, face: str):
         """Mask item ``item_id`` by ``face`` from now to the end of the episode.
@@ -94,7 +95,7 @@ class EpisodeEdits:
             raise ConfigError(f"unknown face {face!r}; allowed: {', '.join(FACES)}")
         self._forbidden.add((int(item_id), face))
         self._refresh()
-        return self._obs(), not bool(self._mask.any())
+        return self._obs(), self.ended()
 
     def divert(self, item_id: int, reason: str = ""):
         """Take item ``item_id`` out of the buffer unplaced (a reject lane: the cell cannot
@@ -113,7 +114,7 @@ class EpisodeEdits:
         )  # fmt: skip
         self._draw()
         self._refresh()
-        return self._obs(), not bool(self._mask.any())
+        return self._obs(), self.ended()
 
     @property
     def forbidden(self) -> set[tuple[int, str]]:
@@ -189,6 +190,8 @@ class EpisodeEdits:
         }
         if cfg.face_filter is not None:
             rec["env"]["face_filter"] = str(cfg.face_filter.name)
+        if cfg.end_rule is not EndRule.NONE_FITS:  # absent: none-fits, as every older record
+            rec["env"]["end_rule"] = cfg.end_rule.value
         if self._obstacles:
             rec["obstacles"] = [dict(o) for o in self._obstacles]
         if self._withdrawn:

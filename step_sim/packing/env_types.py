@@ -4,6 +4,7 @@ its observation and action spaces."""
 from __future__ import annotations
 
 import dataclasses
+import enum
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -16,6 +17,30 @@ from step_sim.packing.candidate_features import OBS_FEATURES
 from step_sim.packing.costs import CostModel, CostModelSpec
 from step_sim.packing.faces import FACES
 from step_sim.packing.placement import PlacementModule
+
+
+class EndRule(enum.StrEnum):
+    """When an episode ends (``EnvConfig.end_rule``)."""
+
+    NONE_FITS = "none-fits"
+    """No item-face in the buffer fits: a box that fits nowhere waits in the buffer while
+    later ones keep filling gaps (the env as it has always been)."""
+    HEAD_FITS_NOWHERE = "head-fits-nowhere"
+    """The oldest item in the buffer (position 0, the head of the conveyor) has no
+    feasible item-face, or nothing fits at all: a real cell cannot hold the head box
+    forever, so the bin is closed."""
+
+
+END_RULES = tuple(r.value for r in EndRule)
+"""The end rules by name (``none-fits`` is the default)."""
+
+
+def end_rule(value: str | EndRule) -> EndRule:
+    """The :class:`EndRule` named ``value`` (an unknown name fails listing the rules)."""
+    try:
+        return EndRule(value)
+    except ValueError:
+        raise unknown_name("end rule", value, END_RULES) from None
 
 
 class FaceFilter(Protocol):
@@ -62,6 +87,8 @@ class EnvConfig:
     """The item-faces the executing cell can carry (None: every face of ``faces``): the
     others are masked, and an item with none left goes down the reject lane as it
     arrives (a ``"removed"`` entry, as :meth:`PackingEnv.divert`)."""
+    end_rule: EndRule = EndRule.NONE_FITS
+    """When the episode ends (:class:`EndRule`; its name is accepted too)."""
 
 
 def checked_config(config: EnvConfig, overrides: dict) -> EnvConfig:
@@ -78,6 +105,7 @@ def checked_config(config: EnvConfig, overrides: dict) -> EnvConfig:
         raise ConfigError(f"buffer_size {cfg.buffer_size!r} must be a positive integer")
     if cfg.n_ems < 1:
         raise ConfigError(f"n_ems {cfg.n_ems!r} must be a positive integer")
+    cfg.end_rule = end_rule(cfg.end_rule)
     cfg.faces = tuple(cfg.faces)
     for f in cfg.faces:
         if f not in FACES:

@@ -28,6 +28,7 @@ from step_sim.errors import ConfigError, InvalidActionError, RecordError
 from step_sim.files import first_nonfinite, read_json, write_json
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import AssignedCost
+from step_sim.packing.env_types import END_RULES
 from step_sim.packing.faces import FACES, placed_size
 from step_sim.packing.items import Item
 from step_sim.packing.preference import check_preference
@@ -83,6 +84,17 @@ def _is_int(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool)
 
 
+def _check_end_rule(env) -> None:
+    """The record's ``env.end_rule`` names a known rule (absent: ``none-fits``)."""
+    if env is None:
+        return
+    if not isinstance(env, dict):
+        _fail(None, f"key 'env' has type {type(env).__name__}")
+    rule = env.get("end_rule", END_RULES[0])
+    if rule not in END_RULES:
+        _fail(None, f"env.end_rule {rule!r}; allowed: {', '.join(END_RULES)}")
+
+
 def validate_record(rec: dict) -> None:
     """Raise RecordError if ``rec`` is not a consistent ``step-sim.episode/1`` record."""
     if not isinstance(rec, dict):
@@ -118,6 +130,7 @@ def validate_record(rec: dict) -> None:
         _fail(None, f"cost_model name {model!r}; allowed: {', '.join(COST_MODELS)}")
     if "checkpoint" in rec:
         _check_checkpoint(rec["checkpoint"])
+    _check_end_rule(rec.get("env"))
     items = [_check_item(j, it) for j, it in enumerate(rec["items"])]
     if [it.id for it in items] != list(range(len(items))):
         _fail(None, "item ids must be 0, 1, 2, ... in stream order")

@@ -1,0 +1,67 @@
+"""The env's end rules: none-fits (nothing in the buffer fits) and head-fits-nowhere."""
+
+import numpy as np
+import pytest
+
+from step_sim.errors import RecordError, UnknownNameError
+from step_sim.packing import FACES, PackingEnv, validate_record
+from step_sim.packing.baselines import RandomPolicy
+from step_sim.packing.env_types import END_RULES, EndRule
+
+
+def _play(rule, seed, policy_seed=0, k=3):
+    env = PackingEnv(buffer_size=k, end_rule=rule)
+    obs, _ = env.reset(seed=seed)
+    pol = RandomPolicy()
+    pol.reset(np.random.default_rng(policy_seed))
+    done = False
+    while not done:
+        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
+        done = term or trunc
+    return env, obs
+
+
+def test_the_rules_are_named_and_an_unknown_one_lists_them():
+    assert END_RULES == ("none-fits", "head-fits-nowhere")
+    assert PackingEnv(end_rule="head-fits-nowhere").config.end_rule is EndRule.HEAD_FITS_NOWHERE
+    with pytest.raises(UnknownNameError, match="head-fits-nowhere"):
+        PackingEnv(end_rule="first-fit")
+
+
+def test_head_fits_nowhere_ends_once_the_oldest_item_has_no_face():
+    for rule, ends in (("none-fits", False), ("head-fits-nowhere", True)):
+        env = PackingEnv(buffer_size=3, end_rule=rule)
+        env.reset(seed=0)
+        head = env.buffer[0].id
+        done = False
+        for face in FACES:
+            _, done = env.forbid(head, face)
+        assert env.action_mask[len(FACES) :].any()  # the others still fit
+        assert done is ends
+
+
+def test_head_fits_nowhere_ends_no_later_and_at_an_empty_head_row():
+    lengths = {r: [] for r in END_RULES}
+    for seed in range(12):
+        for rule in END_RULES:
+            env, obs = _play(rule, seed)
+            lengths[rule].append(len(env.placements))
+            if rule == "head-fits-nowhere":
+                assert not obs["action_mask"][: len(FACES)].any()
+    # the same stream and policy draws: the head rule stops at or before none-fits' end,
+    # and strictly before it in some episodes (a box waits at the head while others fit)
+    assert all(
+        h <= n for h, n in zip(lengths["head-fits-nowhere"], lengths["none-fits"], strict=True)
+    )
+    assert sum(lengths["head-fits-nowhere"]) < sum(lengths["none-fits"])
+
+
+def test_the_record_names_its_rule_and_validate_checks_it():
+    env, _ = _play("head-fits-nowhere", 1)
+    rec = env.record("random", (0.5, 0.5))
+    assert rec["env"]["end_rule"] == "head-fits-nowhere"
+    validate_record(rec)
+    plain, _ = _play("none-fits", 1)
+    assert "end_rule" not in plain.record("random", (0.5, 0.5))["env"]  # the default
+    with pytest.raises(RecordError, match="env.end_rule 'sometimes'; allowed: none-fits"):
+        validate_record({**rec, "env": {**rec["env"], "end_rule": "sometimes"}})
