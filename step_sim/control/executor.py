@@ -25,16 +25,14 @@ from dataclasses import replace
 
 import numpy as np
 
+from step_sim.control.carry import Carrier
 from step_sim.control.cell import Cell
 from step_sim.control.executor_config import ExecutorConfig
 from step_sim.control.load import (
     MIN_CARRY_FACTOR,
-    Grip,
-    LevelChoice,
-    choose_level,
 )
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
-from step_sim.control.motion import APPROACH_CLEARANCE_M, MoveOutcome, Mover
+from step_sim.control.motion import Mover
 from step_sim.control.outcome import Attempt, Outcome
 from step_sim.control.paths import (
     PlaceTarget,
@@ -43,25 +41,36 @@ from step_sim.control.paths import (
 from step_sim.control.pick_plan import PickPlanner
 from step_sim.control.release import AfterRelease
 from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower
-from step_sim.control.staging import StagingMixin
+from step_sim.control.staging import Staging
 
 __all__ = ["Executor", "ExecutorConfig", "PlaceTarget", "target_rotation"]
 
 
-class Executor(PickPlanner, StagingMixin, AfterRelease):
-    """Runs actions on a cell; one instance per cell."""
+class Executor:
+    """Runs actions on a cell; one instance per cell. Composed of parts that each take
+    what they use: the mover, the pick planner, the carrier that runs plans, the staging
+    detour and what follows a release."""
 
     def __init__(self, cell: Cell, config: ExecutorConfig | None = None):
         self.cell = cell
         self.cfg = config or ExecutorConfig()
         self.mover = Mover(cell)
-        self.plan_failure = ""
-        """Why the last pick plan failed: stage (grasp / carry) and the mover's reason."""
-        self.plan_failure_kind: Outcome | None = None
-        """The outcome the last pick plan's failure stands for (None: nothing tried)."""
-        self.blocked = False
-        """The last attempt's target is blocked: the carried box would overlap the cell
-        where it is to be set down."""
+        self.planner = PickPlanner(cell, self.cfg, self.mover)
+        self.carrier = Carrier(cell, self.cfg, self.mover, self.planner)
+        self.after = AfterRelease(cell, self.cfg, self.mover)
+        self.staging = Staging(cell, self.cfg, self.mover, self.planner, self.carrier, self.after)
+        self.failures: list[str] = []
+        """Reasons of the last action's failed attempts (diagnostics)."""
+
+    @property
+    def plan_failure(self) -> str:
+        """Why the last pick plan failed (``PickPlanner.plan_failure``)."""
+        return self.planner.plan_failure
+
+    @property
+    def blocked(self) -> bool:
+        """The last attempt's target is blocked (``PickPlanner.blocked``)."""
+        return self.planner.blocked
 
     # --------------------------------------------------------------- execution
     def execute(
@@ -69,10 +78,9 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
     ) -> MeasuredAction:
         """Pick ``box`` by ``face`` and place it at ``dest``; never raises for a lost box."""
         cell = self.cell
-        self._he = cell.box_half_extents(box)
-        dest = self._twin(box, dest)
-        self.failures: list[str] = []
-        """Reasons of this action's failed attempts (diagnostics)."""
+        self.planner.start(box)
+        dest = self.planner.twin(box, dest)
+        self.failures = []
         out = MeasuredAction(item=item)
         t_start = cell.time
         level: SpeedLevel | None = SPEED_LADDER[start_level]
@@ -91,8 +99,8 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
                 out.slowed = bool(res.slowed)
                 out.total_s = res.t_release - t_start
                 if self.cfg.retreat:
-                    self._retreat(dest.clear_z)
-                settle_mm, tilt = self._settle(box, dest)
+                    self.after.retreat(dest.clear_z)
+                settle_mm, tilt = self.after.settle(box, dest)
                 out.settle_mm, out.tilt_deg = settle_mm, tilt
                 out.released = True
                 if tilt > self.cfg.tipped_deg:
@@ -121,66 +129,73 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
         out.settle_mm = float(np.linalg.norm(p - dest.pos) * 1000)
         out.tilt_deg = tilt_angle(dest.R, R)
         if self.cfg.retreat:
-            self._retreat(dest.clear_z)
+            self.after.retreat(dest.clear_z)
         return out
 
     def _attempt(self, box: int, face: str, dest: PlaceTarget, level: SpeedLevel) -> Attempt:
-        cell, cfg, mv = self.cell, self.cfg, self.mover
-        staging_s = 0.0
-        q0 = cell.arm_q()
-        self.plan_failure = ""
-        self.plan_failure_kind = None
-        self.blocked = False
-        plan = self._pick_plan(box, face, dest, q0)
-        if plan is None and self.blocked:
-            return Attempt.failed(Outcome.COLLISION, self.plan_failure, fatal=True)
-        if plan is None and self.plan_failure_kind is Outcome.WEAK_GRIP:
+        """One attempt: plan the pick (through the staging table where the face cannot be
+        grasped where the box stands), then run it."""
+        planned = self._plan(box, face, dest, level)
+        if isinstance(planned, Attempt):
+            return planned  # no plan, or a failure while staging
+        plan, staging_s = planned
+        return self._run(box, face, plan, level, staging_s)
+
+    def _plan(self, box: int, face: str, dest: PlaceTarget, level: SpeedLevel):
+        """(the attempt's ``PickPlan``, seconds of the staging detour it needed), or an
+        :class:`Attempt` where it fails."""
+        cell, planner = self.cell, self.planner
+        planner.reset_failure()
+        plan = planner.plan(box, face, dest, cell.arm_q())
+        if plan is not None:
+            return plan, 0.0
+        if planner.blocked:
+            return Attempt.failed(Outcome.COLLISION, planner.plan_failure, fatal=True)
+        if planner.plan_failure_kind is Outcome.WEAK_GRIP:
             # turning the box on the staging table does not make the face hold it
-            return Attempt.failed(Outcome.WEAK_GRIP, self.plan_failure, fatal=True)
-        if plan is None:
-            why, why_kind = self.plan_failure, self.plan_failure_kind
-            t0 = cell.time
-            staged = self._stage(box, face, level, dest)
-            if staged is not None:
-                if staged.fatal and why:
-                    staged = replace(
-                        staged,
-                        reason=f"{staged.reason} (direct plan: {why})",
-                        outcome=why_kind or staged.outcome,
-                    )
-                return staged  # a failure while staging
-            staging_s = cell.time - t0
-            plan = self._pick_plan(box, face, dest, cell.arm_q())
-            if plan is None:
-                # the follow-up pick planned for the pose the detour predicted; the box
-                # sits where it settled: the next attempt plans again from there,
-                # directly or through another turn (the box is on the table, not lost)
-                return Attempt.failed(
-                    self.plan_failure_kind or Outcome.NOT_GRASPABLE,
-                    f"face {face} not graspable, even after staging ({self.plan_failure})",
+            return Attempt.failed(Outcome.WEAK_GRIP, planner.plan_failure, fatal=True)
+        why, why_kind = planner.plan_failure, planner.plan_failure_kind
+        t0 = cell.time
+        staged = self.staging.stage(box, face, level, dest)
+        if staged is not None:
+            if staged.fatal and why:
+                staged = replace(
+                    staged,
+                    reason=f"{staged.reason} (direct plan: {why})",
+                    outcome=why_kind or staged.outcome,
                 )
-        first, rest_pred, labels_pred, dest = plan.first, plan.rest, plan.labels, plan.dest
-        self._approach_and_grasp(first)
+            return staged  # a failure while staging
+        staging_s = cell.time - t0
+        plan = planner.plan(box, face, dest, cell.arm_q())
+        if plan is None:
+            # the follow-up pick planned for the pose the detour predicted; the box sits
+            # where it settled: the next attempt plans again from there, directly or
+            # through another turn (the box is on the table, not lost)
+            return Attempt.failed(
+                planner.plan_failure_kind or Outcome.NOT_GRASPABLE,
+                f"face {face} not graspable, even after staging ({planner.plan_failure})",
+            )
+        return plan, staging_s
+
+    def _run(self, box: int, face: str, plan, level: SpeedLevel, staging_s: float) -> Attempt:
+        """Grasp, re-plan the carry for the box as it sits in the cups, carry, release."""
+        cell, cfg, mv, carrier = self.cell, self.cfg, self.mover, self.carrier
+        dest = plan.dest
+        carrier.approach_and_grasp(plan.first)
         cell.set_vacuum(True)
         mv.hold(cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
             cell.set_vacuum(False)
             return Attempt.failed(Outcome.NO_SEAL, "no cup sealed on the face")
         t_grasp = cell.time
-        # re-plan the loaded part with the box-in-tool transform physics actually gives
         p_t, R_t = cell.tool_pose()
         p_b, R_b = cell.box_pose(box)
         rel = relative_pose(p_t, R_t, p_b, R_b)
-        loaded, rest = self._replan_loaded(box, p_b, R_b, rel, dest, face)
-        if rest is None and self._carry_clear(rest_pred, box, rel):
-            # the predicted plan, with the box where it sits in the cups (the descent is
-            # corrected above the target anyway)
-            fk = [[(p, R)] for p, R in self._fk_poses(rest_pred)]
-            loaded, rest = (fk, labels_pred), rest_pred
+        loaded, rest = self._loaded_plan(box, face, plan, p_b, R_b, rel)
         if rest is None:
             cell.set_vacuum(False)
             return Attempt.failed(Outcome.NO_PATH, "no path from the grasp to the bin", fatal=True)
-        choice = self._load_level(box, rel, loaded[0], level)
+        choice = carrier.load_level(box, rel, loaded[0], level)
         if choice is not None and choice.factor < MIN_CARRY_FACTOR:
             cell.set_vacuum(False)
             return Attempt.failed(
@@ -192,14 +207,13 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
         level = choice.level if choice is not None else level
         monitor = GraspMonitor()
         monitor.start(p_t, R_t, p_b, R_b)
-        res = self._carry(box, rest, loaded[1], dest, level, monitor)
+        res = carrier.carry(box, rest, loaded[1], dest, level, monitor)
+        cell.set_vacuum(False)
         if not res.ok:
-            cell.set_vacuum(False)
             mv.hold(0.8)  # the box comes to rest where physics puts it
             return Attempt.failed(
                 Outcome.SUCTION_LOST, f"{res.reason} at level {level.index}", level_used=level
             )
-        cell.set_vacuum(False)
         mv.hold(cfg.release_s)
         t_rel = cell.time
         return Attempt(
@@ -212,71 +226,12 @@ class Executor(PickPlanner, StagingMixin, AfterRelease):
             slowed=res.slowed,
         )
 
-    def _approach_and_grasp(self, first) -> None:
-        """Run a pick plan's unloaded part: the approach (its joint waypoints but the last)
-        at level 0, then the straight move onto the face at ``cfg.grasp_v_m_s``."""
-        cell, mv, cfg = self.cell, self.mover, self.cfg
-        if cfg.grasp_v_m_s is None:
-            mv.run(
-                mv.trajectory(
-                    cell.arm_q(), first, ["approach"] * (len(first) - 1) + ["grasp"], None
-                )
-            )
-            return
-        if len(first) > 1:
-            approach = first[:-1]
-            traj = mv.trajectory(cell.arm_q(), approach, ["approach"] * len(approach), None)
-            if mv.sweep_collides(traj, None, None, clearance=APPROACH_CLEARANCE_M):
-                # the spline through a waypoint's vias bows off the checked joint lines
-                # (measured: over a slab's top edge at 0 mm, which pushed it off the
-                # staging table): stop at every via instead, on exactly those lines
-                approach = [np.asarray(q)[None] for wp in approach for q in np.asarray(wp)]
-                traj = mv.trajectory(cell.arm_q(), approach, ["approach"] * len(approach), None)
-            mv.run(traj)
-        gentle = SpeedLevel(0, cfg.grasp_a_m_s2, cfg.grasp_v_m_s, 1.0)
-        mv.run(mv.trajectory(cell.arm_q(), first[-1:], ["grasp"], gentle))
-
-    def _carry(self, box: int, rest, labels, dest: PlaceTarget, level, monitor) -> MoveOutcome:
-        """Run the loaded plan ``rest`` (its last waypoint the place descent) to above the
-        target, re-measure the box in the cups and correct the descent for what it
-        shifted on the way (a camera check in a real cell: held boxes creep a few tens
-        of mm in the cups over a carry), then go down."""
-        cell, mv = self.cell, self.mover
-        q0 = cell.arm_q()
-        rel0 = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
-        traj = mv.trajectory(q0, rest[:-1], labels[:-1], level, self.cfg.blend)
-        if self.cfg.blend and mv.sweep_collides(traj, box, rel0):
-            # the blended path leaves the checked vias and meets the cell between them:
-            # stop at each via instead (joint-straight segments between close vias)
-            traj = mv.trajectory(q0, rest[:-1], labels[:-1], level, False)
-        res = mv.run(traj, monitor, box)
-        if not res.ok:
-            return res
-        rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
-        fix = self._corrected_descent(box, dest, rel) or rest[-1:]
-        res2 = mv.run(mv.trajectory(cell.arm_q(), fix, ["place"], level), monitor, box)
-        res.ok, res.reason = res2.ok, res2.reason
-        res.slowed = res.slowed or res2.slowed
-        for k, v in res2.by_label.items():
-            res.by_label[k] = res.by_label.get(k, 0.0) + v
-        return res
-
-    def _load_level(self, box: int, rel, tool_wps, level: SpeedLevel) -> LevelChoice | None:
-        """The level to carry ``box`` at from the load on the cups that sealed (None: the
-        check is off). ``rel`` is the box-in-tool pose, ``tool_wps`` the loaded path."""
-        if not self.cfg.load_speed or not hasattr(self.cell, "cup_forces"):
-            return None
-        cell = self.cell
-        force = np.asarray(cell.cup_forces(), float)
-        on = force > 0
-        grip = Grip(cell.box_mass(box), np.asarray(rel[0]), cell.cup_positions()[on], force[on])
-        rots = [R for wp in tool_wps for _, R in wp]
-        step = max(1, len(rots) // 12)
-        self.load_choice = choose_level(
-            grip, rots[::step] + rots[-1:], self.cfg.safety_factor, start=level.index
-        )
-        return self.load_choice
-
-    def _fk_poses(self, joint_wps) -> list:
-        """Tool poses at the joint waypoints' ends (for the load check of a staging carry)."""
-        return [self.cell.ik.fk(np.asarray(w)[-1]) for w in joint_wps]
+    def _loaded_plan(self, box: int, face: str, plan, p_b, R_b, rel):
+        """(tool waypoints and labels, joint plan or None) of the carry, re-planned with
+        the box-in-tool transform physics actually gives, else the predicted plan where
+        the box clears the cell along it (the descent is corrected above the target)."""
+        loaded, rest = self.planner.replan_loaded(box, p_b, R_b, rel, plan.dest, face)
+        if rest is None and self.planner.carry_clear(plan.rest, box, rel):
+            fk = [[(p, R)] for p, R in self.carrier.fk_poses(plan.rest)]
+            loaded, rest = (fk, plan.labels), plan.rest
+        return loaded, rest

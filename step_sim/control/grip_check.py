@@ -1,7 +1,7 @@
 """Whether the cups that fit on a face can hold a box at all, before anything moves.
 
 One check for two users: the pick planner ranks and drops grasp candidates with it
-(``PickPlanner._grasp_variants``), and a physics episode's grid masks the item-faces no
+(``PickPlanner.grasp_variants``), and a physics episode's grid masks the item-faces no
 candidate holds before it plans them (:class:`CellGripFilter`, the env's ``face_filter``),
 so the grid does not plan what the arm refuses.
 

@@ -1,11 +1,11 @@
-"""Pick planning, as a mixin of the executor: grasp candidates ranked by the load check,
-the approach planned once per candidate, the loaded path to the target or its twin.
+"""Pick planning, a part of the executor: grasp candidates ranked by the load check, the
+approach planned once per candidate, the loaded path to the target or its twin.
 
 A candidate whose cups cannot hold the box at the slowest level (``MIN_CARRY_FACTOR``) is
 not tried (:attr:`~step_sim.control.outcome.Outcome.WEAK_GRIP` when none is left); a
 carry whose box meets the cell at the place ends the search (the target is blocked, no
-grasp changes that). The methods use the executor's cell, config and mover
-(:class:`~step_sim.control.executor.Executor`).
+grasp changes that). :class:`PickPlanner` takes the cell, the executor's config and its
+mover, and keeps why its last plan failed.
 """
 
 from __future__ import annotations
@@ -59,31 +59,62 @@ class PickPlan:
 
 
 class PickPlanner:
-    """``_pick_plan`` and its helpers of :class:`Executor`."""
+    """Plans the picks of one cell (see module docstring)."""
 
-    def _pick_plan(
+    def __init__(self, cell, cfg, mover) -> None:
+        self.cell = cell
+        """The cell (``control.cell.Cell``)."""
+        self.cfg = cfg
+        """The executor's ``ExecutorConfig``."""
+        self.mover = mover
+        """The executor's ``Mover`` (plans and collision checks)."""
+        self.box = 0
+        """The box the plans are for (set by :meth:`plan`)."""
+        self.he = np.zeros(3)
+        """Half extents of the box the action moves (set by :meth:`start`)."""
+        self.radius = 1.0
+        """The reorientation radius of the last plan found."""
+        self.plan_failure = ""
+        """Why the last pick plan failed: stage (grasp / carry) and the mover's reason."""
+        self.plan_failure_kind: Outcome | None = None
+        """The outcome the last pick plan's failure stands for (None: nothing tried)."""
+        self.blocked = False
+        """The last attempt's target is blocked: the carried box would overlap the cell
+        where it is to be set down."""
+
+    def start(self, box: int) -> None:
+        """Plan for the action that moves ``box``."""
+        self.he = self.cell.box_half_extents(box)
+
+    def reset_failure(self) -> None:
+        """Forget why the last plan failed (a new attempt begins)."""
+        self.plan_failure = ""
+        self.plan_failure_kind = None
+        self.blocked = False
+
+    def plan(
         self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None, twin=True
-    ):
+    ) -> PickPlan | None:
         """Joint plan (approach, grasp, lift, reorient, transport, place) or None, to
         ``dest`` or else its twin turned 180 deg about the vertical (same footprint; the
         arm may reach one and not the other, e.g. the forearm clears a bin wall).
         Returns a :class:`PickPlan` or None.
 
-        Grasp candidates are tried in :meth:`_grasp_variants` order; each one's approach
+        Grasp candidates are tried in :meth:`grasp_variants` order; each one's approach
         is planned once and then carried to either target. ``pose`` (position, rotation)
         plans for the box at a predicted pose instead of where it is now (used to choose
         how to set it down on the staging table). ``twin`` False: ``dest`` only (a staging
         set-down, where the twin would turn the wanted face away from the robot).
         """
         cfg, cell = self.cfg, self.cell
-        self._box = box
+        self.box = box
         dests = (dest, replace(dest, R=rot_z(np.pi) @ dest.R)) if twin else (dest,)
         p_b, R_b = cell.box_pose(box) if pose is None else pose
         he = cell.box_half_extents(box)
         n_world = R_b @ FACE_NORMALS[face]
         if n_world @ UP < -0.5:  # the face lies on the support: not graspable from here
             return None
-        for flip, across, shift in self._grasp_variants(face, p_b, R_b, he):
+        for flip, across, shift in self.grasp_variants(face, p_b, R_b, he):
             g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across, shift=shift)
             z = g_R[:, 2]
             pre = g_p - z * cfg.standoff_m
@@ -101,10 +132,10 @@ class PickPlanner:
                 continue
             for d in dests:
                 for radius in self.cfg.reorient_radii:
-                    loaded = self._loaded_poses(p_b, R_b, rel, d, face, radius)
+                    loaded = self.loaded_poses(p_b, R_b, rel, d, face, radius)
                     rest = self.mover.plan(loaded[0], first[-1][-1], box, held=rel)
                     if rest is not None:
-                        self._radius = radius
+                        self.radius = radius
                         return PickPlan(first, rest, loaded[1], g_R, d)
                     self.plan_failure = f"carry: {self.mover.last_failure}"
                     self.plan_failure_kind = self.mover.last_failure_kind
@@ -139,26 +170,26 @@ class PickPlanner:
         high[2] = max(pre[2] + 0.15, top + APPROACH_CLEAR_M)
         yield [[(high, g_R), *line(high, pre, g_R, self.cfg.via_step_m)]]
 
-    def _replan_loaded(self, box: int, p_b, R_b, rel, dest: PlaceTarget, face: str):
+    def replan_loaded(self, box: int, p_b, R_b, rel, dest: PlaceTarget, face: str):
         """(tool waypoints and labels, joint plan or None) of the loaded part for the box
         where it sits in the cups: at the reorientation radius the pick planned, then
         at the others (a few mm of shift can turn a reorientation into a branch jump)."""
-        radii = [self._radius] + [r for r in self.cfg.reorient_radii if r != self._radius]
+        radii = [self.radius] + [r for r in self.cfg.reorient_radii if r != self.radius]
         loaded = None
         for radius in radii if face != "top" else radii[:1]:
-            loaded = self._loaded_poses(p_b, R_b, rel, dest, face, radius)
+            loaded = self.loaded_poses(p_b, R_b, rel, dest, face, radius)
             rest = self.mover.plan(loaded[0], self.cell.arm_q(), box, held=rel)
             if rest is not None:
                 return loaded, rest
         return loaded, None
 
-    def _carry_clear(self, joint_wps, box: int, rel) -> bool:
+    def carry_clear(self, joint_wps, box: int, rel) -> bool:
         """Whether the carried box at ``rel`` clears the cell at every via of a plan."""
         return all(
             not self.cell.arm_collides(q, box, rel) for wp in joint_wps for q in np.asarray(wp)
         )
 
-    def _corrected_descent(self, box: int, dest: PlaceTarget, rel):
+    def corrected_descent(self, box: int, dest: PlaceTarget, rel):
         """Joint plan of the descent for the box as it sits in the cups now, onto ``dest``
         or, where the gripper would meet the cell there (the box crept in the cups, and the
         plate now reaches past it toward a wall or a neighbour), onto the nearest target
@@ -178,10 +209,10 @@ class PickPlanner:
         first) where the carried box clears the cell, or None."""
         for nudge in NUDGES[1:]:
             d = replace(dest, pos=dest.pos + nudge)
-            loaded = self._loaded_poses(p_b, R_b, rel, d, face, radius)
-            rest = self.mover.plan(loaded[0], first[-1][-1], self._box, held=rel)
+            loaded = self.loaded_poses(p_b, R_b, rel, d, face, radius)
+            rest = self.mover.plan(loaded[0], first[-1][-1], self.box, held=rel)
             if rest is not None:
-                self._radius = radius
+                self.radius = radius
                 return PickPlan(first, rest, loaded[1], g_R, d)
         return None
 
@@ -194,7 +225,7 @@ class PickPlanner:
             and self.mover.failed_waypoint == len(loaded_wps) - 1
         )
 
-    def _grasp_variants(self, face: str, p_b, R_b, he):
+    def grasp_variants(self, face: str, p_b, R_b, he):
         """(yaw_flip, across, shift) to try: the candidates of control/cups.py (without
         ``shift_grasps`` only the shifts that put more cups on the face than a centred
         grasp), ordered by the speed level the load check predicts for them (with the
@@ -222,7 +253,7 @@ class PickPlanner:
             yield c.yaw_flip, c.across, c.shift
 
     def _mass(self) -> float:
-        return self.cell.box_mass(self._box) if hasattr(self.cell, "box_mass") else 0.0
+        return self.cell.box_mass(self.box) if hasattr(self.cell, "box_mass") else 0.0
 
     def _predicted_level(self, face, p_b, R_b, he, cand) -> tuple[int, float, bool]:
         """(level index, spare force N, carriable) the load check predicts for a grasp
@@ -232,22 +263,22 @@ class PickPlanner:
         if not self.cfg.load_speed or not hasattr(self.cell, "box_mass"):
             return 0, 0.0, True
         eff = (
-            self.cell.seal_efficiency(self._box, face)
+            self.cell.seal_efficiency(self.box, face)
             if hasattr(self.cell, "seal_efficiency")
             else 1.0
         )
-        g = candidate_grip(face, p_b, R_b, he, cand, self.cell.box_mass(self._box), eff)
+        g = candidate_grip(face, p_b, R_b, he, cand, self.cell.box_mass(self.box), eff)
         if g is None:
             return len(SPEED_LADDER), 0.0, False
         level, spare = first_level(*g, self.cfg.safety_factor)
         return level, spare, carriable(*g)
 
-    def _loaded_poses(
+    def loaded_poses(
         self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0
     ):
         """Tool waypoints of the loaded part: lift, [reorient], transport, place."""
-        wps, labels, self._transit_z = loaded_path(
-            self.cfg, self.cell.ik.base_pos, self._he, p_b, R_b, rel, dest, face,
+        wps, labels, _ = loaded_path(
+            self.cfg, self.cell.ik.base_pos, self.he, p_b, R_b, rel, dest, face,
             reorient_radius, self._lift_clear_z(p_b, dest),
         )  # fmt: skip
         return wps, labels
@@ -278,7 +309,7 @@ class PickPlanner:
         reach = self.cfg.neighbour_m if radius is None else radius
         top = None
         for other in range(len(boxes)):
-            if other == self._box:
+            if other == self.box:
                 continue
             p, R = self.cell.box_pose(other)
             if np.linalg.norm(p[:2] - np.asarray(p_b)[:2]) > reach:
@@ -287,8 +318,7 @@ class PickPlanner:
             top = z if top is None else max(top, z)
         return top
 
-    def _twin(self, box: int, dest: PlaceTarget) -> PlaceTarget:
+    def twin(self, box: int, dest: PlaceTarget) -> PlaceTarget:
+        """Of ``dest`` and its 180 deg twin about the vertical, the one that needs less yaw
+        beyond the base swing for the box as it stands now (``paths.yaw_twin``)."""
         return yaw_twin(self.cell.ik.base_pos, *self.cell.box_pose(box), dest)
-
-    def _half_height(self, R: np.ndarray) -> float:
-        return float(np.abs(R[2]) @ self._he)

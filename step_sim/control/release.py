@@ -2,9 +2,10 @@
 bin wall, and the wait until the released box comes to rest (its displacement and tilt
 from the plan are the action's placement error).
 
-A mixin of :class:`~step_sim.control.executor.Executor`: it uses the executor's ``cell``,
-``cfg`` (:class:`~step_sim.control.executor_config.ExecutorConfig`) and ``mover``. Neither
-step is counted in the action's measured time (docs/design.md, "Time accounting").
+A part of :class:`~step_sim.control.executor.Executor`: :class:`AfterRelease` takes the
+cell, the executor's config (:class:`~step_sim.control.executor_config.ExecutorConfig`)
+and its mover. Neither step is counted in the action's measured time (docs/design.md,
+"Time accounting").
 """
 
 from __future__ import annotations
@@ -18,7 +19,15 @@ from step_sim.control.paths import UP, PlaceTarget, line
 class AfterRelease:
     """Retreat and settle (see module docstring)."""
 
-    def _retreat(self, clear_z: float | None = None) -> None:
+    def __init__(self, cell, cfg, mover) -> None:
+        self.cell = cell
+        """The cell (``control.cell.Cell``)."""
+        self.cfg = cfg
+        """The executor's ``ExecutorConfig``."""
+        self.mover = mover
+        """The executor's ``Mover``."""
+
+    def retreat(self, clear_z: float | None = None) -> None:
         """Back off the face and rise; with ``clear_z`` (bin wall top) the cups end
         ``retreat_clear_m`` above it: the next approach is a free joint move, and one that
         starts below the rim drags the gripper along the wall (the arm stalls there).
@@ -42,7 +51,7 @@ class AfterRelease:
         if plan is not None:
             self.mover.run(self.mover.trajectory(q, plan, ["retreat"] * len(plan), None))
 
-    def _settle(self, box: int, dest: PlaceTarget) -> tuple[float, float]:
+    def settle(self, box: int, dest: PlaceTarget) -> tuple[float, float]:
         """Wait for the released box to stop; displacement (mm) and tilt (deg) from plan."""
         dt, t = self.cell.control_dt, 0.0
         while t < self.cfg.settle_max_s:

@@ -1,11 +1,12 @@
-"""The regrasp detour through the staging table, as a mixin of the executor.
+"""The regrasp detour through the staging table, a part of the executor.
 
 A face that cannot be grasped where the box stands (IK fails, a joint limit, the arm would
 hit the conveyor) is reached by picking the box by the face that points up now, setting it
 down on the staging table turned about the vertical so that the wanted face becomes
 reachable, and picking it again. Of the turns, the first is taken whose follow-up pick
-plans, so the detour is only made when it leads somewhere. The methods use the
-executor's cell, mover, plan helpers and load check (:class:`~step_sim.control.executor.Executor`).
+plans, so the detour is only made when it leads somewhere. :class:`Staging` takes the
+cell, the executor's config and mover, and its planner, carrier and retreat
+(:class:`~step_sim.control.executor.Executor` composes them).
 """
 
 from __future__ import annotations
@@ -32,71 +33,86 @@ def presenting_turns(R_b, face: str, staging_pos, base_pos) -> list[float]:
     return sorted(TURNS, key=lambda t: -float((rot_z(t) @ normal)[:2] @ to_base))
 
 
-class StagingMixin:
-    """``_stage``, ``_stage_plan`` and ``_run_plan`` of :class:`Executor`."""
+class Staging:
+    """The staging detour of one cell (see module docstring)."""
 
-    def _stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> Attempt | None:
+    def __init__(self, cell, cfg, mover, planner, carrier, after) -> None:
+        self.cell = cell
+        """The cell (``control.cell.Cell``)."""
+        self.cfg = cfg
+        """The executor's ``ExecutorConfig``."""
+        self.mover = mover
+        """The executor's ``Mover``."""
+        self.planner = planner
+        """The executor's ``PickPlanner`` (both picks of the detour, its failure reason)."""
+        self.carrier = carrier
+        """The executor's ``Carrier`` (runs the pick to the table)."""
+        self.after = after
+        """The executor's ``AfterRelease`` (the retreat off the set-down box)."""
+
+    def stage(self, box: int, face: str, level: SpeedLevel, final: PlaceTarget) -> Attempt | None:
         """Move the box to the staging table so ``face`` becomes graspable; None = done."""
-        self.plan_failure = ""
-        staged = self._stage_plan(box, face, final)
+        planner = self.planner
+        planner.plan_failure = ""
+        staged = self.plan(box, face, final)
         if staged is None:
-            why = f" (staging: {self.plan_failure})" if self.plan_failure else ""
+            why = f" (staging: {planner.plan_failure})" if planner.plan_failure else ""
             return Attempt.failed(
                 Outcome.NOT_GRASPABLE,
                 f"face {face} not graspable here and no staging turn makes it graspable{why}",
                 fatal=True,
             )
         plan, dest = staged
-        res = self._run_plan(box, plan, level)
+        res = self.run(box, plan, level)
         if not res.ok:
             return res
-        self._retreat()
+        self.after.retreat()
         self.mover.hold(0.3)
         return None
 
-    def _stage_plan(self, box: int, face: str, final: PlaceTarget):
+    def plan(self, box: int, face: str, final: PlaceTarget):
         """(pick plan to the staging table, its target) or None.
 
         The box is picked by the face that points up now and set down turned about the
         vertical; of the turns, the first is taken whose follow-up pick of ``face`` (to
         ``final``) plans, so the detour is only made when it leads somewhere.
         """
-        cell = self.cell
+        cell, planner = self.cell, self.planner
         p_s, _ = cell.staging_pose()
         p_b, R_b = cell.box_pose(box)
         up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
         for turn in presenting_turns(R_b, face, p_s, self.cell.ik.base_pos):
             R_new = rot_z(turn) @ R_b
-            z_c = p_s[2] + float(np.abs(R_new[2]) @ self._he) + 0.002
+            z_c = p_s[2] + float(np.abs(R_new[2]) @ planner.he) + 0.002
             # the set-down's transit clears the bin walls too: from the conveyor the base
             # swings over the bin to reach the table (joint 1 stays within +-180 deg)
             dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, max(p_s[2], final.clear_z))
-            after = self._pick_plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, R_new))
+            after = planner.plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, R_new))
             if after is None:
                 continue
             # not the 180 deg twin: it would turn the face just checked away again
-            plan = self._pick_plan(box, up_face, dest, cell.arm_q(), twin=False)
+            plan = planner.plan(box, up_face, dest, cell.arm_q(), twin=False)
             if plan is None:
                 continue
             return plan, dest
         return None
 
-    def _run_plan(self, box: int, plan: PickPlan, level: SpeedLevel) -> Attempt:
-        """Execute an already checked pick plan (used for the staging detour)."""
-        cell, mv = self.cell, self.mover
+    def run(self, box: int, plan: PickPlan, level: SpeedLevel) -> Attempt:
+        """Execute an already checked pick plan (the pick to the staging table)."""
+        cell, mv, carrier = self.cell, self.mover, self.carrier
         first, rest, labels, dest = plan.first, plan.rest, plan.labels, plan.dest
-        self._approach_and_grasp(first)
+        carrier.approach_and_grasp(first)
         cell.set_vacuum(True)
         mv.hold(self.cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
             cell.set_vacuum(False)
             return Attempt.failed(Outcome.NO_SEAL, "no cup sealed while staging")
         rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
-        choice = self._load_level(box, rel, [[(p, R)] for p, R in self._fk_poses(rest)], level)
+        choice = carrier.load_level(box, rel, [[(p, R)] for p, R in carrier.fk_poses(rest)], level)
         level = choice.level if choice is not None else level
         monitor = GraspMonitor()
         monitor.start(*cell.tool_pose(), *cell.box_pose(box))
-        res = self._carry(box, rest, labels, dest, level, monitor)
+        res = carrier.carry(box, rest, labels, dest, level, monitor)
         cell.set_vacuum(False)
         mv.hold(self.cfg.release_s if res.ok else 0.8)
         if res.ok:

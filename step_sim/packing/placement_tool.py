@@ -4,7 +4,7 @@ The physics cell lowers a box into the bin with a suction-cup plate centred on t
 top face (``step_sim.control.grasp.PLATE_HALF_M``: 210 x 130 mm, larger than the top face
 of a small box). A position is *tool-feasible* if, for at least one of the two plate yaws
 the executor tries (plate long axis along bin x or along bin y, see
-``Executor._grasp_variants``), the plate lowered onto the item's top face (height
+``PickPlanner.grasp_variants``), the plate lowered onto the item's top face (height
 ``z + sz``) meets neither
 
 * a neighbour column: every grid column within the plate's overhang (in cells,

@@ -29,11 +29,11 @@ def belt():
 
 def _executor_holds(ex: Executor, box: int, face: str) -> bool:
     """Whether the executor's pick planner keeps any grasp candidate for the face."""
-    ex._box = box
+    ex.planner.box = box
     p_b, R_b = ex.cell.box_pose(box)
     he = ex.cell.box_half_extents(box)
-    ex.plan_failure_kind = None
-    return bool(list(ex._grasp_variants(face, p_b, R_b, he)))
+    ex.planner.plan_failure_kind = None
+    return bool(list(ex.planner.grasp_variants(face, p_b, R_b, he)))
 
 
 def test_the_mask_is_the_executors_refusal(belt):

@@ -45,9 +45,9 @@ def test_top_pick_from_middle_slot_plans_to_the_far_side_of_the_bin(cell3):
     env, cell = cell3
     ex = Executor(cell)
     box = env.task.slots[1]  # 2x2x2 against the middle stop: centre y = -0.15 m (az -169 deg)
-    ex._he = cell.box_half_extents(box)
-    dest = ex._twin(box, _target(env, (2, 2, 2), "top", (2, 8, 0)))  # world y = +0.32 m
-    assert ex._pick_plan(box, "top", dest, cell.arm_q()) is not None, ex.plan_failure
+    ex.planner.start(box)
+    dest = ex.planner.twin(box, _target(env, (2, 2, 2), "top", (2, 8, 0)))  # world y = +0.32 m
+    assert ex.planner.plan(box, "top", dest, cell.arm_q()) is not None, ex.plan_failure
 
 
 def test_left_face_against_the_stop_is_regrasped_through_staging(cell3):
@@ -57,10 +57,10 @@ def test_left_face_against_the_stop_is_regrasped_through_staging(cell3):
     env, cell = cell3
     ex = Executor(cell)
     box = env.task.slots[2]
-    ex._he = cell.box_half_extents(box)
-    final = ex._twin(box, _target(env, (1, 5, 4), "left", (4, 0, 0)))
-    assert ex._pick_plan(box, "left", final, cell.arm_q()) is None
-    staged = ex._stage_plan(box, "left", final)
+    ex.planner.start(box)
+    final = ex.planner.twin(box, _target(env, (1, 5, 4), "left", (4, 0, 0)))
+    assert ex.planner.plan(box, "left", final, cell.arm_q()) is None
+    staged = ex.staging.plan(box, "left", final)
     assert staged is not None, ex.plan_failure
     # the set-down is the turn whose follow-up pick was checked, never its 180 deg twin
     # (that turned the left face away from the robot: "IK 56-93 mm off even after staging")
@@ -93,18 +93,18 @@ def test_a_pick_from_the_staging_table_lifts_above_the_bin_rim_before_it_swings(
     ex = Executor(cell)
     box = env.task.slots[0]  # a 2 x 2 x 2 box
     he = cell.box_half_extents(box)
-    ex._box, ex._he = box, he
+    ex.planner.box, ex.planner.he = box, he
     dest = _target(env, (2, 2, 2), "top", (0, 0, 0))
     rel = (np.array([0.0, 0.0, he[2]]), np.diag([1.0, -1.0, -1.0]))
     centre, _ = cell.staging_pose()
     on_table = np.asarray(centre, float) + [0.0, 0.0, he[2]]
-    wps, labels = ex._loaded_poses(on_table, np.eye(3), rel, dest, "top", 1.0)
+    wps, labels = ex.planner.loaded_poses(on_table, np.eye(3), rel, dest, "top", 1.0)
     lift_end = wps[labels.index("lift")][-1][0]  # tool position at the top of the lift
     box_bottom = lift_end[2] - rel[0][2] - he[2]
     assert box_bottom >= dest.clear_z + ex.cfg.clearance_m - 1e-6
     # from the belt, far from the bin, the lift only clears the belt neighbours
     p_belt, R_belt = cell.box_pose(box)
-    wps, labels = ex._loaded_poses(p_belt, R_belt, rel, dest, "top", 1.0)
+    wps, labels = ex.planner.loaded_poses(p_belt, R_belt, rel, dest, "top", 1.0)
     lift_end = wps[labels.index("lift")][-1][0]
     assert lift_end[2] - rel[0][2] - he[2] < dest.clear_z + ex.cfg.clearance_m
 
@@ -116,7 +116,7 @@ def test_the_lift_clears_a_box_waiting_on_the_staging_table(cell3):
     ex = Executor(cell)
     box, other = env.task.slots[0], env.task.slots[2]  # a 2 x 2 x 2 box, the 1 x 5 x 4 one
     he = cell.box_half_extents(box)
-    ex._box, ex._he = box, he
+    ex.planner.box, ex.planner.he = box, he
     dest = _target(env, (2, 2, 2), "top", (0, 0, 0))
     rel = (np.array([0.0, 0.0, he[2]]), np.diag([1.0, -1.0, -1.0]))
     p_belt, R_belt = cell.box_pose(box)
@@ -126,7 +126,7 @@ def test_the_lift_clears_a_box_waiting_on_the_staging_table(cell3):
     env.task.teleport_box(env.physics, other, np.asarray(centre) + [0.0, 0.0, he_o[2] + 0.001])
     env.physics.forward()
     try:
-        wps, labels = ex._loaded_poses(p_belt, R_belt, rel, dest, "top", 1.0)
+        wps, labels = ex.planner.loaded_poses(p_belt, R_belt, rel, dest, "top", 1.0)
         lift_end = wps[labels.index("lift")][-1][0]
         table_box_top = cell.box_pose(other)[0][2] + he_o[2]
         assert lift_end[2] - rel[0][2] - he[2] >= table_box_top + ex.cfg.clearance_m - 1e-6
