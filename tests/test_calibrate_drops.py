@@ -60,3 +60,15 @@ def test_a_forced_slow_carry_of_a_light_box_is_placed():
     r = run_drop_trial({**light, "category": 0})
     assert r["carried"] and not r["dropped"] and r["outcome"] == "placed"
     assert r["transport_s"] > 0
+
+
+def test_the_shipped_seal_model_drops_a_heavy_labelled_box_at_speed_but_not_slowly():
+    """Drops under the shipped seal model (not a forced weak one): a 5x5x4 labelled box
+    of 9.9 kg carried by its top face is lost at level 1 and placed at level 4."""
+    from step_sim.calibrate.plan import _trial
+
+    base = _trial("top", 2, 1, (5, 5, 4), [5, 0, 0], box=0)
+    fast = run_drop_trial(base)
+    assert fast["carried"] and fast["dropped"] and fast["outcome"] == "suction_lost"
+    slow = run_drop_trial({**base, "level": 4})
+    assert slow["carried"] and not slow["dropped"] and slow["outcome"] == "placed"
