@@ -33,6 +33,8 @@ from common import (
     write,
 )
 
+from step_sim.packing.preference import DEFAULT_PREFERENCE
+
 PAPER = {
     "TopFaceSpace-1": (75.59, 57.87, "top-face-space", 1),
     "ReorientSpace-1": (84.05, 96.60, "reorient-space", 1),
@@ -61,7 +63,7 @@ def main() -> None:
     for label, (_, _, policy, k) in PAPER.items():
         for placement in PLACEMENTS:
             t = time.perf_counter()
-            recs = run_policy(policy, k, np.array([0.5, 0.5]), args.episodes, args.seed,
+            recs = run_policy(policy, k, DEFAULT_PREFERENCE, args.episodes, args.seed,
                               faces=_faces(policy), placement=resolve_placement(placement))  # fmt: skip
             out["baselines"][f"{label}|{placement}"] = describe(recs, time.perf_counter() - t)
             print(label, placement, out["baselines"][f"{label}|{placement}"], flush=True)

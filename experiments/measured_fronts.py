@@ -21,6 +21,7 @@ from common import CHECKPOINTS, HV_PREFERENCES, markdown_table, parser, run_poli
 from common import write as write_md
 
 from step_sim.files import save_figure, write_json
+from step_sim.packing.preference import DEFAULT_PREFERENCE
 from step_sim.stats import bootstrap_mean
 
 TABLE = "assets/costs/measured.json"
@@ -84,7 +85,7 @@ def main() -> None:
             out[f"{name}-{k}"] = {"hypervolume": h, "points": pts, "checkpoint": str(ckpt)}
         for name in HEURISTICS:
             faces = tuple(getattr(make_policy(name, buffer_size=k), "faces", FACES))
-            recs = run_policy(name, k, (0.5, 0.5), args.episodes, args.seed,
+            recs = run_policy(name, k, DEFAULT_PREFERENCE, args.episodes, args.seed,
                               cost_model=f"table:{TABLE}", faces=faces)  # fmt: skip
             util = bootstrap_mean([100 * r["utilization"] for r in recs], args.seed)
             secs = bootstrap_mean([r["total_time"] for r in recs], args.seed)
