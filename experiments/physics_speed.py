@@ -24,17 +24,14 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from common import RESULTS, shown
 
 from step_sim.files import write_text
 from step_sim.stats import bootstrap_mean, wilson
-
-sys.path.insert(0, str(Path(__file__).parent))
-from common import RESULTS, shown  # noqa: E402
 
 WALL_KEYS = ("wall_s", "render")
 
@@ -90,15 +87,12 @@ def play_episode(seed: int, index: int, name: str) -> dict:
 
 
 def play_trial(trial: dict, name: str) -> dict:
-    from step_sim.calibrate.trial import env_for, execute_trial
+    from step_sim.calibrate.trial import clear_cells, env_for, execute_trial
 
     paths, overrides = variant(name)
     with physics_overrides(overrides):
         t0 = time.perf_counter()
-        # a fresh cell per trial and variant (the cache would carry a model's options over)
-        from step_sim.calibrate import trial as trial_mod
-
-        trial_mod._ENVS.clear()
+        clear_cells()  # a fresh cell per trial and variant: the cache would carry options over
         m, _ = execute_trial(env_for(trial["dims"], trial["category"]), trial, paths=paths)
     return {
         "outcome": m.outcome.value,

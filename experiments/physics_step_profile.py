@@ -16,17 +16,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
-from pathlib import Path
 
 import mujoco
 import numpy as np
+from common import RESULTS
 
 from step_sim.files import write_text
-
-sys.path.insert(0, str(Path(__file__).parent))
-from common import RESULTS  # noqa: E402
 
 REGIMES = (
     ("no contact", 0, 1),

@@ -105,9 +105,8 @@ def test_only_the_cli_and_commands_import_the_commands():
 
 
 EXPERIMENTS = ROOT.parent / "experiments"
-PENDING = ("physics_speed.py", "physics_step_profile.py")
-"""Scripts of the physics-speed work in flight (they still reach ``common`` by
-``sys.path``); drop them here when that work lands."""
+PENDING: tuple[str, ...] = ()
+"""Scripts exempt from the rule while work on them is in flight (none now)."""
 
 
 def _private(module: str, names: list[str]) -> bool:

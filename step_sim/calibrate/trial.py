@@ -52,6 +52,11 @@ def env_for(dims, category: int):
     return _ENVS[key]
 
 
+def clear_cells() -> None:
+    """Drop this process's cached cells (the next trial compiles its cell afresh)."""
+    _ENVS.clear()
+
+
 def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = FAST, config=None):
     """Reset ``env`` and pick a box by the trial's face, from the trial's start level, onto
     the trial's floor cell: box 0, or (``slot``) the box the reset put in that conveyor
