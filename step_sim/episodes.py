@@ -133,6 +133,9 @@ class EpisodeSpec:
     """Physics: the grid masks the item-faces the cell's cups cannot hold at any speed
     (``control.grip_check.CellGripFilter``), in the closed loop and in its grid-only twin;
     False: the grid plans every face and the cell refuses those (the ablation)."""
+    end_rule: str = "none-fits"
+    """When the episode ends (``packing.env_types.END_RULES``): ``none-fits`` or
+    ``head-fits-nowhere`` (grid episodes only, until the cell closes its bin by it)."""
 
     def __post_init__(self) -> None:
         from step_sim.policies import POLICIES
@@ -159,6 +162,15 @@ class EpisodeSpec:
             raise ConfigError(f"simulations {self.simulations} must be >= 1")
         if self.start_rule not in START_RULES:
             raise unknown_name("start-level rule", self.start_rule, START_RULES)
+        from step_sim.packing.env_types import EndRule, end_rule
+
+        rule = end_rule(self.end_rule)
+        object.__setattr__(self, "end_rule", rule.value)
+        if self.task is not None and rule is not EndRule.NONE_FITS:
+            raise ConfigError(
+                f"end rule {rule.value!r} is for grid episodes; a physics task plays "
+                "'none-fits' (the cell does not close its bin on the head box yet)"
+            )
         if self.task is None:
             if self.max_items is not None or self.video is not None:
                 raise ConfigError("max_items and video need a physics task")
@@ -215,6 +227,8 @@ class EpisodeSpec:
             "preference": [float(w) for w in self.preference],
             "episodes": int(episodes),
         }
+        if self.end_rule != "none-fits":  # absent: the names of runs before the option
+            inputs["end_rule"] = self.end_rule
         if self.physics:
             inputs.update(task=self.task, max_items=self.max_items, start_rule=self.start_rule,
                           cell_faces=self.cell_faces)  # fmt: skip
@@ -259,6 +273,7 @@ class EpisodeSpec:
             variable_share=self.variable_share,
             placement=placement,
             face_filter=face_filter,
+            end_rule=self.end_rule,
         )
         if hasattr(policy, "bind"):
             policy.bind(env)

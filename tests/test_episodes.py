@@ -96,3 +96,22 @@ def test_the_height_checkpoint_plans_with_the_height_term():
     rec = spec.build().play_grid()
     assert len(rec["placements"]) >= 5 and rec["total_time"] > 0
     assert rec["cost_model"]["height"]["per_cell"] < 0
+
+
+def test_the_end_rule_is_part_of_the_spec_its_env_and_its_record_name():
+    from step_sim.episodes import EpisodeSpec
+    from step_sim.errors import ConfigError, UnknownNameError
+
+    plain = EpisodeSpec(policy="reorient-time", buffer_size=3)
+    head = EpisodeSpec(policy="reorient-time", buffer_size=3, end_rule="head-fits-nowhere")
+    ep = head.build()
+    assert ep.env.config.end_rule.value == "head-fits-nowhere"
+    rec = ep.play_grid()
+    assert rec["env"]["end_rule"] == "head-fits-nowhere"
+    assert len(rec["placements"]) <= len(plain.build().play_grid()["placements"])
+    assert plain.stem("heuristic") != head.stem("heuristic")
+    assert "end_rule" not in plain.inputs("heuristic")  # older runs keep their names
+    with pytest.raises(UnknownNameError, match="none-fits"):
+        EpisodeSpec(end_rule="never")
+    with pytest.raises(ConfigError, match="is for grid episodes"):
+        EpisodeSpec(task="pack_buffer3", end_rule="head-fits-nowhere")

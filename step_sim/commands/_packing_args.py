@@ -65,6 +65,12 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="share of variable items (variability study, dims 1..6)",
     )
+    p.add_argument(
+        "--end-rule",
+        default="none-fits",
+        help="when a grid episode ends: none-fits (nothing in the buffer fits) or "
+        "head-fits-nowhere (the oldest buffer item fits nowhere)",
+    )
 
 
 def episode_spec(args: argparse.Namespace, **overrides) -> EpisodeSpec:
@@ -80,6 +86,7 @@ def episode_spec(args: argparse.Namespace, **overrides) -> EpisodeSpec:
         placement=args.placement,
         simulations=args.simulations,
         variable_share=args.variable_share,
+        end_rule=getattr(args, "end_rule", "none-fits"),
     )
     fields.update(overrides)
     return EpisodeSpec(**fields)
