@@ -144,9 +144,9 @@ def left_on_belt(m, start: tuple, end: tuple, task, slot: int) -> OnBelt:
 
 def count_outcomes(entries: list[dict]) -> dict[str, int]:
     """Actions per outcome value, every outcome listed (zeros included)."""
-    from step_sim.control.outcome import Outcome
+    from step_sim.control.outcome import Outcome, parse_outcome
 
-    counts = dict.fromkeys((o.value for o in Outcome), 0)
+    counts = dict.fromkeys(Outcome, 0)
     for e in entries:
-        counts[e["outcome"]] += 1
-    return counts
+        counts[parse_outcome(e["outcome"])] += 1
+    return {o.value: n for o, n in counts.items()}

@@ -76,7 +76,8 @@ class Executor:
     def execute(
         self, box: int, item: int, face: str, dest: PlaceTarget, start_level: int = 0
     ) -> MeasuredAction:
-        """Pick ``box`` by ``face`` and place it at ``dest``; never raises for a lost box."""
+        """Pick ``box`` by ``face`` and place it at ``dest``; never raises for a lost box.
+        Attempts retry one speed level slower after a failure, up to ``retry_limit``."""
         cell = self.cell
         self.planner.start(box)
         dest = self.planner.twin(box, dest)
@@ -85,32 +86,13 @@ class Executor:
         t_start = cell.time
         level: SpeedLevel | None = SPEED_LADDER[start_level]
         first_fail: float | None = None
-        reason = ""
         while True:
             t_attempt = cell.time
             res = self._attempt(box, face, dest, level)
             if res.ok:
-                out.retries = 0 if first_fail is None else out.retries
                 out.retry_s = 0.0 if first_fail is None else t_attempt - first_fail
-                out.transport_s = res.transport_s
-                out.reorient_s = res.reorient_s
-                out.level = res.level
-                out.safety_factor = res.safety_factor
-                out.slowed = bool(res.slowed)
-                out.total_s = res.t_release - t_start
-                if self.cfg.retreat:
-                    self.after.retreat(dest.clear_z)
-                settle_mm, tilt = self.after.settle(box, dest)
-                out.settle_mm, out.tilt_deg = settle_mm, tilt
-                out.released = True
-                if tilt > self.cfg.tipped_deg:
-                    out.outcome, out.reason = Outcome.TIPPED, f"tipped {tilt:.0f} deg"
-                elif settle_mm > self.cfg.fallen_mm:
-                    out.outcome = Outcome.OFF_TARGET
-                    out.reason = f"off target by {settle_mm:.0f} mm"
-                return out
-            reason = res.reason
-            self.failures.append(reason)
+                return self._placed(out, res, box, dest, t_start)
+            self.failures.append(res.reason)
             out.attempts.append(res.outcome)
             out.retries += 1
             if first_fail is None:
@@ -118,8 +100,32 @@ class Executor:
             level = res.level_used or level
             nxt = slower(level) if level is not None else None
             if res.fatal or out.retries > self.cfg.retry_limit:
-                break
+                return self._failed(out, res.reason, box, dest, t_start, first_fail)
             level = nxt or level
+
+    def _placed(self, out: MeasuredAction, res: Attempt, box: int, dest, t_start: float):
+        """The action of a released box: its timings, then how it settled."""
+        out.transport_s = res.transport_s
+        out.reorient_s = res.reorient_s
+        out.level = res.level
+        out.safety_factor = res.safety_factor
+        out.slowed = bool(res.slowed)
+        out.total_s = res.t_release - t_start
+        if self.cfg.retreat:
+            self.after.retreat(dest.clear_z)
+        settle_mm, tilt = self.after.settle(box, dest)
+        out.settle_mm, out.tilt_deg = settle_mm, tilt
+        out.released = True
+        if tilt > self.cfg.tipped_deg:
+            out.outcome, out.reason = Outcome.TIPPED, f"tipped {tilt:.0f} deg"
+        elif settle_mm > self.cfg.fallen_mm:
+            out.outcome = Outcome.OFF_TARGET
+            out.reason = f"off target by {settle_mm:.0f} mm"
+        return out
+
+    def _failed(self, out: MeasuredAction, reason: str, box: int, dest, t_start, first_fail):
+        """The action whose last attempt failed: its last outcome, and where the box is."""
+        cell = self.cell
         out.total_s = cell.time - t_start
         out.retry_s = cell.time - (first_fail or t_start)
         out.outcome, out.reason, out.released = out.attempts[-1], reason, False
