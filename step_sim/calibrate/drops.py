@@ -123,21 +123,12 @@ def drop_block(results: list[dict], carries: int, seed: int, wall_s: float) -> d
 
 def calibrate_drops(carries: int, seed: int, workers: int = 2, ray=None, log=print):
     """Run :func:`drop_plan` on a backend -> (``drops`` block, trial results)."""
-    from step_sim.calibrate.run import checkout_commit
-    from step_sim.parallel import make_runner, with_progress
+    from step_sim.calibrate.run import run_plan
 
     plan = drop_plan(carries, seed)
-    commit = checkout_commit()  # the code the runs execute (workers import it on their first run)
     # equal boxes in a row on one worker: each reuses its compiled cell
     plan.sort(key=lambda t: (t["dims"], t["category"], t["level"], t["box"]))
-    t0 = time.time()
-    bar = with_progress(len(plan), "drop trials", lambda i, r: None)
-    try:
-        results = list(make_runner(workers, ray, start="fork").map(run_drop_trial, plan, bar))
-    finally:
-        bar.bar.close()
-    wall = time.time() - t0
-    log(f"  {len(results)} drop trials in {wall:.0f} s")
+    results, wall, commit = run_plan(plan, run_drop_trial, "drop trials", workers, ray, log)
     block = drop_block(results, carries, seed, wall)
     block["source"]["commit"] = commit
     return block, results
@@ -145,18 +136,10 @@ def calibrate_drops(carries: int, seed: int, workers: int = 2, ray=None, log=pri
 
 def write_drop_outputs(table: dict, runs: list[dict], out) -> tuple:
     """Write ``table`` (with its ``drops`` block) to ``out``, the drop trials beside it
-    (``<stem>_drop_trials.json``) and their report (``<stem>_drops_report.md``)."""
-    from pathlib import Path
+    (``<stem>_drops_trials.json``) and their report (``<stem>_drops_report.md``)."""
+    from step_sim.calibrate.run import write_term_outputs
 
-    from step_sim.control.cost_table import write_table
-    from step_sim.files import nan_to_none, write_json, write_text
-
-    out = Path(out)
-    write_table(out, table)
-    path = out.with_name(out.stem + "_drop_trials.json")
-    write_json(path, nan_to_none([{**r, "dims": list(r["dims"])} for r in runs]), indent=1)
-    report = write_text(out.with_name(out.stem + "_drops_report.md"), drop_report(table["drops"]))
-    return out, path, report
+    return write_term_outputs(table, runs, out, "drops", drop_report(table["drops"]))
 
 
 PAPER_TAPED = (8, 10, 3.0)

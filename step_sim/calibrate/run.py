@@ -187,6 +187,38 @@ def rebuild(trials_path: Path, out: Path) -> tuple[Path, Path, Path]:
     return write_outputs(build_table(results, source, not source.get("quick")), results, out)
 
 
+def run_plan(plan: list[dict], fn, what: str, workers: int = 2, ray=None, log=print):
+    """Run ``fn`` on every trial of ``plan`` (sorted by the caller so that equal boxes
+    meet one worker in a row) on a backend, with a progress bar -> (results in plan order,
+    wall seconds, the checkout commit the runs execute)."""
+    from step_sim.parallel import make_runner, with_progress
+
+    commit = checkout_commit()  # the code the runs execute (workers import it on their first run)
+    t0 = time.time()
+    bar = with_progress(len(plan), what, lambda i, r: None)
+    try:
+        results = list(make_runner(workers, ray, start="fork").map(fn, plan, bar))
+    finally:
+        bar.bar.close()
+    wall = time.time() - t0
+    log(f"  {len(results)} {what} in {wall:.0f} s")
+    return results, wall, commit
+
+
+def write_term_outputs(
+    table: dict, runs: list[dict], out: Path, name: str, report: str
+) -> tuple[Path, Path, Path]:
+    """Write ``table`` (with an added term's block) to ``out``, the term's runs beside it
+    (``<stem>_<name>_trials.json``) and its markdown ``report`` (``<stem>_<name>_report.md``)."""
+    from step_sim.control.cost_table import write_table
+
+    out = Path(out)
+    write_table(out, table)
+    path = out.with_name(f"{out.stem}_{name}_trials.json")
+    write_json(path, nan_to_none([{**r, "dims": list(r["dims"])} for r in runs]), indent=1)
+    return out, path, write_text(out.with_name(f"{out.stem}_{name}_report.md"), report)
+
+
 def write_outputs(table: dict, results: list[dict], out: Path) -> tuple[Path, Path, Path]:
     """Write the table JSON, the trials JSON and the markdown report next to each other."""
     from step_sim.calibrate.report import report_markdown

@@ -115,20 +115,11 @@ def slot_block(results: list[dict], seed: int, wall_s: float) -> dict:
 
 def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print):
     """Run :func:`slot_plan` on a backend -> (``slot`` block, run results)."""
-    from step_sim.calibrate.run import checkout_commit
-    from step_sim.parallel import make_runner, with_progress
+    from step_sim.calibrate.run import run_plan
 
     plan = slot_plan(boxes, seed)
-    commit = checkout_commit()  # the code the runs execute (workers import it on their first run)
     plan.sort(key=lambda t: (t["dims"], t["slot"] is not None, t["face"], t["box"]))
-    t0 = time.time()
-    bar = with_progress(len(plan), "slot trials", lambda i, r: None)
-    try:
-        results = list(make_runner(workers, ray, start="fork").map(run_slot_trial, plan, bar))
-    finally:
-        bar.bar.close()
-    wall = time.time() - t0
-    log(f"  {len(results)} slot runs in {wall:.0f} s")
+    results, wall, commit = run_plan(plan, run_slot_trial, "slot runs", workers, ray, log)
     block = slot_block(results, seed, wall)
     block["source"]["commit"] = commit
     return block, results
@@ -137,17 +128,9 @@ def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print
 def write_slot_outputs(table: dict, runs: list[dict], out) -> tuple:
     """Write ``table`` (with its ``slot`` block) to ``out``, the slot runs beside it
     (``<stem>_slot_trials.json``) and their report (``<stem>_slot_report.md``)."""
-    from pathlib import Path
+    from step_sim.calibrate.run import write_term_outputs
 
-    from step_sim.control.cost_table import write_table
-    from step_sim.files import nan_to_none, write_json, write_text
-
-    out = Path(out)
-    write_table(out, table)
-    path = out.with_name(out.stem + "_slot_trials.json")
-    write_json(path, nan_to_none([{**r, "dims": list(r["dims"])} for r in runs]), indent=1)
-    report = write_text(out.with_name(out.stem + "_slot_report.md"), slot_report(table["slot"]))
-    return out, path, report
+    return write_term_outputs(table, runs, out, "slot", slot_report(table["slot"]))
 
 
 def slot_report(block: dict) -> str:

@@ -117,8 +117,7 @@ def run(args: argparse.Namespace) -> int:
     from step_sim.calibrate.checkpoint import checkpoint_path
     from step_sim.calibrate.slots import calibrate_slots, slot_plan, write_slot_outputs
     from step_sim.errors import ConfigError
-    from step_sim.files import check_writable, read_json
-    from step_sim.packing.costs import TableCost
+    from step_sim.files import check_writable
 
     if args.out is None:
         args.out = QUICK_OUT if args.quick else DEFAULT_OUT
@@ -145,13 +144,10 @@ def run(args: argparse.Namespace) -> int:
     if args.drops_for is not None:
         return _drops(args)
     if args.slots_for is not None:
-        table = read_json(args.slots_for, "cost table")
-        TableCost(table, str(args.slots_for))  # a valid table, before the trials
-        block, runs = calibrate_slots(args.slot_boxes, args.seed, args.workers, args.ray)
-        paths = write_slot_outputs({**table, "slot": block}, runs, args.out)
-        print(f"{len(runs)} slot runs in {block['source']['wall_s']:.0f} s; wrote "
-              + ", ".join(str(p) for p in paths))  # fmt: skip
-        return 0
+        return _add_term(
+            args.slots_for, args.out, "slot", "slot runs", write_slot_outputs,
+            lambda: calibrate_slots(args.slot_boxes, args.seed, args.workers, args.ray),
+        )  # fmt: skip
     checkpoint = checkpoint_path(args.out)
     table, results, wall = calibrate(
         args.trials, args.seed, args.workers, levels, ray=args.ray,
@@ -173,8 +169,6 @@ def _drops(args: argparse.Namespace) -> int:
     """``--drops-for TABLE``: the drop trials alone, added to an existing table."""
     from step_sim.calibrate.drops import calibrate_drops, drop_plan, write_drop_outputs
     from step_sim.errors import ConfigError
-    from step_sim.files import read_json
-    from step_sim.packing.costs import TableCost
 
     if args.quick or args.slots_for is not None or args.slot_boxes:
         raise ConfigError(
@@ -185,11 +179,24 @@ def _drops(args: argparse.Namespace) -> int:
         raise ConfigError(
             f"--out {str(args.out)!r} is the table --drops-for reads: write a new file"
         )
-    table = read_json(args.drops_for, "cost table")
-    TableCost(table, str(args.drops_for))  # a valid table, before the trials
-    block, runs = calibrate_drops(args.drop_carries, args.seed, args.workers, args.ray)
-    paths = write_drop_outputs({**table, "drops": block}, runs, args.out)
-    print(f"{len(runs)} drop trials in {block['source']['wall_s']:.0f} s; wrote "
+    return _add_term(
+        args.drops_for, args.out, "drops", "drop trials", write_drop_outputs,
+        lambda: calibrate_drops(args.drop_carries, args.seed, args.workers, args.ray),
+    )  # fmt: skip
+
+
+def _add_term(source: Path, out: Path, key: str, what: str, write, run) -> int:
+    """Add a term to the existing table ``source``: check the table, ``run()`` its trials
+    (-> block, runs), ``write`` the table with ``key`` = block to ``out`` beside the runs
+    and their report."""
+    from step_sim.files import read_json
+    from step_sim.packing.costs import TableCost
+
+    table = read_json(source, "cost table")
+    TableCost(table, str(source))  # a valid table, before the trials
+    block, runs = run()
+    paths = write({**table, key: block}, runs, out)
+    print(f"{len(runs)} {what} in {block['source']['wall_s']:.0f} s; wrote "
           + ", ".join(str(p) for p in paths))  # fmt: skip
     return 0
 

@@ -39,3 +39,29 @@ class Voxels:
                 pts = np.stack([x + ii + 0.5, y + jj + 0.5], axis=1)
                 assert in_hull_lp(pts, np.array([x + sx / 2, y + sy / 2])), "unsupported"
         self.occ[x : x + sx, y : y + sy, z : z + sz] = True
+
+
+def reorient_space_record(seed: int, preference=(0.5, 0.5), k: int = 3) -> dict:
+    """A validated grid record: one reorient-space episode on a k-buffer env."""
+    from step_sim.packing import PackingEnv, validate_record
+    from step_sim.packing.baselines import ReorientSpacePolicy
+
+    env = PackingEnv(buffer_size=k)
+    obs, _ = env.reset(seed=seed)
+    pol = ReorientSpacePolicy()
+    done = False
+    while not done:
+        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
+        done = term or trunc
+    rec = env.record("reorient-space", list(preference))
+    validate_record(rec)
+    return rec
+
+
+def edited(rec: dict, edit) -> dict:
+    """A deep copy of ``rec`` with ``edit`` applied to it."""
+    import copy
+
+    r = copy.deepcopy(rec)
+    edit(r)
+    return r

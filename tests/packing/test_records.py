@@ -5,28 +5,14 @@ import numpy as np
 import pytest
 
 from step_sim.errors import RecordError
-from step_sim.packing import PackingEnv, load_records, validate_record, write_record
-from step_sim.packing.baselines import ReorientSpacePolicy
+from step_sim.packing import load_records, validate_record, write_record
+
+from .helpers import edited, reorient_space_record
 
 
 @pytest.fixture(scope="module")
 def record():
-    env = PackingEnv(buffer_size=3)
-    obs, _ = env.reset(seed=11)
-    pol = ReorientSpacePolicy()
-    done = False
-    while not done:
-        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
-        done = term or trunc
-    rec = env.record("reorient-space", [1.0, 0.0])
-    validate_record(rec)
-    return rec
-
-
-def _bad(rec, edit):
-    r = copy.deepcopy(rec)
-    edit(r)
-    return r
+    return reorient_space_record(11, (1.0, 0.0))
 
 
 CASES = {
@@ -83,7 +69,7 @@ CASES = {
 def test_validator_rejects_hand_made_bad_records(record, case):
     edit, msg = CASES[case]
     with pytest.raises(RecordError, match=msg):
-        validate_record(_bad(record, edit))
+        validate_record(edited(record, edit))
 
 
 def _hand_made(second_position):

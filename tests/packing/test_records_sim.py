@@ -3,13 +3,12 @@ replayed on the grid used to pass as valid (issue 31, rows 3, 4, 13 and 16)."""
 
 from __future__ import annotations
 
-import copy
-
 import pytest
 
 from step_sim.errors import RecordError
-from step_sim.packing import PackingEnv, load_records, validate_record
-from step_sim.packing.baselines import ReorientSpacePolicy
+from step_sim.packing import load_records, validate_record
+
+from .helpers import edited, reorient_space_record
 
 PHYSICS = "experiments/results/physics_runs_r7/reorient-space/e000.json"
 """A stored closed-loop episode whose last removed box (item 25, 3 x 2 x 1) left a block
@@ -25,22 +24,7 @@ def physics():
 
 @pytest.fixture(scope="module")
 def grid():
-    env = PackingEnv(buffer_size=3)
-    obs, _ = env.reset(seed=5)
-    pol = ReorientSpacePolicy()
-    done = False
-    while not done:
-        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
-        done = term or trunc
-    rec = env.record("reorient-space", [0.5, 0.5])
-    validate_record(rec)
-    return rec
-
-
-def _edited(rec, edit):
-    r = copy.deepcopy(rec)
-    edit(r)
-    return r
+    return reorient_space_record(5)
 
 
 def _removed_cost(r):
@@ -91,7 +75,7 @@ PHYSICS_CASES = {
 def test_a_tampered_physics_block_is_refused(physics, case):
     edit, message = PHYSICS_CASES[case]
     with pytest.raises(RecordError, match=message):
-        validate_record(_edited(physics, edit))
+        validate_record(edited(physics, edit))
 
 
 def _negative_costs(r, name):
@@ -103,11 +87,11 @@ def _negative_costs(r, name):
 
 def test_grid_records_need_known_cost_models_and_non_negative_costs(grid):
     with pytest.raises(RecordError, match="time_cost -5 must be >= 0"):
-        validate_record(_edited(grid, lambda r: _negative_costs(r, "table")))
+        validate_record(edited(grid, lambda r: _negative_costs(r, "table")))
     with pytest.raises(RecordError, match="'measured' needs the physics block 'sim'"):
-        validate_record(_edited(grid, lambda r: r.update(cost_model={"name": "measured"})))
+        validate_record(edited(grid, lambda r: r.update(cost_model={"name": "measured"})))
     with pytest.raises(RecordError, match="cost_model name 'nope'; allowed: assigned, table"):
-        validate_record(_edited(grid, lambda r: r.update(cost_model={"name": "nope"})))
+        validate_record(edited(grid, lambda r: r.update(cost_model={"name": "nope"})))
 
 
 def _obstacle(r, item):
@@ -140,7 +124,7 @@ FIELD_CASES = {
 def test_mistyped_fields_are_refused_in_one_line(grid, case):
     edit, message = FIELD_CASES[case]
     with pytest.raises(RecordError, match=message):
-        validate_record(_edited(grid, edit))
+        validate_record(edited(grid, edit))
 
 
 def test_every_stored_physics_record_still_validates(physics):
