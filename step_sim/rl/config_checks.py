@@ -94,6 +94,10 @@ def check_config(cfg: TrainConfig) -> TrainConfig:
         raise ConfigError(f"config field faces {cfg.faces!r} must be distinct names from {FACES}")
     if cfg.placement not in PLACEMENTS:
         raise unknown_name("config field placement", cfg.placement, PLACEMENTS)
+    from step_sim.packing.env_types import END_RULES
+
+    if cfg.end_rule not in END_RULES:
+        raise unknown_name("config field end_rule", cfg.end_rule, END_RULES)
     if cfg.teacher_key_unit > 0 and (
         cfg.teacher_horizon != 0 or not cfg.placement.startswith("cem")
     ):

@@ -191,6 +191,20 @@ def _step_moppo_k1() -> TrainConfig:
     return cfg
 
 
+def _step_moppo_head_k3() -> TrainConfig:
+    """``step_moppo_k1.pt`` fine-tuned at k = 3 under the head-fits-nowhere end rule (the
+    episode ends once the oldest buffer item fits nowhere: the rule whose ends match the
+    paper's, ``experiments/results/end_rule.md``), by MOPPO with per-objective advantage
+    normalization and no anchor, as that checkpoint was made."""
+    cfg = _step_moppo_k1()
+    cfg.init_checkpoint = "assets/checkpoints/step_moppo_k1.pt"
+    cfg.buffer_size = 3
+    cfg.end_rule = "head-fits-nowhere"
+    cfg.advantage_norm, cfg.anchor_coef = "per-objective", 0.0
+    cfg.ppo_updates = 1500
+    return cfg
+
+
 def _paper_bc() -> TrainConfig:
     """Ablation: the paper-sized network with the same BC warm start."""
     cfg = _step_cpu()
@@ -240,6 +254,7 @@ CONFIGS = {
     "step-cem-k1": _step_cem_k1,
     "step-cem-k1-margin": _step_cem_k1_margin,
     "step-moppo-k1": _step_moppo_k1,
+    "step-moppo-head-k3": _step_moppo_head_k3,
     "paper-bc": _paper_bc,
     "tiny": _tiny,
     "top-face-space": lambda: _baseline(("top",), (1.0, 0.0), 1),

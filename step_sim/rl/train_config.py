@@ -53,6 +53,9 @@ class TrainConfig:
     """Allowed grasp faces (baselines restrict them)."""
     placement: str = "heuristic"
     """Placement module of the training env (heuristic | contact); evaluation defaults to it."""
+    end_rule: str = "none-fits"
+    """When a training episode ends (``packing.env_types.END_RULES``): ``none-fits`` or
+    ``head-fits-nowhere``."""
     init_checkpoint: str | None = None
     """Start from these weights (a policy.pt with the same model config) instead of random ones."""
     fixed_preference: tuple[float, float] | None = None

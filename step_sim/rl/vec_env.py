@@ -254,6 +254,7 @@ def env_kwargs(cfg) -> dict:
         "faces": tuple(cfg.faces),
         "placement": cfg.placement,
         "face_features": cfg.model.face_features > 0,
+        "end_rule": getattr(cfg, "end_rule", "none-fits"),
     }
 
 

@@ -56,3 +56,14 @@ def test_every_config_init_checkpoint_is_shipped():
         init = get_config(name).init_checkpoint
         if init is not None:
             assert (root / init).is_file(), f"config {name}: {init} is not in the repository"
+
+
+def test_a_training_env_plays_its_configs_end_rule():
+    from step_sim.packing import PackingEnv
+    from step_sim.rl.configs import get_config
+    from step_sim.rl.vec_env import env_kwargs
+
+    cfg = get_config("step-moppo-head-k3")
+    env = PackingEnv(**env_kwargs(cfg))
+    assert env.config.end_rule.value == "head-fits-nowhere" and env.k == 3
+    assert PackingEnv(**env_kwargs(get_config("tiny"))).config.end_rule.value == "none-fits"

@@ -42,6 +42,7 @@ def test_a_finished_run_is_not_overwritten_without_a_flag(tmp_path, capsys):
         ("gamma=1.5", "config field gamma 1.5 must be >= 0 and <= 1"),
         ("model.n_heads=3", "must be a multiple of model.n_heads 3"),
         ("placement=nope", "unknown config field placement 'nope'"),
+        ("end_rule=sometimes", "unknown config field end_rule 'sometimes'"),
         ("cost_model=missing.json", "cost table 'missing.json' does not exist"),
     ],
 )
