@@ -65,6 +65,40 @@ def lost_boxes(rec: dict) -> int:
     )
 
 
+def bin_share(rec: dict) -> float:
+    """Share of the physical bin's inner volume that the record's grid spans (the grid of
+    ``rec["bin_size"]`` cells of ``sim.cell_m``, against the cell layout's
+    ``bin_inner``): utilization of the grid times this is utilization of the real bin."""
+    from step_sim.sim.layout import DEFAULT_LAYOUT
+
+    cell = float(rec["sim"].get("cell_m", DEFAULT_LAYOUT.cell_m))
+    grid = float(np.prod(rec.get("bin_size", DEFAULT_LAYOUT.grid))) * cell**3
+    return grid / float(np.prod(DEFAULT_LAYOUT.bin_inner))
+
+
+def decisions(rec: dict) -> dict:
+    """What an operator counts in one episode: every item-face the planner chose, executed
+    (an action) or refused before the box moved (``sim.rejected``), the refusals by cause,
+    and the boxes that left by the reject lane (diverted after every face was refused;
+    filtered on arrival, when the cell's grip check left no face) or were knocked off
+    their cells by a later action."""
+    from step_sim.control.outcome import Outcome
+
+    sim = rec["sim"]
+    outs = outcomes(rec)
+    refused: dict[str, int] = {}
+    for r in sim.get("rejected", []):
+        refused[r["outcome"]] = refused.get(r["outcome"], 0) + 1
+    return {
+        "decisions": len(outs) + sum(refused.values()),
+        "placed": sum(1 for o in outs if o is Outcome.PLACED),
+        "refused": dict(sorted(refused.items())),
+        "diverted": len(sim.get("diverted", [])),
+        "filtered": len(sim.get("filtered", [])),
+        "knocked_off": len(sim.get("disturbed", [])),
+    }
+
+
 METRICS_SCHEMA = "step-sim.episode-metrics/1"
 """Schema of the metrics file written beside a physics episode's record."""
 
@@ -98,6 +132,8 @@ def episode_metrics(rec: dict) -> dict:
         "max_settle_mm": round(max((a["settle_mm"] for a in released), default=0.0), 1),
         "max_tilt_deg": round(max((a["tilt_deg"] for a in released), default=0.0), 1),
         "faces": rec["sim"].get("faces", {}),
+        "decisions": decisions(rec),
+        "util_of_bin_pct": round(100 * util_on_target(rec) * bin_share(rec), 2),
         "stopped": rec["sim"].get("stopped"),
         "wall_s": rec["sim"]["wall_s"],
         "sim_s": rec["sim"]["sim_s"],
@@ -139,6 +175,38 @@ def physics_row(records: list[dict], seed: int = 0) -> dict:
         "stopped_episodes": sum(1 for r in records if r["sim"].get("stopped")),
         "rejected_plans": sum(len(r["sim"].get("rejected", [])) for r in records),
         "diverted": sum(len(r["sim"].get("diverted", [])) for r in records),
+        **decision_row(records, seed),
+    }
+
+
+def decision_row(records: list[dict], seed: int = 0) -> dict:
+    """The per-decision part of :func:`physics_row`: the decisions, the share placed per
+    decision and refused per decision (Wilson), refusals by cause, boxes diverted,
+    filtered and knocked off (the last per placed box, Wilson), utilization of the real bin
+    and the simulated cycle seconds per placed box (bootstrap over episodes)."""
+    per = [decisions(r) for r in records]
+    n = sum(d["decisions"] for d in per)
+    placed = sum(d["placed"] for d in per)
+    refused = sum(sum(d["refused"].values()) for d in per)
+    causes: dict[str, int] = {}
+    for d in per:
+        for k, v in d["refused"].items():
+            causes[k] = causes.get(k, 0) + v
+    cycle = [float(r["sim"]["sim_s"]) / d["placed"] for r, d in zip(records, per, strict=True)
+             if d["placed"]]  # fmt: skip
+    return {
+        "decisions": n,
+        "placed_per_decision_pct": wilson(placed, n).scaled(100).to_json(2),
+        "refused_per_decision_pct": wilson(refused, n).scaled(100).to_json(2),
+        "refused_by_cause": dict(sorted(causes.items())),
+        "filtered": sum(d["filtered"] for d in per),
+        "knocked_off_pct": wilson(sum(d["knocked_off"] for d in per), placed)
+        .scaled(100)
+        .to_json(2),
+        "util_of_bin_pct": bootstrap_mean(
+            [100 * util_on_target(r) * bin_share(r) for r in records], seed
+        ).to_json(2),
+        "cycle_s_per_placed": bootstrap_mean(cycle, seed).to_json(3),
     }
 
 

@@ -104,3 +104,31 @@ def test_knocked_boxes_leave_the_utilization_and_pushed_out_ones_count_as_lost()
     assert m["utilization_pct"] == 1.2 and m["util_on_target_pct"] == pytest.approx(0.4)
     assert m["lost_boxes"] == 1
     assert physics_row([rec])["lost_pct"]["value"] == 50.0
+
+
+def test_every_decision_counts_refusals_by_cause_and_the_reject_lane():
+    rec = _record(0, [_action(0, "placed", 4.0), _action(1, "placed", 3.0)], 0.5)
+    rec["sim"] |= {
+        "rejected": [{"item": 2, "face": "front", "outcome": "weak_grip"},
+                     {"item": 2, "face": "left", "outcome": "collision"},
+                     {"item": 3, "face": "top", "outcome": "weak_grip"}],
+        "diverted": [2], "filtered": [5, 6], "disturbed": [0], "cell_m": 0.08,
+    }  # fmt: skip
+    rec |= {"bin_size": [10, 10, 10], "items": [{"id": 0, "dims": [5, 10, 10]},
+            {"id": 1, "dims": [1, 1, 1]}], "placements": [{"item": 0}, {"item": 1}]}  # fmt: skip
+    rec["sim"]["disturbed"] = [1]  # the small one: 0.1 points off the grid's 50 %
+    m = episode_metrics(rec)
+    assert m["decisions"] == {"decisions": 5, "placed": 2, "diverted": 1, "filtered": 2,
+                              "knocked_off": 1,
+                              "refused": {"collision": 1, "weak_grip": 2}}  # fmt: skip
+    # the 10^3 grid of 8 cm cells is 0.512 m^3 of the 0.92 x 1.12 x 0.80 m bin (62.1 %)
+    assert m["util_of_bin_pct"] == pytest.approx(49.9 * 0.512 / (0.92 * 1.12 * 0.80), abs=0.01)
+    row = physics_row([rec, RECORDS[0]])
+    assert row["decisions"] == 7
+    assert row["placed_per_decision_pct"]["value"] == pytest.approx(300 / 7, abs=0.01)
+    assert row["refused_per_decision_pct"]["value"] == pytest.approx(300 / 7, abs=0.01)
+    assert row["refused_by_cause"] == {"collision": 1, "weak_grip": 2}
+    assert row["filtered"] == 2 and row["knocked_off_pct"]["value"] == pytest.approx(
+        100 / 3, abs=0.01
+    )
+    assert row["cycle_s_per_placed"]["value"] == pytest.approx((1.0 + 2.0) / 2)  # sim_s 2 / placed
