@@ -33,8 +33,6 @@ from common import RESULTS, shown
 from step_sim.files import write_text
 from step_sim.stats import bootstrap_mean, wilson
 
-WALL_KEYS = ("wall_s", "render")
-
 
 def variant(name: str):
     """(CellPaths, physics overrides) of a variant name."""
@@ -73,7 +71,7 @@ def physics_overrides(overrides: dict):
 
 
 def play_episode(seed: int, index: int, name: str) -> dict:
-    from step_sim.bridge.closed_loop import run_closed_loop
+    from step_sim.bridge.closed_loop import run_closed_loop, without_wall_clock
     from step_sim.episodes import EpisodeSpec
 
     paths, overrides = variant(name)
@@ -81,8 +79,7 @@ def play_episode(seed: int, index: int, name: str) -> dict:
     with physics_overrides(overrides):
         t0 = time.perf_counter()
         res = run_closed_loop(spec.build(), paths=paths)
-    rec = res.record
-    rec["sim"] = {k: v for k, v in rec["sim"].items() if k not in WALL_KEYS}
+    rec = without_wall_clock(res.record)
     return {"record": rec, "loop_s": res.timings["loop"], "wall_s": time.perf_counter() - t0}
 
 

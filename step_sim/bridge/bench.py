@@ -126,24 +126,13 @@ def _episode_row(spec, paths) -> tuple[dict, dict, object]:
     return row, rec, result
 
 
-def _same_episode(a: dict, b: dict) -> bool:
-    """Whether two records of one spec agree in everything but wall-clock keys."""
-    from step_sim.bridge.closed_loop import WALL_CLOCK_KEYS
-
-    def strip(rec):
-        out = dict(rec)
-        out["sim"] = {k: v for k, v in rec["sim"].items() if k not in WALL_CLOCK_KEYS}
-        return out
-
-    return strip(a) == strip(b)
-
-
 def _median_row(rows: list[dict]) -> dict:
     """The row of the median loop wall time (the round, not a mix of rounds)."""
     return sorted(rows, key=lambda r: r["loop_wall_s"])[len(rows) // 2]
 
 
 def run(args) -> dict:
+    from step_sim.bridge.closed_loop import without_wall_clock
     from step_sim.bridge.video import (
         LEGACY_STYLE,
         VIDEO_FPS,
@@ -153,6 +142,7 @@ def run(args) -> dict:
     )
     from step_sim.control.cell_paths import FAST, LEGACY
     from step_sim.episodes import EpisodeSpec
+    from step_sim.sim.bench import host
 
     spec = EpisodeSpec(
         policy="reorient-space",
@@ -169,7 +159,7 @@ def run(args) -> dict:
         for name in order:
             row, rec, episodes[name] = _episode_row(spec, LEGACY if name == "legacy" else FAST)
             rows[name].append(row)
-            if name in records and not _same_episode(records[name], rec):
+            if name in records and without_wall_clock(records[name]) != without_wall_clock(rec):
                 raise RuntimeError(f"the {name} paths played two different episodes")
             records[name] = rec
     legacy, fast = _median_row(rows["legacy"]), _median_row(rows["fast"])
@@ -190,14 +180,15 @@ def run(args) -> dict:
         "task": spec.task,
         "seed": spec.seed,
         "rounds": rounds,
-        "same_episode": _same_episode(records["legacy"], records["fast"]),
+        "same_episode": without_wall_clock(records["legacy"])
+        == without_wall_clock(records["fast"]),
         "legacy": legacy,
         "fast": fast,
         "speedup": ratio,
         "rounds_loop_wall_s": {k: [r["loop_wall_s"] for r in v] for k, v in rows.items()},
         "render": render,
         "video_fps": VIDEO_FPS,
-        "host": _host(),
+        "host": host(),
     }
     if all(v is not None for v in render.values()):
         frames = fast["sim_s"] * VIDEO_FPS
@@ -211,24 +202,9 @@ def run(args) -> dict:
     return out
 
 
-def _host() -> dict:
-    import os
-    import platform
-
-    import mujoco
-
-    return {
-        "machine": platform.machine(),
-        "python": platform.python_version(),
-        "mujoco": mujoco.__version__,
-        "cpus": os.cpu_count(),
-        "load_avg_1min": round(os.getloadavg()[0], 2),
-    }
-
-
 def _render_cost(physics, style, size) -> dict | None:
     """Wall seconds per captioned frame of ``style`` (None: no GL backend)."""
-    from step_sim.bridge.video import BIN_PANEL_WIDTH, compose_frame, overlay
+    from step_sim.bridge.video import compose_frame, overlay
     from step_sim.errors import ConfigError
     from step_sim.sim.render import set_quality
 
@@ -241,9 +217,8 @@ def _render_cost(physics, style, size) -> dict | None:
     for _ in range(RENDER_FRAMES):
         overlay(compose_frame(physics, style, size), ["bench", "bench"])
     s = (time.perf_counter() - t0) / RENDER_FRAMES
-    w, h = size
     return {
         "s_per_frame": round(s, 4),
         "fps": round(1.0 / s, 2),
-        "frame_size": [w + (BIN_PANEL_WIDTH if style.bin_panel else 0), h],
+        "frame_size": style.frame_size(size),
     }

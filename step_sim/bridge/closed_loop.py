@@ -61,6 +61,12 @@ WALL_CLOCK_KEYS = ("wall_s", "render")
 """Keys of ``record["sim"]`` that depend on the machine, not on the seed."""
 
 
+def without_wall_clock(rec: dict) -> dict:
+    """``rec`` without the :data:`WALL_CLOCK_KEYS` of its ``sim`` block: what two runs of
+    one spec must agree in."""
+    return rec | {"sim": {k: v for k, v in rec["sim"].items() if k not in WALL_CLOCK_KEYS}}
+
+
 @dataclass
 class PhysicsEpisode:
     """What one closed-loop episode produced."""

@@ -14,6 +14,8 @@ before the enum existed is read through ``MeasuredAction.from_record``.
 
 from __future__ import annotations
 
+from collections import Counter
+
 import numpy as np
 
 from step_sim.stats import bootstrap_mean, wilson
@@ -82,13 +84,11 @@ def decisions(rec: dict) -> dict:
     and the boxes that left by the reject lane (diverted after every face was refused;
     filtered on arrival, when the cell's grip check left no face) or were knocked off
     their cells by a later action."""
-    from step_sim.control.outcome import Outcome
+    from step_sim.control.outcome import Outcome, parse_outcome
 
     sim = rec["sim"]
     outs = outcomes(rec)
-    refused: dict[str, int] = {}
-    for r in sim.get("rejected", []):
-        refused[r["outcome"]] = refused.get(r["outcome"], 0) + 1
+    refused = Counter(parse_outcome(r["outcome"]).value for r in sim.get("rejected", []))
     return {
         "decisions": len(outs) + sum(refused.values()),
         "placed": sum(1 for o in outs if o is Outcome.PLACED),
@@ -187,11 +187,8 @@ def decision_row(records: list[dict], seed: int = 0) -> dict:
     per = [decisions(r) for r in records]
     n = sum(d["decisions"] for d in per)
     placed = sum(d["placed"] for d in per)
-    refused = sum(sum(d["refused"].values()) for d in per)
-    causes: dict[str, int] = {}
-    for d in per:
-        for k, v in d["refused"].items():
-            causes[k] = causes.get(k, 0) + v
+    causes = sum((Counter(d["refused"]) for d in per), Counter())
+    refused = sum(causes.values())
     cycle = [float(r["sim"]["sim_s"]) / d["placed"] for r, d in zip(records, per, strict=True)
              if d["placed"]]  # fmt: skip
     return {

@@ -10,6 +10,7 @@ file into place when the episode ends, so a reader never sees a truncated video.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,6 +45,11 @@ class VideoStyle:
     """Add the top-down bin view (``bin_top``, arm hidden, no shadows) right of the
     overview: frames are (640 + :data:`BIN_PANEL_WIDTH`) x 480."""
 
+    def frame_size(self, size=VIDEO_SIZE) -> list[int]:
+        """[width, height] of this style's frames around an overview of ``size``."""
+        w, h = size
+        return [w + (BIN_PANEL_WIDTH if self.bin_panel else 0), h]
+
 
 VIDEO_STYLE = VideoStyle()
 """The default: fast settings and the bin view."""
@@ -63,16 +69,12 @@ def compose_frame(physics, style: VideoStyle, size=VIDEO_SIZE) -> np.ndarray:
     return np.concatenate([frame, panel], axis=1)
 
 
-_FONTS: dict[int, object] = {}
-
-
+@functools.cache
 def _font(size: int):
     """PIL's default font at ``size`` px, loaded once (every frame is captioned)."""
     from PIL import ImageFont
 
-    if size not in _FONTS:
-        _FONTS[size] = ImageFont.load_default(size=size)
-    return _FONTS[size]
+    return ImageFont.load_default(size=size)
 
 
 def overlay(frame: np.ndarray, lines: list[str]) -> np.ndarray:
@@ -147,10 +149,9 @@ class EpisodeVideo:
         self.render_s += time.perf_counter() - t0
 
     def stats(self) -> dict:
-        w, h = self.size
         return {
             "path": str(self.path),
             "frames": self.frames,
-            "size": [w + (BIN_PANEL_WIDTH if self.style.bin_panel else 0), h],
+            "size": self.style.frame_size(self.size),
             "render_s": round(self.render_s, 2),
         }

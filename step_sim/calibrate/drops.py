@@ -62,19 +62,19 @@ def run_drop_trial(trial: dict) -> dict:
     """One forced-level carry (load rule off, one attempt) in a fresh episode of its cell."""
     from step_sim.calibrate.trial import env_for, execute_trial
     from step_sim.control.executor_config import ExecutorConfig
+    from step_sim.control.outcome import Outcome
 
     t0 = time.time()
     config = ExecutorConfig(retreat=False, load_speed=False, retry_limit=1)
-    m, ex = execute_trial(env_for(trial["dims"], trial["category"]), trial, config=config)
-    carried = not m.outcome.planning
+    m, _ = execute_trial(env_for(trial["dims"], trial["category"]), trial, config=config)
     return {
         **trial,
         "outcome": m.outcome.value,
-        "carried": bool(carried),
-        "dropped": m.outcome.value == "suction_lost",
+        "carried": not m.outcome.planning,
+        "dropped": m.outcome is Outcome.SUCTION_LOST,
         "transport_s": float(m.transport_s) if m.released else None,
         "total_s": float(m.total_s),
-        "slowed": bool(getattr(m, "slowed", False)),
+        "slowed": bool(m.slowed),
         "wall_s": time.time() - t0,
     }
 
@@ -173,7 +173,8 @@ def drop_report(block: dict) -> str:
         + " |"
     )
     lines += [head, "|---|---|" + "---|" * len(levels)]
-    for surface, by_class in block["cells"].items():
+    for surface in SURFACE_NAMES:  # the table's order, whatever order the JSON kept
+        by_class = block["cells"][surface]
         for cls in MASS_CLASSES:
             row = []
             for lv in levels:
@@ -184,7 +185,7 @@ def drop_report(block: dict) -> str:
                 lo, hi = c["ci95"]
                 row.append(f"{c['drops']}/{c['carried']} [{100 * lo:.0f}-{100 * hi:.0f} %]")
             lines.append(f"| {surface} | {cls} | " + " | ".join(row) + " |")
-    lines += ["", "| level | mean transport s (placed carries, all cells) |", "|---|---|"]
+    lines += ["", "| level | mean transport s (the mean of the cells' means) |", "|---|---|"]
     nearest, best = None, None
     for lv in levels:
         times = [c["transport_s"] for by_class in block["cells"].values()

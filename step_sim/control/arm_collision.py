@@ -59,10 +59,12 @@ class ArmCollision:
             s.qpos[adr + 3 : adr + 7] = quat
             mujoco.mj_kinematics(m, s)
             carried, ignore = ignore, -1
-        widened = self._robot_geoms
+        self.carried_collision = False
+        """The last collision found was the carried box's (not the arm's or gripper's)."""
         if plan is not None:
             plan.collide(s, carried, clearance)
             return self._scan_contacts(s, ignore, carried, clearance)
+        widened = self._robot_geoms
         if clearance > 0:
             # contacts are generated up to a geom's margin: widened on the robot's geoms
             # for this check only (the boxes' would add every pair of neighbours in the
@@ -74,8 +76,6 @@ class ArmCollision:
         finally:
             if clearance > 0:
                 self.m.geom_margin[widened] = margins
-        self.carried_collision = False
-        """The last collision found was the carried box's (not the arm's or gripper's)."""
         for i in range(s.ncon):
             c = s.contact[i]
             if self._is_hit(c.geom1, c.geom2, c.dist, ignore, carried, clearance):
@@ -86,7 +86,6 @@ class ArmCollision:
         """The contact loop of :meth:`arm_collides` over the planning data's contacts:
         the same rule, in the same contact order, on the contacts that can be a hit
         (one geom on the robot, or the carried box), selected as arrays first."""
-        self.carried_collision = False
         n = s.ncon
         if n == 0:
             return False

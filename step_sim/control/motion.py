@@ -58,6 +58,12 @@ approach whose joint line passed over a 316 mm slab's top edge at 0 mm pushed it
 staging table; the servo's tracking error at that moment was 6 mrad, ~8 mm at the tool)."""
 
 
+def _fused(cell) -> bool:
+    """Whether ``cell`` tracks references in one fused loop (``CellPaths.fused_steps``;
+    cells without paths, such as test doubles, step one call at a time)."""
+    return bool(getattr(getattr(cell, "paths", None), "fused_steps", False))
+
+
 def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
     """n poses from a (exclusive) to b (inclusive): linear position, geodesic rotation."""
     Ra, Rb = np.asarray(a[1]), np.asarray(b[1])
@@ -231,8 +237,7 @@ class Mover(FreeMoveChecks):
         tau, rate, slowed, k = 0.0, 1.0, False, 0
         k_slow, slow = 0, None  # the step of the onset; the override's schedule from it
         duration = traj.duration
-        fused = getattr(getattr(cell, "paths", None), "fused_steps", False) and n > 0
-        if fused and tau < duration - 1e-12:
+        if n > 0 and _fused(cell) and tau < duration - 1e-12:
             # the loop below, unslowed, in one call of the cell (CellPaths.fused_steps)
             clock = [tau]
             label_at, half_dt = traj.label_at, 0.5 * rate * dt
@@ -291,7 +296,7 @@ class Mover(FreeMoveChecks):
         """Hold a configuration (default: the current one) for ``seconds``."""
         q = self.cell.arm_q() if q is None else q
         n = int(round(seconds / self.cell.control_dt))
-        if n > 0 and getattr(getattr(self.cell, "paths", None), "fused_steps", False):
+        if n > 0 and _fused(self.cell):
             left = [n]
 
             def tick() -> bool:

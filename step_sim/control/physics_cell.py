@@ -144,9 +144,7 @@ class PhysicsCell(ArmCollision):
                 mujoco.mj_step(self.m, self.d)
         # a NaN or inf anywhere makes the sum non-finite (one reduction: this runs every step)
         if not math.isfinite(float(self.d.qpos.sum())):
-            from step_sim.errors import SimulationError
-
-            raise SimulationError(f"physics diverged at t={self.time:.3f} s (NaN state)")
+            self._nan_state()
         if self.on_step is not None:
             self.on_step()
 
@@ -201,11 +199,15 @@ class PhysicsCell(ArmCollision):
             if warnings[bad_qacc] + warnings[bad_qpos] > before:
                 task.diverged(d)
             if not isfinite(float(qpos.sum())):
-                from step_sim.errors import SimulationError
-
-                raise SimulationError(f"physics diverged at t={d.time:.3f} s (NaN state)")
+                self._nan_state()
 
         return step
+
+    def _nan_state(self) -> None:
+        """Raise the divergence error of a step that left a NaN or inf in the state."""
+        from step_sim.errors import SimulationError
+
+        raise SimulationError(f"physics diverged at t={self.time:.3f} s (NaN state)")
 
     # ---- gripper ------------------------------------------------------------------
     def set_vacuum(self, on: bool) -> None:

@@ -97,6 +97,17 @@ def _suction(quick: bool) -> dict:
     return out
 
 
+def host() -> dict:
+    """The machine a physics bench ran on (its load: shared machines skew the figures)."""
+    return {
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "mujoco": mujoco.__version__,
+        "cpus": os.cpu_count(),
+        "load_avg_1min": round(os.getloadavg()[0], 2),
+    }
+
+
 def run(args) -> dict:
     quick = bool(getattr(args, "quick", False))
     seed = int(getattr(args, "seed", 0))
@@ -125,13 +136,7 @@ def run(args) -> dict:
             "awake_trees_sleep_off": awake_all,
             "threads": 1,
         },
-        "host": {
-            "machine": platform.machine(),
-            "python": platform.python_version(),
-            "mujoco": mujoco.__version__,
-            "cpus": os.cpu_count(),
-            "load_avg_1min": round(os.getloadavg()[0], 2),  # shared machines skew the RTF
-        },
+        "host": host(),
     }
     try:
         result["render"] = {

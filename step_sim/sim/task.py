@@ -26,7 +26,7 @@ from step_sim.sim.conveyor import BOX_QUAT, Conveyor, size_in_world
 from step_sim.sim.gripper import SealModel, SuctionGripper
 from step_sim.sim.layout import DEFAULT_LAYOUT, CellLayout
 
-_BAD_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS)]
+_BAD_WARNINGS = (int(mujoco.mjtWarning.mjWARN_BADQACC), int(mujoco.mjtWarning.mjWARN_BADQPOS))
 PARK_ORIGIN = np.array([5.0, -5.0, 0.0])
 """First parking spot on the floor (world, m): behind the overview camera, far from the
 work area. Parked boxes rest there (asleep from the start); removed boxes return there."""
@@ -173,7 +173,7 @@ class PackingTask(composer.Task):
         if warnings[bad_qacc] + warnings[bad_qpos] > before:
             self.diverged(d)
 
-    bad_warnings = tuple(_BAD_WARNINGS)
+    bad_warnings = _BAD_WARNINGS
     """The MuJoCo warnings (bad qacc, bad qpos) whose count rising means divergence."""
 
     @staticmethod

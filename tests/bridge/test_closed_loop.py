@@ -2,7 +2,7 @@
 
 import pytest
 
-from step_sim.bridge.closed_loop import WALL_CLOCK_KEYS, run_closed_loop
+from step_sim.bridge.closed_loop import run_closed_loop, without_wall_clock
 from step_sim.control.measure import MeasuredAction
 from step_sim.control.outcome import Outcome
 from step_sim.episodes import EpisodeSpec
@@ -17,10 +17,6 @@ SPEC = EpisodeSpec(policy="top-face-space", task="pack_buffer3", seed=0, index=1
 @pytest.fixture(scope="module")
 def record():
     return run_closed_loop(SPEC.build()).record
-
-
-def _without_wall_clock(rec: dict) -> dict:
-    return rec | {"sim": {k: v for k, v in rec["sim"].items() if k not in WALL_CLOCK_KEYS}}
 
 
 def test_record_validates_and_accounts_for_every_action(record):
@@ -73,7 +69,7 @@ def test_an_episode_that_hits_the_box_limit_says_so(record):
 
 def test_the_same_physics_seed_gives_the_same_record(record):
     again = run_closed_loop(SPEC.build()).record
-    assert _without_wall_clock(again) == _without_wall_clock(record)
+    assert without_wall_clock(again) == without_wall_clock(record)
 
 
 def test_a_grid_spec_is_refused():

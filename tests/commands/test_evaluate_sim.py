@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from step_sim.bridge.closed_loop import WALL_CLOCK_KEYS
+from step_sim.bridge.closed_loop import without_wall_clock
 from step_sim.bridge.metrics import ACTION_COLUMNS
 from step_sim.cli import main
 from step_sim.packing import load_records
@@ -92,9 +92,7 @@ def test_each_episode_is_written_as_it_finishes_and_a_resume_keeps_them(
 
 
 def _strip(recs):
-    return [
-        r | {"sim": {k: v for k, v in r["sim"].items() if k not in WALL_CLOCK_KEYS}} for r in recs
-    ]
+    return [without_wall_clock(r) for r in recs]
 
 
 def test_one_episode_writes_valid_records_csv_and_summary(tmp_path, capsys):

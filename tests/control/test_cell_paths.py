@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from step_sim.bridge.bench import _same_episode
-from step_sim.bridge.closed_loop import run_closed_loop
+from step_sim.bridge.closed_loop import run_closed_loop, without_wall_clock
 from step_sim.control.cell_paths import FAST, LEGACY, CellPaths
 from step_sim.episodes import EpisodeSpec
 
@@ -15,10 +14,10 @@ def test_legacy_and_fast_paths_give_the_same_record(seed):
     fast = run_closed_loop(spec.build(), paths=FAST).record
     legacy = run_closed_loop(spec.build(), paths=LEGACY).record
     assert len(fast["sim"]["actions"]) == 3
-    assert _same_episode(fast, legacy)
+    assert without_wall_clock(fast) == without_wall_clock(legacy)
     # the comparison itself sees a difference of one measured second
     other = {**legacy, "sim": {**legacy["sim"], "sim_s": legacy["sim"]["sim_s"] + 1}}
-    assert not _same_episode(fast, other)
+    assert without_wall_clock(fast) != without_wall_clock(other)
 
 
 def test_each_path_switch_alone_keeps_the_physics_state():

@@ -142,7 +142,7 @@ def test_the_driver_dying_leaves_no_task_worker(tmp_path):
 
 @pytest.mark.slow
 def test_a_physics_evaluation_matches_without_ray(cluster):
-    from step_sim.bridge.closed_loop import WALL_CLOCK_KEYS
+    from step_sim.bridge.closed_loop import without_wall_clock
     from step_sim.bridge.play import play_all
     from step_sim.episodes import EpisodeSpec
 
@@ -152,10 +152,7 @@ def test_a_physics_evaluation_matches_without_ray(cluster):
     ]
 
     def strip(recs):
-        return [
-            r | {"sim": {k: v for k, v in r["sim"].items() if k not in WALL_CLOCK_KEYS}}
-            for r in recs
-        ]
+        return [without_wall_clock(r) for r in recs]
 
     assert strip(play_all(specs, 2, ray=cluster)) == strip(play_all(specs, 1))
 
