@@ -10,8 +10,8 @@ Backends:
 * ``workers == 1``: in this process (debugging, tests, no start-up cost);
 * :class:`LocalRunner`: a process pool on this machine whose workers die with their
   parent (:func:`step_sim.workers.die_with_parent`);
-* ``--ray local | ADDRESS``: :class:`step_sim.dist.RayRunner`, the same map as Ray tasks
-  on a local or remote cluster (the optional ``dist`` extra; only ``step_sim.dist``
+* ``--ray local | ADDRESS``: :class:`step_sim.distributed.RayRunner`, the same map as Ray tasks
+  on a local or remote cluster (the optional ``dist`` extra; only ``step_sim.distributed``
   imports ray).
 """
 
@@ -121,7 +121,7 @@ def make_runner(workers: int, ray: str | None = None, start: str = "spawn") -> R
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ConfigError(f"workers {workers!r} must be an integer >= 1")
     if ray is not None:
-        from step_sim.dist import RayRunner  # the optional extra: a clear error without it
+        from step_sim.distributed import RayRunner  # the optional extra: a clear error without it
 
         return RayRunner(ray, workers)
     if workers == 1:

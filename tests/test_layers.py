@@ -20,7 +20,7 @@ ALLOWED = {
     "control": (*FOUNDATION, "sim"),
     "policies": FOUNDATION,
     "episodes": (*FOUNDATION, "packing", "policies", "rl", "sim", "control"),
-    "parallel": (*FOUNDATION, "dist"),
+    "parallel": (*FOUNDATION, "distributed"),
     "bridge": (*FOUNDATION, "packing", "sim", "control", "episodes", "parallel", ROOT_PACKAGE),
     "calibrate": (
         *FOUNDATION,
@@ -31,7 +31,7 @@ ALLOWED = {
         "parallel",
         ROOT_PACKAGE,
     ),  # fmt: skip
-    "dist": (*FOUNDATION, "parallel", "episodes", "rl", "bridge", "calibrate"),
+    "distributed": (*FOUNDATION, "parallel", "episodes", "rl", "bridge", "calibrate"),
 }
 # group -> third-party packages it must never import
 NEVER = {
@@ -88,7 +88,7 @@ def test_only_dist_imports_ray():
     bad = {
         str(p.relative_to(ROOT))
         for p in ROOT.rglob("*.py")
-        if group(p) != "dist" and any(m.split(".")[0] == "ray" for m in imports(p))
+        if group(p) != "distributed" and any(m.split(".")[0] == "ray" for m in imports(p))
     }
     assert not bad, sorted(bad)
 

@@ -17,7 +17,7 @@ TARGETS = {
     "policy": "step_sim.rl.bench",
     "sim": "step_sim.sim.bench",
     "physics": "step_sim.bridge.bench",
-    "dist": "step_sim.dist.bench",
+    "dist": "step_sim.distributed.bench",
 }
 
 

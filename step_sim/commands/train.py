@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"moved the old run in {args.out} to {moved}")
     make_vec = None
     if args.ray is not None:
-        from step_sim.dist import RayVecEnv, connect
+        from step_sim.distributed import RayVecEnv, connect
 
         connect(args.ray, num_cpus=max(1, cfg.workers) if args.ray == "local" else None)
 

@@ -1,4 +1,4 @@
-"""step_sim.dist: the optional Ray backend (the only package that imports ray).
+"""step_sim.distributed: the optional Ray backend (the only package that imports ray).
 
 * :class:`RayRunner`: calibration trials and physics episodes as Ray tasks
   (:mod:`step_sim.parallel` picks it for ``--ray``);
@@ -10,13 +10,13 @@ Same seeds, same results: both backends return results in job order and run the 
 code, so tables, records and checkpoints are identical with and without Ray.
 """
 
-from step_sim.dist.cluster import connect, import_ray, shutdown
-from step_sim.dist.runner import RayRunner
+from step_sim.distributed.cluster import connect, import_ray, shutdown
+from step_sim.distributed.runner import RayRunner
 
 
 def __getattr__(name: str):
     if name == "RayVecEnv":  # imports torch through rl.vec_env: only when asked for
-        from step_sim.dist.vec_env import RayVecEnv
+        from step_sim.distributed.vec_env import RayVecEnv
 
         return RayVecEnv
     raise AttributeError(name)

@@ -61,8 +61,8 @@ def speedup(nodes: int, cpus: int, job_s: float, overhead_s: float, jobs: int = 
 def run(args) -> dict:
     from step_sim.bridge.play import play_record
     from step_sim.calibrate import plan_trials, run_trial
-    from step_sim.dist.cluster import connect, shutdown
-    from step_sim.dist.runner import RayRunner
+    from step_sim.distributed.cluster import connect, shutdown
+    from step_sim.distributed.runner import RayRunner
     from step_sim.parallel import InProcessRunner, LocalRunner
 
     q = QUICK if args.quick else {"trials": TRIALS, "episodes": EPISODES,

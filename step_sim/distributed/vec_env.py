@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from step_sim.dist.cluster import connect
+from step_sim.distributed.cluster import connect
 from step_sim.errors import SimulationError
 from step_sim.rl.vec_env import VecEnv, _EnvGroup
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from step_sim.dist.cluster import connect
+from step_sim.distributed.cluster import connect
 
 MAX_RETRIES = 3
 """Times a task is re-run after its worker process died (Ray's system-failure retries)."""

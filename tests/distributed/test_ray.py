@@ -19,7 +19,7 @@ import torch
 
 ray = pytest.importorskip("ray")
 
-from step_sim.dist import RayRunner, RayVecEnv, connect, shutdown  # noqa: E402
+from step_sim.distributed import RayRunner, RayVecEnv, connect, shutdown  # noqa: E402
 from step_sim.parallel import InProcessRunner, LocalRunner, make_runner  # noqa: E402
 
 pytestmark = pytest.mark.xdist_group("ray")
@@ -118,7 +118,7 @@ def test_a_killed_worker_loses_no_job(cluster, tmp_path):
 
 _DRIVER = """
 import sys, time
-from step_sim.dist import RayRunner
+from step_sim.distributed import RayRunner
 def hang(path):
     import os; open(path, "a").write(f"{os.getpid()}\\n"); time.sleep(300)
 RayRunner("local", 2).map(hang, [sys.argv[1]] * 2)
