@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from step_sim.control.grip_check import carry_rotations
 from step_sim.control.load import Grip, LevelChoice, choose_level
 from step_sim.control.measure import relative_pose
 from step_sim.control.motion import APPROACH_CLEARANCE_M, MoveOutcome
@@ -89,10 +90,8 @@ class Carrier:
         force = np.asarray(cell.cup_forces(), float)
         on = force > 0
         grip = Grip(cell.box_mass(box), np.asarray(rel[0]), cell.cup_positions()[on], force[on])
-        rots = [R for wp in tool_wps for _, R in wp]
-        step = max(1, len(rots) // 12)
         return choose_level(
-            grip, rots[::step] + rots[-1:], self.cfg.safety_factor, start=level.index
+            grip, carry_rotations(tool_wps), self.cfg.safety_factor, start=level.index
         )
 
     def fk_poses(self, joint_wps) -> list:

@@ -8,11 +8,21 @@ so the grid does not plan what the arm refuses.
 A grasp candidate (:func:`step_sim.control.cups.grasp_candidates`) puts some cups on the
 face; with those cups at the force the face's surface seals to (``seal efficiency``
 times the ideal cup force), the load check (:mod:`step_sim.control.load`) says whether
-the grip holds the box held as at the grasp and tool down (the two extreme orientations of
-a carry) at the slowest regular speed level with ``MIN_CARRY_FACTOR``. The check depends
-on the box (size, mass), the face, its surface and the cup layout only: where the box
-stands or is placed does not change it (a turn about the vertical leaves the gravity load
-in the tool frame as it is).
+the grip holds the box at the slowest speed level with ``MIN_CARRY_FACTOR`` at
+every tool orientation of the carry: at the grasp, along the reorientation that turns the
+grasped face up (:func:`reorient_rotations`) and tool down. The orientations in between
+matter: a side-face grip on one row of cups peels most part-way through the turn (measured:
+two front-face grips that held at the grasp and tool down reached safety factor 0.90 and
+0.66 along their turn, were found too weak only after the cups had sealed, and the vacuum
+had pulled the box off its pose). The pick planner checks each candidate along its planned
+loaded path before anything moves (:func:`carry_rotations`, the orientations the carrier's
+load check reads after the seal); the grid's mask (:class:`CellGripFilter`) checks the turn
+to each place orientation the grid may ask for (the face up, either 90 deg rotation, and
+the 180 deg twin the planner may take instead). The check depends on the box (size, mass),
+the face, its surface, the cup layout and the box's rotation where it is picked (the belt
+yaws every box alike): where it stands does not change it, and neither does a turn about
+the vertical at the grasp or the place (it leaves the gravity load in the tool frame as it
+is), but the turn between them does.
 """
 
 from __future__ import annotations
@@ -31,13 +41,52 @@ from step_sim.control.cups import (
     face_half_in_tool,
     grasp_candidates,
 )
-from step_sim.control.grasp import grasp_pose
+from step_sim.control.grasp import grasp_pose, place_rotation, rot_z
 from step_sim.control.load import MIN_CARRY_FACTOR, Grip, holds
 from step_sim.control.measure import relative_pose
+from step_sim.control.motion import interpolate_poses
 from step_sim.control.speed import SPEED_LADDER
+from step_sim.sim.conveyor import BOX_YAW
 
 TOOL_DOWN = np.diag([1.0, -1.0, -1.0])
 """Tool rotation with the cups facing straight down (the place orientation)."""
+
+
+REORIENT_STEPS = 12
+"""Box orientations along a reorientation (``paths.loaded_path`` interpolates the turn in
+as many steps)."""
+CARRY_CHECKS = 12
+"""About how many of a loaded path's tool orientations the load check reads (every
+``len // CARRY_CHECKS``-th, and the last)."""
+
+
+def carry_rotations(tool_wps) -> list[np.ndarray]:
+    """The tool rotations the load check reads along a loaded path (``tool_wps``: lists of
+    (position, rotation) tool poses, one list per segment): every ``len // CARRY_CHECKS``-th
+    and the last. The pick planner reads them on the predicted path, the carrier on the
+    path re-planned for the box as it sits in the cups."""
+    rots = [R for wp in tool_wps for _, R in wp]
+    step = max(1, len(rots) // CARRY_CHECKS)
+    return rots[::step] + rots[-1:]
+
+
+def reorient_rotations(R_b: np.ndarray, dest_R: np.ndarray, g_R: np.ndarray) -> list[np.ndarray]:
+    """Tool rotations while a box held at tool rotation ``g_R`` turns from ``R_b`` to
+    ``dest_R`` (the box turns along the geodesic, as in ``paths.loaded_path``)."""
+    box_in_tool = np.asarray(R_b).T @ np.asarray(g_R)
+    zero = np.zeros(3)
+    turn = interpolate_poses((zero, R_b), (zero, dest_R), REORIENT_STEPS)
+    return [np.asarray(g_R)] + [R @ box_in_tool for _, R in turn]
+
+
+def place_rotations(face: str) -> list[np.ndarray]:
+    """Box rotations (world, bin axes along the world's) that set ``face`` up: either 90 deg
+    rotation the grid may choose and each one's twin turned 180 deg about the vertical."""
+    out = []
+    for rotated in (False, True):
+        R = place_rotation(face, rotated)
+        out.append((R, rot_z(np.pi) @ R))
+    return out
 
 
 def candidate_grip(
@@ -69,20 +118,42 @@ def carriable(grip: Grip, orientations) -> bool:
 
 
 def carriable_faces(
-    half_extents, mass_kg: float, efficiency: Mapping[str, float], faces: Iterable[str]
+    half_extents,
+    mass_kg: float,
+    efficiency: Mapping[str, float],
+    faces: Iterable[str],
+    R_b: np.ndarray | None = None,
 ) -> frozenset[str]:
-    """The faces of ``faces`` by which some grasp candidate holds the box
-    (:func:`carriable`); ``efficiency`` maps each face to its seal efficiency."""
+    """The faces of ``faces`` by which the box can be carried to every place orientation
+    the grid may choose (:func:`place_rotations`: for each rotation, to it or to its twin),
+    each by some grasp candidate that holds (:func:`carriable`) along the turn
+    (:func:`reorient_rotations`) from ``R_b``, the box's rotation where it is picked (the
+    belt's, ``sim.conveyor.BOX_YAW`` about the vertical, by default); ``efficiency`` maps
+    each face to its seal efficiency."""
     he = np.asarray(half_extents, float)
-    R_b, p_b = np.eye(3), np.zeros(3)
+    R_b = rot_z(BOX_YAW) if R_b is None else np.asarray(R_b, float)
+    p_b = np.zeros(3)
     ok = set()
     for face in faces:
+        grips = []
         for cand in grasp_candidates(face, R_b, he):
             g = candidate_grip(face, p_b, R_b, he, cand, mass_kg, efficiency[face])
             if g is not None and carriable(*g):
-                ok.add(face)
-                break
+                grips.append(g)
+        if grips and all(
+            _held_to(grips, R_b, R) or _held_to(grips, R_b, twin)
+            for R, twin in place_rotations(face)
+        ):
+            ok.add(face)
     return frozenset(ok)
+
+
+def _held_to(grips, R_b: np.ndarray, dest_R: np.ndarray) -> bool:
+    """Whether some grip of ``grips`` ((Grip, orientations) at the grasp) holds the box
+    through its turn from ``R_b`` to ``dest_R``."""
+    return any(
+        carriable(grip, reorient_rotations(R_b, dest_R, rots[0]) + rots[1:]) for grip, rots in grips
+    )
 
 
 @dataclass

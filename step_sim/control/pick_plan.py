@@ -16,12 +16,11 @@ import numpy as np
 
 from step_sim.control.cups import grasp_candidates
 from step_sim.control.grasp import FACE_NORMALS, grasp_pose, rot_z
-from step_sim.control.grip_check import candidate_grip, carriable
+from step_sim.control.grip_check import candidate_grip, carriable, carry_rotations
 from step_sim.control.load import MIN_CARRY_FACTOR, first_level
 from step_sim.control.measure import relative_pose
 from step_sim.control.outcome import Outcome
 from step_sim.control.paths import UP, PlaceTarget, line, loaded_path, place_descent, yaw_twin
-from step_sim.control.speed import SPEED_LADDER
 from step_sim.errors import ConfigError
 
 APPROACH_CLEAR_M = 0.25
@@ -114,13 +113,16 @@ class PickPlanner:
         n_world = R_b @ FACE_NORMALS[face]
         if n_world @ UP < -0.5:  # the face lies on the support: not graspable from here
             return None
-        for flip, across, shift in self.grasp_variants(face, p_b, R_b, he):
+        for flip, across, shift, grip in self.grasp_variants(face, p_b, R_b, he):
             g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across, shift=shift)
             z = g_R[:, 2]
             pre = g_p - z * cfg.standoff_m
             press = g_p + z * cfg.press_m
             # predicted box in tool once grasped (the measured one replaces it later)
             rel = relative_pose(press, g_R, p_b, R_b)
+            held = self._targets_held(grip, p_b, R_b, rel, dests, face)
+            if not held:
+                continue
             grasp = [line(pre, press, g_R, cfg.via_step_m / 2)]
             for approach in self._approaches(pre, g_R, n_world, p_b, he, R_b):
                 first = self.mover.plan(approach + grasp, q0, box, free_first=True, touch_from=1)
@@ -130,7 +132,7 @@ class PickPlanner:
                 self.plan_failure = f"grasp: {self.mover.last_failure}"
                 self.plan_failure_kind = self.mover.last_failure_kind
                 continue
-            for d in dests:
+            for d in held:
                 for radius in self.cfg.reorient_radii:
                     loaded = self.loaded_poses(p_b, R_b, rel, d, face, radius)
                     rest = self.mover.plan(loaded[0], first[-1][-1], box, held=rel)
@@ -225,8 +227,36 @@ class PickPlanner:
             and self.mover.failed_waypoint == len(loaded_wps) - 1
         )
 
+    def _targets_held(self, grip, p_b, R_b, rel, dests, face: str) -> list[PlaceTarget]:
+        """The targets of ``dests`` the candidate's predicted grip (``grip``: a ``Grip`` and
+        its orientations; None when the load check is off) holds the box to at the slowest
+        level, along the predicted loaded path's tool orientations
+        (:func:`~step_sim.control.grip_check.carry_rotations`, the ones the carrier's check
+        reads once the cups have sealed; the turn, not the reorientation radius, sets them).
+        Decided before the cups touch the box: where none is held the candidate is not
+        tried (``Outcome.WEAK_GRIP``)."""
+        if grip is None:
+            return list(dests)
+        radius = self.cfg.reorient_radii[0]
+        held = [
+            d
+            for d in dests
+            if carriable(
+                grip[0], carry_rotations(self.loaded_poses(p_b, R_b, rel, d, face, radius)[0])
+            )
+        ]
+        if not held:
+            self.plan_failure = (
+                f"carry: the cups on face {face} do not hold the {self._mass():.1f} kg box "
+                f"along the turn to the target at the slowest level with safety factor "
+                f"{MIN_CARRY_FACTOR}"
+            )
+            self.plan_failure_kind = Outcome.WEAK_GRIP
+        return held
+
     def grasp_variants(self, face: str, p_b, R_b, he):
-        """(yaw_flip, across, shift) to try: the candidates of control/cups.py (without
+        """(yaw_flip, across, shift, predicted grip) to try: the candidates of
+        control/cups.py (without
         ``shift_grasps`` only the shifts that put more cups on the face than a centred
         grasp), ordered by the speed level the load check predicts for them (with the
         cups on the face at full seal, the box mass, held at the grasp and tool down),
@@ -238,40 +268,43 @@ class PickPlanner:
         scored = []
         weak = 0
         for rank, c in enumerate(keep):
-            level, spare, carriable = self._predicted_level(face, p_b, R_b, he, c)
-            if not carriable:
+            level, spare, grip = self._predicted_level(face, p_b, R_b, he, c)
+            if level is None:
                 weak += 1
                 continue
-            scored.append((level, -c.cups, abs(c.shift[0]) + abs(c.shift[1]), -spare, rank, c))
+            scored.append(
+                (level, -c.cups, abs(c.shift[0]) + abs(c.shift[1]), -spare, rank, c, grip)
+            )
         if weak and not scored:
             self.plan_failure = (
                 f"grasp: no cup placement holds the {self._mass():.1f} kg box by face {face} "
                 f"at the slowest level with safety factor {MIN_CARRY_FACTOR}"
             )
             self.plan_failure_kind = Outcome.WEAK_GRIP
-        for *_, c in sorted(scored, key=lambda t: t[:5]):
-            yield c.yaw_flip, c.across, c.shift
+        for *_, c, grip in sorted(scored, key=lambda t: t[:5]):
+            yield c.yaw_flip, c.across, c.shift, grip
 
     def _mass(self) -> float:
         return self.cell.box_mass(self.box) if hasattr(self.cell, "box_mass") else 0.0
 
-    def _predicted_level(self, face, p_b, R_b, he, cand) -> tuple[int, float, bool]:
-        """(level index, spare force N, carriable) the load check predicts for a grasp
-        candidate, with the cups on the face at the seal the face's surface gives;
-        carriable: the grip meets ``MIN_CARRY_FACTOR`` at the slowest level
-        (:mod:`step_sim.control.grip_check`)."""
+    def _predicted_level(self, face, p_b, R_b, he, cand) -> tuple[int | None, float, tuple | None]:
+        """(level index, spare force N, predicted grip) the load check predicts for a
+        grasp candidate, with the cups on the face at the seal the face's surface gives;
+        level None: the grip does not meet ``MIN_CARRY_FACTOR`` at the slowest level at
+        the grasp or tool down (:mod:`step_sim.control.grip_check`); grip None: the check
+        is off."""
         if not self.cfg.load_speed or not hasattr(self.cell, "box_mass"):
-            return 0, 0.0, True
+            return 0, 0.0, None
         eff = (
             self.cell.seal_efficiency(self.box, face)
             if hasattr(self.cell, "seal_efficiency")
             else 1.0
         )
         g = candidate_grip(face, p_b, R_b, he, cand, self.cell.box_mass(self.box), eff)
-        if g is None:
-            return len(SPEED_LADDER), 0.0, False
+        if g is None or not carriable(*g):
+            return None, 0.0, g
         level, spare = first_level(*g, self.cfg.safety_factor)
-        return level, spare, carriable(*g)
+        return level, spare, g
 
     def loaded_poses(
         self, p_b, R_b, rel, dest: PlaceTarget, face: str, reorient_radius: float = 1.0

@@ -45,6 +45,9 @@ def test_the_mask_is_the_executors_refusal(belt):
         box = next(b for b in env.task.slots if env.task.boxes[b].spec.item_id == item.id)
         allowed = filt.allowed(item)
         for face in ("top", "front", "back", "left", "right"):
+            # the executor keeps candidates that hold at the grasp and tool down; the mask
+            # asks more (the whole turn to every place orientation): it never allows what
+            # the executor drops, and on these boxes drops nothing the executor keeps
             assert (face in allowed) == _executor_holds(ex, box, face), (item, face)
             refused += face not in allowed
     # the test means something: some faces are refused, the small smooth cube by none
@@ -70,3 +73,62 @@ def test_grid_twin_of_a_physics_spec_plays_only_faces_the_cell_can_carry():
         assert p["face"] in filt.allowed(Item(it["id"], tuple(it["dims"]), it["surfaces"]))
     assert rec["env"]["face_filter"] == "cell-grip"
     assert np.isfinite(rec["utilization"])
+
+
+def test_a_grip_that_peels_part_way_through_the_turn_is_masked_and_refused_before_the_seal():
+    """A 1 x 4 x 2 taped box by its 1 x 2 front face: one row of two cups holds it at the
+    grasp and tool down but not part-way through the turn (seen in a physics episode:
+    safety factor 0.90 once the cups had sealed, the box pulled off its pose)."""
+    from step_sim.cartons import CELL_M, carton_mass, carton_size_m
+    from step_sim.control.cups import grasp_candidates
+    from step_sim.control.grasp import rot_z
+    from step_sim.control.grip_check import (
+        candidate_grip,
+        carriable,
+        carriable_faces,
+        place_rotations,
+        reorient_rotations,
+    )
+    from step_sim.sim.conveyor import BOX_YAW
+    from step_sim.sim.gripper import SealModel
+
+    dims, surface = (1, 4, 2), 1
+    he = carton_size_m(dims, CELL_M) / 2
+    mass, eff = carton_mass(dims, CELL_M), SealModel().efficiency(surface)
+    R_b = rot_z(BOX_YAW)  # as it stands on the belt
+    grips = [candidate_grip("front", np.zeros(3), R_b, he, c, mass, eff)
+             for c in grasp_candidates("front", R_b, he)]  # fmt: skip
+    at_ends = [g for g in grips if g is not None and carriable(*g)]
+    assert at_ends  # the old check, grasp and tool down only, kept the face
+
+    def holds_to(dest) -> bool:
+        return any(carriable(g, reorient_rotations(R_b, dest, rots[0])) for g, rots in at_ends)
+
+    (plain, plain_twin), (turned, turned_twin) = place_rotations("front")
+    assert holds_to(turned) and not holds_to(turned_twin)  # the turn's direction matters
+    assert not holds_to(plain) and not holds_to(plain_twin)  # unrotated: neither holds
+    assert "front" not in carriable_faces(he, mass, dict.fromkeys(FACES, eff), FACES)
+    assert "top" in carriable_faces(he, mass, dict.fromkeys(FACES, eff), FACES)
+
+
+def test_the_planner_refuses_the_peeling_grip_before_anything_moves():
+    from step_sim.bridge import placement_target
+    from step_sim.control.grasp import place_rotation
+    from step_sim.control.outcome import Outcome
+    from step_sim.control.paths import PlaceTarget
+
+    item = Item(0, (1, 4, 2), dict.fromkeys(FACES, 1))
+    env = sim.load("pack_buffer1", 0, items=[item])
+    env.reset()
+    cell = task_cell(env)
+    ex = Executor(cell)
+    box = env.task.slots[0]
+    size = (np.abs(place_rotation("front")) @ np.array(item.dims, float)).astype(int)
+    p = {"face": "front", "rotated": False, "position": [2, 3, 0], "size": size.tolist()}
+    target = PlaceTarget(*placement_target(env.task, p, item.dims))
+    start = cell.box_pose(box)
+    m = ex.execute(box, 0, "front", target, start_level=0)
+    assert m.outcome is Outcome.WEAK_GRIP and "along the turn" in m.reason, m.reason
+    assert m.total_s < 1e-6 and m.attempts == [Outcome.WEAK_GRIP]  # refused while planning
+    p_end, _ = cell.box_pose(box)
+    assert np.linalg.norm(p_end - start[0]) < 1e-3  # settling on the belt, not a 40-100 mm drop

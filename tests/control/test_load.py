@@ -85,7 +85,7 @@ def test_side_face_grasp_is_ranked_by_its_peel():
     ex.planner.box = 0
     he = (np.array((4, 4, 4)) * 0.08 - 0.004) / 2
     R_b = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    flip, across, shift = next(ex.planner.grasp_variants("front", np.zeros(3), R_b, he))
+    flip, across, shift, _ = next(ex.planner.grasp_variants("front", np.zeros(3), R_b, he))
     _, g_R = grasp_pose("front", np.zeros(3), R_b, he, flip, across, shift)
     assert abs(g_R[2, 0]) == pytest.approx(1.0)  # plate x (70 mm pitch) vertical
 
