@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from step_sim.files import write_text
+from step_sim.packing.faces import FACES
 
 ROOT = Path(__file__).resolve().parents[1]
 CHECKPOINTS = ROOT / "assets" / "checkpoints"
@@ -44,25 +45,22 @@ def parser(doc: str, episodes: int = 100) -> argparse.ArgumentParser:
     return p
 
 
-def run_step(
-    checkpoint: Path, buffer: int, preference, episodes: int, seed: int, **env
-) -> list[dict]:
-    """Greedy STEP episodes, batched (the env options of the checkpoint's config by default)."""
-    return run_step_prefs(checkpoint, buffer, [preference], episodes, seed, **env)[0]
+def run_step(checkpoint: Path, buffer: int, preference, episodes: int, seed: int, **fields) -> list[dict]:  # fmt: skip
+    """Greedy STEP episodes, batched (:func:`run_step_prefs` at one preference)."""
+    return run_step_prefs(checkpoint, buffer, [preference], episodes, seed, **fields)[0]
 
 
-def run_step_prefs(
-    checkpoint: Path, buffer: int, preferences, episodes: int, seed: int, **env
-) -> list[list[dict]]:
-    """:func:`run_step` for several preferences at once: records[pref][episode]."""
-    from step_sim.rl.checkpoint import load_network
-    from step_sim.rl.evaluate import evaluate_network
+def run_step_prefs(checkpoint: Path, buffer: int, preferences, episodes: int, seed: int,
+                   **fields) -> list[list[dict]]:  # fmt: skip
+    """Greedy episodes of a STEP checkpoint for several preferences at once,
+    records[pref][episode] (``step_sim.episodes.play_preferences``): the env of the
+    ``EpisodeSpec`` of ``fields`` (e.g. ``placement``, ``cost_model``, ``end_rule``), the
+    checkpoint's faces and placement module where they name none."""
+    from step_sim.episodes import EpisodeSpec, play_preferences
 
-    net, data = load_network(checkpoint)
-    cfg = data["config"]
-    kw = {"buffer_size": buffer, "n_ems": cfg["n_ems"], "faces": tuple(cfg["faces"]),
-          "placement": cfg.get("placement", "heuristic"), **env}  # fmt: skip
-    return evaluate_network(net, kw, np.asarray(preferences, np.float64), episodes, seed)
+    spec = EpisodeSpec(policy="step", checkpoint=str(checkpoint), buffer_size=buffer, seed=seed,
+                       **fields)  # fmt: skip
+    return play_preferences(spec, preferences, episodes)
 
 
 HV_PREFERENCES = (0.0, 0.25, 0.5, 0.75, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97, 1.0)
@@ -80,16 +78,17 @@ def hypervolume_of(checkpoint: Path, buffer: int, episodes: int, seed: int) -> f
     return hypervolume(util, np.array([x["time_mean"] for x in s]))
 
 
-def run_policy(name: str, buffer: int, preference, episodes: int, seed: int, policy_kwargs=None,
-               **env) -> list[dict]:  # fmt: skip
-    """Episodes of a registry policy, seeded exactly as `step-sim evaluate` seeds them."""
-    from step_sim.episodes import play_episodes
-    from step_sim.packing import PackingEnv
-    from step_sim.policies import make_policy
+def run_policy(name: str, buffer: int, preference, episodes: int, seed: int, faces=FACES,
+               **fields) -> list[dict]:  # fmt: skip
+    """Episodes of a registry policy, seeded exactly as `step-sim evaluate` seeds them: the
+    ``EpisodeSpec`` of ``fields`` (``placement``, ``cost_model``, ``checkpoint``,
+    ``policy_options`` ...). ``faces``: the faces the env offers; every face by default, as
+    these tables were made (None: the policy's own faces, as `step-sim evaluate`)."""
+    from step_sim.episodes import EpisodeSpec
 
-    policy = make_policy(name, buffer_size=buffer, **(policy_kwargs or {}))
-    env_obj = PackingEnv(buffer_size=buffer, **env)
-    return play_episodes(env_obj, policy, preference, seed, episodes)
+    spec = EpisodeSpec(policy=name, buffer_size=buffer, preference=preference, seed=seed,
+                       faces=faces, **fields)  # fmt: skip
+    return spec.build().play_run(episodes)
 
 
 def summary(records: list[dict]) -> dict:

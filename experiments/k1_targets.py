@@ -57,14 +57,13 @@ def main() -> None:
     p = parser(__doc__)
     p.add_argument("--step", action="store_true", help="also STEP at k = 1, 3, 5 (w = 0.95)")
     args = p.parse_args()
-    from step_sim.episodes import resolve_placement
-
     out: dict = {"episodes": args.episodes, "seed": args.seed, "baselines": {}, "step": {}}
     for label, (_, _, policy, k) in PAPER.items():
         for placement in PLACEMENTS:
             t = time.perf_counter()
+            # the env offers the policy's own faces
             recs = run_policy(policy, k, DEFAULT_PREFERENCE, args.episodes, args.seed,
-                              faces=_faces(policy), placement=resolve_placement(placement))  # fmt: skip
+                              faces=None, placement=placement)  # fmt: skip
             out["baselines"][f"{label}|{placement}"] = describe(recs, time.perf_counter() - t)
             print(label, placement, out["baselines"][f"{label}|{placement}"], flush=True)
     if args.step:
@@ -105,12 +104,6 @@ def main() -> None:
     )
     write(args.out, "k1_targets.md", text)
     write(args.out, "k1_targets.json", json.dumps(out, indent=1) + "\n")
-
-
-def _faces(policy: str) -> tuple[str, ...]:
-    from step_sim.policies import make_policy
-
-    return tuple(make_policy(policy, buffer_size=1).faces)
 
 
 if __name__ == "__main__":

@@ -54,9 +54,10 @@ def main() -> None:
     prefs = [(w, 1 - w) for w in W_SPACE]
     rows, out = [], {"seed": TUNING_SEED, "episodes": args.episodes, "w_space": W_SPACE}
     for k in [int(b) for b in args.buffers.split(",")]:
-        kw = {"horizon": 0, "key_unit": KEY_UNIT}
-        teacher = front([run_policy("teacher", k, w, args.episodes, TUNING_SEED, kw,
-                                    placement=args.placement) for w in prefs])  # fmt: skip
+        key_teacher = {"horizon": 0, "key_unit": KEY_UNIT}
+        teacher = front([run_policy("teacher", k, w, args.episodes, TUNING_SEED,
+                                    policy_options=key_teacher, placement=args.placement)
+                         for w in prefs])  # fmt: skip
         net = front(run_step_prefs(args.checkpoint, k, prefs, args.episodes, TUNING_SEED,
                                    placement=args.placement))  # fmt: skip
         for name, pts in (("key teacher", teacher), ("network", net)):

@@ -49,7 +49,7 @@ def main() -> None:
         ]
     try:
         recs = run_policy("mcts", 5, W_PAPER, args.mcts_episodes, args.seed,
-                          policy_kwargs={"simulations": args.simulations})  # fmt: skip
+                          simulations=args.simulations)  # fmt: skip
         rows.append([f"MCTS-5 (ours, {args.simulations} sims, {args.mcts_episodes} ep)",
                      *row_values(summary(recs))])  # fmt: skip
     except (ImportError, AttributeError) as exc:

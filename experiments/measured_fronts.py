@@ -65,9 +65,6 @@ def main() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from step_sim.packing import FACES
-    from step_sim.policies import make_policy
-
     rows, out = [], {}
     fig, axes = plt.subplots(1, 3, figsize=(13, 4), sharey=True)
     for ax, k in zip(axes, [int(b) for b in args.buffers.split(",")], strict=False):
@@ -84,9 +81,9 @@ def main() -> None:
                          f"{best['time_mean']:.1f}", int(f.sum())])  # fmt: skip
             out[f"{name}-{k}"] = {"hypervolume": h, "points": pts, "checkpoint": str(ckpt)}
         for name in HEURISTICS:
-            faces = tuple(getattr(make_policy(name, buffer_size=k), "faces", FACES))
+            # the env offers the policy's own faces
             recs = run_policy(name, k, DEFAULT_PREFERENCE, args.episodes, args.seed,
-                              cost_model=f"table:{TABLE}", faces=faces)  # fmt: skip
+                              cost_model=f"table:{TABLE}", faces=None)  # fmt: skip
             util = bootstrap_mean([100 * r["utilization"] for r in recs], args.seed)
             secs = bootstrap_mean([r["total_time"] for r in recs], args.seed)
             ax.plot([secs.value], [util.value], "x", ms=8, label=name)

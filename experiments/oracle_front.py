@@ -26,14 +26,21 @@ from pathlib import Path
 import numpy as np
 from common import interval, markdown_table, parser, read_sweep, shown, with_interval, write
 
+from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError
 from step_sim.files import write_json
-from step_sim.packing import PackingEnv
+from step_sim.packing import FACES, PackingEnv
 from step_sim.rl.pareto import hypervolume, pareto_mask
 from step_sim.seeds import episode_seeds
 
 W_SPACE = (0.3, 0.5, 0.7, 0.85, 0.95)
 """Preferences searched (w_time = 1 - w_space)."""
+
+
+def oracle_env(buffer: int, placement: str) -> PackingEnv:
+    """The searched env: buffer ``buffer``, every face offered, ``placement``, assigned
+    costs (no policy plays it: the search expands every valid item-face)."""
+    return EpisodeSpec(buffer_size=buffer, placement=placement, faces=FACES).make_env()
 
 
 def beam_episode(
@@ -126,7 +133,7 @@ def main() -> None:
             setattr(args, key, saved[key])
         args.w_space = [q["w_space"] for q in points]
     else:
-        env = PackingEnv(buffer_size=args.buffer, placement=args.placement)
+        env = oracle_env(args.buffer, args.placement)
         points = search_points(env, [s.env for s in episode_seeds(args.seed, args.episodes)], args.w_space,
                                args.beam, args.end_weight)  # fmt: skip
     ours = np.array([[q["util"]["mean"], q["time"]["mean"]] for q in points])

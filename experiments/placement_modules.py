@@ -32,27 +32,33 @@ ROWS = (
 )
 
 
-def run_rows(policy_name: str, k: int, placement, episodes: int, seed: int) -> list[dict]:
-    from step_sim.episodes import play_episodes
-    from step_sim.packing import PackingEnv
+def run_rows(policy_name: str, k: int, placement: str, episodes: int, seed: int,
+             placement_checkpoint: str | None = None) -> tuple[list[dict], int | None]:  # fmt: skip
+    """A row's episodes, the env offering the policy's faces (``EpisodeSpec`` default), and
+    how many proposals the learned module's heuristic fallback made (None: not learned).
+    ``placement_checkpoint``: the learned module's network."""
+    from step_sim.episodes import LEARNED_PLACEMENTS, EpisodeSpec
     from step_sim.packing.preference import DEFAULT_PREFERENCE
-    from step_sim.policies import make_policy
 
-    # ``placement`` may be a module object shared by the rows (its fallback count is read)
-    policy = make_policy(policy_name, buffer_size=k)
-    env = PackingEnv(buffer_size=k, faces=tuple(policy.faces), placement=placement)
+    learned = placement in LEARNED_PLACEMENTS
     # as the baselines table; these heuristics ignore the preference
-    return play_episodes(env, policy, DEFAULT_PREFERENCE, seed, episodes)
+    spec = EpisodeSpec(policy=policy_name, buffer_size=k, preference=DEFAULT_PREFERENCE,
+                       seed=seed, placement=placement,
+                       placement_checkpoint=placement_checkpoint if learned else None)  # fmt: skip
+    episode = spec.build()
+    recs = episode.play_run(episodes)
+    return recs, episode.env.placement.fallbacks if learned else None
 
 
 def run_var1(checkpoint: str, episodes: int, seed: int) -> tuple[list[dict], int]:
-    from step_sim.episodes import play_episodes
-    from step_sim.rl.gopt_var1 import GoptVar1Policy, make_var1_env
+    """GOPT_var1's episodes (buffer 1, its principal faces, space only) and its fallbacks."""
+    from step_sim.episodes import EpisodeSpec
 
-    policy = GoptVar1Policy(checkpoint)
-    env = make_var1_env(policy)
-    recs = play_episodes(env, policy, (1.0, 0.0), seed, episodes)
-    return recs, policy.placement.fallbacks
+    spec = EpisodeSpec(policy="gopt-var1", checkpoint=checkpoint, buffer_size=1,
+                       preference=(1.0, 0.0), seed=seed)  # fmt: skip
+    episode = spec.build()
+    recs = episode.play_run(episodes)
+    return recs, episode.policy.placement.fallbacks
 
 
 def main() -> None:
@@ -69,26 +75,18 @@ def main() -> None:
     cache = args.out / "placement_modules.json"
     done = json.loads(cache.read_text()) if cache.exists() and args.only != "all" else {}
     if args.only in ("all", "modules"):
-        from step_sim.rl.learned_placement import LearnedPlacement
-
-        learned = LearnedPlacement(args.checkpoint)
-        learned_ck = LearnedPlacement(args.checkpoint, key="contact")
         for label, name, k in ROWS:
-            for placement in ("heuristic", "contact", learned, learned_ck):
-                before = getattr(placement, "fallbacks", 0)
+            for mod in ("heuristic", "contact", "learned", "learned-contactkey"):
                 t = time.perf_counter()
-                recs = run_rows(name, k, placement, args.episodes, args.seed)
+                recs, fallbacks = run_rows(name, k, mod, args.episodes, args.seed, args.checkpoint)
                 dt = (time.perf_counter() - t) / args.episodes
-                mod = placement if isinstance(placement, str) else placement.name
-                pname = mod
-                if not isinstance(placement, str):
-                    pname += f" ({placement.fallbacks - before} fallbacks)"
+                pname = mod if fallbacks is None else f"{mod} ({fallbacks} fallbacks)"
                 done[f"{label}|{mod}"] = [label, pname, *row_values(summary(recs)), f"{dt:.3f}"]
                 print(done[f"{label}|{mod}"], flush=True)
     if args.only in ("all", "cem"):
         for label, name, k in ROWS:
             t = time.perf_counter()
-            recs = run_rows(name, k, "cem", args.episodes, args.seed)
+            recs, _ = run_rows(name, k, "cem", args.episodes, args.seed)
             dt = (time.perf_counter() - t) / args.episodes
             done[f"{label}|cem"] = [label, "cem", *row_values(summary(recs)), f"{dt:.3f}"]
             print(done[f"{label}|cem"], flush=True)

@@ -14,19 +14,19 @@ import json
 import time
 
 import numpy as np
-from common import CHECKPOINTS, markdown_table, parser, run_policy, summary, write
-from pareto_fronts import PAPER
+from common import CHECKPOINTS, PAPER_STEP, markdown_table, parser, run_policy, summary, write
 
 from step_sim.files import write_text
 
 POLICIES = ("lookahead", "step-search")
 
 
-def sweep(policy: str, k: int, prefs: np.ndarray, episodes: int, seed: int, kwargs: dict):
+def sweep(policy: str, k: int, prefs: np.ndarray, episodes: int, seed: int, fields: dict):
+    """One summary row per preference; ``fields``: the policy's further ``EpisodeSpec``
+    fields (step-search: its checkpoint and ``top`` option)."""
     rows = []
     for w in prefs:
-        recs = run_policy(policy, k, tuple(w), episodes, seed, policy_kwargs=kwargs,
-                          placement="contact")  # fmt: skip
+        recs = run_policy(policy, k, tuple(w), episodes, seed, placement="contact", **fields)
         row = {"w_space": round(float(w[0]), 4), "w_time": round(float(w[1]), 4)}
         row.update(summary(recs))
         rows.append(row)
@@ -48,7 +48,7 @@ def table_rows(out) -> list[list[str]]:
             u = np.array([float(r["util_mean"]) for r in pts])
             t = np.array([float(r["time_mean"]) for r in pts])
             ws = np.array([float(r["w_space"]) for r in pts])
-            pu, pt = PAPER[meta["buffer"]]
+            pu, pt = PAPER_STEP[meta["buffer"]]
             dom = np.flatnonzero((u >= pu) & (t <= pt))
             best = ", ".join(f"{u[i]:.2f} / {t[i]:.2f} (w {ws[i]:.2f})" for i in dom)
             i95 = int(np.argmin(np.abs(ws - 0.95)))
@@ -74,10 +74,14 @@ def main() -> None:
 
     prefs = sweep_preferences(args.points, tuple(float(w) for w in args.extra_w.split(",") if w))
     for policy in [] if args.table_only else args.policies.split(","):
+        # step-search's settings, named in hypervolume.json and given to its EpisodeSpec
         kwargs = {"checkpoint": args.checkpoint, "top": args.top} if policy == "step-search" else {}
+        fields = (
+            {"checkpoint": args.checkpoint, "policy_options": {"top": args.top}} if kwargs else {}
+        )
         for k in [int(b) for b in args.buffers.split(",")]:
             t0 = time.time()
-            rows = sweep(policy, k, prefs, args.episodes, args.seed, kwargs)
+            rows = sweep(policy, k, prefs, args.episodes, args.seed, fields)
             out = args.out / f"search_{policy}_k{k}"
             res = write_pareto(rows, out, title=f"{policy}-{k}")
             wall = time.time() - t0

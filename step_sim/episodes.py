@@ -5,8 +5,10 @@ Commands, experiments and the physics join describe an episode by an ``EpisodeSp
 (never an ``argparse.Namespace``). The spec is validated when it is made, so a bad value
 fails in one line before any model is built, and :meth:`EpisodeSpec.build` makes the env,
 the policy, the placement module and the cost model exactly once (:class:`Episode`); the
-built objects play any episode of the spec's run (:meth:`Episode.play_grid`). The closed
-loop in the physics cell is ``bridge.closed_loop.run_closed_loop(episode)``.
+built objects play any episode of the spec's run (:meth:`Episode.play_grid`, the run's
+first n with :meth:`Episode.play_run`). A ``step`` spec's run at many preferences at once
+is :func:`play_preferences` (the network's batched greedy evaluation on the spec's envs).
+The closed loop in the physics cell is ``bridge.closed_loop.run_closed_loop(episode)``.
 
 Seeds: episode ``index`` of a run with root ``seed`` takes
 ``step_sim.seeds.episode_seeds(seed, 1, index)`` (the one derivation; docs/design.md,
@@ -24,6 +26,7 @@ import numpy as np
 
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
+from step_sim.packing.faces import FACES
 from step_sim.packing.placement import PLACEMENTS, tool_variant
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 from step_sim.seeds import EpisodeSeeds, episode_seeds
@@ -36,14 +39,21 @@ LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
 PLACEMENT_CHOICES = (*PLACEMENTS, *LEARNED_PLACEMENTS)
 
 
-def resolve_placement(name: str):
-    """A registered packing placement name, or a learned module object (lazy torch import)."""
+POLICY_FIELDS = ("buffer_size", "checkpoint", "simulations")
+"""Policy factory arguments that are spec fields of their own (never ``policy_options``)."""
+
+
+def resolve_placement(name: str, checkpoint: str | None = None):
+    """A registered packing placement name, or a learned module object (lazy torch import;
+    ``checkpoint``: its network, None the shipped ``gopt_placement.pt``)."""
     if name not in PLACEMENT_CHOICES:
         raise unknown_name("placement module", name, PLACEMENT_CHOICES)
     if name in LEARNED_PLACEMENTS:
         from step_sim.rl.learned_placement import LearnedPlacement
 
-        return LearnedPlacement(key=LEARNED_PLACEMENTS[name])
+        return LearnedPlacement(checkpoint, key=LEARNED_PLACEMENTS[name])
+    if checkpoint is not None:
+        raise ConfigError(f"placement {name!r} takes no checkpoint (learned modules only)")
     return name
 
 
@@ -64,12 +74,6 @@ def play_grid(env, policy, preference, seeds: EpisodeSeeds, name: str | None = N
         obs, _, term, trunc, _ = env.step(policy.act(env, obs, w))
         done = term or trunc
     return env.record(name or getattr(policy, "name", str(policy)), w)
-
-
-def play_episodes(env, policy, preference, seed: int, episodes: int) -> list[dict]:
-    """The records of episodes 0 .. ``episodes - 1`` of the run with root ``seed``, played
-    on the grid by ``env`` and ``policy`` (built once; each episode resets both)."""
-    return [play_grid(env, policy, preference, s) for s in episode_seeds(seed, episodes)]
 
 
 def file_sha256(path) -> str:
@@ -136,12 +140,27 @@ class EpisodeSpec:
     end_rule: str = "none-fits"
     """When the episode ends (``packing.env_types.END_RULES``): ``none-fits`` or
     ``head-fits-nowhere`` (grid episodes only, until the cell closes its bin by it)."""
+    faces: tuple[str, ...] | None = None
+    """The faces the env offers (``EnvConfig.faces``: the others are always masked, and the
+    episode ends when none of these fits). None: the policy's own faces (``policy.faces``,
+    every face for a policy that names none), so a policy plays until none of *its* faces
+    fits. A run whose env offers other faces than the policy grasps (every face to a
+    principal-face policy, as some tables were made) names them here."""
+    policy_options: tuple[tuple[str, bool | int | float | str], ...] = ()
+    """Further keyword arguments of the policy's factory, as sorted (name, value) pairs (a
+    dict is read too), e.g. ``step-search``'s ``top`` or the key teacher's ``horizon`` and
+    ``key_unit``; the fields :data:`POLICY_FIELDS` are not options. Factories ignore names
+    they do not take."""
+    placement_checkpoint: str | None = None
+    """The network of a learned placement module (``learned``, ``learned-contactkey``);
+    None: the shipped ``gopt_placement.pt``."""
 
     def __post_init__(self) -> None:
         from step_sim.policies import POLICIES
 
         if self.policy not in POLICIES:
             raise unknown_name("policy", self.policy, POLICIES)
+        self._check_env_fields()
         object.__setattr__(self, "preference", Preference.of(self.preference))
         if self.index < 0:
             raise ConfigError(f"episode index {self.index} must be >= 0")
@@ -187,6 +206,39 @@ class EpisodeSpec:
         if self.video is not None and Path(self.video).suffix.lower() != ".mp4":
             raise ConfigError(f"video {str(self.video)!r} must end in .mp4")
 
+    def _check_env_fields(self) -> None:
+        """Check and normalise ``faces``, ``policy_options`` and ``placement_checkpoint``."""
+        if self.faces is not None:
+            faces = (self.faces,) if isinstance(self.faces, str) else tuple(self.faces)
+            if not faces:
+                raise ConfigError("faces must name at least one face (None: the policy's)")
+            for face in faces:
+                if face not in FACES:
+                    raise unknown_name("face", face, FACES)
+            object.__setattr__(self, "faces", faces)
+        options = self.policy_options
+        pairs = options.items() if isinstance(options, dict) else options
+        pairs = [(str(k), v) for k, v in pairs]
+        if len({k for k, _ in pairs}) != len(pairs):
+            raise ConfigError(f"policy options {pairs} name an option twice")
+        options = tuple(sorted(pairs, key=lambda kv: kv[0]))
+        for key, value in options:
+            if key in POLICY_FIELDS:
+                raise ConfigError(f"policy option {key!r} is the spec field {key!r}, not an option")
+            if not isinstance(value, bool | int | float | str):
+                raise ConfigError(f"policy option {key!r}: {value!r} is not a number or text")
+        object.__setattr__(self, "policy_options", options)
+        if self.placement_checkpoint is not None:
+            if self.placement not in LEARNED_PLACEMENTS:
+                raise ConfigError(
+                    f"placement_checkpoint needs a learned placement ({', '.join(LEARNED_PLACEMENTS)}),"
+                    f" not {self.placement!r}"
+                )
+            if not Path(self.placement_checkpoint).is_file():
+                raise ConfigError(
+                    f"placement checkpoint {str(self.placement_checkpoint)!r} does not exist"
+                )
+
     @property
     def physics(self) -> bool:
         return self.task is not None
@@ -229,6 +281,12 @@ class EpisodeSpec:
         }
         if self.end_rule != "none-fits":  # absent: the names of runs before the option
             inputs["end_rule"] = self.end_rule
+        if self.faces is not None:  # likewise the fields below, when they are not defaults
+            inputs["faces"] = list(self.faces)
+        if self.policy_options:
+            inputs["policy_options"] = dict(self.policy_options)
+        if self.placement_checkpoint is not None:
+            inputs["placement_checkpoint_sha256"] = file_sha256(self.placement_checkpoint)
         if self.physics:
             inputs.update(task=self.task, max_items=self.max_items, start_rule=self.start_rule,
                           cell_faces=self.cell_faces)  # fmt: skip
@@ -243,16 +301,30 @@ class EpisodeSpec:
         return f"{self.policy}-k{self.k}-s{self.seed}-{digest}"
 
     def build(self) -> Episode:
-        """Env, policy, placement and cost model, each made once."""
-        from step_sim.packing import FACES, PackingEnv
+        """Env, policy, placement and cost model, each made once; the policy is bound to
+        the env where it has a placement half (``bind``)."""
+        policy = self.make_policy()
+        env = self.make_env(policy)
+        if hasattr(policy, "bind"):
+            policy.bind(env)
+        return Episode(self, env, policy, self.preference.array(), *self.seeds())
+
+    def make_policy(self):
+        """The spec's policy (``step_sim.policies.make_policy``), unbound."""
         from step_sim.policies import make_policy
 
-        kwargs: dict = {"buffer_size": self.k}
+        kwargs: dict = {"buffer_size": self.k, **dict(self.policy_options)}
         if self.checkpoint is not None:
             kwargs["checkpoint"] = self.checkpoint
         if self.simulations is not None:
             kwargs["simulations"] = self.simulations
-        policy = make_policy(self.policy, **kwargs)
+        return make_policy(self.policy, **kwargs)
+
+    def env_options(self, policy=None) -> dict:
+        """The ``PackingEnv`` options of the spec's env for the built ``policy``: its faces
+        and its trained placement module where the spec names none (None: every face and
+        ``heuristic``); a physics spec takes the module's tool-aware variant and the cell's
+        grip filter (``cell_faces``)."""
         name = self.placement or getattr(policy, "trained_placement", "heuristic")
         if self.physics and self.placement is None:
             # the tool-aware variant of the module the policy would use (no position where
@@ -260,24 +332,31 @@ class EpisodeSpec:
             # or a wall), unless ``placement`` names one
             name = tool_variant(name)
         # a policy that chooses placements itself (GOPT_var1) brings its own module
-        placement = getattr(policy, "placement", None) or resolve_placement(name)
+        placement = getattr(policy, "placement", None) or resolve_placement(
+            name, self.placement_checkpoint
+        )
         face_filter = None
         if self.physics and self.cell_faces:
             from step_sim.control.grip_check import CellGripFilter
 
             face_filter = CellGripFilter()
-        env = PackingEnv(
-            buffer_size=self.k,
-            cost_model=self.cost_model,
-            faces=tuple(getattr(policy, "faces", FACES)),
-            variable_share=self.variable_share,
-            placement=placement,
-            face_filter=face_filter,
-            end_rule=self.end_rule,
-        )
-        if hasattr(policy, "bind"):
-            policy.bind(env)
-        return Episode(self, env, policy, self.preference.array(), *self.seeds())
+        faces = self.faces if self.faces is not None else getattr(policy, "faces", FACES)
+        return {
+            "buffer_size": self.k,
+            "cost_model": self.cost_model,
+            "faces": tuple(faces),
+            "variable_share": self.variable_share,
+            "placement": placement,
+            "face_filter": face_filter,
+            "end_rule": self.end_rule,
+        }
+
+    def make_env(self, policy=None):
+        """The spec's grid env (``step_sim.packing.PackingEnv``, not yet reset) for
+        ``policy`` (:meth:`env_options`); :meth:`build` makes env and policy together."""
+        from step_sim.packing import PackingEnv
+
+        return PackingEnv(**self.env_options(policy))
 
 
 @dataclass
@@ -319,3 +398,33 @@ class Episode:
         rec = play_grid(self.env, self.policy, self.preference, own, self.policy_name)
         rec["seed_root"] = self.spec.seed
         return rec
+
+    def play_run(self, episodes: int) -> list[dict]:
+        """The records of episodes ``index`` .. ``index + episodes - 1`` of the spec's run
+        (root ``spec.seed``), played on the grid by these objects one after the other, as
+        ``step-sim evaluate`` plays them (their records name no root seed)."""
+        seeds = episode_seeds(self.spec.seed, episodes, self.spec.index)
+        return [self.play_grid(s) for s in seeds]
+
+
+def play_preferences(spec: EpisodeSpec, preferences, episodes: int) -> list[list[dict]]:
+    """Greedy episodes ``0 .. episodes - 1`` of a ``step`` spec's run at each of
+    ``preferences`` (the spec's own preference aside): records[preference][episode].
+
+    The network of the spec's checkpoint plays them batched
+    (``rl.evaluate.evaluate_network``: many envs in lockstep, one forward pass per step)
+    on envs of :meth:`EpisodeSpec.env_options` with the network's EMS rows (``n_ems``);
+    the item streams are those of :meth:`Episode.play_run`, shared by every preference."""
+    if spec.policy != "step" or spec.physics:
+        raise ConfigError(
+            f"play_preferences plays a grid spec of policy 'step', not {spec.policy!r}"
+            + (f" on task {spec.task!r}" if spec.physics else "")
+        )
+    if spec.index != 0:
+        raise ConfigError(f"play_preferences plays a run from episode 0, not index {spec.index}")
+    from step_sim.rl.evaluate import evaluate_network
+
+    policy = spec.make_policy()
+    options = spec.env_options(policy) | {"n_ems": policy.n_ems}
+    prefs = np.asarray(preferences, np.float64)
+    return evaluate_network(policy.net, options, prefs, episodes, spec.seed)

@@ -8,6 +8,8 @@ from step_sim.errors import ConfigError, UnknownNameError
 from step_sim.packing.preference import Preference
 from step_sim.seeds import episode_seeds
 
+CHECKPOINTS = "assets/checkpoints/"
+
 
 @pytest.mark.parametrize(
     "kwargs, match",
@@ -27,6 +29,13 @@ from step_sim.seeds import episode_seeds
         ({"task": "pack_buffer3", "buffer_size": 5}, "task pack_buffer3 has k=3"),
         ({"task": "pack_buffer3", "max_items": 0}, "max_items 0"),
         ({"task": "pack_buffer3", "video": "v.avi"}, "must end in .mp4"),
+        ({"faces": ("top", "bottom")}, "unknown face 'bottom'"),
+        ({"faces": ()}, "at least one face"),
+        ({"policy_options": {"checkpoint": "x.pt"}}, "is the spec field 'checkpoint'"),
+        ({"policy_options": {"top": [6]}}, "is not a number or text"),
+        ({"policy_options": [("top", 6), ("top", 5)]}, "name an option twice"),
+        ({"placement_checkpoint": CHECKPOINTS + "gopt_placement.pt"}, "needs a learned placement"),
+        ({"placement": "learned", "placement_checkpoint": "nope.pt"}, "'nope.pt' does not exist"),
     ],
 )
 def test_bad_values_fail_in_one_line(kwargs, match):
@@ -115,3 +124,73 @@ def test_the_end_rule_is_part_of_the_spec_its_env_and_its_record_name():
         EpisodeSpec(end_rule="never")
     with pytest.raises(ConfigError, match="is for grid episodes"):
         EpisodeSpec(task="pack_buffer3", end_rule="head-fits-nowhere")
+
+
+def test_faces_say_what_the_env_offers_whatever_the_policy_grasps():
+    from step_sim.packing import FACES, PRINCIPAL_FACES
+
+    own = EpisodeSpec(policy="reorient-space", buffer_size=3, seed=2)
+    every = EpisodeSpec(policy="reorient-space", buffer_size=3, seed=2, faces=list(FACES))
+    assert own.build().env.config.faces == PRINCIPAL_FACES  # default: the policy's faces
+    assert every.faces == FACES and every.build().env.config.faces == FACES
+    assert EpisodeSpec(faces="top").faces == ("top",)
+    assert "faces" not in own.inputs("heuristic")  # the commands' record names stay
+    assert own.stem("heuristic") != every.stem("heuristic")
+    # no policy: every face and the heuristic module unless the spec names them
+    assert EpisodeSpec().make_env().config.faces == FACES
+    assert EpisodeSpec(placement="contact").make_env().placement.name == "contact"
+
+
+def test_policy_options_reach_the_factory_and_the_inputs():
+    spec = EpisodeSpec(
+        policy="teacher", buffer_size=3, policy_options={"key_unit": 2.5, "horizon": 0}
+    )
+    assert spec.policy_options == (("horizon", 0), ("key_unit", 2.5))  # sorted pairs
+    assert spec == EpisodeSpec(policy="teacher", buffer_size=3,
+                               policy_options=[("key_unit", 2.5), ("horizon", 0)])  # fmt: skip
+    policy = spec.build().policy
+    assert (policy.horizon, policy.key_unit) == (0, 2.5)
+    assert spec.inputs("heuristic")["policy_options"] == {"horizon": 0, "key_unit": 2.5}
+    assert "policy_options" not in EpisodeSpec(policy="teacher").inputs("heuristic")
+
+
+def test_a_learned_placement_takes_the_named_network():
+    from pathlib import Path
+
+    ck = CHECKPOINTS + "gopt_placement.pt"
+    spec = EpisodeSpec(policy="top-face-space", buffer_size=1, placement="learned-contactkey",
+                       placement_checkpoint=ck)  # fmt: skip
+    module = spec.build().env.placement
+    assert module.name == "learned-contactkey" and module.checkpoint == Path(ck)
+    assert "placement_checkpoint_sha256" in spec.inputs(module.name)
+
+
+def test_play_run_plays_the_runs_episodes_as_evaluate_does():
+    spec = EpisodeSpec(policy="reorient-time", buffer_size=3, seed=4, index=1)
+    episode = spec.build()
+    recs = episode.play_run(2)
+    assert recs == [episode.play_grid(s) for s in episode_seeds(4, 2, start=1)]
+    assert recs[0]["items"] == EpisodeSpec(policy="reorient-time", buffer_size=3, seed=4,
+                                           index=1).build().play_grid()["items"]  # fmt: skip
+    assert "seed_root" not in recs[0]
+
+
+def test_play_preferences_batches_the_network_on_the_specs_env():
+    from step_sim.episodes import play_preferences
+    from step_sim.rl.checkpoint import load_network
+    from step_sim.rl.evaluate import evaluate_network
+
+    ck = CHECKPOINTS + "step_k5.pt"
+    spec = EpisodeSpec(policy="step", checkpoint=ck, buffer_size=3, seed=3, placement="cem")
+    prefs = [(1.0, 0.0), (0.2, 0.8)]
+    recs = play_preferences(spec, prefs, 2)
+    # what the spec's env options amount to for this checkpoint, written out
+    net, data = load_network(ck)
+    env = {"buffer_size": 3, "n_ems": data["config"]["n_ems"],
+           "faces": tuple(data["config"]["faces"]), "placement": "cem"}  # fmt: skip
+    assert recs == evaluate_network(net, env, np.asarray(prefs), 2, seed=3)
+    assert recs[0][0]["env"]["placement"] == "cem" and recs[0][0]["policy"] == "step"
+    with pytest.raises(ConfigError, match="policy 'step'"):
+        play_preferences(EpisodeSpec(policy="reorient-space"), prefs, 1)
+    with pytest.raises(ConfigError, match="index 1"):
+        play_preferences(EpisodeSpec(policy="step", checkpoint=ck, index=1), prefs, 1)
