@@ -20,11 +20,19 @@ import json
 from pathlib import Path
 
 import numpy as np
-from common import SWEEP_EXTRA_W, TUNING_SEED, markdown_table, parser, shown, write
+from common import (
+    SWEEP_EXTRA_W,
+    TUNING_SEED,
+    markdown_table,
+    parser,
+    shown,
+    sweep_checkpoint,
+    write,
+)
 
 from step_sim.files import write_json
 from step_sim.rl.pareto import hypervolume_difference_interval
-from step_sim.rl.sweep import EPISODES_FILE, pareto_sweep
+from step_sim.rl.sweep import EPISODES_FILE
 
 
 def _arrays(episodes: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -44,8 +52,8 @@ def main() -> None:
         sweeps = []
         for i, ckpt in enumerate(args.checkpoints):
             sweep_dir = folder / f"{i:02d}_k{k}"
-            res = pareto_sweep(ckpt, k, args.episodes, sweep_dir, seed=TUNING_SEED,
-                               placement=args.placement, extra=SWEEP_EXTRA_W)  # fmt: skip
+            res = sweep_checkpoint(ckpt, k, args.episodes, sweep_dir, seed=TUNING_SEED,
+                                   placement=args.placement, extra=SWEEP_EXTRA_W)  # fmt: skip
             sweeps.append(json.loads((sweep_dir / EPISODES_FILE).read_text()))
             d = hypervolume_difference_interval(_arrays(sweeps[0]), _arrays(sweeps[-1]))
             rows.append([f"k = {k}", f"`{shown(ckpt)}`",

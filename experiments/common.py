@@ -63,6 +63,17 @@ def run_step_prefs(checkpoint: Path, buffer: int, preferences, episodes: int, se
     return play_preferences(spec, preferences, episodes)
 
 
+def sweep_checkpoint(checkpoint, buffer: int, episodes: int, out: Path, seed: int = 0,
+                     placement: str | None = None, points: int = 21, extra=()) -> dict:  # fmt: skip
+    """A STEP checkpoint's Pareto sweep written to ``out`` (``step_sim.episodes.pareto_sweep``,
+    as `step-sim pareto`): its hypervolume.json."""
+    from step_sim.episodes import EpisodeSpec, pareto_sweep
+
+    spec = EpisodeSpec(policy="step", checkpoint=str(checkpoint), buffer_size=buffer, seed=seed,
+                       placement=placement)  # fmt: skip
+    return pareto_sweep(spec, episodes, out, points=points, extra=extra)
+
+
 HV_PREFERENCES = (0.0, 0.25, 0.5, 0.75, 0.8, 0.85, 0.9, 0.93, 0.95, 0.97, 1.0)
 """w_space of the short sweeps (search_fronts.py, the ablation's hypervolume column)."""
 

@@ -16,6 +16,7 @@ from common import (
     normal_interval,
     parser,
     read_sweep_rows,
+    sweep_checkpoint,
     sweep_suffix,
     write,
 )
@@ -42,8 +43,6 @@ def main() -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from step_sim.rl.sweep import pareto_sweep
-
     suffix = sweep_suffix(args.placement, args.seed)
     rows, fig = [], plt.figure(figsize=(6, 4.5))
     ax = fig.gca()
@@ -52,10 +51,8 @@ def main() -> None:
         extra = tuple(float(w) for w in args.extra_w.split(",") if w)
         res = _reusable(args, out, k, extra) if args.reuse else None
         if res is None:
-            res = pareto_sweep(
-                args.checkpoint, k, args.episodes, out, points=args.points, seed=args.seed,
-                placement=args.placement, extra=extra,
-            )  # fmt: skip
+            res = sweep_checkpoint(args.checkpoint, k, args.episodes, out, seed=args.seed,
+                                   placement=args.placement, points=args.points, extra=extra)  # fmt: skip
         pts = read_sweep_rows(out)
         u = np.array([float(r["util_mean"]) for r in pts])
         t = np.array([float(r["time_mean"]) for r in pts])

@@ -7,7 +7,8 @@ fails in one line before any model is built, and :meth:`EpisodeSpec.build` makes
 the policy, the placement module and the cost model exactly once (:class:`Episode`); the
 built objects play any episode of the spec's run (:meth:`Episode.play_grid`, the run's
 first n with :meth:`Episode.play_run`). A ``step`` spec's run at many preferences at once
-is :func:`play_preferences` (the network's batched greedy evaluation on the spec's envs).
+is :func:`play_preferences` (the network's batched greedy evaluation on the spec's envs),
+its Pareto files :func:`pareto_sweep`.
 The closed loop in the physics cell is ``bridge.closed_loop.run_closed_loop(episode)``.
 
 Seeds: episode ``index`` of a run with root ``seed`` takes
@@ -428,3 +429,23 @@ def play_preferences(spec: EpisodeSpec, preferences, episodes: int) -> list[list
     options = spec.env_options(policy) | {"n_ems": policy.n_ems}
     prefs = np.asarray(preferences, np.float64)
     return evaluate_network(policy.net, options, prefs, episodes, spec.seed)
+
+
+def pareto_sweep(spec: EpisodeSpec, episodes: int, out_dir, points: int = 21,
+                 extra: tuple[float, ...] = ()) -> dict:  # fmt: skip
+    """A ``step`` spec's Pareto sweep: ``points`` preferences spread over the simplex plus
+    the w_space values ``extra`` (``rl.pareto.sweep_preferences``), ``episodes`` each
+    (:func:`play_preferences`), written to ``out_dir`` by ``rl.sweep.write_sweep``
+    (pareto.csv / .png, hypervolume.json with its interval, episodes.json); returns what
+    hypervolume.json holds."""
+    from step_sim.rl.pareto import sweep_preferences
+    from step_sim.rl.policy import DEFAULT_CHECKPOINT
+    from step_sim.rl.sweep import write_sweep
+
+    if points < 2 or episodes < 1:
+        raise ConfigError(f"need points >= 2, episodes >= 1; got {points}, {episodes}")
+    prefs = sweep_preferences(points, extra)
+    records = play_preferences(spec, prefs, episodes)
+    checkpoint = Path(spec.checkpoint) if spec.checkpoint else DEFAULT_CHECKPOINT
+    return write_sweep(records, prefs, out_dir, checkpoint=checkpoint, buffer=spec.k,
+                       seed=spec.seed)  # fmt: skip

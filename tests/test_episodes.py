@@ -194,3 +194,35 @@ def test_play_preferences_batches_the_network_on_the_specs_env():
         play_preferences(EpisodeSpec(policy="reorient-space"), prefs, 1)
     with pytest.raises(ConfigError, match="index 1"):
         play_preferences(EpisodeSpec(policy="step", checkpoint=ck, index=1), prefs, 1)
+
+
+def test_pareto_sweep_writes_every_episode_and_the_interval(tmp_path):
+    import json
+
+    import torch
+
+    from step_sim.episodes import pareto_sweep
+    from step_sim.rl.checkpoint import save_checkpoint
+    from step_sim.rl.configs import get_config
+    from step_sim.rl.networks import StepNet
+    from step_sim.rl.pareto import hypervolume
+    from step_sim.rl.sweep import EPISODES_FILE
+    from step_sim.rl.train_config import config_to_dict
+
+    cfg = get_config("tiny")
+    torch.manual_seed(0)
+    ck = save_checkpoint(tmp_path / "t.pt", {"config": config_to_dict(cfg),
+                                             "model": StepNet(cfg.model).state_dict()})  # fmt: skip
+    spec = EpisodeSpec(policy="step", checkpoint=str(ck), buffer_size=1, seed=5)
+    res = pareto_sweep(spec, 4, tmp_path / "sweep", points=2)
+    saved = json.loads((tmp_path / "sweep" / EPISODES_FILE).read_text())
+    util, time = np.array(saved["utilization"]), np.array(saved["total_time"])
+    assert saved["w_space"] == [0.0, 1.0] and util.shape == time.shape == (2, 4)
+    assert res["hypervolume"] == pytest.approx(hypervolume(util.mean(1), time.mean(1)))
+    assert res["hypervolume_low"] <= res["hypervolume"] <= res["hypervolume_high"]
+    on_disk = json.loads((tmp_path / "sweep" / "hypervolume.json").read_text())
+    assert on_disk["hypervolume_high"] == res["hypervolume_high"]
+    assert (on_disk["checkpoint"], on_disk["buffer"], on_disk["seed"]) == (str(ck), 1, 5)
+    assert on_disk["placement"] == cfg.placement and on_disk["episodes"] == 4
+    with pytest.raises(ConfigError, match="points >= 2"):
+        pareto_sweep(spec, 4, tmp_path / "sweep", points=1)

@@ -33,14 +33,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from step_sim.episodes import EpisodeSpec, pareto_sweep
     from step_sim.files import check_writable_dir
-    from step_sim.rl.sweep import pareto_sweep
 
     check_writable_dir(args.out, "--out")
+    spec = EpisodeSpec(policy="step", checkpoint=args.checkpoint, buffer_size=args.buffer,
+                       seed=args.seed, cost_model=args.cost_model, placement=args.placement)  # fmt: skip
     result = pareto_sweep(
-        args.checkpoint, args.buffer, args.episodes, args.out,
-        points=args.points, seed=args.seed, cost_model=args.cost_model,
-        placement=args.placement,
+        spec, args.episodes, args.out, points=args.points,
         extra=tuple(float(w) for w in args.extra_w.split(",") if w),
     )  # fmt: skip
     print(json.dumps(result, indent=2))

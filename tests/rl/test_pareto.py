@@ -60,31 +60,6 @@ def test_hypervolume_interval_resamples_episodes_jointly():
         hypervolume_interval(util, time[:, :3])
 
 
-def test_pareto_sweep_writes_every_episode_and_the_interval(tmp_path):
-    import json
-
-    import torch
-
-    from step_sim.rl.checkpoint import save_checkpoint
-    from step_sim.rl.configs import get_config
-    from step_sim.rl.networks import StepNet
-    from step_sim.rl.sweep import EPISODES_FILE, pareto_sweep
-    from step_sim.rl.train_config import config_to_dict
-
-    cfg = get_config("tiny")
-    torch.manual_seed(0)
-    ck = save_checkpoint(tmp_path / "t.pt", {"config": config_to_dict(cfg),
-                                             "model": StepNet(cfg.model).state_dict()})  # fmt: skip
-    res = pareto_sweep(ck, 1, 4, tmp_path / "sweep", points=2, n_ems=10)
-    saved = json.loads((tmp_path / "sweep" / EPISODES_FILE).read_text())
-    util, time = np.array(saved["utilization"]), np.array(saved["total_time"])
-    assert saved["w_space"] == [0.0, 1.0] and util.shape == time.shape == (2, 4)
-    assert res["hypervolume"] == pytest.approx(hypervolume(util.mean(1), time.mean(1)))
-    assert res["hypervolume_low"] <= res["hypervolume"] <= res["hypervolume_high"]
-    on_disk = json.loads((tmp_path / "sweep" / "hypervolume.json").read_text())
-    assert on_disk["hypervolume_high"] == res["hypervolume_high"]
-
-
 def test_the_paired_hypervolume_difference_cancels_the_shared_stream_variation():
     from step_sim.rl.pareto import hypervolume_difference_interval, hypervolume_interval
 
