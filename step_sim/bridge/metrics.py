@@ -6,6 +6,9 @@
   independent, so the intervals are a lower bound on the spread between runs); means by
   the percentile bootstrap, over actions (measured s, retries) or over episodes
   (utilization on target, seconds per item on target).
+* :func:`decision_row` (a part of the physics row): what an operator counts, every
+  decision the planner made (executed or refused) and every box that entered the cell by
+  its fate (:func:`box_fates`), printed by :func:`decision_text`.
 * :func:`action_rows`: one flat row per action for the per-action CSV.
 
 Outcomes are counted by the enum (``step_sim.control.outcome.Outcome``); a record written
@@ -99,6 +102,76 @@ def decisions(rec: dict) -> dict:
     }
 
 
+BOX_FATES = (
+    "on_target",
+    "knocked_off",
+    "off_target",
+    "dropped_in_bin",
+    "outside",
+    "diverted",
+    "filtered",
+    "on_belt",
+)
+"""Where every box that entered the cell ends, one fate each (:func:`box_fates`)."""
+
+
+def box_fates(rec: dict) -> dict:
+    """Every box that entered the cell (the record's ``items``: the stream as far as the
+    belt brought it) accounted for once: on its cell; placed, then knocked off its cell by a
+    later action (still in the bin); released off target or tipped; dropped in the bin on
+    the way (a failed carry); outside the bin (lost, or pushed out after its placement);
+    diverted or filtered down the reject lane; still on the belt when the episode ended.
+    ``entered`` is their sum, and ``tipped`` (the released boxes that settled tilted, a
+    part of ``off_target``) is reported beside them. Raises ``RecordError`` where the
+    record's lists disagree (a box in two fates, a fate naming no entered box, more boxes
+    left on the belt than it holds): a lost box is an error, not a count."""
+    from step_sim.control.outcome import Outcome
+    from step_sim.errors import RecordError
+
+    sim = rec["sim"]
+    fate: dict[int, str] = {}
+
+    def put(item, where: str) -> None:
+        item = int(item)
+        if item in fate:
+            raise RecordError(
+                f"box accounting: item {item} is both {fate[item]} and {where}; "
+                f"each box has one of {', '.join(BOX_FATES)}"
+            )
+        fate[item] = where
+
+    knocked, pushed_out = set(sim.get("disturbed", [])), set(sim.get("moved_outside", []))
+    tipped = 0
+    for a, o in zip(sim["actions"], outcomes(rec), strict=True):
+        if o is Outcome.PLACED:
+            item = int(a["item"])
+            put(item, "outside" if item in pushed_out else
+                "knocked_off" if item in knocked else "on_target")  # fmt: skip
+        elif o is Outcome.OUTSIDE:
+            put(a["item"], "outside")
+        elif o.released:
+            tipped += o is Outcome.TIPPED
+            put(a["item"], "off_target")
+        else:  # a failed carry: the join withdrew it where it lay in the bin
+            put(a["item"], "dropped_in_bin")
+    for lane in ("diverted", "filtered"):
+        for item in sim.get(lane, []):
+            put(item, lane)
+    entered = {int(it["id"]) for it in rec["items"]}
+    stray = sorted(set(fate) - entered)
+    if stray:
+        raise RecordError(f"box accounting: items {stray} have a fate but never entered the cell")
+    on_belt = len(entered) - len(fate)
+    held = int(rec.get("buffer_size", on_belt))
+    if on_belt > held:
+        raise RecordError(
+            f"box accounting: {on_belt} boxes unaccounted for, more than the belt's "
+            f"{held} slots hold at the end"
+        )
+    counts = {k: sum(1 for v in fate.values() if v == k) for k in BOX_FATES[:-1]}
+    return {"entered": len(entered), **counts, "on_belt": on_belt, "tipped": tipped}
+
+
 METRICS_SCHEMA = "step-sim.episode-metrics/1"
 """Schema of the metrics file written beside a physics episode's record."""
 
@@ -133,6 +206,7 @@ def episode_metrics(rec: dict) -> dict:
         "max_tilt_deg": round(max((a["tilt_deg"] for a in released), default=0.0), 1),
         "faces": rec["sim"].get("faces", {}),
         "decisions": decisions(rec),
+        "boxes": box_fates(rec),
         "util_of_bin_pct": round(100 * util_on_target(rec) * bin_share(rec), 2),
         "stopped": rec["sim"].get("stopped"),
         "wall_s": rec["sim"]["wall_s"],
@@ -182,16 +256,28 @@ def physics_row(records: list[dict], seed: int = 0) -> dict:
 def decision_row(records: list[dict], seed: int = 0) -> dict:
     """The per-decision part of :func:`physics_row`: the decisions, the share placed per
     decision and refused per decision (Wilson), refusals by cause, boxes diverted,
-    filtered and knocked off (the last per placed box, Wilson), utilization of the real bin
-    and the simulated cycle seconds per placed box (bootstrap over episodes)."""
+    filtered and knocked off (the last per placed box, Wilson), every box that entered the
+    cell by its fate (:func:`box_fates`, summed; the reject lane and the boxes outside as a
+    share of them, Wilson), utilization of the grid and of the real bin, the simulated cycle
+    seconds per placed box and placed boxes per hour (bootstrap over episodes)."""
     per = [decisions(r) for r in records]
+    fates = [box_fates(r) for r in records]
     n = sum(d["decisions"] for d in per)
     placed = sum(d["placed"] for d in per)
     causes = sum((Counter(d["refused"]) for d in per), Counter())
     refused = sum(causes.values())
     cycle = [float(r["sim"]["sim_s"]) / d["placed"] for r, d in zip(records, per, strict=True)
              if d["placed"]]  # fmt: skip
+    per_hour = [3600.0 * d["placed"] / float(r["sim"]["sim_s"])
+                for r, d in zip(records, per, strict=True) if float(r["sim"]["sim_s"]) > 0]  # fmt: skip
+    boxes = {k: sum(f[k] for f in fates) for k in ("entered", *BOX_FATES, "tipped")}
     return {
+        "boxes": boxes,
+        "lane_pct": wilson(boxes["diverted"] + boxes["filtered"], boxes["entered"])
+        .scaled(100)
+        .to_json(2),
+        "outside_pct": wilson(boxes["outside"], boxes["entered"]).scaled(100).to_json(2),
+        "boxes_per_hour": bootstrap_mean(per_hour, seed).to_json(1),
         "decisions": n,
         "placed_per_decision_pct": wilson(placed, n).scaled(100).to_json(2),
         "refused_per_decision_pct": wilson(refused, n).scaled(100).to_json(2),
@@ -234,6 +320,40 @@ def row_text(name: str, row: dict, name_width: int = NAME_WIDTH) -> str:
         f"{iv('util_on_target_pct'):<22} {secs:<28} {iv('s_per_item', '.2f'):<22} "
         f"{iv('retries_per_action', '.2f'):<20}"
     ).rstrip()
+
+
+def decision_header(name_width: int = NAME_WIDTH) -> str:
+    """The header line above :func:`decision_text` lines."""
+    return (
+        f"{'row':<{name_width}} {'decisions':>9}  {'placed / decision %':<22} "
+        f"{'refused %':<20} {'lane % of boxes':<20} {'knocked off % placed':<22} "
+        f"{'outside % of boxes':<20} {'util of bin %':<22} {'cycle s / placed':<22} "
+        f"{'boxes / h':<22}"
+    ).rstrip()
+
+
+def decision_text(name: str, row: dict, name_width: int = NAME_WIDTH) -> str:
+    """One printed line of :func:`decision_row`: what an operator counts, per decision;
+    then the refusals by cause and every box that entered the cell by its fate."""
+
+    def iv(key, fmt=".1f"):
+        d = row[key]
+        return "-" if d["n"] == 0 else f"{d['value']:{fmt}} [{d['lo']:{fmt}}, {d['hi']:{fmt}}]"
+
+    line = (
+        f"{name:<{name_width}} {row['decisions']:>9}  {iv('placed_per_decision_pct'):<22} "
+        f"{iv('refused_per_decision_pct'):<20} {iv('lane_pct'):<20} "
+        f"{iv('knocked_off_pct'):<22} {iv('outside_pct'):<20} {iv('util_of_bin_pct'):<22} "
+        f"{iv('cycle_s_per_placed', '.2f'):<22} {iv('boxes_per_hour', '.0f'):<22}"
+    ).rstrip()
+    causes = ", ".join(f"{k} {v}" for k, v in row["refused_by_cause"].items()) or "none"
+    b = row["boxes"]
+    fates = " + ".join(f"{b[k]} {k.replace('_', ' ')}" for k in BOX_FATES)
+    return (
+        f"{line}\n{'':<{name_width}}   refused by cause: {causes}\n"
+        f"{'':<{name_width}}   boxes: {b['entered']} entered = {fates} "
+        f"({b['tipped']} tipped)"
+    )
 
 
 def action_rows(rec: dict) -> list[dict]:

@@ -73,7 +73,14 @@ def _partial_records(folder: Path, specs: list[EpisodeSpec]) -> dict[int, dict]:
 
 
 def run_sim(args: argparse.Namespace) -> int:
-    from step_sim.bridge.metrics import NAME_WIDTH, physics_row, row_header, row_text
+    from step_sim.bridge.metrics import (
+        NAME_WIDTH,
+        decision_header,
+        decision_text,
+        physics_row,
+        row_header,
+        row_text,
+    )
     from step_sim.files import check_writable, check_writable_dir, write_json
     from step_sim.packing import write_record
 
@@ -151,6 +158,8 @@ def run_sim(args: argparse.Namespace) -> int:
     width = max(NAME_WIDTH, len(name))
     print(row_header(width))
     print(row_text(name, row, width))
+    print(decision_header(width))
+    print(decision_text(name, row, width))
     if row["stopped_episodes"]:
         print(f"note: {row['stopped_episodes']} episode(s) stopped at the cell's box limit")
     if args.records is not None:

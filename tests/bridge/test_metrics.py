@@ -5,6 +5,9 @@ import pytest
 from step_sim.bridge.metrics import (
     ACTION_COLUMNS,
     action_rows,
+    box_fates,
+    decision_header,
+    decision_text,
     episode_metrics,
     physics_row,
     row_header,
@@ -35,10 +38,13 @@ def _action(item, outcome, total_s, retries=0, **kw):
 
 
 def _record(episode, actions, util, stopped=None):
+    n = max((a["item"] for a in actions), default=-1) + 1
     return {
         "policy": "p",
         "seed_root": 0,
         "utilization": util,
+        "buffer_size": 3,
+        "items": [{"id": i, "dims": [1, 1, 1]} for i in range(n)],
         "sim": {
             "task": "pack_buffer3",
             "episode": episode,
@@ -115,7 +121,8 @@ def test_every_decision_counts_refusals_by_cause_and_the_reject_lane():
         "diverted": [2], "filtered": [5, 6], "disturbed": [0], "cell_m": 0.08,
     }  # fmt: skip
     rec |= {"bin_size": [10, 10, 10], "items": [{"id": 0, "dims": [5, 10, 10]},
-            {"id": 1, "dims": [1, 1, 1]}], "placements": [{"item": 0}, {"item": 1}]}  # fmt: skip
+            *({"id": i, "dims": [1, 1, 1]} for i in range(1, 7))],
+            "placements": [{"item": 0}, {"item": 1}]}  # fmt: skip
     rec["sim"]["disturbed"] = [1]  # the small one: 0.1 points off the grid's 50 %
     m = episode_metrics(rec)
     assert m["decisions"] == {"decisions": 5, "placed": 2, "diverted": 1, "filtered": 2,
@@ -132,3 +139,47 @@ def test_every_decision_counts_refusals_by_cause_and_the_reject_lane():
         100 / 3, abs=0.01
     )
     assert row["cycle_s_per_placed"]["value"] == pytest.approx((1.0 + 2.0) / 2)  # sim_s 2 / placed
+
+
+def _fates_record():
+    acts = [_action(0, "placed", 4.0), _action(1, "placed", 3.0), _action(2, "tipped", 2.0),
+            _action(3, "suction_lost", 5.0), _action(4, "outside", 1.0),
+            _action(5, "placed", 2.0)]  # fmt: skip
+    rec = _record(0, acts, 0.3)
+    rec |= {"buffer_size": 3, "bin_size": [10, 10, 10],
+            "items": [{"id": i, "dims": [1, 1, 1]} for i in range(11)],
+            "placements": [{"item": 0}, {"item": 1}, {"item": 5}]}  # fmt: skip
+    rec["sim"] |= {"diverted": [6], "filtered": [7], "disturbed": [1, 5], "moved_outside": [5]}
+    return rec
+
+
+def test_every_box_that_entered_the_cell_has_one_fate_and_they_add_up():
+    f = box_fates(_fates_record())
+    assert f == {"entered": 11, "on_target": 1, "knocked_off": 1, "off_target": 1,
+                 "dropped_in_bin": 1, "outside": 2, "diverted": 1, "filtered": 1,
+                 "on_belt": 3, "tipped": 1}  # fmt: skip
+    row = physics_row([_fates_record()])
+    assert row["boxes"]["entered"] == 11 and row["outside_pct"]["value"] == pytest.approx(
+        200 / 11, abs=0.01
+    )
+    assert row["lane_pct"]["value"] == pytest.approx(200 / 11, abs=0.01)
+    text = decision_text("p", row)
+    assert "11 entered = 1 on target + 1 knocked off" in text and "3 on belt (1 tipped)" in text
+    assert decision_header().split()[:2] == ["row", "decisions"]
+
+
+@pytest.mark.parametrize(
+    ("edit", "says"),
+    [
+        (lambda r: r["sim"]["diverted"].append(0), "both on_target and diverted"),
+        (lambda r: r["sim"]["filtered"].append(42), "never entered"),
+        (lambda r: r["items"].append({"id": 11, "dims": [1, 1, 1]}), "more than the belt"),
+    ],
+)
+def test_a_box_in_two_fates_or_unaccounted_for_is_an_error(edit, says):
+    from step_sim.errors import RecordError
+
+    rec = _fates_record()
+    edit(rec)
+    with pytest.raises(RecordError, match=says):
+        box_fates(rec)

@@ -99,6 +99,8 @@ def test_one_episode_writes_valid_records_csv_and_summary(tmp_path, capsys):
     (rec,) = _evaluate(tmp_path / "recs", 1, 1)
     out = capsys.readouterr().out
     assert "on target %" in out and "top-face-space-pack_buffer3" in out
+    assert "placed / decision %" in out and "refused by cause" in out
+    assert f"boxes: {len(rec['items'])} entered" in out
     assert main(["validate", str(tmp_path / "recs")]) == 0  # every JSON there is a record
     (actions,) = (tmp_path / "recs").glob(f"{STEM}*-sim-actions.csv")
     with open(actions, newline="") as f:
