@@ -245,7 +245,9 @@ class PickPlanner:
                 grip[0], carry_rotations(self.loaded_poses(p_b, R_b, rel, d, face, radius)[0])
             )
         ]
-        if not held:
+        if not held and self.plan_failure_kind is None:
+            # a candidate that held and failed for another reason (IK, a collision) says
+            # more about the face; and only a face no candidate holds is refused outright
             self.plan_failure = (
                 f"carry: the cups on face {face} do not hold the {self._mass():.1f} kg box "
                 f"along the turn to the target at the slowest level with safety factor "
