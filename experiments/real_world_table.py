@@ -13,8 +13,9 @@ policy seed and physics seed, ``EpisodeSpec(seed=S, index=i)``) for
 * ``step-assigned``: STEP trained on the paper's assigned units (``step_k5.pt``),
 * ``reorient-space``, ``top-face-space``: the paper's heuristic baselines,
 
-all others planning with the measured table. Per row: the physics row (on target, lost,
-utilization on target, measured episode seconds, with 95 % intervals); per STEP row the
+all others planning with the measured table. Per row: the physics row (on target per action and
+placed per decision, refusals and the reject lane, lost, utilization of the grid and of the
+physical bin, measured episode seconds, boxes per hour, with 95 % intervals); per STEP row the
 paired differences against ReorientSpace-3: time saved in % of ReorientSpace's mean
 episode time and utilization lost in points, each with a 95 % bootstrap interval over the
 pairs. The goal of issue #11: >= 25 % less time at <= 3 points utilization lost.
@@ -123,12 +124,16 @@ def main() -> None:
             return f"{d['value']:{f}} [{d['lo']:{f}}, {d['hi']:{f}}]"
 
         table_rows.append([
-            name, row["episodes"], row["actions"], iv(row["on_target_pct"]), iv(row["lost_pct"]),
-            iv(row["util_on_target_pct"]), iv(row["episode_s"]),
+            name, row["episodes"], row["decisions"], row["actions"], iv(row["on_target_pct"]),
+            iv(row["placed_per_decision_pct"]), iv(row["refused_per_decision_pct"]),
+            iv(row["lane_pct"]), iv(row["lost_pct"]), iv(row["util_on_target_pct"]),
+            iv(row["util_of_bin_pct"]), iv(row["episode_s"]), iv(row["boxes_per_hour"], ".0f"),
             iv(vs["time_saved_pct"]) if vs else "-", iv(vs["util_lost_pts"]) if vs else "-",
         ])  # fmt: skip
-    header = ["row", "episodes", "actions", "on target %", "lost %", "util on target %",
-              "measured s / episode", "time saved vs RS-3 %", "util lost vs RS-3 pts"]  # fmt: skip
+    header = ["row", "episodes", "decisions", "actions", "on target / action %",
+              "placed / decision %", "refused / decision %", "diverted + filtered / box %",
+              "lost %", "util of grid %", "util of bin %", "measured s / episode", "boxes / h",
+              "time saved vs RS-3 %", "util lost vs RS-3 pts"]  # fmt: skip
     paper = (f"Paper (real cell, 5 runs each): STEP-3 {PAPER['step'][0]:.0f} % in "
              f"{PAPER['step'][1]:.0f} s, ReorientSpace-3 {PAPER['reorient-space'][0]:.0f} % in "
              f"{PAPER['reorient-space'][1]:.0f} s (28 % less time for 3 points).")  # fmt: skip
