@@ -37,7 +37,7 @@ def episode_items(env, n: int) -> list:
     """The buffer of a freshly reset env plus the next ``n`` items of its stream that it
     will take into its buffer (the env's own stream is not advanced: a copy is drawn from;
     items its ``face_filter`` sends down the reject lane on arrival never reach the cell)."""
-    from step_sim.packing.env_filter import MAX_DIVERTED_IN_A_ROW
+    from step_sim.packing.face_filter import MAX_DIVERTED_IN_A_ROW
 
     stream = env.sampler.copy()
     out, refused = list(env.buffer), 0

@@ -66,15 +66,15 @@ def build_config(args: argparse.Namespace):
     (:func:`step_sim.rl.overrides.apply_overrides`: an unknown key is a ConfigError that
     lists the allowed ones)."""
     from step_sim.packing.placement_cem import CONFIGS as CEM_CONFIGS
-    from step_sim.rl import gopt_train
     from step_sim.rl.checkpoint import resume_config
     from step_sim.rl.configs import get_config
+    from step_sim.rl.gopt_configs import CONFIGS as PLACEMENT_CONFIGS
     from step_sim.rl.overrides import apply_overrides
 
     if args.config in CEM_CONFIGS:
         cfg = CEM_CONFIGS[args.config]()
-    elif args.config in gopt_train.CONFIGS:
-        cfg = gopt_train.CONFIGS[args.config]()
+    elif args.config in PLACEMENT_CONFIGS:
+        cfg = PLACEMENT_CONFIGS[args.config]()
     elif args.resume:
         cfg = resume_config(args.resume)
     else:
@@ -121,18 +121,18 @@ def run_cem(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     from step_sim.files import write_json
     from step_sim.packing import make_cost_model
-    from step_sim.rl.config_checks import check_config
-    from step_sim.rl.configs import config_to_dict
     from step_sim.rl.train import Trainer
+    from step_sim.rl.train_config import check_config, config_to_dict
 
     if args.updates is not None and args.updates < 1:
         raise ConfigError(f"--updates {args.updates} must be >= 1")
     from step_sim.packing.placement_cem import CONFIGS as CEM_CONFIGS
     from step_sim.rl import gopt_train
+    from step_sim.rl.gopt_configs import CONFIGS as PLACEMENT_CONFIGS
 
     if args.config in CEM_CONFIGS:
         return run_cem(args)
-    if args.config in gopt_train.CONFIGS:
+    if args.config in PLACEMENT_CONFIGS:
         return run_placement(args, gopt_train)
     cfg = build_config(args)
     check_config(cfg)

@@ -28,7 +28,7 @@ from step_sim.errors import ConfigError, InvalidActionError, RecordError
 from step_sim.files import first_nonfinite, read_json, write_json
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import AssignedCost
-from step_sim.packing.env_types import END_RULES
+from step_sim.packing.end_rules import END_RULES
 from step_sim.packing.faces import FACES, placed_size
 from step_sim.packing.items import Item
 from step_sim.packing.preference import check_preference

@@ -19,8 +19,8 @@ import torch
 
 from step_sim.errors import CheckpointError, ConfigError
 from step_sim.files import write_bytes
-from step_sim.rl.configs import ModelConfig, TrainConfig, config_from_dict
 from step_sim.rl.networks import StepNet
+from step_sim.rl.train_config import ModelConfig, TrainConfig, config_from_dict
 
 FORMAT = "step-sim.checkpoint/1"
 

@@ -1,11 +1,9 @@
-"""Experiment configs for the STEP learner: one dataclass instance per named experiment.
+"""The named experiments of the STEP learner: one :class:`TrainConfig` per name.
 
-The types (`ModelConfig`, `TrainConfig` and their dict round trip) are in
-:mod:`step_sim.rl.train_config` and re-exported here. Named configs live in
+The types and their checks are :mod:`step_sim.rl.train_config`. Named configs live in
 :data:`CONFIGS`; the CLI picks one with ``--config NAME`` and patches it with
 ``--set key=value`` (dotted ``model.d_model=64`` for the network). Parsing happens only
-in the CLI (:func:`step_sim.rl.overrides.apply_overrides`, re-exported here), never inside
-training code.
+in the CLI (:func:`step_sim.rl.overrides.apply_overrides`), never inside training code.
 """
 
 from __future__ import annotations
@@ -13,18 +11,9 @@ from __future__ import annotations
 import dataclasses
 
 from step_sim.errors import unknown_name
-from step_sim.rl.overrides import apply_overrides
-from step_sim.rl.train_config import (
-    ModelConfig,
-    TrainConfig,
-    config_from_dict,
-    config_to_dict,
-)
+from step_sim.rl.train_config import ModelConfig, TrainConfig
 
-__all__ = [
-    "CONFIGS", "ModelConfig", "TrainConfig", "apply_overrides", "config_from_dict",
-    "config_to_dict", "get_config",
-]  # fmt: skip
+__all__ = ["CONFIGS", "get_config"]
 
 
 def _paper() -> TrainConfig:
@@ -267,7 +256,7 @@ def get_config(name: str) -> TrainConfig:
     """A fresh copy of the named config."""
     if name not in CONFIGS:
         from step_sim.packing.placement_cem import CONFIGS as CEM_CONFIGS
-        from step_sim.rl.gopt_train import CONFIGS as PLACEMENT_CONFIGS
+        from step_sim.rl.gopt_configs import CONFIGS as PLACEMENT_CONFIGS
 
         raise unknown_name("train config", name, [*CONFIGS, *PLACEMENT_CONFIGS, *CEM_CONFIGS])
     return CONFIGS[name]()

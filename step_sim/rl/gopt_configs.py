@@ -1,6 +1,7 @@
-"""Configs of the placement learner (:mod:`step_sim.rl.gopt_train`): one dataclass
-instance per named run, patched by the one ``--set`` parser
-(:func:`step_sim.rl.overrides.apply_overrides`), as STEP's :mod:`step_sim.rl.configs`."""
+"""The placement learner's config (:mod:`step_sim.rl.gopt_train`): its type and the named
+runs built from it, patched by the one ``--set`` parser
+(:func:`step_sim.rl.overrides.apply_overrides`), as STEP's configs
+(:mod:`step_sim.rl.train_config`, :mod:`step_sim.rl.configs`)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ from typing import ClassVar
 
 from step_sim.rl.gopt import GoptConfig
 from step_sim.rl.gopt_env import DEFAULT_BIN
-from step_sim.rl.ppo_core import PPOSettings
 
 
 @dataclass
@@ -69,19 +69,6 @@ class GoptTrainConfig:
     """Stop (with a checkpoint) after this much process CPU time."""
     bin_size: tuple[int, int, int] = DEFAULT_BIN
     """Bin of the placement-only env, the teacher episodes and the evaluation (cells)."""
-
-
-def ppo_settings(cfg: GoptTrainConfig) -> PPOSettings:
-    """The PPO core's settings from a placement-learner config."""
-    return PPOSettings(
-        clip=cfg.clip, value_coef=cfg.value_coef, entropy_coef=cfg.entropy_coef,
-        epochs=cfg.epochs, batch_size=cfg.minibatch, max_grad_norm=cfg.max_grad_norm,
-        gamma=cfg.gamma, lam=cfg.lam,
-    )  # fmt: skip
-
-
-LOG_FIELDS = ["update", "cpu_minutes", "samples", "greedy_util", "train_util", "note"]
-"""Columns of the placement learner's ``log.csv``."""
 
 
 CONFIGS = {

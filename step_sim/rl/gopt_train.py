@@ -31,7 +31,7 @@ from step_sim.packing.faces import placed_size
 from step_sim.packing.items import ItemSampler
 from step_sim.packing.placement import make_placement
 from step_sim.rl.gopt import GoptNet
-from step_sim.rl.gopt_configs import CONFIGS, LOG_FIELDS, GoptTrainConfig, ppo_settings
+from step_sim.rl.gopt_configs import GoptTrainConfig
 from step_sim.rl.gopt_env import (
     DEFAULT_BIN,
     N_SLOTS,
@@ -40,11 +40,24 @@ from step_sim.rl.gopt_env import (
     stack_candidates,
 )
 from step_sim.rl.learned_placement import batch, load_gopt, save_gopt
-from step_sim.rl.ppo_core import Rollout, collect_rollout, ppo_epochs, ppo_objective
+from step_sim.rl.ppo_core import PPOSettings, Rollout, collect_rollout, ppo_epochs, ppo_objective
 from step_sim.rl.run_files import CsvLog, checkpoint_due, restore_rngs, rng_states
 from step_sim.rl.sgd import adam, minibatch_epochs
 
-__all__ = ["CONFIGS", "GoptTrainConfig", "collect_bc", "greedy_utilization", "train"]
+__all__ = ["LOG_FIELDS", "collect_bc", "greedy_utilization", "ppo_settings", "train"]
+
+
+def ppo_settings(cfg: GoptTrainConfig) -> PPOSettings:
+    """The PPO core's settings from a placement-learner config."""
+    return PPOSettings(
+        clip=cfg.clip, value_coef=cfg.value_coef, entropy_coef=cfg.entropy_coef,
+        epochs=cfg.epochs, batch_size=cfg.minibatch, max_grad_norm=cfg.max_grad_norm,
+        gamma=cfg.gamma, lam=cfg.lam,
+    )  # fmt: skip
+
+
+LOG_FIELDS = ["update", "cpu_minutes", "samples", "greedy_util", "train_util", "note"]
+"""Columns of the placement learner's ``log.csv``."""
 
 
 def _faces(cfg: GoptTrainConfig) -> tuple[str, ...]:

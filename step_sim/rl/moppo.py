@@ -43,7 +43,7 @@ class Batch:
 
 
 def ppo_settings(cfg) -> PPOSettings:
-    """The PPO core's settings from a :class:`~step_sim.rl.configs.TrainConfig`."""
+    """The PPO core's settings from a :class:`~step_sim.rl.train_config.TrainConfig`."""
     return PPOSettings(
         clip=cfg.clip, value_coef=cfg.value_coef, entropy_coef=cfg.entropy_coef,
         epochs=cfg.ppo_epochs, batch_size=cfg.batch_size, max_grad_norm=cfg.max_grad_norm,

@@ -31,7 +31,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from step_sim.errors import ConfigError
-from step_sim.rl.configs import ModelConfig
+from step_sim.rl.train_config import ModelConfig
 
 ITEM_FACE_COLUMNS = 7
 """Width of an ``item_faces`` observation row (placed size, position, rotated flag; see

@@ -1,7 +1,7 @@
 """The one ``--set key=value`` parser of every training config.
 
 A training config is a dataclass; where it has network sizes they sit in a dataclass field
-``model`` (STEP's :class:`~step_sim.rl.configs.TrainConfig`, the placement learner's
+``model`` (STEP's :class:`~step_sim.rl.train_config.TrainConfig`, the placement learner's
 :class:`~step_sim.rl.gopt_configs.GoptTrainConfig`), which ``model.<field>`` reaches. The
 linear placement's :class:`~step_sim.packing.placement_cem.CemConfig` has none. The
 text is converted to the field's current type (bool, int, float, a comma-separated tuple,

@@ -31,8 +31,6 @@ import torch
 
 from step_sim.errors import CheckpointError
 from step_sim.rl.checkpoint import check_model_config, load_checkpoint, save_checkpoint
-from step_sim.rl.config_checks import check_config
-from step_sim.rl.configs import TrainConfig, config_to_dict
 from step_sim.rl.features import obs_to_tensors, stack_obs
 from step_sim.rl.moppo import Batch, bc_update, ppo_update
 from step_sim.rl.networks import StepNet, acting_trace, masked_distribution
@@ -47,6 +45,7 @@ from step_sim.rl.run_files import (
     rng_states,
 )
 from step_sim.rl.sgd import adam, torch_threads
+from step_sim.rl.train_config import TrainConfig, check_config, config_to_dict
 from step_sim.rl.vec_env import VecEnv, env_kwargs, episode_end_from
 from step_sim.rl.warm_start import warm_start_weights
 

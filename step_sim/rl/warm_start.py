@@ -17,8 +17,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from step_sim.rl.checkpoint import check_model_config, load_network
-from step_sim.rl.configs import ModelConfig
 from step_sim.rl.networks import widen_face_features
+from step_sim.rl.train_config import ModelConfig
 
 
 def _with_model(init: dict, **fields) -> dict:

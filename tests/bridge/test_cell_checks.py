@@ -6,7 +6,7 @@ import pytest
 from step_sim.bridge.cell_checks import OnBelt, left_on_belt, moved_blocks
 from step_sim.control.measure import MeasuredAction
 from step_sim.control.outcome import Outcome
-from step_sim.packing.env_types import Placement
+from step_sim.packing.env import Placement
 from step_sim.packing.items import Item
 from step_sim.sim.layout import CellLayout
 

@@ -7,8 +7,8 @@ import pytest
 from step_sim.commands.train import build_config
 from step_sim.errors import UnknownNameError
 from step_sim.packing.placement_cem import CemConfig
-from step_sim.rl.configs import TrainConfig
 from step_sim.rl.gopt_configs import GoptTrainConfig
+from step_sim.rl.train_config import TrainConfig
 
 
 def _args(config, *sets, resume=None):

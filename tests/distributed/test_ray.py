@@ -61,7 +61,8 @@ def test_a_tiny_calibration_matches_the_local_pool(cluster):
 
 
 def test_a_two_update_training_run_matches_without_ray(cluster, tmp_path):
-    from step_sim.rl.configs import apply_overrides, get_config
+    from step_sim.rl.configs import get_config
+    from step_sim.rl.overrides import apply_overrides
     from step_sim.rl.train import Trainer
 
     states = []

@@ -3,8 +3,9 @@ import torch
 
 from step_sim.errors import CheckpointError
 from step_sim.rl.checkpoint import load_checkpoint, load_network, save_checkpoint
-from step_sim.rl.configs import config_to_dict, get_config
+from step_sim.rl.configs import get_config
 from step_sim.rl.networks import StepNet
+from step_sim.rl.train_config import config_to_dict
 
 
 def _payload():
@@ -113,7 +114,7 @@ def test_shipped_checkpoints_load_without_pickled_objects():
 
 def test_a_run_with_finished_episodes_checkpoints_plain_data(tmp_path):
     """Finished episodes (``ends``) once carried numpy ints, which weights_only refuses."""
-    from step_sim.rl.configs import apply_overrides
+    from step_sim.rl.overrides import apply_overrides
     from step_sim.rl.train import Trainer
 
     cfg = apply_overrides(get_config("tiny"), ["ppo_updates=12", "workers=2", "rollout_steps=6"])

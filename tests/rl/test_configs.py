@@ -1,13 +1,9 @@
 import pytest
 
 from step_sim.errors import ConfigError, UnknownNameError
-from step_sim.rl.configs import (
-    CONFIGS,
-    apply_overrides,
-    config_from_dict,
-    config_to_dict,
-    get_config,
-)
+from step_sim.rl.configs import CONFIGS, get_config
+from step_sim.rl.overrides import apply_overrides
+from step_sim.rl.train_config import config_from_dict, config_to_dict
 
 
 def test_every_config_round_trips():

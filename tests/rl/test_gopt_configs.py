@@ -1,15 +1,8 @@
-"""Configs of the placement learner (rl/gopt_configs.py)."""
+"""The placement learner's config type and named runs (rl/gopt_configs.py)."""
 
 import dataclasses
 
-from step_sim.rl.gopt_configs import CONFIGS, GoptTrainConfig, ppo_settings
-
-
-def test_ppo_settings_read_the_config_fields():
-    cfg = GoptTrainConfig(clip=0.1, epochs=3, minibatch=16, lam=0.9, max_grad_norm=2.0)
-    s = ppo_settings(cfg)
-    assert (s.clip, s.epochs, s.batch_size, s.lam, s.max_grad_norm) == (0.1, 3, 16, 0.9, 2.0)
-    assert (s.value_coef, s.entropy_coef, s.gamma) == (cfg.value_coef, cfg.entropy_coef, 1.0)
+from step_sim.rl.gopt_configs import CONFIGS, GoptTrainConfig
 
 
 def test_named_configs_and_the_default_bin():

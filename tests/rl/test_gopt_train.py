@@ -71,3 +71,13 @@ def test_bin_size_comes_from_the_config():
         sx, sy, sz = c.sizes[k % 2]
         assert x + sx <= 6 and y + sy <= 7 and z + sz <= 8
         assert c.ems[e, :6].max() <= 1.0  # features scale by the configured bin's largest side
+
+
+def test_ppo_settings_read_the_config_fields():
+    from step_sim.rl.gopt_configs import GoptTrainConfig
+    from step_sim.rl.gopt_train import ppo_settings
+
+    cfg = GoptTrainConfig(clip=0.1, epochs=3, minibatch=16, lam=0.9, max_grad_norm=2.0)
+    s = ppo_settings(cfg)
+    assert (s.clip, s.epochs, s.batch_size, s.lam, s.max_grad_norm) == (0.1, 3, 16, 0.9, 2.0)
+    assert (s.value_coef, s.entropy_coef, s.gamma) == (cfg.value_coef, cfg.entropy_coef, 1.0)

@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 import torch
 
-from step_sim.rl.configs import ModelConfig, apply_overrides, get_config
+from step_sim.rl.configs import get_config
 from step_sim.rl.features import obs_to_tensors
 from step_sim.rl.moppo import anchor_kl
 from step_sim.rl.networks import StepNet, masked_distribution
+from step_sim.rl.overrides import apply_overrides
 from step_sim.rl.train import Trainer
+from step_sim.rl.train_config import ModelConfig
 
 from .helpers import assert_resume_replays
 

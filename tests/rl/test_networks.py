@@ -1,9 +1,9 @@
 import numpy as np
 import torch
 
-from step_sim.rl.configs import ModelConfig
 from step_sim.rl.features import obs_to_tensors
 from step_sim.rl.networks import StepNet, masked_distribution
+from step_sim.rl.train_config import ModelConfig
 
 CFG = ModelConfig(d_model=16, n_blocks=2, n_heads=2)
 

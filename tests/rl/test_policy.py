@@ -4,8 +4,9 @@ import torch
 
 from step_sim.errors import CheckpointError
 from step_sim.rl.checkpoint import save_checkpoint
-from step_sim.rl.configs import config_to_dict, get_config
+from step_sim.rl.configs import get_config
 from step_sim.rl.networks import StepNet
+from step_sim.rl.train_config import config_to_dict
 
 pytest.importorskip("step_sim.packing.env")
 

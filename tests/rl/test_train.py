@@ -7,7 +7,8 @@ import pytest
 import torch
 
 from step_sim.errors import CheckpointError
-from step_sim.rl.configs import apply_overrides, get_config
+from step_sim.rl.configs import get_config
+from step_sim.rl.overrides import apply_overrides
 from step_sim.rl.train import Trainer
 
 from .helpers import assert_resume_replays

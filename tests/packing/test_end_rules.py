@@ -6,7 +6,7 @@ import pytest
 from step_sim.errors import RecordError, UnknownNameError
 from step_sim.packing import FACES, PackingEnv, validate_record
 from step_sim.packing.baselines import RandomPolicy
-from step_sim.packing.env_types import END_RULES, EndRule
+from step_sim.packing.end_rules import END_RULES, EndRule
 
 
 def _play(rule, seed, policy_seed=0, k=3):
@@ -65,3 +65,16 @@ def test_the_record_names_its_rule_and_validate_checks_it():
     assert "end_rule" not in plain.record("random", (0.5, 0.5))["env"]  # the default
     with pytest.raises(RecordError, match="env.end_rule 'sometimes'; allowed: none-fits"):
         validate_record({**rec, "env": {**rec["env"], "end_rule": "sometimes"}})
+
+
+def test_each_rule_decides_on_the_mask():
+    from step_sim.packing.end_rules import episode_over
+
+    n = len(FACES)
+    head_blocked = np.zeros(3 * n, bool)
+    head_blocked[n + 1] = True  # only the second item has a feasible face
+    assert not episode_over(EndRule.NONE_FITS, head_blocked)
+    assert episode_over(EndRule.HEAD_FITS_NOWHERE, head_blocked)
+    for rule in EndRule:
+        assert episode_over(rule, np.zeros(3 * n, bool))
+        assert not episode_over(rule, np.ones(3 * n, bool))

@@ -1,13 +1,18 @@
-"""What the packing env computes per action of its buffer: placement proposals for
-modules that only have ``propose``, and the time costs of every item-face.
+"""The packing env's actions: how an action names an item-face of the buffer, what the env
+computes per action, and the action space.
 
-Both are pure functions of the bin, the buffer and the env's modules; the env
-(:mod:`step_sim.packing.env`) keeps the state and calls them on every refresh.
+Action ``a = slot * N_FACES + FACES.index(face)`` over a k-item buffer (``5k`` actions;
+slots past the buffer's items are empty). Per action the env holds a row ``(sx, sy, sz,
+x, y, z, rotated)``: the placed size after rotation and the proposed front-left-bottom
+position (-1 where the size fits nowhere), from the placement module, and a time cost from
+the cost model. Both are pure functions of the bin, the buffer and the env's modules; the
+env (:mod:`step_sim.packing.env`) keeps the state and calls them on every refresh.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from gymnasium import spaces
 
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import CostModel
@@ -68,3 +73,21 @@ class ActionCosts:
             per_item.extend(c)
         costs[: len(per_item)] = per_item
         return costs
+
+
+class MaskedDiscrete(spaces.Discrete):
+    """The env's action space: a Discrete whose unmasked ``sample()`` draws among the env's
+    currently valid actions (its ``_mask``)."""
+
+    def __init__(self, n: int, env) -> None:
+        super().__init__(n)
+        self._env = env
+
+    def sample(self, mask=None, probability=None):
+        if mask is None and probability is None and self._env._mask is not None:
+            if self._env._mask.any():
+                mask = self._env._mask.astype(np.int8)
+        return super().sample(mask=mask, probability=probability)
+
+    def __deepcopy__(self, memo):
+        return spaces.Discrete(self.n, start=self.start)

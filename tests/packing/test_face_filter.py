@@ -9,7 +9,7 @@ import pytest
 from step_sim.errors import ConfigError
 from step_sim.packing import FACES, PackingEnv, validate_record
 from step_sim.packing.baselines import ReorientSpacePolicy
-from step_sim.packing.env_filter import FILTERED_REASON
+from step_sim.packing.face_filter import FILTERED_REASON
 from step_sim.packing.faces import N_FACES
 
 

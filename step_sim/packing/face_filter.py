@@ -1,0 +1,37 @@
+"""The face filter: which faces of an arriving item the executing cell can carry.
+
+The packing core only asks (:class:`FaceFilter`, ``EnvConfig.face_filter``); the physics
+join answers with the suction cell's grip check
+(``step_sim.control.grip_check.CellGripFilter``). The env masks the faces a filter
+refuses, and an item it refuses by every allowed face goes down the reject lane as it
+arrives (a ``"removed"`` entry of the record, reason :data:`FILTERED_REASON`).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+MAX_DIVERTED_IN_A_ROW = 1000
+"""Items a ``face_filter`` may send down the reject lane in a row before the env says the
+filter refuses everything (a ConfigError, not an endless draw)."""
+FILTERED_REASON = "diverted: no face the cell can carry"
+"""The ``"removed"`` reason of an item a ``face_filter`` sent down the reject lane."""
+
+
+class FaceFilter(Protocol):
+    """The faces an executing cell can carry an item by (the physics join's grip check,
+    ``step_sim.control.grip_check.CellGripFilter``); the packing core only asks."""
+
+    name: str
+    """Recorded in the episode record's ``env`` block."""
+
+    def allowed(self, item) -> frozenset[str]:
+        """Faces of ``item`` (a :class:`~step_sim.packing.items.Item`) the cell can carry."""
+        ...
+
+
+def carriable_faces(faces: tuple[str, ...], face_filter: FaceFilter | None, item) -> frozenset[str]:
+    """The faces of ``faces`` (the env's allowed ones) by which the cell can carry ``item``
+    (all of them without a filter)."""
+    allowed = frozenset(faces)
+    return allowed if face_filter is None else allowed & face_filter.allowed(item)
