@@ -73,13 +73,14 @@ def moved_blocks(placements, task, cell, by_id, index, grid_size) -> list[tuple[
 
 
 def blockers(cell, box: int, placements, task, by_id, index) -> list[dict]:
-    """The placed boxes a blocked target met (``PhysicsCell.last_collision_boxes``), each
-    with how far it sits from its planned pose (horizontal mm) and its tilt (deg)."""
+    """The placed boxes a blocked target met (the cell's
+    ``collision.last_collision_boxes``), each with how far it sits from its planned pose
+    (horizontal mm) and its tilt (deg)."""
     from step_sim.control.measure import tilt_angle
 
     by_box = {index[int(p.item)]: p for p in placements}
     out = []
-    for b in getattr(cell, "last_collision_boxes", ()):
+    for b in cell.collision.last_collision_boxes:
         if b == box or b not in by_box:
             continue
         err, R, R_now = _pose_error(task, cell, by_box[b], by_id, index)

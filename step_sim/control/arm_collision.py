@@ -1,13 +1,15 @@
-"""Whether the arm at a joint configuration touches the cell: the planning check of
-:class:`~step_sim.control.physics_cell.PhysicsCell`, with a carried box moved along and an
-optional clearance.
+"""Whether the arm at a joint configuration touches the cell: the planning check that
+:class:`~step_sim.control.physics_cell.PhysicsCell` owns (``cell.collision``) and answers
+``Cell.arm_collides`` with, a carried box moved along and an optional clearance.
 
-A mixin of ``PhysicsCell``: it reads the cell's model and data, its scratch data, the
-arm's qpos addresses, the boxes' geoms and free-joint addresses and the robot's bodies and
-geoms, and runs on the scratch data only (the physics state is never touched).
+:class:`ArmCollision` is given the compiled model and the physics data (read, never
+written: the check runs on its own scratch data), the arm's qpos addresses, the tool site,
+the boxes' geoms and the robot's bodies; it keeps the diagnostics of its last check.
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
 
 import mujoco
 import numpy as np
@@ -21,19 +23,64 @@ boxes are off their cells; sweeping through a neighbour overlaps by far more."""
 
 
 class ArmCollision:
-    """``arm_collides`` and the last collision it found (see module docstring).
+    """The arm's planning collision check and the last collision it found (see module
+    docstring).
 
     Two implementations give the same answers: the legacy one collides the whole model on
-    the scratch data and walks every contact in Python; with a :class:`PlanningModel`
-    (``self._planning``, set by the cell) the collision runs on a collision-only copy of
-    the model in which boxes do not collide with each other (those pairs can never be a
-    hit), and only the contacts that can be one are looked at."""
+    the scratch data and walks every contact in Python; with ``planning_model``
+    (``CellPaths.planning_model``) the collision runs on a :class:`PlanningModel`, a
+    collision-only copy of the model in which boxes do not collide with each other (those
+    pairs can never be a hit), and only the contacts that can be one are looked at."""
 
-    _planning: PlanningModel | None = None
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        arm_qpos: np.ndarray,
+        tool_site: int,
+        box_geoms: Sequence[int],
+        robot_bodies: Iterable[int],
+        planning_model: bool = False,
+    ) -> None:
+        """``arm_qpos``: the arm joints' qpos addresses; ``tool_site``: the suction site's
+        id; ``box_geoms``: each box's collision geom (box index = position); ``robot_bodies``:
+        the arm's moving links and the gripper (a contact between one of them and anything
+        else is a hit)."""
+        self.m, self.d = model, data
+        self._qadr = np.asarray(arm_qpos, int)
+        self._site = int(tool_site)
+        self._box_geom = [int(g) for g in box_geoms]
+        self._box_geom_set = frozenset(self._box_geom)
+        m = model
+        self._box_qadr = [
+            int(m.jnt_qposadr[m.body_jntadr[m.geom_bodyid[g]]]) for g in self._box_geom
+        ]
+        self._robot_bodies = set(robot_bodies)
+        # the robot's collision geoms: the clearance check widens their margin
+        self._robot_geoms = np.array(
+            [
+                g
+                for g in range(m.ngeom)
+                if m.geom_bodyid[g] in self._robot_bodies
+                and (m.geom_contype[g] or m.geom_conaffinity[g])
+            ],
+            int,
+        )
+        self._scratch = mujoco.MjData(m)
+        self.planning: PlanningModel | None = (
+            PlanningModel(m, self._box_geom, self._robot_geoms, self._robot_bodies)
+            if planning_model
+            else None
+        )
+        """The collision-only copy the check runs on (None: the legacy whole-model check)."""
+        self.last_collision = ""
+        """The geom pair of the last :meth:`collides` hit (diagnostics)."""
+        self.last_collision_boxes: tuple[int, ...] = ()
+        """Boxes (indices) among the geoms of the last carried-box hit (diagnostics)."""
+        self.carried_collision = False
+        """The last check's hit was the carried box's (not the arm's or gripper's)."""
 
-    def arm_collides(
-        self, q: np.ndarray, box: int | None, held=None, clearance: float = 0.0
-    ) -> bool:
+    def collides(self, q: np.ndarray, box: int | None, held=None, clearance: float = 0.0) -> bool:
         """Whether the arm at ``q`` touches the cell. ``box`` is the box being grasped:
         its contacts are ignored, unless ``held`` (its pose in the tool frame, position
         and rotation) says it is carried: then it is moved with the tool and checked
@@ -41,7 +88,7 @@ class ArmCollision:
         walls and placed boxes as the arm does). ``clearance`` (m): the arm must also stay
         that far from every box it does not ignore (boxes are pushed by a graze that the
         2 mm contact tolerance lets through)."""
-        plan = self._planning
+        plan = self.planning
         m = self.m if plan is None else plan.model
         s = self._scratch if plan is None else plan.data
         s.qpos[:] = self.d.qpos
@@ -60,7 +107,6 @@ class ArmCollision:
             mujoco.mj_kinematics(m, s)
             carried, ignore = ignore, -1
         self.carried_collision = False
-        """The last collision found was the carried box's (not the arm's or gripper's)."""
         if plan is not None:
             plan.collide(s, carried, clearance)
             return self._scan_contacts(s, ignore, carried, clearance)
@@ -83,7 +129,7 @@ class ArmCollision:
         return False
 
     def _scan_contacts(self, s, ignore: int, carried: int, clearance: float) -> bool:
-        """The contact loop of :meth:`arm_collides` over the planning data's contacts:
+        """The contact loop of :meth:`collides` over the planning data's contacts:
         the same rule, in the same contact order, on the contacts that can be a hit
         (one geom on the robot, or the carried box), selected as arrays first."""
         n = s.ncon
@@ -91,7 +137,7 @@ class ArmCollision:
             return False
         con = s.contact
         g1, g2 = con.geom1[:n], con.geom2[:n]
-        robot = self._planning.robot_body_of_geom
+        robot = self.planning.robot_body_of_geom
         cand = (robot[g1] != robot[g2]) | (g1 == carried) | (g2 == carried)
         for i in np.flatnonzero(cand).tolist():
             if self._is_hit(int(g1[i]), int(g2[i]), float(con.dist[i]), ignore, carried, clearance):

@@ -46,7 +46,7 @@ class Carrier:
         if len(first) > 1:
             approach = first[:-1]
             traj = mv.trajectory(cell.arm_q(), approach, ["approach"] * len(approach), None)
-            if mv.sweep_collides(traj, None, None, clearance=APPROACH_CLEARANCE_M):
+            if mv.checks.sweep_collides(traj, None, None, clearance=APPROACH_CLEARANCE_M):
                 # the spline through a waypoint's vias bows off the checked joint lines
                 # (measured: over a slab's top edge at 0 mm, which pushed it off the
                 # staging table): stop at every via instead, on exactly those lines
@@ -65,7 +65,7 @@ class Carrier:
         q0 = cell.arm_q()
         rel0 = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
         traj = mv.trajectory(q0, rest[:-1], labels[:-1], level, self.cfg.blend)
-        if self.cfg.blend and mv.sweep_collides(traj, box, rel0):
+        if self.cfg.blend and mv.checks.sweep_collides(traj, box, rel0):
             # the blended path leaves the checked vias and meets the cell between them:
             # stop at each via instead (joint-straight segments between close vias)
             traj = mv.trajectory(q0, rest[:-1], labels[:-1], level, False)

@@ -15,6 +15,18 @@ import numpy as np
 from step_sim.control.ik import IKSolver
 
 
+class CollisionDiagnostics(Protocol):
+    """What the last :meth:`Cell.arm_collides` check found (for failure reasons and the
+    blocked-target rule; ``control.arm_collision.ArmCollision`` in the physics cell)."""
+
+    last_collision: str
+    """The geom pair of the last hit."""
+    last_collision_boxes: tuple[int, ...]
+    """Boxes (indices) among the geoms of the last carried-box hit."""
+    carried_collision: bool
+    """The last check's hit was the carried box's (not the arm's or gripper's)."""
+
+
 class Cell(Protocol):
     """Control-rate access to a physics cell with one arm and a suction gripper."""
 
@@ -24,6 +36,8 @@ class Cell(Protocol):
     """IK of the suction site, with this cell's arm base pose."""
     on_step: Callable[[], None] | None
     """Called after every control step (video capture); may be None."""
+    collision: CollisionDiagnostics
+    """What the last :meth:`arm_collides` check found."""
 
     @property
     def time(self) -> float:

@@ -2,14 +2,17 @@
 time, a free joint move along its joint line, and the raised transit route a free move
 takes when its direct line touches the cell.
 
-A mixin of :class:`~step_sim.control.motion.Mover`: it asks the mover's ``cell`` (the
-:class:`~step_sim.control.cell.Cell` protocol's ``arm_collides`` and ``ik.posture``).
+:class:`FreeMoveChecks` is a part of :class:`~step_sim.control.motion.Mover`
+(``mover.checks``), given the mover's cell: it asks the
+:class:`~step_sim.control.cell.Cell` protocol's ``arm_collides`` and ``ik.posture``, and
+holds no state of its own.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from step_sim.control.cell import Cell
 from step_sim.control.trajectory import JointTrajectory
 
 Pose = tuple[np.ndarray, np.ndarray]
@@ -28,7 +31,7 @@ TRANSIT_JOINTS = [1, 2]
 """Joints (shoulder, elbow) a free move's transit route sets to the reference posture's."""
 
 SWEEP_DT_S = 0.02
-"""Sampling step (s) of :meth:`Mover.sweep_collides`: at the fastest level's 2.5 m/s tool
+"""Sampling step (s) of :meth:`FreeMoveChecks.sweep_collides`: at the fastest level's 2.5 m/s tool
 speed bound (control/speed.py) at most 50 mm between checks, under the 80 mm cell."""
 
 
@@ -41,7 +44,10 @@ def _line(q0, q1) -> list[np.ndarray]:
 
 
 class FreeMoveChecks:
-    """The mover's sweep, free-move and transit checks (see module docstring)."""
+    """The mover's sweep, free-move and transit checks on ``cell`` (see module docstring)."""
+
+    def __init__(self, cell: Cell) -> None:
+        self.cell = cell
 
     def sweep_collides(
         self,
@@ -62,7 +68,14 @@ class FreeMoveChecks:
         q_all = traj.sample(times)[0]
         return any(c.arm_collides(q, box, held, clearance) for q in q_all)
 
-    def _free_move_collides(self, q0, q1, box, held, clearance: float = 0.0) -> bool:
+    def free_move_collides(
+        self,
+        q0: np.ndarray,
+        q1: np.ndarray,
+        box: int | None,
+        held: Pose | None,
+        clearance: float = 0.0,
+    ) -> bool:
         """Whether the joint-interpolated move q0 -> q1 touches the cell between its ends
         (``box``: the carried box, with ``held``; ``clearance``: see
         ``Cell.arm_collides``). A start that already touches something (the arm resting
@@ -83,7 +96,14 @@ class FreeMoveChecks:
             return 0.0
         return clearance
 
-    def _transit(self, q0, q1, box, held, clearance: float = 0.0) -> list[np.ndarray] | None:
+    def transit(
+        self,
+        q0: np.ndarray,
+        q1: np.ndarray,
+        box: int | None,
+        held: Pose | None,
+        clearance: float = 0.0,
+    ) -> list[np.ndarray] | None:
         """Via configurations of a free move q0 -> q1 routed through the transit height, or
         None if that route touches the cell too.
 
@@ -104,6 +124,6 @@ class FreeMoveChecks:
         if any(self.cell.arm_collides(q, box, held, clearance) for q in (up0, up1)):
             return None
         for a, b in zip(corners[:-1], corners[1:], strict=True):
-            if self._free_move_collides(a, b, box, held, clearance):
+            if self.free_move_collides(a, b, box, held, clearance):
                 return None
         return [up0, up1]

@@ -89,11 +89,13 @@ def interpolate_poses(a: Pose, b: Pose, n: int) -> list[Pose]:
     return out
 
 
-class Mover(FreeMoveChecks):
+class Mover:
     """Plans and runs moves on a :class:`Cell`."""
 
     def __init__(self, cell: Cell, max_joint_jump: float = 1.0, tolerance: float = 2e-3):
         self.cell = cell
+        self.checks = FreeMoveChecks(cell)
+        """Collision checks between checked poses: timed sweeps, free moves, transits."""
         self.max_joint_jump = max_joint_jump
         """Largest joint change (rad) allowed between consecutive via poses (branch flip)."""
         self.tolerance = tolerance
@@ -155,16 +157,16 @@ class Mover(FreeMoveChecks):
                 hit = self.cell.arm_collides(res.q, touch, held, clear)
                 if not hit and free:
                     carried = box if held is not None else None
-                    hit = self._free_move_collides(q_from, res.q, carried, held, clear)
+                    hit = self.checks.free_move_collides(q_from, res.q, carried, held, clear)
                     where = "arm collision on the free move to"
                     if hit:
-                        transit = self._transit(q_from, res.q, carried, held, clear)
+                        transit = self.checks.transit(q_from, res.q, carried, held, clear)
                         if transit is not None:
                             vias.extend(transit)
                             hit = False
 
                 if hit:
-                    what = getattr(self.cell, "last_collision", "")
+                    what = self.cell.collision.last_collision
                     self.last_failure = f"{where} {np.round(pos, 2).tolist()}" + (
                         f" ({what})" if what else ""
                     )

@@ -3,7 +3,10 @@
 Works with the sim layer's composer entities (``sim.arm.Arm``, ``sim.gripper.SuctionGripper``,
 ``sim.boxes.Box``), whether they sit in the full ``PackingTask`` or in a small test scene.
 Hot paths use raw MuJoCo ids (``physics.bind`` is resolved once); the gripper's
-``update_seal`` runs before every physics step, as the seal model requires.
+``update_seal`` runs before every physics step, as the seal model requires. The planning
+collision check is a part the cell owns, :attr:`PhysicsCell.collision`
+(:class:`~step_sim.control.arm_collision.ArmCollision`, built from the ids the cell
+resolves), which answers ``Cell.arm_collides`` and keeps the last hit's diagnostics.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ import mujoco
 import numpy as np
 
 from step_sim.control._monitor_kernel import carry_errors
-from step_sim.control.arm_collision import ArmCollision, PlanningModel
+from step_sim.control.arm_collision import ArmCollision
 from step_sim.control.arm_model import SUCTION_SITE, home_q, ik_arm_model
 from step_sim.control.cell_paths import FAST, CellPaths
 from step_sim.control.ik import IKSolver
@@ -33,7 +36,7 @@ def _run_or_ids(ids: np.ndarray) -> slice | np.ndarray:
     return ids
 
 
-class PhysicsCell(ArmCollision):
+class PhysicsCell:
     """Control-rate access to arm, gripper and boxes in one ``mjcf.Physics``."""
 
     def __init__(
@@ -66,9 +69,7 @@ class PhysicsCell(ArmCollision):
         self._site = int(physics.bind(gripper.tool_site).element_id)
         self._box_body = [int(physics.bind(b.geom).element_id) for b in self.boxes]
         self._box_body = [int(self.m.geom_bodyid[g]) for g in self._box_body]
-        self._box_qadr = [int(self.m.jnt_qposadr[self.m.body_jntadr[b]]) for b in self._box_body]
         self._box_geom = [int(physics.bind(b.geom).element_id) for b in self.boxes]
-        self._box_geom_set = frozenset(self._box_geom)
         gripper.register_boxes(physics, self.boxes)
         self._vac = np.array([physics.bind(a).element_id for a in gripper.vacuum_actuators])
         # the same ids as slices where they are one ascending run (they are in the cell's
@@ -76,30 +77,20 @@ class PhysicsCell(ArmCollision):
         self._q_ix, self._act_ix = _run_or_ids(self._qadr), _run_or_ids(self._act)
         self._vel_ix, self._vac_ix = _run_or_ids(self._vel_act), _run_or_ids(self._vac)
         base = int(self.m.body_rootid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]])
-        self._robot_bodies = {
+        robot_bodies = {
             b for b in range(self.m.nbody) if self.m.body_rootid[b] == base and b != base
         }
         # the arm's base link: first body of the arm's subtree (does not move)
         root_body = int(
             self.m.body_parentid[self.m.jnt_bodyid[physics.bind(arm.joints[0]).element_id]]
         )
-        self._robot_bodies.discard(root_body)
-        # the robot's collision geoms: the clearance check widens their margin
-        self._robot_geoms = np.array(
-            [
-                g
-                for g in range(self.m.ngeom)
-                if self.m.geom_bodyid[g] in self._robot_bodies
-                and (self.m.geom_contype[g] or self.m.geom_conaffinity[g])
-            ],
-            int,
-        )
-        self._scratch = mujoco.MjData(self.m)
+        robot_bodies.discard(root_body)
         self.paths = paths
-        if paths.planning_model:
-            self._planning = PlanningModel(
-                self.m, self._box_geom, self._robot_geoms, self._robot_bodies
-            )
+        self.collision = ArmCollision(
+            self.m, self.d, self._qadr, self._site, self._box_geom, robot_bodies,
+            planning_model=paths.planning_model,
+        )  # fmt: skip
+        """The planning collision check (:meth:`arm_collides`) and its last hit."""
         self._v_tool, self._v_box = np.zeros(6), np.zeros(6)
         """Buffers of :meth:`carry_errors`' velocities (angular, linear)."""
         model = ik_arm_model()
@@ -118,10 +109,6 @@ class PhysicsCell(ArmCollision):
             refine_rot_deg=0.02,
         )
         self._staging = staging
-        self.last_collision = ""
-        """The geom pair of the last :meth:`arm_collides` hit (diagnostics)."""
-        self.last_collision_boxes: tuple[int, ...] = ()
-        """Boxes (indices) among the geoms of the last carried-box hit (diagnostics)."""
 
     # ---- time and arm -------------------------------------------------------------
     @property
@@ -130,6 +117,13 @@ class PhysicsCell(ArmCollision):
 
     def arm_q(self) -> np.ndarray:
         return self.d.qpos[self._q_ix].copy()
+
+    def arm_collides(
+        self, q: np.ndarray, box: int | None, held=None, clearance: float = 0.0
+    ) -> bool:
+        """``Cell.arm_collides``, answered by :attr:`collision` (its diagnostics:
+        ``collision.last_collision``, ``last_collision_boxes``, ``carried_collision``)."""
+        return self.collision.collides(q, box, held, clearance)
 
     def step(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> None:
         ctrl = self.d.ctrl

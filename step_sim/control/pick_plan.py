@@ -222,7 +222,7 @@ class PickPlanner:
         """The last carry plan failed because the carried box overlaps the cell at the
         place (the final descent): a box left off its cell, or a wall."""
         return (
-            bool(getattr(self.cell, "carried_collision", False))
+            self.cell.collision.carried_collision
             and self.mover.last_failure_kind is Outcome.COLLISION
             and self.mover.failed_waypoint == len(loaded_wps) - 1
         )

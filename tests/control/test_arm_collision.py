@@ -1,4 +1,5 @@
-"""The planning model's collision check against the legacy whole-model check."""
+"""The arm's planning collision check (control/arm_collision.py, the cell's ``collision``
+part): a carried box, and the planning model against the legacy whole-model check."""
 
 import numpy as np
 import pytest
@@ -20,19 +21,51 @@ def cell():
     return c
 
 
+DOWN = np.diag([1.0, -1.0, -1.0])
+"""Tool orientation pointing the cups down (+z of the tool = world -z)."""
+
+
+def _carry_over(cell, overlap_m: float):
+    """Joint configuration and box-in-tool pose that hold box 0 over box 1, the carried
+    box's bottom ``overlap_m`` into box 1's top."""
+    p1, R1 = cell.box_pose(1)
+    h = 2 * cell.box_half_extents(0)[2]
+    centre = p1 + np.array([0.0, 0.0, h - overlap_m])
+    tool_p = centre + np.array([0.0, 0.0, h / 2])
+    R0 = cell.box_pose(0)[1]
+    held = (np.array([0.0, 0.0, h / 2]), DOWN.T @ R0)
+    res = cell.ik.solve_multi(tool_p, DOWN, [cell.arm_q(), cell.ik.posture])
+    assert res.converged
+    return res.q, held
+
+
+def test_a_carried_box_swept_into_a_neighbour_collides(cell):
+    q, held = _carry_over(cell, 0.03)
+    assert not cell.arm_collides(q, 0)  # the arm alone is clear up there
+    assert cell.arm_collides(q, 0, held)
+    assert "carried box" in cell.collision.last_collision and cell.collision.carried_collision
+    assert 1 in cell.collision.last_collision_boxes
+
+
+def test_a_carried_box_flush_with_a_neighbour_is_clear(cell):
+    q, held = _carry_over(cell, 0.004)
+    assert not cell.arm_collides(q, 0, held)
+
+
 def _answer(cell, fast: bool, q, box, held, clearance):
-    saved = cell._planning
-    cell._planning = saved if fast else None
+    check = cell.collision
+    saved = check.planning
+    check.planning = saved if fast else None
     try:
         hit = cell.arm_collides(q, box, held, clearance)
     finally:
-        cell._planning = saved
-    diag = (cell.last_collision, cell.last_collision_boxes, cell.carried_collision)
+        check.planning = saved
+    diag = (check.last_collision, check.last_collision_boxes, check.carried_collision)
     return (hit, *diag) if hit else (hit,)
 
 
 def test_the_planning_model_gives_the_legacy_answers(cell):
-    assert cell._planning is not None
+    assert cell.collision.planning is not None
     rng = np.random.default_rng(0)
     q0 = cell.arm_q()
     p1, R1 = cell.box_pose(1)
@@ -57,7 +90,7 @@ def test_the_physics_model_is_left_as_it_was(cell):
         np.array_equal(a, b)
         for a, b in zip(before, (m.geom_contype, m.geom_conaffinity, m.geom_margin), strict=True)
     )
-    pm = cell._planning.model
+    pm = cell.collision.planning.model
     boxes = cell._box_geom
     assert set(pm.geom_contype[boxes]) == {PlanningModel.BOX_TYPE}
     assert np.array_equal(pm.geom_margin, m.geom_margin)  # the clearance is undone

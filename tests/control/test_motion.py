@@ -16,6 +16,7 @@ class _Cell:
     def __init__(self, wall=(0.9, 1.1)):
         self.wall = wall
         self.checked: list[float] = []
+        self.collision = SimpleNamespace(last_collision="")
 
         def solve(pos, R, *a, **k):
             q = np.zeros(6)
@@ -59,16 +60,6 @@ def test_the_grasped_box_is_an_obstacle_until_the_press():
     mover = Mover(cell)
     assert mover.plan([[_pose(1.5)], [_pose(1.95)]], np.zeros(6), 0, True, touch_from=1)
     assert mover.plan([[_pose(1.95)], [_pose(1.99)]], np.zeros(6), 0, True, touch_from=1) is None
-
-
-def test_sweep_finds_a_collision_between_the_vias():
-    # a trajectory whose joint 0 runs 0 -> 2 rad in 1 s: only its inside crosses the
-    # obstacle at 0.9..1.1 rad, and the sampled sweep sees it
-    traj = SimpleNamespace(
-        duration=1.0, sample=lambda t: (np.outer(np.atleast_1d(t) * 2.0, np.eye(6)[0]),)
-    )
-    assert Mover(_Cell()).sweep_collides(traj, 0, None)
-    assert not Mover(_Cell(wall=(5.0, 6.0))).sweep_collides(traj, 0, None)
 
 
 class _LowCell(_Cell):
