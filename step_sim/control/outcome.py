@@ -6,17 +6,18 @@ a free-text reason beside it for people. Metrics count the enum, never the text.
 record's old ``"status"`` string is derived from the outcome and the reason
 (:func:`status_text`: "placed", "placed: <reason>" for a box released off its target,
 "failed: <reason>" otherwise), so readers of older records keep working;
-:func:`legacy_outcome` maps such a status back to an outcome for records written before
-the enum existed.
+:func:`legacy_outcome` reads the outcome of a record written before the enum existed
+from its status, exactly, format by format.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import TYPE_CHECKING
 
-from step_sim.errors import unknown_name
+from step_sim.errors import RecordError, unknown_name
 
 if TYPE_CHECKING:
     from step_sim.control.speed import SpeedLevel
@@ -137,26 +138,79 @@ def status_text(outcome: Outcome, reason: str, released: bool | None = None) -> 
     return f"{head}: {reason or outcome.value}"
 
 
-# (substring of a legacy status, outcome), first match wins
-_LEGACY = (
-    ("outside the bin", Outcome.OUTSIDE),
-    ("placed: tipped", Outcome.TIPPED),
-    ("placed: off target", Outcome.OFF_TARGET),
-    ("not graspable", Outcome.NOT_GRASPABLE),
-    ("no cup sealed", Outcome.NO_SEAL),
-    ("suction lost", Outcome.SUCTION_LOST),
-    ("arm collision", Outcome.COLLISION),
-    ("IK:", Outcome.IK_FAILED),
-    ("branch jump", Outcome.NO_PATH),
-    ("no path", Outcome.NO_PATH),
+# The statuses records carried before the outcome existed, format by format: what the
+# executor wrote (a head, then the last attempt's reason, then the first attempt's if it
+# differed) and the note the join added to an action it withdrew from the grid.
+_XYZ = r"\[-?\d+(?:\.\d+)?(?:, -?\d+(?:\.\d+)?){2}\]"
+_PLAN = (
+    rf"(?:grasp|carry): (?:IK: \d+ mm / \d+ deg off at {_XYZ}|branch jump \d+\.\d\d rad at {_XYZ}"
+    rf"|arm collision at {_XYZ}(?: \([^()]*\))?)"
 )
+"""A pick plan's failure: its stage and the mover's reason."""
+_REASONS = (
+    (
+        r"face (?:top|front|back|left|right) not graspable"
+        rf"(?: here and no staging turn makes it graspable(?: \(staging: {_PLAN}\))?"
+        rf"(?: \(direct plan: {_PLAN}\))?|, even after staging(?: \({_PLAN}\))?"
+        r"| and no staging turn works)",
+        Outcome.NOT_GRASPABLE,
+    ),
+    (r"no cup sealed (?:on the face|while staging)", Outcome.NO_SEAL),
+    (
+        r"suction lost \((?:slip \d+ mm|slip \d+ deg|\d+ cups in contact"
+        r"|box lags tool by \d+\.\d\d m/s)\) (?:at level \d+|while staging)",
+        Outcome.SUCTION_LOST,
+    ),
+    (r"no path from the grasp to the bin", Outcome.NO_PATH),
+)
+"""(pattern of an attempt's failure reason, its outcome). Of a status's last and first
+failure, the one whose format is listed first decides: the order in which the substring
+reading that came before this one found them, kept so that every record reads as it did."""
+_OUTSIDE_NOTE = "outside the bin: removed from the cell"
+_JOIN_NOTES = (
+    rf"{_OUTSIDE_NOTE}|in the bin: obstacle \(\d+, \d+, \d+\)\.\.\(\d+, \d+, \d+\)"
+    r"|in the bin, outside the grid|box removed from the cell"
+)
+"""The join's note on an action it withdrew: the box left the cell (outcome OUTSIDE), or
+became an obstacle in the bin, or sat in the bin outside the grid."""
+_REASON = "|".join(f"(?:{pattern})" for pattern, _ in _REASONS)
+_LEGACY_STATUS = re.compile(
+    rf"placed|(?:placed: (?P<released>tipped \d+ deg|off target by \d+ mm)"
+    rf"|failed: (?P<last>{_REASON})(?: \(first failure: (?P<first>{_REASON})\))?)"
+    rf"(?: \((?P<note>{_JOIN_NOTES})\))?"
+)
+LEGACY_FORMATS = (
+    "placed",
+    "placed: tipped <n> deg [note]",
+    "placed: off target by <n> mm [note]",
+    "failed: <reason> [(first failure: <reason>)] [note]",
+)
+"""The formats :func:`legacy_outcome` reads (a reason: face <f> not graspable ..., no cup
+sealed ..., suction lost (...) at level <n> / while staging, no path from the grasp to the
+bin; a note: the join's (outside the bin: ...), (in the bin: ...), (box removed ...))."""
 
 
 def legacy_outcome(status: str) -> Outcome:
-    """Best reading of a pre-enum record's ``status`` text (old records only)."""
-    if status == "placed":
+    """The outcome of a record written before the outcome existed, from its ``status``:
+    one of :data:`LEGACY_FORMATS`, read exactly (a status of any other format is a
+    RecordError naming it). The join's note that the box left the bin makes it OUTSIDE;
+    a failure is its last attempt's reason, unless the first attempt's reason comes
+    earlier in the order of the failure formats."""
+    m = _LEGACY_STATUS.fullmatch(status)
+    if m is None:
+        raise RecordError(
+            f"action status {status!r} is not one of the formats written before the "
+            f"outcome existed ({'; '.join(LEGACY_FORMATS)}), and the action has no 'outcome'"
+        )
+    if m["note"] == _OUTSIDE_NOTE:
+        return Outcome.OUTSIDE
+    if m["released"] is not None:
+        return Outcome.TIPPED if m["released"].startswith("tipped") else Outcome.OFF_TARGET
+    if m["last"] is None:
         return Outcome.PLACED
-    for text, outcome in _LEGACY:
-        if text in status:
-            return outcome
-    return Outcome.OFF_TARGET if status.startswith("placed") else Outcome.NO_PATH
+    return _REASONS[min(_rank(m["last"]), _rank(m["first"] or m["last"]))][1]
+
+
+def _rank(reason: str) -> int:
+    """The index in ``_REASONS`` of the format of ``reason`` (one of them, as matched)."""
+    return next(i for i, (pattern, _) in enumerate(_REASONS) if re.fullmatch(pattern, reason))

@@ -1,4 +1,6 @@
 import json
+import re
+from pathlib import Path
 
 import pytest
 
@@ -42,11 +44,65 @@ def test_old_records_read_through_their_status():
     m = MeasuredAction.from_record(old)
     assert m.outcome is Outcome.NO_SEAL and not m.released
     assert m.status == old["status"]
-    assert legacy_outcome("placed: off target by 80 mm") is Outcome.OFF_TARGET
-    assert legacy_outcome("failed: face top not graspable (x) (outside the bin: r)") is (
-        Outcome.OUTSIDE
-    )
     assert MeasuredAction.from_record({"item": 1, "status": "placed"}).outcome.on_target
+
+
+PLAN = "grasp: IK: 3 mm / 0 deg off at [-1.08, -0.03, 0.74]"
+COLLISION = "carry: arm collision at [0.05, -0.75, 0.59] (irb2600/suction_gripper/cup2_lip / bin)"
+
+
+@pytest.mark.parametrize(
+    ("status", "outcome"),
+    [
+        ("placed", "placed"),
+        ("placed: tipped 20 deg", "tipped"),
+        ("placed: off target by 80 mm (in the bin: obstacle (1, 2, 0)..(3, 4, 2))", "off_target"),
+        ("placed: tipped 31 deg (outside the bin: removed from the cell)", "outside"),
+        ("failed: no cup sealed while staging (in the bin, outside the grid)", "no_seal"),
+        ("failed: suction lost (slip 61 mm) while staging (box removed from the cell)",
+         "suction_lost"),
+        ("failed: suction lost (0 cups in contact) at level 4", "suction_lost"),
+        ("failed: no path from the grasp to the bin", "no_path"),
+        ("failed: face back not graspable and no staging turn works", "not_graspable"),
+        (f"failed: face left not graspable, even after staging ({PLAN})", "not_graspable"),
+        ("failed: face top not graspable here and no staging turn makes it graspable "
+         f"(staging: {COLLISION}) (direct plan: carry: branch jump 1.25 rad at [1.0, 0.1, 0.7])",
+         "not_graspable"),
+        # of the last and the first failure, the one whose format comes first decides
+        ("failed: no path from the grasp to the bin (first failure: suction lost (slip 6 deg) "
+         "at level 2)", "suction_lost"),
+        ("failed: no cup sealed on the face (first failure: suction lost (box lags tool by "
+         "0.31 m/s) at level 4) (outside the bin: removed from the cell)", "outside"),
+    ],
+)  # fmt: skip
+def test_each_legacy_format_reads_to_its_outcome(status, outcome):
+    assert legacy_outcome(status) is Outcome(outcome)
+
+
+def test_every_stored_legacy_status_reads_as_it_always_has():
+    """The statuses without an outcome that the repository ever stored (its history: the
+    calibration trials before the outcome existed) read to the outcomes they always did."""
+    path = Path(__file__).resolve().parents[1] / "fixtures" / "legacy_statuses.json"
+    stored = json.loads(path.read_text())["statuses"]
+    assert len(stored) == 81
+    assert {s: legacy_outcome(s).value for s in stored} == stored
+
+
+@pytest.mark.parametrize(
+    "status",
+    [
+        "failed: face top not graspable (x) (outside the bin: r)",  # no such format
+        "failed: grasp: no cup placement holds the 4.2 kg box by face top",  # written with
+        "placed: outside",  # an outcome only
+        "placed (outside the bin: removed from the cell)",
+        "dropped",
+    ],
+)
+def test_a_status_of_no_legacy_format_is_refused_naming_it(status):
+    with pytest.raises(RecordError, match=re.escape(repr(status))):
+        legacy_outcome(status)
+    with pytest.raises(RecordError, match="no 'outcome'"):
+        MeasuredAction.from_record({"item": 1, "status": status})
 
 
 def test_bad_names_are_refused():
@@ -63,3 +119,28 @@ def test_an_attempt_is_typed_by_its_outcome():
     assert ok.ok and not ok.fatal and ok.level_used is None
     bad = Attempt.failed(Outcome.NO_PATH, "no path from the grasp to the bin", fatal=True)
     assert not bad.ok and bad.fatal and bad.reason.startswith("no path")
+
+
+def test_every_stored_action_record_reads_back():
+    """Every action record under experiments/results and assets reads back: through its
+    outcome, or (none today) through its status in a legacy format."""
+    root = Path(__file__).resolve().parents[2]
+    n = 0
+    for path in [
+        *(root / "experiments" / "results").rglob("*.json"),
+        *(root / "assets").rglob("*.json"),
+    ]:
+        text = path.read_text()
+        if '"status"' not in text:
+            continue
+        todo = [json.loads(text)]
+        while todo:
+            obj = todo.pop()
+            if isinstance(obj, dict):
+                if "item" in obj and isinstance(obj.get("status"), str):
+                    MeasuredAction.from_record(obj)
+                    n += 1
+                todo.extend(obj.values())
+            elif isinstance(obj, list):
+                todo.extend(obj)
+    assert n > 10_000
