@@ -139,7 +139,7 @@ class EpisodeSpec:
     (``control.grip_check.CellGripFilter``), in the closed loop and in its grid-only twin;
     False: the grid plans every face and the cell refuses those (the ablation)."""
     end_rule: str = "none-fits"
-    """When the episode ends (``packing.env_types.END_RULES``): ``none-fits`` or
+    """When the episode ends (``packing.end_rules.END_RULES``): ``none-fits`` or
     ``head-fits-nowhere`` (grid episodes only, until the cell closes its bin by it)."""
     faces: tuple[str, ...] | None = None
     """The faces the env offers (``EnvConfig.faces``: the others are always masked, and the
@@ -182,7 +182,7 @@ class EpisodeSpec:
             raise ConfigError(f"simulations {self.simulations} must be >= 1")
         if self.start_rule not in START_RULES:
             raise unknown_name("start-level rule", self.start_rule, START_RULES)
-        from step_sim.packing.env_types import EndRule, end_rule
+        from step_sim.packing.end_rules import EndRule, end_rule
 
         rule = end_rule(self.end_rule)
         object.__setattr__(self, "end_rule", rule.value)

@@ -158,7 +158,7 @@ def _held_to(grips, R_b: np.ndarray, dest_R: np.ndarray) -> bool:
 
 @dataclass
 class CellGripFilter:
-    """The env's ``face_filter`` (``packing.env_types.FaceFilter``) of the suction cell: the
+    """The env's ``face_filter`` (``packing.face_filter.FaceFilter``) of the suction cell: the
     faces by which some grasp candidate holds the box (:func:`carriable_faces`, cached per
     dims and surfaces).
 
