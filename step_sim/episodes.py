@@ -32,6 +32,10 @@ from step_sim.packing.placement import PLACEMENTS, tool_variant
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 from step_sim.seeds import EpisodeSeeds, episode_seeds
 
+DROP_FLOOR = Path(__file__).resolve().parents[1] / "assets" / "costs" / "measured_drops.json"
+"""The shipped table whose ``drops.start`` block certifies, per surface and mass class, the
+fastest level that drops <= 2 % of boxes (upper 95 % bound; ``calibrate --drops-for
+assets/costs/measured.json --start-carries 189``): the default :attr:`EpisodeSpec.drop_floor`."""
 START_RULES = ("wilson", "fastest-mean", "no-fail")
 """How a physics action's first speed level is chosen (``bridge.setup.start_levels``); the
 first, ``wilson``, is the default."""
@@ -134,6 +138,11 @@ class EpisodeSpec:
     """Physics: write an mp4 of the episode here (None: no rendering)."""
     start_rule: str = "wilson"
     """Physics: the first speed level of each action, one of :data:`START_RULES`."""
+    drop_floor: Path | None = DROP_FLOOR
+    """Physics: a cost table with a ``drops.start`` block (certified start levels per
+    surface and mass class, measured with the load rule off): no action starts faster than
+    its box's level there, nor than ``start_rule``'s (the load rule may still carry it
+    slower). None: ``start_rule`` alone, as before the drop curve."""
     cell_faces: bool = True
     """Physics: the grid masks the item-faces the cell's cups cannot hold at any speed
     (``control.grip_check.CellGripFilter``), in the closed loop and in its grid-only twin;
@@ -182,6 +191,13 @@ class EpisodeSpec:
             raise ConfigError(f"simulations {self.simulations} must be >= 1")
         if self.start_rule not in START_RULES:
             raise unknown_name("start-level rule", self.start_rule, START_RULES)
+        if self.drop_floor is not None:
+            object.__setattr__(self, "drop_floor", Path(self.drop_floor))
+            if not self.drop_floor.is_file():
+                raise ConfigError(
+                    f"drop floor {str(self.drop_floor)!r} does not exist; allowed: None or a "
+                    "cost table with a drops.start block (calibrate --start-carries)"
+                )
         from step_sim.packing.end_rules import EndRule, end_rule
 
         rule = end_rule(self.end_rule)
@@ -291,6 +307,8 @@ class EpisodeSpec:
         if self.physics:
             inputs.update(task=self.task, max_items=self.max_items, start_rule=self.start_rule,
                           cell_faces=self.cell_faces)  # fmt: skip
+            if self.drop_floor is not None:
+                inputs["drop_floor_sha256"] = file_sha256(self.drop_floor)
         return inputs
 
     def stem(self, placement: str, episodes: int = 1) -> str:

@@ -72,3 +72,89 @@ def test_the_shipped_seal_model_drops_a_heavy_labelled_box_at_speed_but_not_slow
     assert fast["carried"] and fast["dropped"] and fast["outcome"] == "suction_lost"
     slow = run_drop_trial({**base, "level": 4})
     assert slow["carried"] and not slow["dropped"] and slow["outcome"] == "placed"
+
+
+def _curve(drops_at: dict, carried: int = 20) -> dict:
+    """A drop block whose every cell carried ``carried`` boxes without a drop, but for
+    ``drops_at`` {(surface, class, level): drops}."""
+    cells = {
+        s: {c: {str(lv.index): {"carried": carried, "drops": drops_at.get((s, c, lv.index), 0)}
+                for lv in SPEED_LADDER} for c in MASS_CLASSES}
+        for s in SURFACE_NAMES
+    }  # fmt: skip
+    return {"cells": cells}
+
+
+def test_the_curve_level_is_the_fastest_from_which_nothing_slower_dropped():
+    from step_sim.calibrate.drops import curve_level
+
+    block = _curve({("taped", "medium", 0): 3, ("taped", "medium", 2): 1})
+    assert curve_level(block["cells"]["taped"]["medium"]) == 3
+    assert curve_level(block["cells"]["smooth"]["light"]) == 0
+    bottom = _curve({("labeled", "heavy", len(SPEED_LADDER) - 1): 1})
+    assert curve_level(bottom["cells"]["labeled"]["heavy"]) == len(SPEED_LADDER) - 1
+
+
+def test_start_levels_are_certified_at_189_clean_carries_and_a_drop_moves_slower(monkeypatch):
+    from step_sim.calibrate import drops, run
+
+    # a fake cell: taped medium drops its 5th box carried at level 3, nothing else drops
+    def fake_run_plan(plan, fn, what, workers, ray, log):
+        out, seen = [], 0
+        for t in plan:
+            here = (t["category"], t["mass_class"], t["level"]) == (1, "medium", 3)
+            seen += here
+            out.append({**t, "carried": True, "dropped": here and seen == 5})
+        return out, 0.0, "abc"
+
+    monkeypatch.setattr(run, "run_plan", fake_run_plan)
+    block = _curve({("taped", "medium", 2): 1})
+    start, runs = drops.certify_start_levels(block, 0, 189, 1, None, lambda *_: None)
+    assert start["bound"] == 0.02 and start["needed"] == 189
+    smooth = start["cells"]["smooth"]["light"]
+    assert (smooth["level"], smooth["carried"], smooth["drops"], smooth["certified"]) == (
+        0, 189, 0, True)  # fmt: skip
+    assert smooth["upper"] <= 0.02
+    taped = start["cells"]["taped"]["medium"]
+    assert taped["level"] == 4 and taped["certified"] and taped["carried"] == 189
+    assert sum(r["level"] == 3 for r in runs if r["mass_class"] == "medium"
+               and r["category"] == 1) == 169  # fmt: skip
+    assert {r["stage"] for r in runs} == {"start"} and {r["face"] for r in runs} == {"top"}
+
+
+def test_too_few_carries_are_reported_as_not_certified(monkeypatch):
+    from step_sim.calibrate import drops, run
+
+    monkeypatch.setattr(
+        run,
+        "run_plan",
+        lambda plan, *a: (
+            [{**t, "carried": True, "dropped": False} for t in plan],
+            0.0,
+            "abc",
+        ),  # fmt: skip
+    )
+    start, _ = drops.certify_start_levels(_curve({}), 0, 30, 1, None, lambda *_: None)
+    cell = start["cells"]["labeled"]["heavy"]
+    assert cell["carried"] == 30 and not cell["certified"] and cell["upper"] > 0.02
+    assert "| labeled | heavy | L0 | 0/30 |" in drop_report(
+        {**_curve({}), "face": "top", "levels": [], "source": {}, "start": start}
+    ).replace("\n", "\n")
+
+
+def test_episodes_start_no_faster_than_the_drop_floor(tmp_path):
+    from step_sim.bridge.setup import drop_start_levels
+    from step_sim.episodes import DROP_FLOOR, EpisodeSpec
+    from step_sim.files import write_json
+
+    floor = drop_start_levels(DROP_FLOOR)
+    assert set(floor) == {(c, m) for c in range(3) for m in MASS_CLASSES}
+    bare = tmp_path / "no_start.json"
+    write_json(bare, {"drops": {"cells": {}}})
+    with pytest.raises(ConfigError, match="no certified start levels"):
+        drop_start_levels(bare)
+    with pytest.raises(ConfigError, match="drop floor"):
+        EpisodeSpec(policy="reorient-space", task="pack_buffer3", drop_floor=tmp_path / "x.json")
+    a = EpisodeSpec(policy="reorient-space", task="pack_buffer3")
+    b = EpisodeSpec(policy="reorient-space", task="pack_buffer3", drop_floor=None)
+    assert a.stem("heuristic-tool") != b.stem("heuristic-tool")  # the floor is an input

@@ -47,7 +47,13 @@ from step_sim.bridge.cell_checks import (
     moved_blocks,
 )
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
-from step_sim.bridge.setup import CELL_ITEMS, box_specs, episode_items, start_levels
+from step_sim.bridge.setup import (
+    CELL_ITEMS,
+    box_specs,
+    drop_start_levels,
+    episode_items,
+    start_levels,
+)
 from step_sim.bridge.video import VIDEO_STYLE, VideoStyle
 from step_sim.control.cell_paths import FAST, CellPaths
 from step_sim.episodes import Episode
@@ -141,6 +147,8 @@ class ClosedLoop:
         self.by_id = {it.id: it for it in self.items}
         self._build_cell(paths, video_style)
         self.levels = start_levels(spec.cost_model.text(), spec.start_rule)
+        self.floor = {} if spec.drop_floor is None else drop_start_levels(spec.drop_floor)
+        """(surface category, mass class) -> the certified start level no action goes below."""
         self.t_loop = time.perf_counter()
         self.entries: list[dict] = []
         """The record entry of each executed action."""
@@ -231,8 +239,16 @@ class ClosedLoop:
             support=support_case(before.heightmap, pl.size, pl.position).value,
             box=box, slot=slot, start_pose=self.cell.box_pose(box),
             target=PlaceTarget(centre, R, wall_top, slide), surface=surface,
-            level=self.levels.get((pl.face, surface), 0), truncated=trunc,
+            level=self._start_level(pl.face, surface, box), truncated=trunc,
         )  # fmt: skip
+
+    def _start_level(self, face: str, surface: int, box: int) -> int:
+        """The action's first level: the start rule's for the face and surface, no faster
+        than the certified drop floor of the box's surface and mass class."""
+        from step_sim.cartons import mass_class
+
+        cls = mass_class(float(self.task.boxes[box].spec.mass))
+        return max(self.levels.get((face, surface), 0), self.floor.get((surface, cls), 0))
 
     def execute(self, d: Decision):
         """The arm runs the decision; its ``MeasuredAction``."""

@@ -89,6 +89,32 @@ def wilson_level(levels: dict) -> int | None:
     return min(safe) if safe else min(upper, key=lambda lv: (upper[lv], lv))
 
 
+def drop_start_levels(path) -> dict[tuple[int, str], int]:
+    """(surface category, mass class) -> the certified start level of a table's
+    ``drops.start`` block (``calibrate --drops-for TABLE --start-carries N``); a one-line
+    ``ConfigError`` where the table has none."""
+    from step_sim.calibrate.drops import SURFACE_NAMES
+    from step_sim.cartons import MASS_CLASSES
+    from step_sim.control.speed import speed_level
+    from step_sim.files import read_json
+
+    table = read_json(path, "drop-floor table")
+    start = table.get("drops", {}).get("start") if isinstance(table, dict) else None
+    if not isinstance(start, dict) or not isinstance(start.get("cells"), dict):
+        raise ConfigError(
+            f"{path}: no certified start levels (drops.start); write them with "
+            "'step-sim calibrate --drops-for TABLE --start-carries 189', or pass none"
+        )
+    out = {}
+    for cat, surface in enumerate(SURFACE_NAMES):
+        for cls in MASS_CLASSES:
+            cell = start["cells"].get(surface, {}).get(cls)
+            if cell is None:
+                raise ConfigError(f"{path}: drops.start lacks {surface} / {cls}")
+            out[(cat, cls)] = speed_level(int(cell["level"])).index
+    return out
+
+
 def start_levels(cost_model: str | None, rule: str = "wilson") -> dict[tuple[str, int], int]:
     """(face, surface category) -> the speed level to start an action at.
 

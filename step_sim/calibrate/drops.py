@@ -121,8 +121,102 @@ def drop_block(results: list[dict], carries: int, seed: int, wall_s: float) -> d
     }
 
 
-def calibrate_drops(carries: int, seed: int, workers: int = 2, ray=None, log=print):
-    """Run :func:`drop_plan` on a backend -> (``drops`` block, trial results)."""
+START_CARRIES = 189
+"""Carries a start level needs: with none dropped, the upper 95 % Wilson bound of its drop
+rate is z^2 / (n + z^2) = 1.99 % at n = 189 (``bridge.setup.DROP_BOUND``, 2 %)."""
+START_SEED_CHILD = 5
+"""Child of ``SeedSequence(seed)`` the start-level carries draw their boxes from."""
+
+
+def curve_level(by_level: dict) -> int:
+    """The fastest level of one (surface, mass class) cell of the curve (``{level: cell}``)
+    from which every slower level carried boxes and dropped none: where a start-level
+    certification begins (the bottom level where every level dropped one)."""
+    bottom = len(SPEED_LADDER) - 1
+    level = bottom
+    for lv in range(bottom, -1, -1):
+        c = by_level[str(lv)]
+        if c["carried"] and c["drops"] == 0:
+            level = lv
+        elif c["carried"]:
+            break
+    return level
+
+
+def start_trials(cells: dict, seed_rng, needed: int) -> list[dict]:
+    """The carries the uncertified ``cells`` ({(category, class): {"level", "carried"}})
+    still need at their level: new boxes of the class, each carried once by its top face."""
+    from step_sim.calibrate.plan import _floor_position, _trial
+    from step_sim.cartons import draw_dims_in_class
+
+    out = []
+    for (cat, cls), cell in sorted(cells.items()):
+        for b in range(max(0, needed - cell["carried"])):
+            dims = draw_dims_in_class(seed_rng, cls)
+            pos = _floor_position(seed_rng, DROP_FACE, dims)
+            out.append(_trial(DROP_FACE, cat, cell["level"], dims, pos, box=b, stage="start"))
+    return out
+
+
+def certify_start_levels(block: dict, seed: int, needed: int, workers: int, ray, log):
+    """The start level of each (surface, mass class): from :func:`curve_level`, more carries
+    at that level until ``needed`` carried it; a level that drops a box gives way to the
+    next slower one (its curve carries count, then more), until the upper 95 % Wilson bound
+    of the drops at a level is <= ``bridge.setup.DROP_BOUND`` or the bottom level is
+    reached (then reported as not certified). -> (``start`` block, the extra trials)."""
+    from step_sim.bridge.setup import DROP_BOUND
+    from step_sim.calibrate.run import run_plan
+    from step_sim.stats import wilson
+
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(START_SEED_CHILD + 1)[-1])
+    cells, done, runs = {}, {}, []
+    for cat, surface in enumerate(SURFACE_NAMES):
+        for cls, by_level in block["cells"][surface].items():
+            lv = curve_level(by_level)
+            c = by_level[str(lv)]
+            cells[(cat, cls)] = {"level": lv, "carried": c["carried"], "drops": c["drops"]}
+    bottom = len(SPEED_LADDER) - 1
+    while cells:
+        plan = start_trials(cells, rng, needed)
+        plan.sort(key=lambda t: (t["dims"], t["category"], t["level"], t["box"]))
+        results = run_plan(plan, run_drop_trial, "start-level carries", workers, ray, log)[0]
+        runs += results
+        fresh = dict.fromkeys(cells, 0)
+        for r in results:
+            key = (r["category"], r["mass_class"])
+            cells[key]["carried"] += bool(r["carried"])
+            cells[key]["drops"] += bool(r["dropped"])
+            fresh[key] += bool(r["carried"])
+        for key, cell in list(cells.items()):
+            upper = wilson(cell["drops"], cell["carried"]).hi if cell["carried"] else 1.0
+            record = {
+                **cell,
+                "upper": round(float(upper), 4),
+                "certified": bool(upper <= DROP_BOUND),
+            }
+            if upper <= DROP_BOUND:
+                done[key] = record
+            elif cell["drops"] and cell["level"] < bottom:
+                lv = cell["level"] + 1  # slower: its curve carries count, then more
+                c = block["cells"][SURFACE_NAMES[key[0]]][key[1]][str(lv)]
+                cells[key] = {"level": lv, "carried": c["carried"], "drops": c["drops"]}
+                continue
+            elif not cell["drops"] and cell["carried"] < needed and fresh[key]:
+                continue  # some boxes were not carried: top up
+            else:  # dropped at the bottom level, too few carries asked, or none tried
+                done[key] = record
+            del cells[key]
+    start = {surface: {} for surface in SURFACE_NAMES}
+    for (cat, cls), cell in sorted(done.items()):
+        start[SURFACE_NAMES[cat]][cls] = cell
+    return {"bound": DROP_BOUND, "needed": needed, "cells": start}, runs
+
+
+def calibrate_drops(
+    carries: int, seed: int, workers: int = 2, ray=None, log=print, start_carries: int = 0
+):
+    """Run :func:`drop_plan` on a backend -> (``drops`` block, trial results); with
+    ``start_carries`` also :func:`certify_start_levels` (the block's ``start``)."""
     from step_sim.calibrate.run import run_plan
 
     plan = drop_plan(carries, seed)
@@ -131,6 +225,11 @@ def calibrate_drops(carries: int, seed: int, workers: int = 2, ray=None, log=pri
     results, wall, commit = run_plan(plan, run_drop_trial, "drop trials", workers, ray, log)
     block = drop_block(results, carries, seed, wall)
     block["source"]["commit"] = commit
+    if start_carries:
+        t0 = time.time()
+        block["start"], extra = certify_start_levels(block, seed, start_carries, workers, ray, log)
+        block["start"]["wall_s"] = round(time.time() - t0, 1)
+        results = results + extra
     return block, results
 
 
@@ -210,4 +309,30 @@ def drop_report(block: dict) -> str:
             f"cell: {PAPER_TAPED[0]} of {PAPER_TAPED[1]} ({100 * paper.value:.0f} % "
             f"[{100 * paper.lo:.0f}, {100 * paper.hi:.0f}]).",
         ]
+    start = block.get("start")
+    if start:
+        lines += [
+            "",
+            f"## Start levels (upper 95 % Wilson bound of the drop rate <= "
+            f"{100 * start['bound']:g} %)",
+            "",
+            f"Per surface and mass class, the fastest level from which the curve dropped "
+            f"nothing, carried until {start['needed']} boxes had left the belt at it (new "
+            f"boxes of the class, top face, load rule off, one attempt; {start.get('wall_s', '?')}"
+            " s wall); a level that drops a box gives way to the next slower one. Physics "
+            "episodes start each action no faster (``EpisodeSpec.drop_floor``); the load rule "
+            "may still carry it slower.",
+            "",
+            "| surface | class | start level | drops / carried | upper 95 % | certified |",
+            "|---|---|---|---|---|---|",
+        ]
+        for surface in SURFACE_NAMES:
+            for cls in MASS_CLASSES:
+                c = start["cells"].get(surface, {}).get(cls)
+                if c is None:
+                    continue
+                lines.append(
+                    f"| {surface} | {cls} | L{c['level']} | {c['drops']}/{c['carried']} | "
+                    f"{100 * c['upper']:.1f} % | {'yes' if c['certified'] else 'no'} |"
+                )
     return "\n".join(lines) + "\n"

@@ -96,6 +96,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="boxes per mass class of the drop trials (each at 6 levels x 3 surfaces)",
     )
     p.add_argument(
+        "--start-carries",
+        type=int,
+        default=0,
+        help="with --drops-for: also certify a start level per surface x mass class, "
+        "carrying at it until this many boxes left the belt (189: the upper 95 %% Wilson "
+        "bound of no drop is 2 %%; 0: the curve alone)",
+    )
+    p.add_argument(
         "--height-for",
         type=Path,
         default=None,
@@ -175,13 +183,17 @@ def _drops(args: argparse.Namespace) -> int:
             "--drops-for runs the drop trials alone: drop --quick / --slot-boxes / --slots-for"
         )
     drop_plan(args.drop_carries, args.seed)  # its range check, before any trial runs
+    if isinstance(args.start_carries, bool) or args.start_carries < 0:
+        raise ConfigError(f"--start-carries {args.start_carries} must be an integer >= 0")
     if args.out.resolve() == Path(args.drops_for).resolve():
         raise ConfigError(
             f"--out {str(args.out)!r} is the table --drops-for reads: write a new file"
         )
     return _add_term(
         args.drops_for, args.out, "drops", "drop trials", write_drop_outputs,
-        lambda: calibrate_drops(args.drop_carries, args.seed, args.workers, args.ray),
+        lambda: calibrate_drops(
+            args.drop_carries, args.seed, args.workers, args.ray, start_carries=args.start_carries
+        ),
     )  # fmt: skip
 
 
