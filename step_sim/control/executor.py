@@ -21,7 +21,7 @@ the successful attempt's start. The retreat and the settle wait are not counted.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -30,6 +30,7 @@ from step_sim.control.cell import Cell
 from step_sim.control.executor_config import ExecutorConfig
 from step_sim.control.load import (
     MIN_CARRY_FACTOR,
+    LevelChoice,
 )
 from step_sim.control.measure import GraspMonitor, MeasuredAction, relative_pose, tilt_angle
 from step_sim.control.motion import Mover
@@ -44,6 +45,24 @@ from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower
 from step_sim.control.staging import Staging
 
 __all__ = ["Executor", "ExecutorConfig", "PlaceTarget", "target_rotation"]
+
+
+@dataclass(frozen=True)
+class Grasped:
+    """A box held in the cups, checked, before its carry (``Executor._grasp``)."""
+
+    t_grasp: float
+    """Cell time the grip was established."""
+    tool: tuple
+    """Tool pose (position, rotation) at the grasp."""
+    box: tuple
+    """Box pose (position, rotation) at the grasp."""
+    loaded: tuple
+    """(tool waypoints, segment labels) of the carry re-planned for the box in the cups."""
+    rest: list
+    """Joint plan of the carry."""
+    choice: LevelChoice | None
+    """The load check's level for the sealed cups (None: the check is off)."""
 
 
 class Executor:
@@ -184,20 +203,48 @@ class Executor:
         return plan, staging_s
 
     def _run(self, box: int, face: str, plan, level: SpeedLevel, staging_s: float) -> Attempt:
-        """Grasp, re-plan the carry for the box as it sits in the cups, carry, release."""
-        cell, cfg, mv, carrier = self.cell, self.cfg, self.mover, self.carrier
-        dest = plan.dest
+        """Grasp and check the grip (:meth:`_grasp`), carry, release."""
+        cell, mv = self.cell, self.mover
+        grasped = self._grasp(box, face, plan, level)
+        if isinstance(grasped, Attempt):
+            return grasped  # no seal, no path from the grasp, or a grip too weak
+        choice = grasped.choice
+        level = choice.level if choice is not None else level
+        monitor = GraspMonitor()
+        monitor.start(*grasped.tool, *grasped.box)
+        res = self.carrier.carry(box, grasped.rest, grasped.loaded[1], plan.dest, level, monitor)
+        cell.set_vacuum(False)
+        if not res.ok:
+            mv.hold(0.8)  # the box comes to rest where physics puts it
+            return Attempt.failed(
+                Outcome.SUCTION_LOST, f"{res.reason} at level {level.index}", level_used=level
+            )
+        mv.hold(self.cfg.release_s)
+        t_rel = cell.time
+        return Attempt(
+            Outcome.PLACED,
+            t_release=t_rel,
+            transport_s=t_rel - grasped.t_grasp,
+            reorient_s=res.by_label.get("reorient", 0.0) + staging_s,
+            level=level.index,
+            safety_factor=choice.factor if choice is not None else 0.0,
+            slowed=res.slowed,
+        )
+
+    def _grasp(self, box: int, face: str, plan, level: SpeedLevel):
+        """Approach, seal, and check what sealed: a :class:`Grasped`, or the failed
+        :class:`Attempt` (vacuum off again) where no cup sealed, no path leaves the grasp,
+        or the cups that sealed reach less than ``MIN_CARRY_FACTOR`` at the slowest level."""
+        cell, cfg, carrier = self.cell, self.cfg, self.carrier
         carrier.approach_and_grasp(plan.first)
         cell.set_vacuum(True)
-        mv.hold(cfg.vacuum_s)
+        self.mover.hold(cfg.vacuum_s)
         if cell.cup_contacts(box) == 0:
             cell.set_vacuum(False)
             return Attempt.failed(Outcome.NO_SEAL, "no cup sealed on the face")
-        t_grasp = cell.time
-        p_t, R_t = cell.tool_pose()
-        p_b, R_b = cell.box_pose(box)
-        rel = relative_pose(p_t, R_t, p_b, R_b)
-        loaded, rest = self._loaded_plan(box, face, plan, p_b, R_b, rel)
+        t_grasp, tool, pose = cell.time, cell.tool_pose(), cell.box_pose(box)
+        rel = relative_pose(*tool, *pose)
+        loaded, rest = self._loaded_plan(box, face, plan, *pose, rel)
         if rest is None:
             cell.set_vacuum(False)
             return Attempt.failed(Outcome.NO_PATH, "no path from the grasp to the bin", fatal=True)
@@ -210,27 +257,7 @@ class Executor:
                 f"at the slowest level (< {MIN_CARRY_FACTOR}): not lifted",
                 fatal=True,
             )
-        level = choice.level if choice is not None else level
-        monitor = GraspMonitor()
-        monitor.start(p_t, R_t, p_b, R_b)
-        res = carrier.carry(box, rest, loaded[1], dest, level, monitor)
-        cell.set_vacuum(False)
-        if not res.ok:
-            mv.hold(0.8)  # the box comes to rest where physics puts it
-            return Attempt.failed(
-                Outcome.SUCTION_LOST, f"{res.reason} at level {level.index}", level_used=level
-            )
-        mv.hold(cfg.release_s)
-        t_rel = cell.time
-        return Attempt(
-            Outcome.PLACED,
-            t_release=t_rel,
-            transport_s=t_rel - t_grasp,
-            reorient_s=res.by_label.get("reorient", 0.0) + staging_s,
-            level=level.index,
-            safety_factor=choice.factor if choice is not None else 0.0,
-            slowed=res.slowed,
-        )
+        return Grasped(t_grasp, tool, pose, loaded, rest, choice)
 
     def _loaded_plan(self, box: int, face: str, plan, p_b, R_b, rel):
         """(tool waypoints and labels, joint plan or None) of the carry, re-planned with

@@ -22,9 +22,9 @@ a held box, in the tool frame."""
 FREE_CHECK_RAD = 0.05
 """Joint step (rad, largest joint) between the collision checks along a free joint move:
 at the IRB 2600's 1.65 m reach 0.05 rad moves the tool at most ~80 mm, below the 80 mm
-approach standoff. Only the move's end used to be checked, and one such move swept the
-cup plate through the box it was about to grasp (a 3.5 kg box pushed 150 mm and tipped
-on the staging table, then 'no cup sealed on the face')."""
+approach standoff. Checking only a move's end is not enough: such a move can sweep the
+cup plate through the box it is about to grasp (seen: a 3.5 kg box pushed 150 mm and
+tipped on the staging table, then 'no cup sealed on the face')."""
 
 
 TRANSIT_JOINTS = [1, 2]

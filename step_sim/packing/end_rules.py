@@ -21,7 +21,7 @@ class EndRule(enum.StrEnum):
 
     NONE_FITS = "none-fits"
     """No item-face in the buffer fits: a box that fits nowhere waits in the buffer while
-    later ones keep filling gaps (the env as it has always been)."""
+    later ones keep filling gaps (the default)."""
     HEAD_FITS_NOWHERE = "head-fits-nowhere"
     """The oldest item in the buffer (position 0, the head of the conveyor) has no
     feasible item-face, or nothing fits at all: a real cell cannot hold the head box
