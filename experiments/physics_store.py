@@ -9,7 +9,9 @@ measured table; episode i of every row has the same item stream, policy seed and
 seed (``EpisodeSpec(seed=S, index=i)``), so rows are paired.
 
 The store keeps ``meta.json`` per row (the spec and the commit each episode was played
-at): a table built from it says which code produced it.
+at): a table built from it says which code produced it. A row played on a cell whose seal
+is scaled (``EpisodeSpec.seal_scale``, the seal sensitivity study) lives in its own folder,
+``<row>-s<scale>`` (:func:`row_folder`).
 """
 
 from __future__ import annotations
@@ -90,6 +92,12 @@ def row_spec(name: str, seed: int, max_items: int | None = None) -> EpisodeSpec:
                        max_items=max_items)  # fmt: skip
 
 
+def row_folder(row: str, seal_scale: float = 1.0) -> str:
+    """The store folder of a row's episodes: the row's name, or ``<row>-s<scale>`` for the
+    row played on a cell whose seal is scaled (``EpisodeSpec.seal_scale``)."""
+    return row if float(seal_scale) == 1.0 else f"{row}-s{float(seal_scale):g}"
+
+
 def _commit() -> str:
     try:
         out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
@@ -119,16 +127,21 @@ def missing(store: Path, row: str, episodes: int) -> list[int]:
 
 
 def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int = 1,
-                 max_items: int | None = None) -> int:  # fmt: skip
-    """Play the row's episodes 0..episodes-1 that the store lacks; returns how many."""
+                 max_items: int | None = None, seal_scale: float = 1.0) -> int:  # fmt: skip
+    """Play the row's episodes 0..episodes-1 that the store lacks; returns how many.
+    ``seal_scale``: the row on a cell with that seal (``EpisodeSpec.seal_scale``), in its
+    own folder (:func:`row_folder`)."""
     from step_sim.bridge.play import play_all
 
-    todo = missing(store, row, episodes)
+    folder = row_folder(row, seal_scale)
+    todo = missing(store, folder, episodes)
     if not todo:
         return 0
     base = row_spec(row, seed, max_items)
+    if float(seal_scale) != 1.0:
+        base = replace(base, seal_scale=float(seal_scale))
     specs = [replace(base, index=i) for i in todo]
-    meta_path = store / row / "meta.json"
+    meta_path = store / folder / "meta.json"
     meta = (
         read_json(meta_path, "store meta")
         if meta_path.exists()
@@ -139,12 +152,12 @@ def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int =
 
     def save(k: int, rec: dict) -> None:
         i = todo[k]
-        write_json(episode_path(store, row, i), rec)
+        write_json(episode_path(store, folder, i), rec)
         meta["episodes"][str(i)] = {"commit": commit, "table": table,
                                     "wall_s": rec["sim"]["wall_s"]}  # fmt: skip
         write_json(meta_path, meta)
         m = rec["sim"]
-        print(f"{row} e{i}: {len(m['actions'])} actions, {m['outcomes']['placed']} on target, "
+        print(f"{folder} e{i}: {len(m['actions'])} actions, {m['outcomes']['placed']} on target, "
               f"util {100 * rec['utilization']:.1f} %, wall {m['wall_s']:.0f} s",
               file=sys.stderr, flush=True)  # fmt: skip
 

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from step_sim.checks import number
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
 from step_sim.packing.faces import FACES
@@ -147,6 +148,15 @@ class EpisodeSpec:
     """Physics: the grid masks the item-faces the cell's cups cannot hold at any speed
     (``control.grip_check.CellGripFilter``), in the closed loop and in its grid-only twin;
     False: the grid plans every face and the cell refuses those (the ablation)."""
+    seal_scale: float = 1.0
+    """Physics: the cell's seal model is ``sim.gripper.SealModel.scaled(seal_scale)``, the
+    taped and labelled seal efficiencies times this (smooth stays ideal; allowed (0, 1 /
+    0.45]), for the seal sensitivity study (``experiments/seal_sensitivity.py``). The
+    cell's gripper, so its pick planner's load check and load rule, and the grid's face
+    mask (``CellGripFilter(seal_scale=...)``, in the closed loop and its grid-only twin)
+    all read it; the planning tables (``cost_model``, ``start_rule``'s levels,
+    ``drop_floor``) stay what they are. 1.0: the shipped seal; a grid spec must leave it
+    so."""
     end_rule: str = "none-fits"
     """When the episode ends (``packing.end_rules.END_RULES``): ``none-fits`` or
     ``head-fits-nowhere`` (grid episodes only, until the cell closes its bin by it)."""
@@ -198,6 +208,7 @@ class EpisodeSpec:
                     f"drop floor {str(self.drop_floor)!r} does not exist; allowed: None or a "
                     "cost table with a drops.start block (calibrate --start-carries)"
                 )
+        object.__setattr__(self, "seal_scale", number(self.seal_scale, "seal scale"))
         from step_sim.packing.end_rules import EndRule, end_rule
 
         rule = end_rule(self.end_rule)
@@ -210,8 +221,15 @@ class EpisodeSpec:
         if self.task is None:
             if self.max_items is not None or self.video is not None:
                 raise ConfigError("max_items and video need a physics task")
+            if self.seal_scale != 1.0:
+                raise ConfigError(
+                    f"seal scale {self.seal_scale:g} needs a physics task (the grid has no seal)"
+                )
             return
+        from step_sim.sim.gripper import check_seal_scale
         from step_sim.sim.registry import TASKS  # physics specs only: no mujoco for the grid
+
+        check_seal_scale(self.seal_scale)  # one line naming the allowed range
 
         if self.task not in TASKS:
             raise unknown_name("task", self.task, TASKS)
@@ -309,6 +327,8 @@ class EpisodeSpec:
                           cell_faces=self.cell_faces)  # fmt: skip
             if self.drop_floor is not None:
                 inputs["drop_floor_sha256"] = file_sha256(self.drop_floor)
+            if self.seal_scale != 1.0:  # absent at the shipped seal: record names unchanged
+                inputs["seal_scale"] = self.seal_scale
         return inputs
 
     def stem(self, placement: str, episodes: int = 1) -> str:
@@ -343,7 +363,7 @@ class EpisodeSpec:
         """The ``PackingEnv`` options of the spec's env for the built ``policy``: its faces
         and its trained placement module where the spec names none (None: every face and
         ``heuristic``); a physics spec takes the module's tool-aware variant and the cell's
-        grip filter (``cell_faces``)."""
+        grip filter (``cell_faces``, at the cell's ``seal_scale``)."""
         name = self.placement or getattr(policy, "trained_placement", "heuristic")
         if self.physics and self.placement is None:
             # the tool-aware variant of the module the policy would use (no position where
@@ -358,7 +378,7 @@ class EpisodeSpec:
         if self.physics and self.cell_faces:
             from step_sim.control.grip_check import CellGripFilter
 
-            face_filter = CellGripFilter()
+            face_filter = CellGripFilter(seal_scale=self.seal_scale)
         faces = self.faces if self.faces is not None else getattr(policy, "faces", FACES)
         return {
             "buffer_size": self.k,

@@ -182,3 +182,58 @@ def test_a_package_outside_its_checkout_is_named_by_its_sources(tmp_path):
     assert got == f"source-{source_hash(copy)}" and got != "unknown"
     (copy / "step_sim" / "cli.py").write_text("# changed\n")
     assert checkout_commit(copy) != got  # other code, another identity: a resume refuses
+
+
+def _fake_trial(trial: dict) -> dict:
+    """What ``run_trial`` returns, without physics."""
+    total = 2.0 + sum(trial["dims"]) / 10.0 + trial["category"]
+    return {**trial, "total_s": total, "transport_s": total / 2, "reorient_s": 0.0,
+            "retry_s": 0.0, "retries": 0, "placed": True, "outcome": "placed",
+            "status": "placed", "level_used": trial["level"], "safety_factor": 2.0,
+            "failures": [], "wall_s": 0.01}  # fmt: skip
+
+
+def test_a_calibration_at_a_seal_scale_plans_it_into_every_trial_and_its_source(monkeypatch):
+    import step_sim.calibrate.run as run
+
+    seen = []
+    monkeypatch.setattr(run, "run_trial", lambda t: seen.append(t) or _fake_trial(t))
+    monkeypatch.setattr(run, "checkout_commit", lambda: "abc1234")
+    quiet = {"log": lambda *_: None, "low_trials": 0}
+    table, results, _ = run.calibrate(1, 0, 1, seal_scale=0.7, **quiet)
+    assert seen and all(t["seal_scale"] == 0.7 for t in seen)
+    assert all(r["seal_scale"] == 0.7 for r in results)
+    assert table["source"]["seal_scale"] == 0.7
+    seen.clear()
+    shipped, _, _ = run.calibrate(1, 0, 1, **quiet)  # the shipped seal: plan and source as before
+    assert "seal_scale" not in shipped["source"] and not any("seal_scale" in t for t in seen)
+    from step_sim.calibrate.checkpoint import trial_key
+
+    assert sorted(map(trial_key, seen)) == sorted(map(trial_key, plan_trials(1, 0, low_trials=0)))
+
+
+@pytest.mark.parametrize("scale", [0.0, 2.5, float("nan")])
+def test_a_seal_scale_out_of_range_is_refused_before_any_trial(scale, monkeypatch):
+    import step_sim.calibrate.run as run
+
+    def refuse(_t):
+        raise AssertionError("a trial ran despite a bad seal scale")
+
+    monkeypatch.setattr(run, "run_trial", refuse)
+    with pytest.raises(ConfigError, match=r"seal scale .* outside \(0, 2.222\]"):
+        run.calibrate(1, 0, 1, seal_scale=scale, log=lambda *_: None, low_trials=0)
+
+
+def test_a_trial_at_a_seal_scale_runs_on_a_cell_gripping_with_that_seal():
+    from step_sim.calibrate import trial
+    from step_sim.sim.gripper import SealModel
+
+    trial._ENVS.clear()
+    shipped = trial.env_for((1, 2, 3), 1)
+    weak = trial.env_for((1, 2, 3), 1, 0.7)
+    assert weak is not shipped and len(trial._ENVS) == 2
+    assert shipped.task.gripper.seal == SealModel()
+    assert weak.task.gripper.seal == SealModel.scaled(0.7)
+    assert trial.trial_seal_scale({"face": "top"}) == 1.0
+    assert trial.trial_seal_scale({"seal_scale": 0.7}) == 0.7
+    trial._ENVS.clear()

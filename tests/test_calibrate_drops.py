@@ -158,3 +158,49 @@ def test_episodes_start_no_faster_than_the_drop_floor(tmp_path):
     a = EpisodeSpec(policy="reorient-space", task="pack_buffer3")
     b = EpisodeSpec(policy="reorient-space", task="pack_buffer3", drop_floor=None)
     assert a.stem("heuristic-tool") != b.stem("heuristic-tool")  # the floor is an input
+
+
+def test_a_drop_plan_at_a_seal_scale_plans_it_into_every_trial():
+    plan = drop_plan(1, 0, seal_scale=0.7)
+    assert {t["seal_scale"] for t in plan} == {0.7}
+    assert [{k: v for k, v in t.items() if k != "seal_scale"} for t in plan] == drop_plan(1, 0)
+    assert not any("seal_scale" in t for t in drop_plan(1, 0, seal_scale=1.0))
+    with pytest.raises(ConfigError, match=r"seal scale 2.5 outside \(0, 2.222\]"):
+        drop_plan(1, 0, seal_scale=2.5)
+
+
+def test_the_curve_at_a_seal_scale_records_it_and_refuses_start_levels(monkeypatch):
+    from step_sim.calibrate import drops, run
+
+    seen = []
+
+    def fake_run_plan(plan, fn, what, workers, ray, log):
+        seen.extend(plan)
+        return (
+            [{**t, "carried": True, "dropped": False, "transport_s": 3.0} for t in plan],
+            0.0,
+            "abc",
+        )
+
+    monkeypatch.setattr(run, "run_plan", fake_run_plan)
+    block, _ = drops.calibrate_drops(1, 0, 1, log=lambda *_: None, seal_scale=1.3)
+    assert block["source"]["seal_scale"] == 1.3 and {t["seal_scale"] for t in seen} == {1.3}
+    assert "times 1.3" in drop_report(block)
+    shipped, _ = drops.calibrate_drops(1, 0, 1, log=lambda *_: None)
+    assert "seal_scale" not in shipped["source"] and "times" not in drop_report(shipped)
+    seen.clear()
+    with pytest.raises(ConfigError, match="start levels are certified at the shipped seal"):
+        drops.calibrate_drops(1, 0, 1, log=lambda *_: None, start_carries=189, seal_scale=0.7)
+    assert not seen  # refused before any carry
+
+
+def test_a_weaker_seal_drops_what_the_shipped_one_carries_slowly_and_a_stronger_holds_faster():
+    """The 5x5x4 labelled box of the test above: placed at level 4 with the shipped seal,
+    lost with the seal x 0.7; with the seal x 1.3 placed at level 2 already."""
+    from step_sim.calibrate.plan import _trial
+
+    base = _trial("top", 2, 4, (5, 5, 4), [5, 0, 0], box=0)
+    weak = run_drop_trial({**base, "seal_scale": 0.7})
+    assert weak["carried"] and weak["dropped"] and weak["seal_scale"] == 0.7
+    strong = run_drop_trial({**base, "level": 2, "seal_scale": 1.3})
+    assert strong["carried"] and strong["outcome"] == "placed"

@@ -36,6 +36,10 @@ CHECKPOINTS = "assets/checkpoints/"
         ({"policy_options": [("top", 6), ("top", 5)]}, "name an option twice"),
         ({"placement_checkpoint": CHECKPOINTS + "gopt_placement.pt"}, "needs a learned placement"),
         ({"placement": "learned", "placement_checkpoint": "nope.pt"}, "'nope.pt' does not exist"),
+        ({"seal_scale": 0.7}, "seal scale 0.7 needs a physics task"),
+        ({"seal_scale": True}, "seal scale True must be a finite number"),
+        ({"task": "pack_buffer3", "seal_scale": 3.0}, r"seal scale 3.0 outside \(0, 2.222\]"),
+        ({"task": "pack_buffer3", "seal_scale": 0.0}, r"seal scale 0.0 outside \(0, 2.222\]"),
     ],
 )
 def test_bad_values_fail_in_one_line(kwargs, match):
@@ -226,3 +230,18 @@ def test_pareto_sweep_writes_every_episode_and_the_interval(tmp_path):
     assert on_disk["placement"] == cfg.placement and on_disk["episodes"] == 4
     with pytest.raises(ConfigError, match="points >= 2"):
         pareto_sweep(spec, 4, tmp_path / "sweep", points=1)
+
+
+def test_the_seal_scale_is_an_input_only_off_the_shipped_seal_and_the_mask_reads_it():
+    shipped = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2)
+    same = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2, seal_scale=1)
+    weak = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2, seal_scale=0.7)
+    assert "seal_scale" not in shipped.inputs("heuristic-tool")  # older runs keep their names
+    assert same.stem("heuristic-tool") == shipped.stem("heuristic-tool")
+    assert weak.inputs("heuristic-tool")["seal_scale"] == 0.7
+    assert weak.stem("heuristic-tool") != shipped.stem("heuristic-tool")
+    ep = weak.build()
+    assert ep.env.config.face_filter.seal_scale == 0.7
+    rec = ep.play_grid()  # the grid-only twin plans with the same mask
+    assert rec["env"]["face_filter"] == "cell-grip-seal0.7"
+    assert shipped.build().env.config.face_filter.seal_scale == 1.0

@@ -169,14 +169,20 @@ class ClosedLoop:
         self.done = not bool(self.obs["action_mask"].any())
 
     def _build_cell(self, paths: CellPaths, video_style: VideoStyle) -> None:
-        """The physics cell of the episode's boxes, its executor and the video."""
+        """The physics cell of the episode's boxes (its gripper with the spec's seal,
+        ``SealModel.scaled(spec.seal_scale)``, the one the grid's mask reads), its executor
+        and the video."""
         from step_sim import sim
         from step_sim.bridge.video import EpisodeVideo
         from step_sim.control.executor import Executor
         from step_sim.control.physics_cell import task_cell
+        from step_sim.sim.gripper import SealModel
 
         env, spec = self.env, self.spec
-        self.cell_env = sim.load(spec.task, self.episode.physics_seed, specs=box_specs(self.items))
+        seal = SealModel.scaled(spec.seal_scale)
+        self.cell_env = sim.load(
+            spec.task, self.episode.physics_seed, specs=box_specs(self.items), seal=seal
+        )
         self.cell_env.reset()
         self.task, self.physics = self.cell_env.task, self.cell_env.physics
         if tuple(env.config.bin_size) != tuple(self.task.bin.grid):
@@ -393,8 +399,10 @@ class ClosedLoop:
     def _sim_block(self, removed: list[dict], knocked_off, t_end: float) -> dict:
         """The record's ``sim`` extras."""
         lane = set(self.diverted) | set(self.env.filtered)  # the reject lane, not lost boxes
+        seal = {} if self.spec.seal_scale == 1.0 else {"seal_scale": self.spec.seal_scale}
         return {
             "task": self.spec.task,
+            **seal,  # the shipped seal: the block as before
             "cell_m": float(self.task.bin.cell_m),
             "closed_loop": True,
             "episode": self.spec.index,

@@ -99,8 +99,8 @@ def load(path: Path, commit: str, plan: list[dict]) -> dict[str, dict]:
     if head.get("plan") != plan_hash(plan):
         raise ConfigError(
             f"checkpoint {str(path)!r} is for another plan (--quick, --trials, --seed, "
-            "--levels or --low-trials differ): pass the same arguments, or --overwrite to "
-            f"discard its {len(rows) - 1} finished trial(s)"
+            "--levels, --low-trials or --seal-scale differ): pass the same arguments, or "
+            f"--overwrite to discard its {len(rows) - 1} finished trial(s)"
         )
     keys = {trial_key(t) for t in plan}
     done = {}

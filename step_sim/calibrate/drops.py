@@ -37,15 +37,20 @@ SURFACE_NAMES = ("smooth", "taped", "labeled")
 """Surface categories by index (``sim.gripper.SealModel``)."""
 
 
-def drop_plan(carries: int, seed: int) -> list[dict]:
+def drop_plan(carries: int, seed: int, seal_scale: float = 1.0) -> list[dict]:
     """The seeded drop trials: per mass class ``carries`` boxes, each at every level of
-    the speed ladder in every surface category (54 trials per box triple of classes)."""
+    the speed ladder in every surface category (54 trials per box triple of classes).
+    ``seal_scale``: the cell's seal, ``SealModel.scaled(seal_scale)`` (range-checked; other
+    than 1 a key of every trial, ``calibrate.run.with_seal_scale``)."""
     from step_sim.calibrate.plan import CATEGORIES, _floor_position, _trial
+    from step_sim.calibrate.run import with_seal_scale
     from step_sim.cartons import MASS_CLASSES, draw_dims_in_class
     from step_sim.errors import ConfigError
+    from step_sim.sim.gripper import check_seal_scale
 
     if isinstance(carries, bool) or not isinstance(carries, int) or carries < 1:
         raise ConfigError(f"drop carries {carries!r} must be an integer >= 1")
+    seal_scale = check_seal_scale(seal_scale)
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(DROP_SEED_CHILD + 1)[-1])
     out = []
     for cls in MASS_CLASSES:
@@ -55,18 +60,20 @@ def drop_plan(carries: int, seed: int) -> list[dict]:
             for cat in CATEGORIES:
                 for lv in SPEED_LADDER:
                     out.append(_trial(DROP_FACE, cat, lv.index, dims, pos, box=b))
-    return out
+    return with_seal_scale(out, seal_scale)
 
 
 def run_drop_trial(trial: dict) -> dict:
-    """One forced-level carry (load rule off, one attempt) in a fresh episode of its cell."""
-    from step_sim.calibrate.trial import env_for, execute_trial
+    """One forced-level carry (load rule off, one attempt) in a fresh episode of its cell
+    (its gripper at the trial's ``seal_scale``, ``trial.trial_seal_scale``)."""
+    from step_sim.calibrate.trial import env_for, execute_trial, trial_seal_scale
     from step_sim.control.executor_config import ExecutorConfig
     from step_sim.control.outcome import Outcome
 
     t0 = time.time()
     config = ExecutorConfig(retreat=False, load_speed=False, retry_limit=1)
-    m, _ = execute_trial(env_for(trial["dims"], trial["category"]), trial, config=config)
+    env = env_for(trial["dims"], trial["category"], trial_seal_scale(trial))
+    m, _ = execute_trial(env, trial, config=config)
     return {
         **trial,
         "outcome": m.outcome.value,
@@ -213,18 +220,36 @@ def certify_start_levels(block: dict, seed: int, needed: int, workers: int, ray,
 
 
 def calibrate_drops(
-    carries: int, seed: int, workers: int = 2, ray=None, log=print, start_carries: int = 0
+    carries: int,
+    seed: int,
+    workers: int = 2,
+    ray=None,
+    log=print,
+    start_carries: int = 0,
+    seal_scale: float = 1.0,
 ):
     """Run :func:`drop_plan` on a backend -> (``drops`` block, trial results); with
-    ``start_carries`` also :func:`certify_start_levels` (the block's ``start``)."""
+    ``start_carries`` also :func:`certify_start_levels` (the block's ``start``).
+    ``seal_scale``: every carry's cell grips with ``SealModel.scaled(seal_scale)`` (the seal
+    sensitivity study; recorded in the block's ``source`` when not 1); the start levels
+    are certified at the shipped seal only (a one-line ``ConfigError`` with both)."""
     from step_sim.calibrate.run import run_plan
+    from step_sim.errors import ConfigError
 
-    plan = drop_plan(carries, seed)
+    plan = drop_plan(carries, seed, seal_scale)  # range checks, before any trial runs
+    seal_scale = float(seal_scale)
+    if start_carries and seal_scale != 1.0:
+        raise ConfigError(
+            f"start levels are certified at the shipped seal: drop --start-carries or "
+            f"--seal-scale {seal_scale:g}"
+        )
     # equal boxes in a row on one worker: each reuses its compiled cell
     plan.sort(key=lambda t: (t["dims"], t["category"], t["level"], t["box"]))
     results, wall, commit = run_plan(plan, run_drop_trial, "drop trials", workers, ray, log)
     block = drop_block(results, carries, seed, wall)
     block["source"]["commit"] = commit
+    if seal_scale != 1.0:
+        block["source"]["seal_scale"] = seal_scale
     if start_carries:
         t0 = time.time()
         block["start"], extra = certify_start_levels(block, seed, start_carries, workers, ray, log)
@@ -265,6 +290,13 @@ def drop_report(block: dict) -> str:
         "grasp to the release of the placed carries.",
         "",
     ]
+    if src.get("seal_scale") is not None:
+        lines[-1:] = [
+            "",
+            f"Seal: the taped and labelled seal efficiencies times {src['seal_scale']:g} "
+            "(``SealModel.scaled``; the seal sensitivity study), smooth ideal.",
+            "",
+        ]
     levels = block["levels"]
     head = (
         "| surface | class | "

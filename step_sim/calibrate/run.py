@@ -44,20 +44,28 @@ def calibrate(
     checkpoint: Path | None = None,
     resume: bool = False,
     overwrite: bool = False,
+    seal_scale: float = 1.0,
 ):
     """Run the plan (``quick``: :func:`~step_sim.calibrate.plan.quick_plan`) -> (table
     dict, trial results, wall seconds). ``checkpoint``: append each finished trial there
     (:mod:`.checkpoint`); ``resume``: run only the trials it lacks; ``overwrite``: discard
-    a checkpoint found there (else a run that does not resume it is refused)."""
+    a checkpoint found there (else a run that does not resume it is refused).
+    ``seal_scale``: every trial's cell grips with ``SealModel.scaled(seal_scale)`` (the
+    seal sensitivity study; range-checked before any trial runs); other than 1 it is a
+    key of each planned trial (so of the checkpoint's plan and the trials file) and of
+    the table's ``source``."""
     from step_sim.calibrate import checkpoint as ckpt
     from step_sim.control.cost_table import build_table
     from step_sim.errors import ConfigError
     from step_sim.parallel import make_runner, with_progress
+    from step_sim.sim.gripper import check_seal_scale
 
+    seal_scale = check_seal_scale(seal_scale)
     if quick:
         plan, levels, low_trials = quick_plan(seed), (0,), 0
     else:
         plan = plan_trials(trials, seed, check_plan(trials, levels, low_trials), low_trials)
+    plan = with_seal_scale(plan, seal_scale)
     # group equal boxes on one worker so each reuses its compiled cell
     plan.sort(key=lambda t: (t["dims"], t["category"], t["face"], t["level"]))
     # the code the trials run is the checkout's now (workers import it on their first
@@ -83,8 +91,8 @@ def calibrate(
                 + (
                     ": pass --resume to go on from it"
                     if same
-                    else " for another plan (--quick, --trials, --seed, --levels or "
-                    "--low-trials differ): rerun its arguments with --resume"
+                    else " for another plan (--quick, --trials, --seed, --levels, "
+                    "--low-trials or --seal-scale differ): rerun its arguments with --resume"
                 )
                 + ", or --overwrite to discard it and start afresh"
             )
@@ -127,9 +135,19 @@ def calibrate(
         "commit": code_commit,
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
+    if seal_scale != 1.0:
+        source["seal_scale"] = seal_scale
     if quick:
         source["quick"] = True
     return build_table(results, source, complete=not quick), results, wall
+
+
+def with_seal_scale(plan: list[dict], seal_scale: float) -> list[dict]:
+    """``plan`` with every trial's ``seal_scale`` key set (``trial.trial_seal_scale``);
+    at the shipped seal (1.0) the plan as it is, so its trials and hash are unchanged."""
+    if float(seal_scale) == 1.0:
+        return plan
+    return [{**t, "seal_scale": float(seal_scale)} for t in plan]
 
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]

@@ -8,6 +8,9 @@ release). The box is picked by the trial's face, starting at the trial's level, 
 at the trial's grid position on the bin floor. The result is the planned trial plus what
 the executor measured (the action's typed outcome, its times and retries, the level the
 successful carry ran at) and the trial's wall seconds (machine dependent, for budgets).
+A trial with a ``seal_scale`` key (``calibrate(..., seal_scale=X)``, the seal sensitivity
+study) runs on a cell whose gripper has ``SealModel.scaled(X)``; without it, the shipped
+seal model.
 
 Compiled cells are cached per worker process, one per box size for the three surface
 categories (model building costs ~0.3 s, a trial a few seconds); the calibration sorts
@@ -31,13 +34,16 @@ CACHE_CELLS = 6
 _ENVS: OrderedDict = OrderedDict()
 
 
-def env_for(dims, category: int):
-    """The cell for a box of ``dims`` with every face in ``category`` (cached per size,
-    LRU; a cached cell of another category is resurfaced: the category is no part of the
-    physics, and a compile costs ~0.3 s)."""
+def env_for(dims, category: int, seal_scale: float = 1.0):
+    """The cell for a box of ``dims`` with every face in ``category`` and the gripper's
+    seal ``SealModel.scaled(seal_scale)`` (cached per size and seal scale, LRU; a cached
+    cell of another category is resurfaced: the category is no part of the physics, and a
+    compile costs ~0.3 s)."""
     from step_sim import sim
+    from step_sim.sim.gripper import SealModel
 
-    key = tuple(int(d) for d in dims)
+    seal = SealModel.scaled(seal_scale)
+    key = (*(int(d) for d in dims), float(seal_scale))
     surfaces = dict.fromkeys(sim.FACES, int(category))
     if key in _ENVS:
         _ENVS.move_to_end(key)
@@ -45,8 +51,8 @@ def env_for(dims, category: int):
         if env.task.boxes[0].spec.surfaces != surfaces:
             env.task.resurface(env.physics, 0, surfaces)
         return env
-    spec = sim.BoxSpec(0, key, surfaces)
-    _ENVS[key] = sim.load("pack_buffer1", 0, specs=[spec])
+    spec = sim.BoxSpec(0, key[:3], surfaces)
+    _ENVS[key] = sim.load("pack_buffer1", 0, specs=[spec], seal=seal)
     while len(_ENVS) > CACHE_CELLS:
         _ENVS.popitem(last=False)
     return _ENVS[key]
@@ -91,10 +97,16 @@ def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = 
     return ex.execute(box, box, trial["face"], target, start_level=trial["level"]), ex
 
 
+def trial_seal_scale(trial: dict) -> float:
+    """The seal scale a planned trial runs at (its ``seal_scale`` key; 1.0 without)."""
+    return float(trial.get("seal_scale", 1.0))
+
+
 def run_trial(trial: dict) -> dict:
     """Execute one trial in a fresh episode of its cell; returns the trial plus results."""
     t0 = time.time()
-    m, ex = execute_trial(env_for(trial["dims"], trial["category"]), trial)
+    env = env_for(trial["dims"], trial["category"], trial_seal_scale(trial))
+    m, ex = execute_trial(env, trial)
     return {
         **trial,
         "total_s": m.total_s,

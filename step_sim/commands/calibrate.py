@@ -104,6 +104,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "bound of no drop is 2 %%; 0: the curve alone)",
     )
     p.add_argument(
+        "--seal-scale",
+        type=float,
+        default=1.0,
+        help="the cell's taped and labelled seal efficiencies times this (SealModel.scaled; "
+        "smooth stays ideal; 1 = the shipped seal), for the main and the drop trials: the "
+        "seal sensitivity study (experiments/seal_sensitivity.py)",
+    )
+    p.add_argument(
         "--height-for",
         type=Path,
         default=None,
@@ -130,6 +138,8 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None:
         args.out = QUICK_OUT if args.quick else DEFAULT_OUT
     check_writable(args.out, "--out")
+    if args.seal_scale != 1.0:  # the shipped seal needs no check (nor the cell's imports)
+        _check_seal_scale(args)
     if args.quick and not args.overwrite:
         _refuse_complete_table(args.out)
     if args.from_trials is not None:
@@ -160,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     table, results, wall = calibrate(
         args.trials, args.seed, args.workers, levels, ray=args.ray,
         low_trials=args.low_trials, quick=args.quick, checkpoint=checkpoint, resume=args.resume,
-        overwrite=args.overwrite,
+        overwrite=args.overwrite, seal_scale=args.seal_scale,
     )  # fmt: skip
     runs = []
     if args.slot_boxes:
@@ -171,6 +181,22 @@ def run(args: argparse.Namespace) -> int:
     checkpoint.unlink(missing_ok=True)  # the table holds every trial now
     print(f"{len(results)} trials in {wall:.0f} s; wrote " + ", ".join(str(p) for p in paths))
     return 0
+
+
+def _check_seal_scale(args: argparse.Namespace) -> None:
+    """``--seal-scale`` in range and with trials it changes, before any trial runs."""
+    from step_sim.errors import ConfigError
+    from step_sim.sim.gripper import check_seal_scale
+
+    args.seal_scale = check_seal_scale(args.seal_scale)
+    given = {"--from-trials": args.from_trials, "--height-for": args.height_for,
+             "--slots-for": args.slots_for}  # fmt: skip
+    used = [flag for flag, value in given.items() if value is not None]
+    if used:
+        raise ConfigError(
+            f"--seal-scale is for the main and the drop trials; {used[0]} runs none that it "
+            "changes (the slot trials grip smooth faces, which it leaves ideal)"
+        )
 
 
 def _drops(args: argparse.Namespace) -> int:
@@ -185,6 +211,11 @@ def _drops(args: argparse.Namespace) -> int:
     drop_plan(args.drop_carries, args.seed)  # its range check, before any trial runs
     if isinstance(args.start_carries, bool) or args.start_carries < 0:
         raise ConfigError(f"--start-carries {args.start_carries} must be an integer >= 0")
+    if args.start_carries and args.seal_scale != 1.0:
+        raise ConfigError(
+            f"start levels are certified at the shipped seal: drop --start-carries or "
+            f"--seal-scale {args.seal_scale:g}"
+        )
     if args.out.resolve() == Path(args.drops_for).resolve():
         raise ConfigError(
             f"--out {str(args.out)!r} is the table --drops-for reads: write a new file"
@@ -192,7 +223,8 @@ def _drops(args: argparse.Namespace) -> int:
     return _add_term(
         args.drops_for, args.out, "drops", "drop trials", write_drop_outputs,
         lambda: calibrate_drops(
-            args.drop_carries, args.seed, args.workers, args.ray, start_carries=args.start_carries
+            args.drop_carries, args.seed, args.workers, args.ray,
+            start_carries=args.start_carries, seal_scale=args.seal_scale,
         ),
     )  # fmt: skip
 

@@ -173,15 +173,25 @@ class CellGripFilter:
     cell_m: float = CELL_M
     """Grid cell edge (m): box size and mass as the cell builds them (``step_sim.cartons``)."""
     name: str = "cell-grip"
-    """Recorded in the episode record's ``env.face_filter``."""
+    """Recorded in the episode record's ``env.face_filter``; with a ``seal_scale`` other
+    than 1 the default name says it (``cell-grip-seal0.7``)."""
+    seal_scale: float = 1.0
+    """The cell's seal model: ``sim.gripper.SealModel.scaled(seal_scale)``, the one the
+    episode's cell is built with (``EpisodeSpec.seal_scale``), so mask and cell agree."""
     _cache: dict = field(default_factory=dict, repr=False)
 
-    def allowed(self, item) -> frozenset[str]:
+    def __post_init__(self) -> None:
         from step_sim.sim.gripper import SealModel
 
+        self._seal = SealModel.scaled(self.seal_scale)  # range-checked, one line
+        self.seal_scale = float(self.seal_scale)
+        if self.seal_scale != 1.0 and self.name == "cell-grip":
+            self.name = f"cell-grip-seal{self.seal_scale:g}"
+
+    def allowed(self, item) -> frozenset[str]:
         key = (tuple(int(d) for d in item.dims), tuple(sorted(item.surfaces.items())))
         if key not in self._cache:
-            seal = SealModel()  # the cell's seal model (sim.load builds it with the default)
+            seal = self._seal  # the cell's seal model (sim.load builds it with the same)
             eff = {f: seal.efficiency(int(item.surfaces[f])) for f in FACES}
             he = carton_size_m(key[0], self.cell_m) / 2
             self._cache[key] = carriable_faces(he, carton_mass(key[0], self.cell_m), eff, FACES)

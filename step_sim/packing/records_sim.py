@@ -92,6 +92,8 @@ def check_sim(rec: dict, dims: list, placements: list, removed: list) -> None:
         expect(sim["task"], "sim.task", str, RecordError)
     if "cell_m" in sim:
         number(sim["cell_m"], "sim.cell_m", lo=0.0, lo_open=True, error=RecordError)
+    if "seal_scale" in sim:
+        number(sim["seal_scale"], "sim.seal_scale", lo=0.0, lo_open=True, error=RecordError)
     for key in SIM_SECONDS:
         if sim.get(key) is not None:
             number(sim[key], f"sim.{key}", lo=0.0, error=RecordError)

@@ -61,8 +61,14 @@ def seal_limit(face_half):
 class SealModel:
     """Fraction of the ideal cup force a seal achieves on each surface category.
 
-    Chosen so that failures come from acceleration, not from static weight: the weakest seal still holds the heaviest box of
-    the stream (5x5x5 cells, 12.4 kg, 122 N) on six cups (labeled: 6 x 75.4 N x 0.33 =
+    The three default values are estimates: no vendor or published figure for vacuum-cup
+    holding on plain, taped / plastic-wrapped and labelled cardboard was found. How much
+    the results hang on them is measured with the taped and labelled seals 30 % weaker and
+    stronger (:meth:`scaled`, ``EpisodeSpec.seal_scale``, ``calibrate --seal-scale``):
+    ``experiments/results/seal_sensitivity.md`` (``experiments/seal_sensitivity.py``).
+
+    Chosen so that failures come from acceleration, not from static weight: the weakest
+    seal still holds the heaviest box of the stream (5x5x5 cells, 12.4 kg, 122 N) on six cups (labeled: 6 x 75.4 N x 0.33 =
     149 N), so a slower transport always succeeds, while fast levels tear heavy boxes off.
     Detach accelerations (m/s^2) measured with `suction_rig.detach_acceleration`
     (vertical lift, top face, six cups, tol 0.5; 80 = still held at the rig's cap):
@@ -102,6 +108,52 @@ class SealModel:
 
     def efficiency(self, category: int) -> float:
         return (self.smooth, self.taped, self.labeled)[category]
+
+    @classmethod
+    def scaled(cls, factor: float) -> SealModel:
+        """The default model with the taped and labelled efficiencies times ``factor``
+        (smooth stays 1.0, the ideal seal); ``factor`` 1.0 is the default model. A factor
+        that takes a scaled value out of [0, 1] is a one-line ``ConfigError`` naming the
+        allowed range, (0, :func:`max_seal_scale`]."""
+        factor = check_seal_scale(factor)
+        if factor == 1.0:
+            return cls()
+        base = cls()
+        return cls(
+            smooth=base.smooth,
+            taped=min(1.0, round(base.taped * factor, 12)),
+            labeled=min(1.0, round(base.labeled * factor, 12)),
+        )
+
+
+SCALED_SURFACES = ("taped", "labeled")
+"""The seals :meth:`SealModel.scaled` scales (smooth is the ideal seal, 1.0)."""
+
+
+def max_seal_scale() -> float:
+    """The largest factor :meth:`SealModel.scaled` takes: the one that brings the
+    strongest scaled default seal (taped, 0.45) to 1.0."""
+    base = SealModel()
+    return 1.0 / max(getattr(base, name) for name in SCALED_SURFACES)
+
+
+def check_seal_scale(factor) -> float:
+    """``factor`` as a float when :meth:`SealModel.scaled` takes it: a finite number in
+    (0, :func:`max_seal_scale`]; else a one-line ``ConfigError`` naming that range."""
+    import math
+    import numbers
+
+    hi = max_seal_scale()
+    ok = isinstance(factor, numbers.Real) and not isinstance(factor, bool)
+    if ok:
+        factor = float(factor)
+        ok = math.isfinite(factor) and 0.0 < factor <= hi * (1 + 1e-12)
+    if not ok:
+        raise ConfigError(
+            f"seal scale {factor!r} outside (0, {hi:.4g}]: the taped ({SealModel.taped}) and "
+            f"labeled ({SealModel.labeled}) seal efficiencies times it must stay in [0, 1]"
+        )
+    return factor
 
 
 class SuctionGripper(composer.Entity):

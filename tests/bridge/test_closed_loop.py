@@ -75,3 +75,19 @@ def test_the_same_physics_seed_gives_the_same_record(record):
 def test_a_grid_spec_is_refused():
     with pytest.raises(SimulationError, match="no physics task"):
         run_closed_loop(EpisodeSpec(policy="top-face-space").build())
+
+
+def test_an_episode_at_a_seal_scale_grips_with_it_and_its_record_says_so():
+    from step_sim.sim.gripper import SealModel
+
+    spec = EpisodeSpec(policy="top-face-space", task="pack_buffer3", seed=0, index=1,
+                       max_items=1, seal_scale=0.7)  # fmt: skip
+    done = run_closed_loop(spec.build())
+    rec = done.record
+    validate_record(rec)
+    assert done.cell_env.task.gripper.seal == SealModel.scaled(0.7)  # cell and mask agree
+    assert rec["sim"]["seal_scale"] == 0.7 and rec["env"]["face_filter"] == "cell-grip-seal0.7"
+
+
+def test_the_shipped_seal_leaves_the_record_as_it_was(record):
+    assert "seal_scale" not in record["sim"] and record["env"]["face_filter"] == "cell-grip"

@@ -166,3 +166,59 @@ def test_a_drop_run_never_writes_over_the_table_it_reads(tmp_path, capsys):
     assert main(["calibrate", "--drops-for", str(table), "--out", str(table)]) == 2
     assert "is the table --drops-for reads" in capsys.readouterr().err
     assert table.read_text() == "{}"
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--seal-scale", "0"], "seal scale 0.0 outside (0, 2.222]"),
+        (["--seal-scale", "2.5"], "seal scale 2.5 outside (0, 2.222]"),
+        (["--seal-scale", "nan"], "seal scale nan outside (0, 2.222]"),
+        (["--seal-scale", "0.7", "--from-trials", "t.json"], "--from-trials runs none"),
+        (["--seal-scale", "0.7", "--slots-for", "t.json", "--slot-boxes", "1"],
+         "--slots-for runs none"),
+    ],
+)  # fmt: skip
+def test_a_bad_seal_scale_fails_in_one_line_before_work(extra, message, tmp_path, capsys,
+                                                        no_physics):  # fmt: skip
+    assert main(["calibrate", "--out", str(tmp_path / "c.json"), *extra]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_calibration_at_a_seal_scale_runs_its_trials_with_it_and_says_so(
+    tmp_path, capsys, fake_trials
+):
+    out = tmp_path / "s.json"
+    argv = ["calibrate", "--trials", "1", "--low-trials", "0", "--workers", "1"]
+    assert main([*argv, "--seal-scale", "0.7", "--out", str(out)]) == 0
+    table = json.loads(out.read_text())
+    trials = json.loads((tmp_path / "s_trials.json").read_text())
+    assert table["source"]["seal_scale"] == 0.7 and {t["seal_scale"] for t in trials} == {0.7}
+    assert '"seal_scale": 0.7' in (tmp_path / "s_report.md").read_text()
+    shipped = tmp_path / "m.json"
+    assert main([*argv, "--out", str(shipped)]) == 0
+    assert "seal_scale" not in json.loads(shipped.read_text())["source"]
+
+
+def test_drops_at_a_seal_scale_pass_it_on_and_refuse_start_levels(tmp_path, capsys, monkeypatch):
+    import step_sim.calibrate.drops
+
+    calls = []
+
+    def fake(carries, seed, workers, ray, start_carries=0, seal_scale=1.0):
+        calls.append(seal_scale)
+        return {"source": {"wall_s": 0.0}, "cells": {}}, []
+
+    monkeypatch.setattr(step_sim.calibrate.drops, "calibrate_drops", fake)
+    monkeypatch.setattr(step_sim.calibrate.drops, "write_drop_outputs", lambda t, r, o: (o,))
+    table = os.path.join(
+        os.path.dirname(step_sim.__file__), "..", "assets", "costs", "measured.json"
+    )
+    argv = ["calibrate", "--drops-for", table, "--out", str(tmp_path / "d.json")]
+    assert main([*argv, "--seal-scale", "1.3"]) == 0 and calls == [1.3]
+    assert main([*argv, "--seal-scale", "1.3", "--start-carries", "189"]) == 2
+    err = capsys.readouterr().err
+    assert "certified at the shipped seal" in err and len(err.strip().splitlines()) == 1
+    assert calls == [1.3]

@@ -132,3 +132,30 @@ def test_the_planner_refuses_the_peeling_grip_before_anything_moves():
     assert m.total_s < 1e-6 and m.attempts == [Outcome.WEAK_GRIP]  # refused while planning
     p_end, _ = cell.box_pose(box)
     assert np.linalg.norm(p_end - start[0]) < 1e-3  # settling on the belt, not a 40-100 mm drop
+
+
+def test_the_mask_at_a_scaled_seal_is_the_refusal_of_a_cell_built_with_it():
+    """``CellGripFilter(seal_scale=s)`` masks what a cell built with
+    ``SealModel.scaled(s)`` refuses, and a weaker seal masks more."""
+    from step_sim.sim.gripper import SealModel
+
+    env = sim.load("pack_buffer3", 0, items=ITEMS, seal=SealModel.scaled(0.5))
+    env.reset()
+    ex = Executor(task_cell(env))
+    weak, shipped = CellGripFilter(seal_scale=0.5), CellGripFilter()
+    assert weak.name == "cell-grip-seal0.5" and shipped.name == "cell-grip"
+    for item in ITEMS:
+        box = next(b for b in env.task.slots if env.task.boxes[b].spec.item_id == item.id)
+        for face in ("top", "front", "back", "left", "right"):
+            assert (face in weak.allowed(item)) == _executor_holds(ex, box, face), (item, face)
+        assert weak.allowed(item) <= shipped.allowed(item)
+    assert sum(len(weak.allowed(it)) for it in ITEMS) < sum(
+        len(shipped.allowed(it)) for it in ITEMS
+    )
+
+
+def test_a_filter_with_a_seal_scale_out_of_range_is_refused():
+    from step_sim.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="seal scale"):
+        CellGripFilter(seal_scale=3.0)

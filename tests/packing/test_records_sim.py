@@ -64,6 +64,7 @@ PHYSICS_CASES = {
         lambda r: r["sim"]["outcomes"].update(placed=r["sim"]["outcomes"]["placed"] + 1),
         "sim.outcomes.placed is",
     ),
+    "seal scale 0": (lambda r: r["sim"].update(seal_scale=0), "sim.seal_scale 0 must be > 0"),
     "diverted item not removed": (
         lambda r: r["sim"]["diverted"].append(r["placements"][0]["item"]),
         "diverted / filtered but not removed",
