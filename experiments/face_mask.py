@@ -80,7 +80,7 @@ def main() -> None:
     args = p.parse_args()
     from collections import Counter
 
-    from step_sim.cartons import FACES
+    from step_sim.cartons import FACES, SURFACES
     from step_sim.files import read_json
     from step_sim.packing import ItemSampler
     from step_sim.sim.gripper import SealModel
@@ -111,7 +111,7 @@ def main() -> None:
         c = counts[f]
         masked = n - c["ok"]
         cells = table["faces"][f]
-        costs = ", ".join(f"{('smooth', 'taped', 'labeled')[s]} {cells[str(s)]['fallback_s']:.1f} / "
+        costs = ", ".join(f"{SURFACES[s]} {cells[str(s)]['fallback_s']:.1f} / "
                           f"{cells[str(s)]['mean_placed']:.1f}" for s in range(3))  # fmt: skip
         rows.append([f, pct(masked), c["ends"], c["ends-surface"], c["turn"], c["turn-staging"],
                      dict(sorted(by_surface[f].items())), costs])  # fmt: skip

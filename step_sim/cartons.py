@@ -44,6 +44,9 @@ actual weight, i.e. a typical upper bound for cartons with contents. 40 cm cube 
 below the IRB 2600's 20 kg payload."""
 CLEARANCE_M = 0.004
 """Box edge = dims * cell_m - CLEARANCE_M, so neighbouring boxes on the grid leave 4 mm gaps."""
+SURFACES = ("smooth", "taped", "labeled")
+"""Surface categories by index (an item's ``surfaces[face]``): plain cardboard, tape or
+plastic film, a paper label (the seal model's order, ``sim.gripper.SealModel``)."""
 MASS_CLASSES = ("light", "medium", "heavy")
 """Mass class names, lightest first (the tertiles of the default stream, module docstring)."""
 MASS_EDGES_KG = (1.14, 3.0)

@@ -438,12 +438,17 @@ class Episode:
         rec["seed_root"] = self.spec.seed
         return rec
 
-    def play_run(self, episodes: int) -> list[dict]:
+    def play_run(self, episodes: int, on_episode=None) -> list[dict]:
         """The records of episodes ``index`` .. ``index + episodes - 1`` of the spec's run
         (root ``spec.seed``), played on the grid by these objects one after the other, as
-        ``step-sim evaluate`` plays them (their records name no root seed)."""
-        seeds = episode_seeds(self.spec.seed, episodes, self.spec.index)
-        return [self.play_grid(s) for s in seeds]
+        ``step-sim evaluate`` plays them (their records name no root seed);
+        ``on_episode(record)`` is called after each (a command's progress bar)."""
+        records = []
+        for s in episode_seeds(self.spec.seed, episodes, self.spec.index):
+            records.append(self.play_grid(s))
+            if on_episode is not None:
+                on_episode(records[-1])
+        return records
 
 
 def play_preferences(spec: EpisodeSpec, preferences, episodes: int) -> list[list[dict]]:

@@ -93,8 +93,7 @@ def drop_start_levels(path) -> dict[tuple[int, str], int]:
     """(surface category, mass class) -> the certified start level of a table's
     ``drops.start`` block (``calibrate --drops-for TABLE --start-carries N``); a one-line
     ``ConfigError`` where the table has none."""
-    from step_sim.calibrate.drops import SURFACE_NAMES
-    from step_sim.cartons import MASS_CLASSES
+    from step_sim.cartons import MASS_CLASSES, SURFACES
     from step_sim.control.speed import speed_level
     from step_sim.files import read_json
 
@@ -106,7 +105,7 @@ def drop_start_levels(path) -> dict[tuple[int, str], int]:
             "'step-sim calibrate --drops-for TABLE --start-carries 189', or pass none"
         )
     out = {}
-    for cat, surface in enumerate(SURFACE_NAMES):
+    for cat, surface in enumerate(SURFACES):
         for cls in MASS_CLASSES:
             cell = start["cells"].get(surface, {}).get(cls)
             if cell is None:

@@ -25,6 +25,7 @@ import time
 
 import numpy as np
 
+from step_sim.cartons import SURFACES
 from step_sim.control.speed import SPEED_LADDER
 
 DROP_FACE = "top"
@@ -33,8 +34,8 @@ which the main plan's face rows price; the curve isolates speed x surface x mass
 DROP_SEED_CHILD = 4
 """Child of ``SeedSequence(seed)`` the drop plan draws from (0..3 are the main plan's,
 the low boxes', the quick plan's and the fidelity study's)."""
-SURFACE_NAMES = ("smooth", "taped", "labeled")
-"""Surface categories by index (``sim.gripper.SealModel``)."""
+SURFACE_NAMES = SURFACES
+"""Surface categories by index (``step_sim.cartons.SURFACES``)."""
 
 
 def drop_plan(carries: int, seed: int, seal_scale: float = 1.0) -> list[dict]:

@@ -11,7 +11,6 @@ from step_sim.commands._ray import add_ray_argument
 from step_sim.episodes import checkpoint_ref
 from step_sim.errors import ConfigError
 from step_sim.files import check_writable, check_writable_dir, write_json
-from step_sim.seeds import episode_seeds
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -68,14 +67,10 @@ def run(args: argparse.Namespace) -> int:
     spec = episode_spec(args)
     episode = spec.build()
     env = episode.env
-    records = []
-    for seeds in tqdm(
-        episode_seeds(spec.seed, args.episodes),
-        desc=f"{spec.policy} k={spec.k}",
-        unit="ep",
-        file=sys.stderr,
-    ):
-        records.append(episode.play_grid(seeds))
+    with tqdm(
+        total=args.episodes, desc=f"{spec.policy} k={spec.k}", unit="ep", file=sys.stderr
+    ) as bar:
+        records = episode.play_run(args.episodes, on_episode=lambda _: bar.update())
     if spec.checkpoint is not None:
         ckpt = checkpoint_ref(spec.checkpoint)
         for rec in records:

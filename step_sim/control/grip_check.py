@@ -110,11 +110,42 @@ def candidate_grip(
     return Grip(float(mass_kg), rel_p, CUP_POSITIONS[on], force), [g_R, TOOL_DOWN]
 
 
+TILT_TOLERANCE_DEG = 5.0
+"""How far (deg) the box may hang tilted in the cups, about either axis of the plate,
+for a predicted grip to count as carriable. A sealed grip is not rigid: a box on one row
+of cups swings about the row. Measured: every grip the cell refused after the cups had
+sealed in the round-23 episodes (15, all tall boxes on a one-row top grip: 1 x 5 x 5 taped,
+1 x 4 x 5 labelled) was predicted at safety factor 1.49 / 1.37 and reached 0.96-0.97 /
+0.88-0.90 once sealed, the factors the prediction gives at a 4 and 3.5-4 deg tilt. Applied
+to one-row grips only (:func:`one_row`): no grip on two rows was refused after the seal."""
+
+
+def _tilted(orientations, deg: float) -> list[np.ndarray]:
+    """The orientations and each one turned by +-``deg`` about the tool's x and y axes."""
+    t = np.radians(deg)
+    c, s = np.cos(t), np.sin(t)
+    turns = [np.array([[1, 0, 0], [0, c, -k * s], [0, k * s, c]]) for k in (1, -1)]
+    turns += [np.array([[c, 0, k * s], [0, 1, 0], [-k * s, 0, c]]) for k in (1, -1)]
+    return [np.asarray(R) for R in orientations] + [R @ T for R in orientations for T in turns]
+
+
+def one_row(grip: Grip) -> bool:
+    """Whether the grip's cups stand on one line (one cup, or one row): a hinge the box
+    can swing about, where cups in two rows hold it square."""
+    xy = np.asarray(grip.cups_xy, float)
+    if len(xy) < 2:
+        return True
+    return bool(np.linalg.svd(xy - xy.mean(0), compute_uv=False)[-1] < 1e-3)
+
+
 def carriable(grip: Grip, orientations) -> bool:
     """The grip meets ``MIN_CARRY_FACTOR`` at the slowest regular rung (the bottom rung is
     a reserve, ``load.choose_level``: a grip carried there must reach the factor one rung up
-    or at the reserve itself, and the reserve is the weaker bound)."""
-    return holds(grip, orientations, SPEED_LADDER[-1].a_tool, MIN_CARRY_FACTOR) >= 0
+    or at the reserve itself, and the reserve is the weaker bound) at every orientation; a
+    grip on one row of cups (:func:`one_row`) also with the box tilted up to
+    ``TILT_TOLERANCE_DEG`` in the cups."""
+    rots = _tilted(orientations, TILT_TOLERANCE_DEG) if one_row(grip) else orientations
+    return holds(grip, rots, SPEED_LADDER[-1].a_tool, MIN_CARRY_FACTOR) >= 0
 
 
 def carriable_faces(

@@ -159,3 +159,35 @@ def test_a_filter_with_a_seal_scale_out_of_range_is_refused():
 
     with pytest.raises(ConfigError, match="seal scale"):
         CellGripFilter(seal_scale=3.0)
+
+
+def test_a_tall_box_on_one_row_of_cups_is_checked_tilted_as_it_hangs():
+    """1 x 5 x 5 taped by its top face: one row of three cups, predicted at safety factor 1.49
+    upright, sealed at 0.96 in physics (the box swings about the row); the mask allows for
+    the tilt, a two-row grip of a cube is checked upright only."""
+    from step_sim.cartons import CELL_M, carton_mass, carton_size_m
+    from step_sim.control.cups import grasp_candidates
+    from step_sim.control.grasp import rot_z
+    from step_sim.control.grip_check import TILT_TOLERANCE_DEG, candidate_grip, carriable, one_row
+    from step_sim.control.load import MIN_CARRY_FACTOR, holds
+    from step_sim.control.speed import SPEED_LADDER
+    from step_sim.sim.conveyor import BOX_YAW
+    from step_sim.sim.gripper import SealModel
+
+    R_b, slow = rot_z(BOX_YAW), SPEED_LADDER[-1].a_tool
+
+    def grips(dims, surface):
+        he = carton_size_m(dims, CELL_M) / 2
+        m, eff = carton_mass(dims, CELL_M), SealModel().efficiency(surface)
+        out = (candidate_grip("top", np.zeros(3), R_b, he, c, m, eff)
+               for c in grasp_candidates("top", R_b, he))  # fmt: skip
+        return [g for g in out if g is not None]
+
+    tall = grips((1, 5, 5), 1)
+    assert all(one_row(g) for g, _ in tall) and TILT_TOLERANCE_DEG > 0
+    assert any(holds(g, rots, slow, MIN_CARRY_FACTOR) >= 0 for g, rots in tall)  # upright
+    assert not any(carriable(g, rots) for g, rots in tall)  # tilted as it hangs: no
+    item = Item(9, (1, 5, 5), {"top": 1, "front": 1, "back": 2, "left": 1, "right": 1})
+    assert CellGripFilter().allowed(item) == frozenset({"left", "right"})
+    cube = grips((3, 3, 3), 1)
+    assert any(not one_row(g) and carriable(g, rots) for g, rots in cube)
