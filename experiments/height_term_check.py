@@ -36,7 +36,7 @@ def _episode_gain(per_action: np.ndarray, ep: np.ndarray, seed: int) -> dict:
     eps = np.unique(ep)
     sums = np.array([per_action[ep == e].sum() for e in eps])
     counts = np.array([(ep == e).sum() for e in eps])
-    idx = resample(len(eps), seed, )
+    idx = resample(len(eps), seed)
     lo, hi = percentile_bounds(sums[idx].sum(1) / counts[idx].sum(1))
     return {"value": round(float(sums.sum() / counts.sum()), 3), "lo": round(float(lo), 3),
             "hi": round(float(hi), 3), "episodes": int(len(eps))}  # fmt: skip

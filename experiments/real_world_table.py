@@ -73,7 +73,7 @@ def paired_in_order(step: list[dict], base: list[dict], seed: int) -> dict:
     t_b = np.array([r["total_time"] for r in base])
     u_s = 100 * np.array([r["utilization"] for r in step])
     u_b = 100 * np.array([r["utilization"] for r in base])
-    idx = resample(len(t_s), seed, )
+    idx = resample(len(t_s), seed)
     saved_lo, saved_hi = percentile_bounds(100 * (1 - t_s[idx].mean(1) / t_b[idx].mean(1)))
     point = 100 * (1 - t_s.mean() / t_b.mean())
     lost = bootstrap_mean(u_b - u_s, seed)
