@@ -35,6 +35,14 @@ TUNING_SEED = 999
 checkpoints or policies happens there, never on the fronts' evaluation seeds."""
 SWEEP_EXTRA_W = (0.875, 0.925, 0.96, 0.97, 0.98, 0.99)
 """w_space values the Pareto sweeps add to their uniform ones, where the front bends."""
+PAPER_END_RULE = "head-fits-nowhere"
+"""The end rule whose episode ends match the paper's (``results/end_rule.md``): the default
+of the paper-reproduction scripts (``pareto_fronts.py``, ``k1_targets.py``,
+``learner_targets.py``, ``oracle_front.py``); ``--end-rule none-fits`` gives the env's own
+default, under which their committed tables without a rule suffix were made."""
+RULE_SUFFIX = {"none-fits": "", "head-fits-nowhere": "_head"}
+"""The name suffix of an end rule's output files and sweep folders: none for ``none-fits``
+(the names every table had before the option), ``_head`` for ``head-fits-nowhere``."""
 
 
 def parser(doc: str, episodes: int = 100) -> argparse.ArgumentParser:
@@ -43,6 +51,29 @@ def parser(doc: str, episodes: int = 100) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, default=RESULTS)
     return p
+
+
+def add_end_rule(p: argparse.ArgumentParser) -> None:
+    """``--end-rule`` (``packing.end_rules.END_RULES``), default :data:`PAPER_END_RULE`."""
+    from step_sim.packing.end_rules import END_RULES
+
+    p.add_argument("--end-rule", choices=END_RULES, default=PAPER_END_RULE,
+                   help=f"when an episode ends (default {PAPER_END_RULE}: the rule whose "
+                        "episode ends match the paper's; none-fits: the env's default, the "
+                        "committed tables without a _head suffix)")  # fmt: skip
+
+
+def rule_suffix(end_rule: str) -> str:
+    """:data:`RULE_SUFFIX` of ``end_rule`` (an unknown name fails listing the rules)."""
+    from step_sim.packing.end_rules import end_rule as parse
+
+    return RULE_SUFFIX[parse(end_rule).value]
+
+
+def rule_note(end_rule: str, text: str) -> str:
+    """``text`` under any rule but ``none-fits``, else "": tables name a rule other than
+    the env's default, so tables made under ``none-fits`` keep their bytes."""
+    return "" if rule_suffix(end_rule) == "" else text
 
 
 def run_step(checkpoint: Path, buffer: int, preference, episodes: int, seed: int, **fields) -> list[dict]:  # fmt: skip
@@ -64,13 +95,15 @@ def run_step_prefs(checkpoint: Path, buffer: int, preferences, episodes: int, se
 
 
 def sweep_checkpoint(checkpoint, buffer: int, episodes: int, out: Path, seed: int = 0,
-                     placement: str | None = None, points: int = 21, extra=()) -> dict:  # fmt: skip
+                     placement: str | None = None, points: int = 21, extra=(),
+                     end_rule: str = "none-fits") -> dict:  # fmt: skip
     """A STEP checkpoint's Pareto sweep written to ``out`` (``step_sim.episodes.pareto_sweep``,
-    as `step-sim pareto`): its hypervolume.json."""
+    as `step-sim pareto`), its episodes ending by ``end_rule``: its hypervolume.json (which
+    names a rule other than ``none-fits`` in ``end_rule``)."""
     from step_sim.episodes import EpisodeSpec, pareto_sweep
 
     spec = EpisodeSpec(policy="step", checkpoint=str(checkpoint), buffer_size=buffer, seed=seed,
-                       placement=placement)  # fmt: skip
+                       placement=placement, end_rule=end_rule)  # fmt: skip
     return pareto_sweep(spec, episodes, out, points=points, extra=extra)
 
 
@@ -136,10 +169,15 @@ def normal_interval(mean: float, sd: float, n: int) -> str:
     return f"{mean:.2f} [{mean - h:.2f}, {mean + h:.2f}]"
 
 
-def sweep_suffix(placement: str | None, seed: int) -> str:
+def sweep_suffix(placement: str | None, seed: int, end_rule: str = "none-fits") -> str:
     """The name suffix of ``pareto_fronts.py``'s files and sweep folders for a placement
-    other than the checkpoint's own and a seed other than 0."""
-    return (f"_{placement}" if placement else "") + (f"_s{seed}" if seed else "")
+    other than the checkpoint's own, an end rule other than ``none-fits`` (``_head``) and a
+    seed other than 0, in that order (``pareto_cem-fits_head_s2_k3``)."""
+    return (
+        (f"_{placement}" if placement else "")
+        + rule_suffix(end_rule)
+        + (f"_s{seed}" if seed else "")
+    )
 
 
 def read_sweep_rows(folder: Path) -> list[dict]:
@@ -150,9 +188,16 @@ def read_sweep_rows(folder: Path) -> list[dict]:
         return list(csv.DictReader(f))
 
 
-def read_sweep(folder: Path) -> dict:
+def sweep_end_rule(hv: dict) -> str:
+    """The end rule a sweep's hypervolume.json says its episodes ended by (absent:
+    ``none-fits``, as every sweep made before the option)."""
+    return hv.get("end_rule", "none-fits")
+
+
+def read_sweep(folder: Path, end_rule: str | None = None) -> dict:
     """A sweep folder: ``hv`` (its hypervolume.json), ``rows`` (pareto.csv) and
-    ``episodes`` (episodes.json, None for sweeps that did not keep them)."""
+    ``episodes`` (episodes.json, None for sweeps that did not keep them). ``end_rule``:
+    the rule its episodes must have ended by (a sweep of another rule is a ConfigError)."""
     import json
 
     from step_sim.errors import ConfigError
@@ -164,6 +209,9 @@ def read_sweep(folder: Path) -> dict:
     except (OSError, ValueError) as e:
         raise ConfigError(f"sweep folder {folder} is missing or unreadable ({e}); run "
                           "experiments/pareto_fronts.py for it first") from None  # fmt: skip
+    if end_rule is not None and sweep_end_rule(hv) != end_rule:
+        raise ConfigError(f"sweep folder {folder} was played under end rule "
+                          f"{sweep_end_rule(hv)}, not {end_rule}")  # fmt: skip
     eps = folder / "episodes.json"
     return {
         "hv": hv,

@@ -1,7 +1,10 @@
 """Issue #12's targets table, with intervals, assembled from results already on disk.
 
-Reads, for one network's sweeps (``pareto_fronts.py --checkpoint C --placement P --seed S``,
-folders ``pareto_<P>[_s<S>]_k<K>/`` under ``--fronts``):
+Reads, for one network's sweeps under one end rule (``pareto_fronts.py --checkpoint C
+--placement P --seed S --end-rule R``, folders ``pareto_<P>[_head][_s<S>]_k<K>/`` under
+``--fronts``; ``--end-rule``, default ``head-fits-nowhere``, the rule whose episode ends
+match the paper's, picks the folders and is checked against each sweep's
+``hypervolume.json``):
 
 * the hypervolume of each front with its 95 % bootstrap interval (``hypervolume.json``),
   and of the seeds' episodes pooled;
@@ -9,14 +12,16 @@ folders ``pareto_<P>[_s<S>]_k<K>/`` under ``--fronts``):
 * whether time falls as w_time rises: the largest rise between neighbouring preferences
   and its paired 95 % interval over the same episodes (``episodes.json``);
 
-and the k = 1 baselines of ``k1_targets.py`` (``k1_targets.json`` per seed), and, where
-present, the clairvoyant beam search's reference (``oracle_front.py``). No episode is
-played here.
+and the k = 1 baselines of ``k1_targets.py`` (``k1_targets[_head].json`` per seed), and,
+where present, the clairvoyant beam search's reference (``oracle_front.py``,
+``oracle_front_k<K>[_head][_s<S>].json``), each under the same rule. No episode is played
+here.
 
-    python experiments/learner_targets.py --fronts experiments/results/step_margin_k1_fronts \\
+    python experiments/learner_targets.py --fronts experiments/results/step_moppo_head_k3_fronts \\
         --placement cem-fits --seeds 0,2
 
-Writes ``learner_targets.md`` and ``.json`` under ``--out``.
+Writes ``learner_targets_head.md`` and ``.json`` under ``--out`` (``head-fits-nowhere``),
+``learner_targets.md`` and ``.json`` with ``--end-rule none-fits``.
 """
 
 from __future__ import annotations
@@ -28,11 +33,14 @@ import numpy as np
 from common import (
     PAPER_STEP,
     RESULTS,
+    add_end_rule,
     dominating_row,
     markdown_table,
     normal_interval,
     parser,
     read_sweep,
+    rule_note,
+    rule_suffix,
     shown,
     sweep_suffix,
     write,
@@ -119,14 +127,19 @@ def main() -> None:
     p.add_argument("--placement", default="cem-fits")
     p.add_argument("--seeds", default="0,2")
     p.add_argument("--buffers", default="1,3,5")
+    add_end_rule(p)
     args = p.parse_args()
+    rule, rs = args.end_rule, rule_suffix(args.end_rule)
     seeds = [int(s) for s in args.seeds.split(",")]
     ks = [int(k) for k in args.buffers.split(",")]
     hv_rows, row_rows, mono_rows, out = [], [], [], {"fronts": shown(args.fronts), "cells": []}
+    if rs:  # absent: none-fits, as in the table made before the option
+        out["end_rule"] = rule
     for k in ks:
         sweeps = []
         for s in seeds:
-            sw = read_sweep(args.fronts / f"pareto{sweep_suffix(args.placement, s)}_k{k}")
+            sw = read_sweep(args.fronts / f"pareto{sweep_suffix(args.placement, s, rule)}_k{k}",
+                            end_rule=rule)  # fmt: skip
             sweeps.append(sw)
             hv = sw["hv"]
             lo, hi = hv.get("hypervolume_low"), hv.get("hypervolume_high")
@@ -149,7 +162,8 @@ def main() -> None:
                                  "hypervolume_low": pooled.lo, "hypervolume_high": pooled.hi})  # fmt: skip
     base_rows = []
     for s in seeds:
-        f = RESULTS / ("k1_targets.json" if s == 0 else f"k1_targets_seed{s}/k1_targets.json")
+        stem = f"k1_targets{rs}"
+        f = RESULTS / (f"{stem}.json" if s == 0 else f"{stem}_seed{s}/{stem}.json")
         if not f.is_file():
             continue
         for name, iv in baselines(f, args.placement).items():
@@ -159,17 +173,21 @@ def main() -> None:
                               "yes" if gap <= BASELINE_GAP else "no"])  # fmt: skip
     oracle_rows = []
     for k, s in ((k, s) for k in ks for s in seeds):
-        f = RESULTS / f"oracle_front_k{k}{'' if s == 0 else f'_s{s}'}.json"
+        f = RESULTS / f"oracle_front_k{k}{rs}{'' if s == 0 else f'_s{s}'}.json"
         if f.is_file():
             o = json.loads(f.read_text())
             oracle_rows.append([f"k = {k}", o["seed"], o["episodes"], o["beam"],
                                 f"{o['hypervolume']:.2f}", f"{o.get('front_hypervolume', 0):.2f}",
                                 f"{o.get('union_hypervolume', 0):.2f}", HV_TARGET[k]])  # fmt: skip
     text = (
-        f"# Issue #12 targets (fronts: `{shown(args.fronts)}`, placement {args.placement})\n\n"
+        f"# Issue #12 targets (fronts: `{shown(args.fronts)}`, placement {args.placement}"
+        f"{rule_note(rule, f', end rule {rule}')})\n\n"
         f"Command: `python experiments/learner_targets.py --fronts {shown(args.fronts)} "
-        f"--placement {args.placement} --seeds {args.seeds}`. Assigned costs, 100 episodes per "
-        "preference, 27 preferences; intervals 95 %.\n\n## Hypervolume (reference util 0.70, "
+        f"--placement {args.placement} --seeds {args.seeds}"
+        f"{rule_note(rule, f' --end-rule {rule}')}`. Assigned costs, 100 episodes per "
+        "preference, 27 preferences; intervals 95 %."
+        + rule_note(rule, f" Every episode ends by {rule} (fronts, baselines, search).")
+        + "\n\n## Hypervolume (reference util 0.70, "
         "time 70; bootstrap over episodes, resampled jointly across preferences)\n\n"
         + markdown_table(
             ["front", "seed", "hypervolume", "target", "paper (figure)", "met"], hv_rows
@@ -199,7 +217,7 @@ def main() -> None:
                 oracle_rows,
             )  # fmt: skip
         )
-    path = write(args.out, "learner_targets.md", text + "\n")
+    path = write(args.out, f"learner_targets{rs}.md", text + "\n")
     write_json(path.with_suffix(".json"), out)
     print(path)
 

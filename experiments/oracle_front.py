@@ -14,7 +14,10 @@ the arrivals, so the search's points are what a perfect forecaster could at leas
 
     python experiments/oracle_front.py --buffer 5 --episodes 20 --beam 6
 
-Writes ``oracle_front_k{K}.md`` and ``.json``.
+The searched episodes end by ``--end-rule`` (default ``head-fits-nowhere``, the rule whose
+episode ends match the paper's). Writes ``oracle_front_k{K}.md`` and ``.json`` under
+``none-fits``, ``oracle_front_k{K}_head.md`` and ``.json`` under ``head-fits-nowhere``
+(``--tag`` follows: ``oracle_front_k1_head_s2``).
 """
 
 from __future__ import annotations
@@ -24,7 +27,18 @@ import time
 from pathlib import Path
 
 import numpy as np
-from common import interval, markdown_table, parser, read_sweep, shown, with_interval, write
+from common import (
+    add_end_rule,
+    interval,
+    markdown_table,
+    parser,
+    read_sweep,
+    rule_note,
+    rule_suffix,
+    shown,
+    with_interval,
+    write,
+)
 
 from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError
@@ -37,10 +51,12 @@ W_SPACE = (0.3, 0.5, 0.7, 0.85, 0.95)
 """Preferences searched (w_time = 1 - w_space)."""
 
 
-def oracle_env(buffer: int, placement: str) -> PackingEnv:
+def oracle_env(buffer: int, placement: str, end_rule: str = "none-fits") -> PackingEnv:
     """The searched env: buffer ``buffer``, every face offered, ``placement``, assigned
-    costs (no policy plays it: the search expands every valid item-face)."""
-    return EpisodeSpec(buffer_size=buffer, placement=placement, faces=FACES).make_env()
+    costs, episodes ending by ``end_rule`` (no policy plays it: the search expands every
+    valid item-face)."""
+    return EpisodeSpec(buffer_size=buffer, placement=placement, faces=FACES,
+                       end_rule=end_rule).make_env()  # fmt: skip
 
 
 def beam_episode(
@@ -90,10 +106,11 @@ def search_points(
     return points
 
 
-def read_front(path: Path, seed: int, episodes: int) -> np.ndarray:
+def read_front(path: Path, seed: int, episodes: int, end_rule: str = "none-fits") -> np.ndarray:
     """(n, 2) util %, time of a sweep's ``pareto.csv`` (``pareto_fronts.py``), after checking
-    by its ``hypervolume.json`` that the sweep played the same episodes."""
-    sweep = read_sweep(path.parent)
+    by its ``hypervolume.json`` that the sweep played the same episodes, ended by
+    ``end_rule``."""
+    sweep = read_sweep(path.parent, end_rule=end_rule)
     made = (sweep["hv"].get("seed"), sweep["hv"].get("episodes"))
     if made != (seed, episodes):
         raise ConfigError(f"--front {path}: its sweep's seed / episodes {made[0]} / {made[1]} "
@@ -120,8 +137,9 @@ def main() -> None:
                    "points")  # fmt: skip
     p.add_argument("--tabulate", action="store_true",
                    help="rewrite the table from the existing .json, without searching")  # fmt: skip
+    add_end_rule(p)
     args = p.parse_args()
-    name = f"oracle_front_k{args.buffer}{args.tag}"
+    name = f"oracle_front_k{args.buffer}{rule_suffix(args.end_rule)}{args.tag}"
     if args.tabulate:
         saved_path = args.out / f"{name}.json"
         if not saved_path.is_file():
@@ -133,7 +151,7 @@ def main() -> None:
             setattr(args, key, saved[key])
         args.w_space = [q["w_space"] for q in points]
     else:
-        env = oracle_env(args.buffer, args.placement)
+        env = oracle_env(args.buffer, args.placement, args.end_rule)
         points = search_points(env, [s.env for s in episode_seeds(args.seed, args.episodes)], args.w_space,
                                args.beam, args.end_weight)  # fmt: skip
     ours = np.array([[q["util"]["mean"], q["time"]["mean"]] for q in points])
@@ -143,17 +161,19 @@ def main() -> None:
              f"{q['items']:.2f}",
              "yes" if f else ""] for q, f in zip(points, front, strict=True)]  # fmt: skip
     head = (f"# Clairvoyant beam search, k = {args.buffer} ({args.episodes} episodes, seed "
-            f"{args.seed}, beam {args.beam}, placement {args.placement})\n\n"
+            f"{args.seed}, beam {args.beam}, placement {args.placement}"
+            f"{rule_note(args.end_rule, f', end rule {args.end_rule}')})\n\n"
             f"Command: `python experiments/oracle_front.py --buffer {args.buffer} --episodes "
             f"{args.episodes} --beam {args.beam} --seed {args.seed} --end-weight "
             f"{args.end_weight:g} --w-space "
             f"{' '.join(str(w) for w in args.w_space)}"
-            f"{f' --tag {args.tag}' if args.tag else ''}`. Assigned costs; 95 % "
+            f"{f' --tag {args.tag}' if args.tag else ''}"
+            f"{rule_note(args.end_rule, f' --end-rule {args.end_rule}')}`. Assigned costs; 95 % "
             f"bootstrap intervals over episodes. Hypervolume of these points (reference util "
             f"0.70, time 70): **{hv:.2f}**.\n\n")  # fmt: skip
     summary = {"hypervolume": hv}
     if args.front is not None:
-        net = read_front(args.front, args.seed, args.episodes)
+        net = read_front(args.front, args.seed, args.episodes, args.end_rule)
         summary |= {"front": shown(args.front), "front_hypervolume": _hv(net),
                     "union_hypervolume": _hv(np.vstack([net, ours]))}  # fmt: skip
         head += (f"The network's sweep on the same episodes (`{shown(args.front)}`): "
@@ -164,6 +184,7 @@ def main() -> None:
     write_json(out.with_suffix(".json"), {"buffer": args.buffer, "episodes": args.episodes,
                "seed": args.seed, "beam": args.beam, "placement": args.placement,
                "end_weight": args.end_weight,
+               **({"end_rule": args.end_rule} if rule_suffix(args.end_rule) else {}),
                **summary, "points": points})  # fmt: skip
     print(out)
 

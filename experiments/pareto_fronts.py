@@ -1,9 +1,13 @@
 """Pareto fronts of STEP at buffer sizes 1, 3, 5 (paper figure "Pareto front"), with
 hypervolumes (reference util 0.70, time 70) and a check against the paper's STEP-k rows.
 
+Episodes end by ``--end-rule`` (default ``head-fits-nowhere``, the rule whose episode ends
+match the paper's, ``results/end_rule.md``; ``none-fits`` is selectable).
+
 ``--placement cem`` sweeps the same network on the CEM-learned placement; its files get
-the suffix ``_cem`` (``pareto_fronts_cem.md``, ``pareto_cem_k*/``), and ``--seed`` other
-than 0 adds ``_s<seed>``, so the default fronts stay as they are."""
+the suffix ``_cem`` (``pareto_fronts_cem.md``, ``pareto_cem_k*/``), ``head-fits-nowhere``
+adds ``_head`` and ``--seed`` other than 0 ``_s<seed>`` (``pareto_cem_head_s2_k3/``), so the
+fronts made under ``none-fits`` (no rule suffix) stay as they are."""
 
 from __future__ import annotations
 
@@ -11,12 +15,15 @@ from common import (
     CHECKPOINTS,
     PAPER_STEP,
     SWEEP_EXTRA_W,
+    add_end_rule,
     dominating_row,
     markdown_table,
     normal_interval,
     parser,
     read_sweep_rows,
+    rule_note,
     sweep_checkpoint,
+    sweep_end_rule,
     sweep_suffix,
     write,
 )
@@ -35,7 +42,9 @@ def main() -> None:
                    help="w_space values added to the uniform sweep, where the front bends")  # fmt: skip
     p.add_argument("--reuse", action="store_true",
                    help="keep a buffer's sweep already in --out when it was made with the same "
-                        "episodes, seed, placement, preferences and a byte-identical checkpoint")  # fmt: skip
+                        "episodes, seed, placement, end rule, preferences and a byte-identical "
+                        "checkpoint")  # fmt: skip
+    add_end_rule(p)
     args = p.parse_args()
     import matplotlib
 
@@ -43,7 +52,7 @@ def main() -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    suffix = sweep_suffix(args.placement, args.seed)
+    suffix = sweep_suffix(args.placement, args.seed, args.end_rule)
     rows, fig = [], plt.figure(figsize=(6, 4.5))
     ax = fig.gca()
     for k in [int(b) for b in args.buffers.split(",")]:
@@ -52,7 +61,8 @@ def main() -> None:
         res = _reusable(args, out, k, extra) if args.reuse else None
         if res is None:
             res = sweep_checkpoint(args.checkpoint, k, args.episodes, out, seed=args.seed,
-                                   placement=args.placement, points=args.points, extra=extra)  # fmt: skip
+                                   placement=args.placement, points=args.points, extra=extra,
+                                   end_rule=args.end_rule)  # fmt: skip
         pts = read_sweep_rows(out)
         u = np.array([float(r["util_mean"]) for r in pts])
         t = np.array([float(r["time_mean"]) for r in pts])
@@ -78,7 +88,8 @@ def main() -> None:
     save_figure(fig, args.out / f"pareto_fronts{suffix}.png", dpi=130)
     text = (
         f"# Pareto fronts ({args.points} preferences, {args.episodes} episodes each, seed {args.seed}, "
-        f"placement {args.placement or 'contact (the checkpoint s own)'})\n\n"
+        f"placement {args.placement or 'contact (the checkpoint s own)'}"
+        f"{rule_note(args.end_rule, f', end rule {args.end_rule}')})\n\n"
         "Hypervolume: reference point util 0.70 (fraction), time 70; util maximized, time minimized;\n"
         "in brackets its 95 % bootstrap interval (episodes resampled jointly across preferences).\n"
         "'w=0.95 row' is the sweep point nearest w = (0.95, 0.05). 'dominates paper' = some point of\n"
@@ -111,7 +122,7 @@ def _hv_text(res: dict) -> str:
 
 def _reusable(args, out, k: int, extra) -> dict | None:
     """The sweep in ``out`` if it answers this call (same buffer, episodes, seed, placement,
-    preferences, and a checkpoint with the same bytes, compared by SHA-256) and kept its
+    end rule, preferences, and a checkpoint with the same bytes, compared by SHA-256) and kept its
     episodes (the hypervolume's interval), else None."""
     import hashlib
     import json
@@ -130,6 +141,7 @@ def _reusable(args, out, k: int, extra) -> dict | None:
             args.seed,
             len(sweep_preferences(args.points, extra)),
         ) and res["placement"] == (args.placement or res["placement"])
+        same = same and sweep_end_rule(res) == args.end_rule
         same = same and "hypervolume_low" in res  # older sweeps kept no episodes: sweep again
         digest = [hashlib.sha256(Path(c).read_bytes()).hexdigest()
                   for c in (made_with, args.checkpoint)]  # fmt: skip

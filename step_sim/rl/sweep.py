@@ -44,15 +44,19 @@ def write_sweep(records: list[list[dict]], prefs: np.ndarray, out_dir, *, checkp
                 buffer: int, seed: int) -> dict:  # fmt: skip
     """Write a sweep's files to ``out_dir`` (pareto.csv / .png, :data:`EPISODES_FILE`,
     hypervolume.json: the hypervolume, its interval over episodes, the checkpoint, the
-    buffer, the episode count, the seed and the placement the records name); returns
-    what hypervolume.json holds."""
+    buffer, the episode count, the seed, the placement the records name and, when they
+    name one, their end rule (absent: ``none-fits``, as in sweeps made before the option));
+    returns what hypervolume.json holds."""
     rows, util, time = rows_of(records, prefs)
     res = write_pareto(rows, out_dir, title=f"STEP-{buffer}")
     ci = hypervolume_interval(util, time)
+    env = records[0][0]["env"]
     res.update({"hypervolume_low": ci.lo, "hypervolume_high": ci.hi,
                 "checkpoint": str(checkpoint), "buffer": buffer, "episodes": len(records[0]),
-                "seed": seed, "placement": records[0][0]["env"]["placement"],
+                "seed": seed, "placement": env["placement"],
                 "reference": {"util": 0.70, "time": 70.0}})  # fmt: skip
+    if "end_rule" in env:  # a record names a rule other than none-fits
+        res["end_rule"] = env["end_rule"]
     write_json(Path(out_dir, EPISODES_FILE), {"w_space": prefs[:, 0].tolist(),
                "utilization": util.tolist(), "total_time": time.tolist()})  # fmt: skip
     write_json(Path(out_dir, "hypervolume.json"), res)
