@@ -11,6 +11,8 @@ from step_sim.errors import ConfigError
 from step_sim.packing import PackingEnv, TableCost
 from step_sim.packing.faces import placed_size
 
+from .test_calibrate_checkpoint import fake_trial
+
 SHIPPED = Path(__file__).resolve().parents[1] / "assets" / "costs" / "measured.json"
 FACES = ("top", "front", "back", "left", "right")
 
@@ -184,20 +186,11 @@ def test_a_package_outside_its_checkout_is_named_by_its_sources(tmp_path):
     assert checkout_commit(copy) != got  # other code, another identity: a resume refuses
 
 
-def _fake_trial(trial: dict) -> dict:
-    """What ``run_trial`` returns, without physics."""
-    total = 2.0 + sum(trial["dims"]) / 10.0 + trial["category"]
-    return {**trial, "total_s": total, "transport_s": total / 2, "reorient_s": 0.0,
-            "retry_s": 0.0, "retries": 0, "placed": True, "outcome": "placed",
-            "status": "placed", "level_used": trial["level"], "safety_factor": 2.0,
-            "failures": [], "wall_s": 0.01}  # fmt: skip
-
-
 def test_a_calibration_at_a_seal_scale_plans_it_into_every_trial_and_its_source(monkeypatch):
     import step_sim.calibrate.run as run
 
     seen = []
-    monkeypatch.setattr(run, "run_trial", lambda t: seen.append(t) or _fake_trial(t))
+    monkeypatch.setattr(run, "run_trial", lambda t: seen.append(t) or fake_trial(t))
     monkeypatch.setattr(run, "checkout_commit", lambda: "abc1234")
     quiet = {"log": lambda *_: None, "low_trials": 0}
     table, results, _ = run.calibrate(1, 0, 1, seal_scale=0.7, **quiet)

@@ -10,7 +10,7 @@ from step_sim.calibrate.checkpoint import checkpoint_path, plan_hash, trial_key
 from step_sim.errors import ConfigError
 
 
-def _fake_trial(trial: dict) -> dict:
+def fake_trial(trial: dict) -> dict:
     """What ``run_trial`` returns, without physics: a placed action priced by its box."""
     total = 2.0 + sum(trial["dims"]) / 10.0 + trial["category"]
     return {**trial, "total_s": total, "transport_s": total / 2, "reorient_s": 0.0,
@@ -34,7 +34,7 @@ def cal(monkeypatch, tmp_path):
             if kill_after is not None and len(calls) >= kill_after:
                 raise _Killed
             calls.append(t)
-            return _fake_trial(t)
+            return fake_trial(t)
 
         monkeypatch.setattr(run, "run_trial", trial)
         ck = checkpoint_path(out or tmp_path / "measured.json")
