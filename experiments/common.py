@@ -38,7 +38,8 @@ SWEEP_EXTRA_W = (0.875, 0.925, 0.96, 0.97, 0.98, 0.99)
 PAPER_END_RULE = "head-fits-nowhere"
 """The end rule whose episode ends match the paper's (``results/end_rule.md``): the default
 of the paper-reproduction scripts (``pareto_fronts.py``, ``k1_targets.py``,
-``learner_targets.py``, ``oracle_front.py``); ``--end-rule none-fits`` gives the env's own
+``learner_targets.py``, ``oracle_front.py``, ``main_table.py``, ``buffer_generalization.py``,
+``mcts_gopt_table.py``); ``--end-rule none-fits`` gives the env's own
 default, under which their committed tables without a rule suffix were made."""
 RULE_SUFFIX = {"none-fits": "", "head-fits-nowhere": "_head"}
 """The name suffix of an end rule's output files and sweep folders: none for ``none-fits``

@@ -1,14 +1,25 @@
 """Main comparison table (paper Table "Comparison of bin packing performance"):
-TopFaceSpace, ReorientSpace-1, ReorientTime-1 and STEP-1, with the face mix."""
+TopFaceSpace, ReorientSpace-1, ReorientTime-1 and STEP-1, with the face mix.
+
+Episodes end by ``--end-rule`` (default ``head-fits-nowhere``, the rule whose episode ends
+match the paper's, ``results/end_rule.md``; at k = 1 it ends every episode where
+``none-fits`` does, the buffer's one item being its head). Writes ``main_table.md`` under
+``none-fits``, ``main_table_head.md`` under ``head-fits-nowhere``.
+
+    .venv/bin/python experiments/main_table.py [--episodes 100] [--seed 0] [--end-rule R]
+"""
 
 from __future__ import annotations
 
 from common import (
     CHECKPOINTS,
     W_PAPER,
+    add_end_rule,
     markdown_table,
     parser,
     row_values,
+    rule_note,
+    rule_suffix,
     run_policy,
     run_step,
     summary,
@@ -51,36 +62,50 @@ def face_mix(s: dict) -> list[str]:
 
 
 def main() -> None:
-    args = parser(__doc__).parse_args()
+    p = parser(__doc__)
+    add_end_rule(p)
+    args = p.parse_args()
+    rule = args.end_rule
     rows = []
     for label, ckpt, fallback, faces, w in ROWS:
         path = CHECKPOINTS / ckpt
         if path.exists():
-            recs, source = run_step(path, 1, w, args.episodes, args.seed), f"learned `{ckpt}`"
+            recs = run_step(path, 1, w, args.episodes, args.seed, end_rule=rule)
+            source = f"learned `{ckpt}`"
         else:
-            recs = run_policy(fallback, 1, w, args.episodes, args.seed, faces=faces)
+            recs = run_policy(fallback, 1, w, args.episodes, args.seed, faces=faces,
+                              end_rule=rule)  # fmt: skip
             source = f"heuristic `{fallback}` (no checkpoint)"
         s = summary(recs)
         rows.append([f"{label} (ours: {source})", *row_values(s), *face_mix(s)])
         # the paper's rows stand on a learned placement: ours is the CEM-learned one
         if fallback is not None:
             recs = run_policy(fallback, 1, w, args.episodes, args.seed, faces=faces,
-                              placement="cem")  # fmt: skip
+                              placement="cem", end_rule=rule)  # fmt: skip
             src = f"rule `{fallback}` on the CEM-learned placement"
         else:
             recs, src = (
-                run_step(path, 1, w, args.episodes, args.seed, placement="cem"),
+                run_step(path, 1, w, args.episodes, args.seed, placement="cem", end_rule=rule),
                 (f"learned `{ckpt}` on the CEM-learned placement"),
             )
         s = summary(recs)
         rows.append([f"{label} (ours: {src})", *row_values(s), *face_mix(s)])
         rows.append([f"{label} (paper)", *PAPER[label]])
     text = (
-        f"# Main comparison, buffer 1, {args.episodes} episodes, seed {args.seed}\n\n"
+        f"# Main comparison, buffer 1, {args.episodes} episodes, seed {args.seed}"
+        f"{rule_note(rule, f', end rule {rule}')}\n\n"
         "STEP-1 is the k = 5 checkpoint evaluated with one item at w = (0.95, 0.05). "
         "'on the CEM-learned placement': the registry rule (the row's faces) or the network on "
         "the `cem` placement module, whose weights the cross-entropy method learned "
-        "(`assets/checkpoints/placement_cem.json`; intervals in `k1_targets.md`).\n\n"
+        "(`assets/checkpoints/placement_cem.json`; intervals in `k1_targets.md`)."
+        + rule_note(
+            rule,
+            f" Episodes end by `{rule}`, the rule whose episode ends match the "
+            "paper's (`end_rule.md`); at k = 1 it ends every episode where `none-fits` "
+            "does, the buffer's one item being its head; intervals under it in "
+            "`k1_targets_head.md`.",
+        )
+        + "\n\n"
         + markdown_table(
             [
                 "Method",
@@ -97,7 +122,7 @@ def main() -> None:
             rows,
         )  # fmt: skip
     )
-    write(args.out, "main_table.md", text)
+    write(args.out, f"main_table{rule_suffix(rule)}.md", text)
 
 
 if __name__ == "__main__":
