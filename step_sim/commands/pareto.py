@@ -28,6 +28,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         choices=PLACEMENT_CHOICES,
         help="placement module (default: the one the checkpoint was trained with)",
     )
+    p.add_argument(
+        "--end-rule",
+        default="none-fits",
+        help="when an episode ends: none-fits (nothing in the buffer fits) or "
+        "head-fits-nowhere (the oldest buffer item fits nowhere; the paper's episode ends)",
+    )
     p.add_argument("--out", required=True, type=Path)
     p.set_defaults(func=run)
 
@@ -38,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
 
     check_writable_dir(args.out, "--out")
     spec = EpisodeSpec(policy="step", checkpoint=args.checkpoint, buffer_size=args.buffer,
-                       seed=args.seed, cost_model=args.cost_model, placement=args.placement)  # fmt: skip
+                       seed=args.seed, cost_model=args.cost_model, placement=args.placement,
+                       end_rule=args.end_rule)  # fmt: skip
     result = pareto_sweep(
         spec, args.episodes, args.out, points=args.points,
         extra=tuple(float(w) for w in args.extra_w.split(",") if w),
