@@ -36,40 +36,26 @@ def face_status(dims, surfaces, seal) -> dict[str, str]:
     'turn-staging' (a turn on the staging table makes it hold)."""
     from step_sim.cartons import CELL_M, FACES, carton_mass, carton_size_m
     from step_sim.control import grip_check as G
-    from step_sim.control.cups import grasp_candidates
 
     he = carton_size_m(dims, CELL_M) / 2
     mass = carton_mass(dims, CELL_M)
-
-    def grips(face, eff, R_b):
-        out = []
-        for c in grasp_candidates(face, R_b, he):
-            g = G.candidate_grip(face, np.zeros(3), R_b, he, c, mass, eff)
-            if g is not None and G.carriable(*g):
-                out.append(g)
-        return out
-
-    def every_turn(gs, R_b, face) -> bool:
-        return bool(gs) and all(
-            G._held_to(gs, R_b, R) or G._held_to(gs, R_b, T) for R, T in G.place_rotations(face)
-        )
-
     belt = G.rot_z(G.BOX_YAW)
     out = {}
     for face in FACES:
         eff = seal.efficiency(int(surfaces[face]))
-        gs = grips(face, eff, belt)
-        if every_turn(gs, belt, face):
+        gs = G.carriable_grips(face, he, mass, eff, belt)
+        if G.holds_every_place(gs, belt, face):
             out[face] = "ok"
         elif not gs:
-            out[face] = "ends-surface" if grips(face, 1.0, belt) else "ends"
+            smooth = G.carriable_grips(face, he, mass, 1.0, belt)
+            out[face] = "ends-surface" if smooth else "ends"
         else:
             staged = [G.rot_z(G.BOX_YAW + k * np.pi / 2) for k in (1, 2, 3)]
-            out[face] = (
-                "turn-staging"
-                if any(every_turn(grips(face, eff, R), R, face) for R in staged)
-                else "turn"
+            fixed = any(
+                G.holds_every_place(G.carriable_grips(face, he, mass, eff, R), R, face)
+                for R in staged
             )
+            out[face] = "turn-staging" if fixed else "turn"
     return out
 
 

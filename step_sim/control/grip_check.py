@@ -163,20 +163,32 @@ def carriable_faces(
     each face to its seal efficiency."""
     he = np.asarray(half_extents, float)
     R_b = rot_z(BOX_YAW) if R_b is None else np.asarray(R_b, float)
-    p_b = np.zeros(3)
     ok = set()
     for face in faces:
-        grips = []
-        for cand in grasp_candidates(face, R_b, he):
-            g = candidate_grip(face, p_b, R_b, he, cand, mass_kg, efficiency[face])
-            if g is not None and carriable(*g):
-                grips.append(g)
-        if grips and all(
-            _held_to(grips, R_b, R) or _held_to(grips, R_b, twin)
-            for R, twin in place_rotations(face)
-        ):
+        if holds_every_place(carriable_grips(face, he, mass_kg, efficiency[face], R_b), R_b, face):
             ok.add(face)
     return frozenset(ok)
+
+
+def carriable_grips(face: str, he, mass_kg: float, efficiency: float, R_b) -> list:
+    """The (Grip, orientations) of the grasp candidates on ``face`` of a box with half
+    extents ``he`` at rotation ``R_b`` that hold it at the grasp and tool down
+    (:func:`carriable`), the face sealing at ``efficiency``."""
+    out = []
+    for cand in grasp_candidates(face, R_b, he):
+        g = candidate_grip(face, np.zeros(3), R_b, he, cand, mass_kg, efficiency)
+        if g is not None and carriable(*g):
+            out.append(g)
+    return out
+
+
+def holds_every_place(grips, R_b: np.ndarray, face: str) -> bool:
+    """Whether some grip of ``grips`` (:func:`carriable_grips`) carries the box from
+    ``R_b`` to each place orientation the grid may choose for ``face``
+    (:func:`place_rotations`: to it or to its twin)."""
+    return bool(grips) and all(
+        _held_to(grips, R_b, R) or _held_to(grips, R_b, twin) for R, twin in place_rotations(face)
+    )
 
 
 def _held_to(grips, R_b: np.ndarray, dest_R: np.ndarray) -> bool:
