@@ -22,6 +22,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+from step_sim.bins import BINS
 from step_sim.episodes import EpisodeSpec
 from step_sim.files import read_json, write_json
 
@@ -79,17 +80,20 @@ def parser(doc: str, rows) -> argparse.ArgumentParser:
     ap.add_argument("--play", type=int, default=1, help="1: play missing episodes first")
     ap.add_argument("--rows", default=",".join(rows), help=f"subset of {','.join(rows)}")
     ap.add_argument("--store", type=Path, default=Path("experiments/results/physics_runs_r21"))
+    ap.add_argument("--bin", default="paper", choices=sorted(BINS),
+                    help="the store's packing bin (paper: rounds 21-24; whole: the whole bin)")  # fmt: skip
     ap.add_argument("--out", type=Path, default=Path("experiments/results"))
     return ap
 
 
-def row_spec(name: str, seed: int, max_items: int | None = None) -> EpisodeSpec:
+def row_spec(name: str, seed: int, max_items: int | None = None, bin: str = "paper") -> EpisodeSpec:
+    """The row's physics spec on ``bin`` (the stores of rounds 21-24 are of the paper's)."""
     if name not in ROWS:
         raise SystemExit(f"unknown row {name!r}; allowed: {', '.join(ROWS)}")
     policy, ckpt, pref = ROWS[name]
     return EpisodeSpec(policy=policy, checkpoint=ckpt, preference=pref, task="pack_buffer3",
                        seed=seed, cost_model=ROW_TABLES.get(name, TABLE),
-                       max_items=max_items)  # fmt: skip
+                       max_items=max_items, bin=bin)  # fmt: skip
 
 
 def row_folder(row: str, seal_scale: float = 1.0) -> str:
@@ -127,17 +131,19 @@ def missing(store: Path, row: str, episodes: int) -> list[int]:
 
 
 def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int = 1,
-                 max_items: int | None = None, seal_scale: float = 1.0) -> int:  # fmt: skip
+                 max_items: int | None = None, seal_scale: float = 1.0,
+                 bin: str = "paper") -> int:  # fmt: skip
     """Play the row's episodes 0..episodes-1 that the store lacks; returns how many.
     ``seal_scale``: the row on a cell with that seal (``EpisodeSpec.seal_scale``), in its
-    own folder (:func:`row_folder`)."""
+    own folder (:func:`row_folder`). ``bin``: the packing bin, which must be the store's
+    (its ``meta.json`` names it; a store without the name is of the paper's bin)."""
     from step_sim.bridge.play import play_all
 
     folder = row_folder(row, seal_scale)
     todo = missing(store, folder, episodes)
     if not todo:
         return 0
-    base = row_spec(row, seed, max_items)
+    base = row_spec(row, seed, max_items, bin)
     if float(seal_scale) != 1.0:
         base = replace(base, seal_scale=float(seal_scale))
     specs = [replace(base, index=i) for i in todo]
@@ -145,8 +151,12 @@ def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int =
     meta = (
         read_json(meta_path, "store meta")
         if meta_path.exists()
-        else {"schema": META_SCHEMA, "spec": repr(base), "episodes": {}}
+        else {"schema": META_SCHEMA, "spec": repr(base), "bin": bin, "episodes": {}}
     )
+    if meta.get("bin", "paper") != bin:
+        raise SystemExit(
+            f"store {store / folder} is of bin {meta.get('bin', 'paper')!r}, not {bin!r}"
+        )
     commit = CODE_COMMIT
     table = table_hash(row)
 

@@ -102,7 +102,9 @@ def main() -> None:
             print(f"{name}: {ckpt} is not there yet; row skipped", file=sys.stderr)
             continue
         if args.play:
-            store.play_missing(args.store, row, args.episodes, args.seed, args.workers)
+            store.play_missing(
+                args.store, row, args.episodes, args.seed, args.workers, bin=args.bin
+            )
         recs = store.load(args.store, row, args.episodes)
         if not recs:
             continue

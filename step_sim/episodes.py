@@ -133,6 +133,10 @@ class EpisodeSpec:
     """Share of variable items (variability study), None = the default stream."""
     task: str | None = None
     """Physics task (``step_sim.sim.TASKS``); None = a grid-only episode."""
+    bin: str | None = None
+    """The packing bin (``step_sim.bins.BINS``): ``whole`` (11 x 14 x 10, the bin's floor
+    and height) or ``paper`` (the paper's 10 x 10 x 10 cube, centred). None: ``whole`` for
+    a physics task, ``paper`` for a grid episode."""
     max_items: int | None = None
     """Physics: stop after this many actions (None: ``bridge.setup.CELL_ITEMS``)."""
     video: Path | None = None
@@ -242,7 +246,12 @@ class EpisodeSpec:
             raise ConfigError(f"video {str(self.video)!r} must end in .mp4")
 
     def _check_env_fields(self) -> None:
-        """Check and normalise ``faces``, ``policy_options`` and ``placement_checkpoint``."""
+        """Check and normalise ``bin``, ``faces``, ``policy_options`` and
+        ``placement_checkpoint``."""
+        from step_sim.bins import grid_bin
+
+        if self.bin is not None:
+            grid_bin(self.bin)  # one line naming the bins
         if self.faces is not None:
             faces = (self.faces,) if isinstance(self.faces, str) else tuple(self.faces)
             if not faces:
@@ -277,6 +286,16 @@ class EpisodeSpec:
     @property
     def physics(self) -> bool:
         return self.task is not None
+
+    @property
+    def grid_bin(self):
+        """The episode's bin (``step_sim.bins.GridBin``): :attr:`bin`, or the default of
+        its kind (physics: the whole bin; grid: the paper's)."""
+        from step_sim.bins import PAPER_BIN, WHOLE_BIN, grid_bin
+
+        if self.bin is not None:
+            return grid_bin(self.bin)
+        return grid_bin(WHOLE_BIN if self.physics else PAPER_BIN)
 
     @property
     def k(self) -> int:
@@ -316,6 +335,8 @@ class EpisodeSpec:
         }
         if self.end_rule != "none-fits":  # absent: the names of runs before the option
             inputs["end_rule"] = self.end_rule
+        if self.grid_bin.name != "paper":  # absent: the paper's bin, as every older run
+            inputs["bin"] = self.grid_bin.name
         if self.faces is not None:  # likewise the fields below, when they are not defaults
             inputs["faces"] = list(self.faces)
         if self.policy_options:
@@ -380,7 +401,10 @@ class EpisodeSpec:
 
             face_filter = CellGripFilter(seal_scale=self.seal_scale)
         faces = self.faces if self.faces is not None else getattr(policy, "faces", FACES)
+        grid = self.grid_bin
         return {
+            "bin_size": grid.size,
+            "keep_out": grid.keep_out,
             "buffer_size": self.k,
             "cost_model": self.cost_model,
             "faces": tuple(faces),

@@ -7,7 +7,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "step_sim"
 
-FOUNDATION = ("errors", "files", "checks", "cartons", "stats", "seeds", "jit", "workers")
+FOUNDATION = ("errors", "files", "checks", "cartons", "bins", "stats", "seeds", "jit", "workers")
 ROOT_PACKAGE = "step_sim"
 """The package root itself (``from step_sim import sim``, the gymnasium id)."""
 

@@ -177,11 +177,16 @@ class ClosedLoop:
         from step_sim.control.executor import Executor
         from step_sim.control.physics_cell import task_cell
         from step_sim.sim.gripper import SealModel
+        from step_sim.sim.layout import layout_for
 
         env, spec = self.env, self.spec
         seal = SealModel.scaled(spec.seal_scale)
         self.cell_env = sim.load(
-            spec.task, self.episode.physics_seed, specs=box_specs(self.items), seal=seal
+            spec.task,
+            self.episode.physics_seed,
+            specs=box_specs(self.items),
+            seal=seal,
+            layout=layout_for(spec.grid_bin.name),
         )
         self.cell_env.reset()
         self.task, self.physics = self.cell_env.task, self.cell_env.physics

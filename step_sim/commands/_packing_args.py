@@ -71,6 +71,15 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
         help="when a grid episode ends: none-fits (nothing in the buffer fits) or "
         "head-fits-nowhere (the oldest buffer item fits nowhere)",
     )
+    add_bin_arg(p)
+
+
+def add_bin_arg(p: argparse.ArgumentParser) -> None:
+    from step_sim.bins import BINS
+
+    p.add_argument("--bin", default=None, choices=sorted(BINS),
+                   help="packing bin: whole (11 x 14 x 10, the physical tasks' default) or "
+                   "paper (the paper's 10 x 10 x 10, the grid's default)")  # fmt: skip
 
 
 def episode_spec(args: argparse.Namespace, **overrides) -> EpisodeSpec:
@@ -87,6 +96,7 @@ def episode_spec(args: argparse.Namespace, **overrides) -> EpisodeSpec:
         simulations=args.simulations,
         variable_share=args.variable_share,
         end_rule=getattr(args, "end_rule", "none-fits"),
+        bin=getattr(args, "bin", None),
     )
     fields.update(overrides)
     return EpisodeSpec(**fields)

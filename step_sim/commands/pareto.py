@@ -7,6 +7,7 @@ import argparse
 import json
 from pathlib import Path
 
+from step_sim.commands._packing_args import add_bin_arg
 from step_sim.episodes import PLACEMENT_CHOICES
 
 
@@ -35,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "head-fits-nowhere (the oldest buffer item fits nowhere; the paper's episode ends)",
     )
     p.add_argument("--out", required=True, type=Path)
+    add_bin_arg(p)
     p.set_defaults(func=run)
 
 
@@ -45,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     check_writable_dir(args.out, "--out")
     spec = EpisodeSpec(policy="step", checkpoint=args.checkpoint, buffer_size=args.buffer,
                        seed=args.seed, cost_model=args.cost_model, placement=args.placement,
-                       end_rule=args.end_rule)  # fmt: skip
+                       end_rule=args.end_rule, bin=args.bin)  # fmt: skip
     result = pareto_sweep(
         spec, args.episodes, args.out, points=args.points,
         extra=tuple(float(w) for w in args.extra_w.split(",") if w),

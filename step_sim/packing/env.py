@@ -36,6 +36,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from step_sim.bins import bin_name, keep_out_json
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.actions import ActionCosts, MaskedDiscrete, propose_generic
 from step_sim.packing.bin import BinState
@@ -216,6 +217,8 @@ class PackingEnv(gymnasium.Env):
             self.seed_value, cfg.item_low, cfg.item_high, cfg.variable_share, cfg.bin_size
         )
         self._state = _State(bin=BinState(cfg.bin_size), buffer=[])
+        for lo, hi in cfg.keep_out:
+            self._state.bin.block(lo, hi)
         self._withdrawn = []
         self._obstacles = []
         self._forbidden = set()
@@ -467,6 +470,11 @@ class PackingEnv(gymnasium.Env):
             rec["env"]["face_filter"] = str(cfg.face_filter.name)
         if cfg.end_rule is not EndRule.NONE_FITS:  # absent: none-fits, as every older record
             rec["env"]["end_rule"] = cfg.end_rule.value
+        name = bin_name(cfg.bin_size, cfg.keep_out)
+        if name is not None:  # absent: a custom grid
+            rec["bin"] = name
+        if cfg.keep_out:  # absent: no kept-out cells, as every record of the paper's bin
+            rec["keep_out"] = keep_out_json(cfg.keep_out)
         if self._obstacles:
             rec["obstacles"] = [dict(o) for o in self._obstacles]
         if self._withdrawn:

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from step_sim.errors import ConfigError, unknown_name
+from step_sim.errors import ConfigError, InvalidActionError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import CostModel, CostModelSpec
 from step_sim.packing.end_rules import EndRule, end_rule
@@ -22,7 +22,11 @@ class EnvConfig:
     """Configuration of :class:`~step_sim.packing.env.PackingEnv`."""
 
     bin_size: tuple[int, int, int] = (10, 10, 10)
-    """Bin (L, W, H) in grid cells."""
+    """Bin (L, W, H) in grid cells (``step_sim.bins.BINS`` names the registered ones)."""
+    keep_out: tuple = ()
+    """Blocks ``((x0, y0, z0), (x1, y1, z1))`` of cells filled from the start (the cell
+    cannot reach them; a fixed block stands there, ``step_sim.bins.GridBin.keep_out``):
+    items may rest on them, none takes them. Not counted as packed volume."""
     buffer_size: int = 5
     """k: how many items are selectable at once."""
     n_ems: int = 80
@@ -63,7 +67,18 @@ def checked_config(config: EnvConfig, overrides: dict) -> EnvConfig:
             raise unknown_name("env option", key, names)
     cfg = dataclasses.replace(config, **overrides)
     cfg.bin_size = tuple(int(s) for s in cfg.bin_size)
-    BinState(cfg.bin_size)  # validates the size
+    bin_ = BinState(cfg.bin_size)  # validates the size
+    try:
+        cfg.keep_out = tuple(
+            (tuple(int(v) for v in lo), tuple(int(v) for v in hi)) for lo, hi in cfg.keep_out
+        )
+        for lo, hi in cfg.keep_out:
+            bin_.block(lo, hi)
+    except (TypeError, ValueError, InvalidActionError) as exc:
+        raise ConfigError(
+            f"keep_out {config.keep_out!r} must be ((x0, y0, z0), (x1, y1, z1)) blocks inside "
+            f"the bin {cfg.bin_size}: {exc}"
+        ) from None
     if not isinstance(cfg.buffer_size, int | np.integer) or cfg.buffer_size < 1:
         raise ConfigError(f"buffer_size {cfg.buffer_size!r} must be a positive integer")
     if cfg.n_ems < 1:

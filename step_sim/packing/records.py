@@ -17,6 +17,10 @@ Optional ``"obstacles"`` (physics episodes, ``PackingEnv.obstruct``): placed ite
 physics moved after their placement, each ``{"item", "after", "block", "reason"}``: after
 ``after`` placements the block ``[[x0, y0, z0], [x1, y1, z1]]`` where the item really lies
 became an obstacle; the item stays placed (its volume counts).
+
+Optional ``"bin"`` (``step_sim.bins.BINS``) names the grid; it must match ``bin_size``
+and ``"keep_out"``, the blocks of cells filled from the start (items rest on them, none
+takes them). A record without ``"bin"`` is of the paper's bin or a custom grid.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from step_sim.bins import BINS, keep_out_json
 from step_sim.errors import ConfigError, InvalidActionError, RecordError
 from step_sim.files import first_nonfinite, read_json, write_json
 from step_sim.packing.bin import BinState
@@ -113,6 +118,7 @@ def validate_record(rec: dict) -> None:
         bin_ = BinState(tuple(rec["bin_size"]))
     except Exception as exc:
         _fail(None, f"bin_size {rec['bin_size']!r}: {exc}")
+    _check_bin(rec, bin_)
     k = rec["buffer_size"]
     if k < 1:
         _fail(None, f"buffer_size {k} must be >= 1")
@@ -272,6 +278,38 @@ def _apply_obstacle(o: dict, items: list[Item], placed: set[int], bin_) -> None:
     if not _is_int(o["item"]) or o["item"] not in placed:
         _fail(None, f"{where} item {o['item']!r} was not placed before it")
     _check_block(o["block"], items[o["item"]].dims, bin_, where)
+
+
+def _check_bin(rec: dict, bin_: BinState) -> None:
+    """The record's ``keep_out`` blocks (applied to ``bin_``) and its ``bin`` name: a named
+    bin must be the registered one of that size and keep-out (``step_sim.bins.BINS``); a
+    record without a name is of the paper's bin or a custom grid."""
+    keep_out = rec.get("keep_out", [])
+    if not isinstance(keep_out, list):
+        _fail(None, f"key 'keep_out' has type {type(keep_out).__name__}")
+    for block in keep_out:
+        if (
+            not isinstance(block, list)
+            or len(block) != 2
+            or not all(isinstance(c, list) and len(c) == 3 and all(map(_is_int, c)) for c in block)
+        ):
+            _fail(None, f"keep_out block {block!r} must be [[x0, y0, z0], [x1, y1, z1]] integers")
+        try:
+            bin_.block(*block)
+        except InvalidActionError as exc:
+            _fail(None, f"keep_out block {block!r}: {exc}")
+    if "bin" not in rec:
+        return
+    name = rec["bin"]
+    if name not in BINS:
+        _fail(None, f"bin {name!r}; allowed: {', '.join(BINS)}")
+    want = BINS[name]
+    if list(rec["bin_size"]) != list(want.size) or keep_out != keep_out_json(want.keep_out):
+        _fail(
+            None,
+            f"bin {name!r} is {list(want.size)} keeping out {keep_out_json(want.keep_out)}, "
+            f"but the record has bin_size {rec['bin_size']} keeping out {keep_out}",
+        )
 
 
 def _check_block(block, dims, bin_, where: str) -> None:

@@ -3,6 +3,8 @@
 Bin frame = world axes translated to the inner front-left-bottom corner
 (`CellLayout.bin_origin`). The packing grid stands centred on the bin floor: grid cell
 (i, j, k) spans [i, i+1) * cell_m along x, etc. from `CellLayout.grid_origin` (docs/design.md). The wall on the robot's side (bin x = 0) is the "front".
+Where the grid keeps cells out of reach (`CellLayout.keep_out`), a fixed filler block of
+exactly those cells stands on the floor, so the boxes the grid rests on it are supported.
 """
 
 from __future__ import annotations
@@ -49,6 +51,19 @@ class Bin(composer.Entity):
             )
             for name, (pos, size) in parts.items()
         }
+        for n, (lo, hi) in enumerate(layout.keep_out):
+            lo_w = self.grid_origin + np.asarray(lo, float) * self.cell_m
+            hi_w = self.grid_origin + np.asarray(hi, float) * self.cell_m
+            name = f"filler{n}"
+            self.geoms[name] = wb.add(
+                "geom",
+                name=name,
+                type="box",
+                pos=(lo_w + hi_w) / 2,
+                size=(hi_w - lo_w) / 2,
+                rgba=(0.45, 0.4, 0.35, 1),
+                friction=(0.5, 0.005, 0.0001),
+            )
         top = o + [L / 2, W / 2, 2.6]
         self.camera = wb.add("camera", name="bin_top", pos=top, xyaxes=(1, 0, 0, 0, 1, 0), fovy=45)
 

@@ -2,26 +2,35 @@
 
 Chosen with a reachability sweep (tests/sim/test_reach.py): with the robot base on a
 0.60 m pedestal and the bin's inner near wall 0.50 m in front of the base axis, every
-cell of the packing grid is reachable by the suction site pointing straight down
+cell of the paper's packing grid is reachable by the suction site pointing straight down
 (numpy IK within the datasheet joint ranges), and so is every conveyor pick slot.
 
-The 10 x 10 x 10 packing grid (80 cm cube) stands centred on the bin floor
-(:attr:`CellLayout.grid_origin`), 60 mm clear of the front and back walls and 160 mm
-of the side walls, as a palletizing integrator centres a pattern on its pallet or in its
-cage: a box at the grid's edge is not set down flush against a wall. Flush, with the
-boxes' 2 mm of clearance a side, the few mm of creep in the cups and of tracking lag
-caught the wall's top edge on the way down (every first-attempt suction loss of
-reorient-space in a 30-episode store was at a cell against the front or left wall). The
+A packing grid (``step_sim.bins``) stands centred on the bin floor
+(:attr:`CellLayout.grid_origin`). The paper's 10 x 10 x 10 grid (80 cm cube) stands 60 mm
+clear of the front and back walls and 160 mm of the side walls, as a palletizing
+integrator centres a pattern on its pallet; the whole-bin grid (11 x 14 x 10) stands 20 mm
+clear of the front and back walls and flush with the sides. A box at a wall closer than
+``bridge.pose.EDGE_OPEN_M`` comes down from the open side: straight down, with the boxes'
+2 mm of clearance a side, the few mm of creep in the cups and of tracking lag caught the
+wall's top edge (every first-attempt suction loss of reorient-space in a 30-episode store
+was at a cell against the front or left wall, before the slide). In the whole bin the
+two bottom layers of the 2 x 2 columns at each near corner are out of reach tool-down
+(``step-sim reach-map``); fixed filler blocks stand there (:attr:`CellLayout.keep_out`).
+Moving the bin or the pedestal trades them for far-wall cells (a sweep of bin distance
+0.51-0.60 m and pedestal 0.45-0.75 m left 8-57 cells unreachable), and this placement is
+the one the cost tables were measured in. The
 conveyor runs behind the robot (world -x) along world y so that up to five 0.46 m slots
 stay within reach; the regrasp staging table stands on the robot's right (world -y).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from step_sim.bins import grid_bin
 from step_sim.errors import ConfigError
 
 MAX_SLOTS = 5
@@ -58,6 +67,9 @@ class CellLayout:
     """World (x, y) of the regrasp staging table centre (m)."""
     staging_size: tuple[float, float] = (0.50, 0.50)
     """Staging table top (m)."""
+    keep_out: tuple = ()
+    """Grid blocks ``((i0, j0, k0), (i1, j1, k1))`` out of reach tool-down
+    (``step_sim.bins.GridBin.keep_out``): the bin holds a fixed filler block there."""
 
     def __post_init__(self) -> None:
         if self.cell_m <= 0:
@@ -97,3 +109,12 @@ class CellLayout:
 
 
 DEFAULT_LAYOUT = CellLayout()
+"""The cell with the paper's 10 x 10 x 10 grid (``step_sim.bins.BINS['paper']``): the
+layout the cost tables were calibrated in."""
+
+
+def layout_for(bin_name: str) -> CellLayout:
+    """The cell laid out for the registered bin ``bin_name`` (``step_sim.bins.BINS``): the
+    same robot, belt and bin as :data:`DEFAULT_LAYOUT`, with that bin's grid and keep-out."""
+    b = grid_bin(bin_name)
+    return dataclasses.replace(DEFAULT_LAYOUT, grid=b.size, keep_out=b.keep_out)

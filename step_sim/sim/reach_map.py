@@ -10,8 +10,9 @@ just enough for the 210 x 130 mm plate to clear the walls (the grasp of a box wh
 covers that cell and is wide enough to take the plate: the tool-aware placement rule
 keeps smaller boxes away from walls). One descent per bin column serves all its layers.
 
-``step-sim reach-map --out assets/reach`` writes ``reach_map.json`` and ``reach_map.png``
-(:func:`plot`: per column, the lowest reachable layer at the better yaw).
+``step-sim reach-map --bin whole`` writes ``reach_map.json`` and ``reach_map.png``
+into ``assets/reach/whole/`` (:func:`plot`: per column, the layers reachable at the better
+yaw); ``--bin paper`` the paper grid's into ``assets/reach/paper/``.
 """
 
 from __future__ import annotations
@@ -28,10 +29,11 @@ from step_sim.sim.layout import DEFAULT_LAYOUT, CellLayout
 from step_sim.sim.reach import SEEDS, bin_targets, solve_down, tool_down_target
 
 KNOWN_UNREACHABLE: tuple[str, ...] = ()
-"""Cells of DEFAULT_LAYOUT no clean tool-down descent reaches: none. With the grid in
-the bin's front-left corner (before it was centred, ``CellLayout.grid_origin``) the two
-bottom layers of the 2 x 2 columns at each near corner of the 11 x 14 cells that fit were
-out of reach, the forearm's wrist housing (link4) meeting the side wall; the centred
+"""Cells a grid may choose that no clean tool-down descent reaches, in the layout of
+every registered bin (``sim.layout.layout_for``): none. In the whole bin (11 x 14 x 10)
+the two bottom layers of the 2 x 2 columns at each near corner are out of reach, the
+forearm's wrist housing (link4) meeting the side wall: those 16 cells are its keep-out
+(``step_sim.bins``), a filler block, not cells the grid may choose. The paper's centred
 10 x 10 grid starts 160 mm in from the side walls, past those columns."""
 PLATE_HALF_M = (0.105, 0.065)
 """Cup plate half sizes along the suction site's x and y (assets/suction_gripper)."""
@@ -95,8 +97,9 @@ def geom_label(m, g: int) -> str:
 
 def plate_target(layout: CellLayout, key: tuple[int, int, int], yaw: float) -> np.ndarray:
     """Cups' centre for cell ``key`` tool down at ``yaw``: the cell's top centre, moved
-    inward (only at edge cells) until the plate clears the walls by WALL_GAP_M, as for a
-    box wide enough to be grasped there."""
+    inward (only at edge cells) until the plate clears the walls by WALL_GAP_M, and away
+    from a keep-out filler that stands above the cell's top (along the axis that needs the
+    smaller move), as for a box wide enough to be grasped there."""
     origin = np.array(layout.bin_origin)
     p = bin_targets(layout)[key].copy()
     ext = np.abs(np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])) @ PLATE_HALF_M
@@ -104,6 +107,18 @@ def plate_target(layout: CellLayout, key: tuple[int, int, int], yaw: float) -> n
         lo = origin[a] + ext[a] + WALL_GAP_M
         hi = origin[a] + layout.bin_inner[a] - ext[a] - WALL_GAP_M
         p[a] = np.clip(p[a], lo, hi)
+    g0, c = np.array(layout.grid_origin), layout.cell_m
+    for lo_c, hi_c in layout.keep_out:
+        if hi_c[2] <= key[2] + 1:  # the filler's top is at or below the cups
+            continue
+        b_lo, b_hi = g0[:2] + np.array(lo_c[:2]) * c, g0[:2] + np.array(hi_c[:2]) * c
+        into_lo = p[:2] + ext - b_lo  # how far the plate reaches past the block's low side
+        into_hi = b_hi - (p[:2] - ext)
+        if np.all(into_lo > 0) and np.all(into_hi > 0):
+            moves = [(into_lo[a], a, -1.0) if into_lo[a] < into_hi[a] else (into_hi[a], a, 1.0)
+                     for a in range(2)]  # fmt: skip
+            depth, a, sign = min(moves)
+            p[a] += sign * (depth + WALL_GAP_M)
     return p
 
 
@@ -142,7 +157,8 @@ def column_descent(
 def collision_reach_map(env, layout: CellLayout = DEFAULT_LAYOUT, k: int = 3, columns=None) -> dict:
     """Per bin cell, whether the cups reach its top tool-down at the radial or the
     tangential yaw (tool x toward the base, or across) by a clean vertical descent from
-    above the rim (arm, gripper and walls checked for contact at every step); per
+    above the rim (arm, gripper and walls checked for contact at every step); a cell of a
+    keep-out block is listed as kept out, not unreachable (a filler stands there); per
     conveyor slot, the top-down pick of the smallest and the largest box. ``columns``
     (bin (i, j) pairs) restricts the bin part to those columns."""
     model = CollisionModel.from_env(env)
@@ -158,8 +174,13 @@ def collision_reach_map(env, layout: CellLayout = DEFAULT_LAYOUT, k: int = 3, co
             xy = plate_target(layout, (i, j, 0), yaw)[:2]
             col[name] = column_descent(model, layout, xy, yaw)
         columns[(i, j)] = col
-    cells = {}
+    cells, kept_out = {}, set()
+    for lo, hi in layout.keep_out:
+        kept_out |= set(itertools.product(*(range(a, b) for a, b in zip(lo, hi, strict=True))))
     for (i, j, kk), p in targets.items():
+        if (i, j, kk) in kept_out:  # a filler block: no box goes there
+            cells[f"{i},{j},{kk}"] = {"kept_out": True, "reachable": False}
+            continue
         col = columns[(i, j)]
         ok = {name: z <= p[2] + 1e-6 for name, (z, _) in col.items()}
         cells[f"{i},{j},{kk}"] = {
@@ -183,19 +204,23 @@ def collision_reach_map(env, layout: CellLayout = DEFAULT_LAYOUT, k: int = 3, co
         },
         "cells": cells,
         "slots": slots,
-        "unreachable_cells": sorted(c for c, v in cells.items() if not v["reachable"]),
+        "unreachable_cells": sorted(
+            c for c, v in cells.items() if not v["reachable"] and not v.get("kept_out")
+        ),
+        "kept_out_cells": sorted(c for c, v in cells.items() if v.get("kept_out")),
         "unreachable_slots": sorted(s for s, v in slots.items() if v != "ok"),
     }
 
 
-def plot(rmap: dict, layout: CellLayout = DEFAULT_LAYOUT):
-    """Figure: per bin column the number of layers reachable (of nz), slots beside."""
+def plot(rmap: dict):
+    """Figure: per bin column the number of layers reachable (of nz; kept-out cells count
+    as not reachable), the count of unreachable cells and slots in the title."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    nx, ny, nz = layout.grid
+    nx, ny, nz = rmap["layout"]["grid"]
     grid = np.zeros((ny, nx))
     for key, v in rmap["cells"].items():
         i, j, _ = (int(t) for t in key.split(","))
@@ -209,7 +234,8 @@ def plot(rmap: dict, layout: CellLayout = DEFAULT_LAYOUT):
     bad = len(rmap["unreachable_slots"])
     ax.set_title(
         f"layers reachable tool-down, no contact (of {nz}); "
-        f"unreachable cells {len(rmap['unreachable_cells'])}, slots {bad}",
+        f"unreachable cells {len(rmap['unreachable_cells'])}, slots {bad}; "
+        f"kept out {len(rmap.get('kept_out_cells', []))}",
         fontsize=8,
     )
     fig.colorbar(im, ax=ax, shrink=0.8)

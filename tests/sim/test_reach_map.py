@@ -10,13 +10,18 @@ from pathlib import Path
 import pytest
 
 from step_sim import sim
+from step_sim.bins import BINS
 from step_sim.commands.reach_map import write_reach_map
 from step_sim.sim.boxes import BoxSpec
-from step_sim.sim.layout import DEFAULT_LAYOUT
+from step_sim.sim.layout import DEFAULT_LAYOUT, layout_for
 from step_sim.sim.reach_map import KNOWN_UNREACHABLE, collision_reach_map
 
 # the columns where reach is tight: near corners and edges, far corners, far middle
 HARD_COLUMNS = [(0, 0), (1, 0), (0, 1), (1, 1), (0, 9), (1, 8), (9, 0), (9, 9), (9, 5)]
+# the whole bin's: the corner fillers and their neighbours, the flush side walls, the far
+# wall's corners and middle
+WHOLE_HARD_COLUMNS = [(0, 0), (1, 1), (2, 0), (0, 2), (2, 13), (0, 11), (5, 0), (5, 13),
+                      (10, 0), (10, 13), (10, 7)]  # fmt: skip
 
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets" / "reach"
@@ -40,18 +45,42 @@ def test_hard_columns_and_slots_reachable_but_the_known_corner_cells(hard_map):
     assert hard_map["unreachable_slots"] == []
 
 
-def test_shipped_map_matches_the_layout():
-    shipped = json.loads((ASSETS / "reach_map.json").read_text())
-    assert shipped["layout"] == json.loads(json.dumps(dataclasses.asdict(DEFAULT_LAYOUT)))
+def test_whole_bin_hard_columns_reachable_but_the_kept_out_cells():
+    layout = layout_for("whole")
+    rmap = collision_reach_map(_env(layout), layout, 3, columns=WHOLE_HARD_COLUMNS)
+    assert set(rmap["unreachable_cells"]) <= set(KNOWN_UNREACHABLE)
+    # the fillers' cells are kept out, the layers above them reachable
+    kept = {f"{i},{i},{k}" for i in (0, 1) for k in (0, 1)}
+    assert kept <= set(rmap["kept_out_cells"])
+    assert all(rmap["cells"][f"{i},{j},{k}"]["reachable"] for i, j in [(0, 0), (1, 1)]
+               for k in range(2, 10))  # fmt: skip
+
+
+def test_whole_bin_corner_cells_are_unreachable_without_their_filler():
+    # the keep-out is what the reach says: without it the near-corner cells fail
+    bare = dataclasses.replace(layout_for("whole"), keep_out=())
+    rmap = collision_reach_map(_env(bare), bare, 3, columns=[(0, 0), (1, 1)])
+    assert {"0,0,0", "0,0,1", "1,1,0", "1,1,1"} <= set(rmap["unreachable_cells"])
+
+
+@pytest.mark.parametrize("name", sorted(BINS))
+def test_shipped_map_matches_the_layout(name):
+    shipped = json.loads((ASSETS / name / "reach_map.json").read_text())
+    layout = layout_for(name)
+    assert shipped["layout"] == json.loads(json.dumps(dataclasses.asdict(layout)))
     assert shipped["unreachable_cells"] == sorted(KNOWN_UNREACHABLE)
+    assert len(shipped["kept_out_cells"]) == BINS[name].kept_out_cells
 
 
 @pytest.mark.slow
-def test_every_cell_and_slot_the_grid_may_choose_is_reachable():
-    rmap = collision_reach_map(_env(), DEFAULT_LAYOUT, 3)
-    nx, ny, nz = DEFAULT_LAYOUT.grid
+@pytest.mark.parametrize("name", sorted(BINS))
+def test_every_cell_and_slot_the_grid_may_choose_is_reachable(name):
+    layout = layout_for(name)
+    rmap = collision_reach_map(_env(layout), layout, 3)
+    nx, ny, nz = layout.grid
     assert len(rmap["cells"]) == nx * ny * nz
     assert set(rmap["unreachable_cells"]) <= set(KNOWN_UNREACHABLE)
+    assert len(rmap["kept_out_cells"]) == BINS[name].kept_out_cells
     assert rmap["unreachable_slots"] == []
 
 
