@@ -138,7 +138,7 @@ class EpisodeSpec:
     and height) or ``paper`` (the paper's 10 x 10 x 10 cube, centred). None: ``whole`` for
     a physics task, ``paper`` for a grid episode."""
     max_items: int | None = None
-    """Physics: stop after this many actions (None: ``bridge.setup.CELL_ITEMS``)."""
+    """Physics: stop after this many actions (None: ``bridge.setup.CELL_ITEMS`` of the bin)."""
     video: Path | None = None
     """Physics: write an mp4 of the episode here (None: no rendering)."""
     start_rule: str = "wilson"

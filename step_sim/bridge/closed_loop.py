@@ -142,7 +142,9 @@ class ClosedLoop:
         self.t0 = time.perf_counter()
         self.episode, self.spec, self.env, self.on_action = episode, spec, episode.env, on_action
         self.obs = episode.reset()
-        self.n_actions = CELL_ITEMS if spec.max_items is None else int(spec.max_items)
+        self.n_actions = (
+            CELL_ITEMS[spec.grid_bin.name] if spec.max_items is None else int(spec.max_items)
+        )
         self.items = episode_items(self.env, self.n_actions)
         self.by_id = {it.id: it for it in self.items}
         self._build_cell(paths, video_style)

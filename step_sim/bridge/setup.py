@@ -3,7 +3,7 @@ built with (the join hands the cell its box list) and the speed level each actio
 
 MuJoCo cannot add bodies at run time, so the cell's model holds a fixed list of boxes,
 drawn up front from the episode's own seeded item stream: the k items in the buffer at
-reset and the next :data:`CELL_ITEMS` (or the spec's ``max_items``). No open-loop grid
+reset and the next :data:`CELL_ITEMS` of its bin (or the spec's ``max_items``). No open-loop grid
 episode is played to size the cell. An episode that would need more boxes than the cell
 holds stops there and says so in the record (``sim.stopped``, a non-null string), and
 ``evaluate --sim`` counts such episodes in its row: it never runs out silently.
@@ -16,14 +16,17 @@ import numpy as np
 from step_sim.episodes import START_RULES, cost_model_spec
 from step_sim.errors import ConfigError, unknown_name
 
-CELL_ITEMS = 64
-"""Actions a physics episode may take (boxes built beyond the first k). Grid-only episodes
-at k = 3 on the physics placements (seed 0, episodes 0-19) took at most 41 items
-(``reorient-space``, heuristic-tool; mean 31.9), 35 (``top-face-space``; mean 27.5) and 37
-(``step``, contact-tool; mean 30.3). Closed loop, withdrawn boxes free grid space and an
-episode may take more (the longest in experiments/results/physics_episodes.md took 52
-actions). Every box costs model build and stepping time: 500 physics steps of the cell
-took 0.075 s with 60 boxes and 0.116 s with 90 (one run each, this machine)."""
+CELL_ITEMS = {"paper": 64, "whole": 96}
+"""Actions a physics episode may take (boxes built beyond the first k), per packing bin
+(``step_sim.bins``). Paper's bin: grid-only episodes at k = 3 on the physics placements
+(seed 0, episodes 0-19) took at most 41 items (``reorient-space``, heuristic-tool; mean
+31.9), 35 (``top-face-space``; mean 27.5) and 37 (``step``, contact-tool; mean 30.3);
+closed loop, withdrawn boxes free grid space and an episode may take more (the longest in
+experiments/results/physics_episodes.md took 52 actions). Whole bin: the same grid-only
+episodes took at most 66 (mean 50.2), 66 (mean 45.8) and 67 (``step-measured-slot``; mean
+50.4), so 96 keeps the same margin. Every box costs model build and stepping time: 500
+physics steps of the cell took 0.075 s with 60 boxes and 0.116 s with 90 (one run each,
+this machine)."""
 
 
 def box_specs(items, cell_m: float = 0.08) -> list:
