@@ -21,6 +21,8 @@ episode time and utilization lost in points, each with a 95 % bootstrap interval
 pairs. The goal of issue #11: >= 25 % less time at <= 3 points utilization lost.
 
     python experiments/real_world_table.py --episodes 20
+    python experiments/real_world_table.py --episodes 20 --bin whole \
+        --store experiments/results/physics_runs_whole --out experiments/results/physics_whole
 
 Episodes come from the resumable store shared with physics_targets.py
 (``physics_store.py``): missing ones are played first (``--play 0``: tabulate only).
@@ -35,6 +37,7 @@ import numpy as np
 import physics_store as store
 from common import markdown_table, write
 
+from step_sim.bins import BINS
 from step_sim.files import check_writable_dir, write_json
 from step_sim.packing import write_record
 from step_sim.stats import bootstrap_mean, percentile_bounds, resample
@@ -144,7 +147,9 @@ def main() -> None:
     )
     tables = ", ".join(f"{n}: `{store.ROW_TABLES[ROWS[n]]}`" for n in results
                        if ROWS[n] in store.ROW_TABLES)  # fmt: skip
-    text = (f"# Real-world comparison in physics (pack_buffer3, {args.episodes} paired episodes, "
+    grid = BINS[args.bin]
+    text = (f"# Real-world comparison in physics (pack_buffer3, {args.bin} bin "
+            f"{'x'.join(map(str, grid.size))}, {args.episodes} paired episodes, "
             f"seed {args.seed})\n\n{paper}\n\nCommand: `{cmd}`; planning table `{store.TABLE}` "
             f"({tables}); "
             f"STEP preferences {prefs}; intervals 95 % (Wilson for rates, bootstrap over "

@@ -130,6 +130,24 @@ def test_the_end_rule_is_part_of_the_spec_its_env_and_its_record_name():
         EpisodeSpec(task="pack_buffer3", end_rule="head-fits-nowhere")
 
 
+def test_the_bin_defaults_by_kind_and_names_only_other_runs():
+    grid = EpisodeSpec(policy="reorient-space", buffer_size=3)
+    physics = EpisodeSpec(policy="reorient-space", task="pack_buffer3")
+    paper_cell = EpisodeSpec(policy="reorient-space", task="pack_buffer3", bin="paper")
+    assert grid.grid_bin.name == "paper" and physics.grid_bin.name == "whole"
+    assert "bin" not in grid.inputs("heuristic")  # older runs keep their names
+    assert "bin" not in paper_cell.inputs("heuristic-tool")
+    assert physics.inputs("heuristic-tool")["bin"] == "whole"
+    assert physics.stem("heuristic-tool") != paper_cell.stem("heuristic-tool")
+    opts = physics.env_options()
+    assert opts["bin_size"] == (11, 14, 10) and len(opts["keep_out"]) == 2
+    whole_grid = EpisodeSpec(policy="reorient-space", buffer_size=3, bin="whole")
+    rec = whole_grid.build().play_grid()
+    assert rec["bin"] == "whole" and rec["bin_size"] == [11, 14, 10]
+    with pytest.raises(UnknownNameError, match="unknown bin 'pallet'; allowed: paper, whole"):
+        EpisodeSpec(bin="pallet")
+
+
 def test_faces_say_what_the_env_offers_whatever_the_policy_grasps():
     from step_sim.packing import FACES, PRINCIPAL_FACES
 

@@ -9,9 +9,10 @@ metrics JSON are written to DIR. The video is captioned per action
 (``step_sim.bridge.video``).
 
 The default seed shows what the cell is for, a reorientation: with the shipped STEP at
-that preference, seed 13 is the first of seeds 0-13 whose episode picks a box by a side
-face within its first three actions (the others start with top picks; searched once,
-eight actions each).
+that preference in the whole bin (the physical default), seed 37 is the first of seeds
+0-39 whose grid episode picks a box by a side face first (seeds 2, 28 and 36 do within
+four actions; the others start with four top picks; searched once). In the paper's bin
+seed 13 did so within three actions.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 CHECKPOINT = ROOT / "assets" / "checkpoints" / "step_k5.pt"
 TABLE = ROOT / "assets" / "costs" / "measured.json"
-DEMO_SEED = 13
+DEMO_SEED = 37
 """Root seed of the demo episode (see the module docstring)."""
 DEMO_PREFERENCE = (0.95, 0.05)
 """[w_space, w_time]: the paper's preference."""
@@ -57,7 +58,6 @@ def run(args: argparse.Namespace) -> int:
 
     policy, checkpoint, note = choose_policy()
     cost = str(TABLE) if TABLE.is_file() else "assigned"
-    print(f"demo: {note}; planning costs: {cost}; {args.items} items in {args.task}")
     out = Path(args.out)
     spec = EpisodeSpec(
         policy=policy,
@@ -68,6 +68,10 @@ def run(args: argparse.Namespace) -> int:
         preference=DEMO_PREFERENCE,
         max_items=args.items,
         video=None if args.no_video else out / "demo.mp4",
+    )
+    print(
+        f"demo: {note}; planning costs: {cost}; {args.items} items in {args.task}, "
+        f"{spec.grid_bin.name} bin {'x'.join(map(str, spec.grid_bin.size))}"
     )
     play_and_write(spec, out)
     return 0

@@ -6,7 +6,9 @@ random and reorient-space policies at buffers 1, 3, 5, on one core (single-threa
 for: the env as shipped; the naive reference (:class:`~step_sim.packing.reference.NaiveEnv`:
 brute-force position scans per item-face, EMS recomputed from scratch each step); and,
 when numba is installed, the numpy fallback path. Same seeds for all, so all do the same
-work (the paths give identical results, see tests). Prints JSON; tests never assert it.
+work (the paths give identical results, see tests). The ``whole_bin`` block: the shipped
+env on the whole-bin grid (``step_sim.bins``) at buffers 3 and 5, with the grid's
+placement and the physics tasks' tool-aware ones. Prints JSON; tests never assert it.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import time
 
 import numpy as np
 
+from step_sim.bins import WHOLE_BIN, grid_bin
 from step_sim.packing import ems as ems_mod
 from step_sim.packing import placement as placement_mod
 from step_sim.packing._kernels import HAVE_NUMBA
@@ -28,6 +31,12 @@ from step_sim.packing.reference import NaiveEnv
 POLICIES = {"random": RandomPolicy, "reorient-space": ReorientSpacePolicy}
 BUFFERS = (1, 3, 5)
 TARGET = 5000.0
+WHOLE_BIN_TARGET = 2000.0
+"""Decisions per second at k = 5 on the whole-bin grid (``step_sim.bins``, 11 x 14 x 10
+with its keep-out), one core: issue 34's floor."""
+WHOLE_BIN_PLACEMENTS = ("heuristic", "heuristic-tool", "contact-tool")
+"""Placement modules of the whole-bin rows: the grid's default (the target's) and, for
+reference with a tenth of the decisions, the physics tasks' tool-aware variants."""
 
 
 def _measure(env_cls, policy_cls, k: int, seed: int, decisions: int, **env_kw) -> dict:
@@ -110,6 +119,38 @@ def run(args) -> dict:
             name: _measure(PackingEnv, pol, 5, seed, n_fast, placement=module)
             for name, pol in POLICIES.items()
         }
+    whole = grid_bin(WHOLE_BIN)
+    out["whole_bin"] = {
+        "bin": list(whole.size),
+        "kept_out_cells": whole.kept_out_cells,
+        "target_decisions_per_s_buffer5": WHOLE_BIN_TARGET,
+        "results": {
+            module: {
+                name: {
+                    str(k): _measure(
+                        PackingEnv,
+                        pol,
+                        k,
+                        seed,
+                        n_fast,
+                        placement=module,
+                        bin_size=whole.size,
+                        keep_out=whole.keep_out,
+                    )  # fmt: skip
+                    for k in (3, 5)
+                }
+                for name, pol in POLICIES.items()
+            }
+            for module in WHOLE_BIN_PLACEMENTS
+        },
+    }
+    grid_rows = out["whole_bin"]["results"]["heuristic"]
+    wb5 = [grid_rows[p]["5"]["per_s"] for p in POLICIES]
+    wb5_cpu = [grid_rows[p]["5"]["per_cpu_s"] for p in POLICIES]
+    out["whole_bin"]["buffer5_decisions_per_s_min"] = min(wb5)
+    out["whole_bin"]["buffer5_decisions_per_cpu_s_min"] = min(wb5_cpu)
+    out["whole_bin"]["meets_target"] = min(wb5) >= WHOLE_BIN_TARGET
+    out["whole_bin"]["meets_target_cpu_time"] = min(wb5_cpu) >= WHOLE_BIN_TARGET
     b5 = [out["results"][p]["5"]["env"]["per_s"] for p in POLICIES]
     b5_cpu = [out["results"][p]["5"]["env"]["per_cpu_s"] for p in POLICIES]
     out["buffer5_decisions_per_s_min"] = min(b5)

@@ -132,6 +132,18 @@ def _step_measured_height() -> TrainConfig:
     return cfg
 
 
+def _step_measured_slot_whole() -> TrainConfig:
+    """step-measured-slot continued on the whole bin (``step_sim.bins``: 11 x 14 x 10 with
+    its keep-out), the physical tasks' grid (the same recipe and k = 3, from its weights):
+    the shipped network transfers only in part (``experiments/whole_bin_transfer.py``). A
+    whole-bin observation holds more EMS, so 40 tokens are kept instead of 30."""
+    cfg = _step_measured_slot()
+    cfg.bin = "whole"
+    cfg.n_ems = 40
+    cfg.init_checkpoint = "assets/checkpoints/step_measured_slot_k3.pt"
+    return cfg
+
+
 def _step_cem() -> TrainConfig:
     """The step-features recipe on the CEM-learned placement (``cem``), from the
     shipped weights, which saw only the contact module's proposals."""
@@ -239,6 +251,7 @@ CONFIGS = {
     "step-measured": _step_measured,
     "step-measured-slot": _step_measured_slot,
     "step-measured-height": _step_measured_height,
+    "step-measured-slot-whole": _step_measured_slot_whole,
     "step-cem": _step_cem,
     "step-cem-k1": _step_cem_k1,
     "step-cem-k1-margin": _step_cem_k1_margin,

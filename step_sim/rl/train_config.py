@@ -57,6 +57,9 @@ class TrainConfig:
     """Allowed grasp faces (baselines restrict them)."""
     placement: str = "heuristic"
     """Placement module of the training env (heuristic | contact); evaluation defaults to it."""
+    bin: str = "paper"
+    """The packing bin of the training envs (``step_sim.bins.BINS``: ``paper``, the paper's
+    10 x 10 x 10, or ``whole``, the physical cell's 11 x 14 x 10 with its keep-out)."""
     end_rule: str = "none-fits"
     """When a training episode ends (``packing.end_rules.END_RULES``): ``none-fits`` or
     ``head-fits-nowhere``."""
@@ -242,8 +245,11 @@ def check_config(cfg: TrainConfig) -> TrainConfig:
         raise ConfigError(f"config field faces {cfg.faces!r} must be distinct names from {FACES}")
     if cfg.placement not in PLACEMENTS:
         raise unknown_name("config field placement", cfg.placement, PLACEMENTS)
+    from step_sim.bins import BINS
     from step_sim.packing.end_rules import END_RULES
 
+    if cfg.bin not in BINS:
+        raise unknown_name("config field bin", cfg.bin, BINS)
     if cfg.end_rule not in END_RULES:
         raise unknown_name("config field end_rule", cfg.end_rule, END_RULES)
     if cfg.teacher_key_unit > 0 and (

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from step_sim.bins import PAPER_BIN, grid_bin
 from step_sim.rl.teacher import WASTE_WEIGHT
 
 
@@ -247,7 +248,10 @@ class VecEnv:
 
 def env_kwargs(cfg) -> dict:
     """The PackingEnv keyword arguments of a training config (a ``TrainConfig``)."""
+    grid = grid_bin(getattr(cfg, "bin", PAPER_BIN))
     return {
+        "bin_size": grid.size,
+        "keep_out": grid.keep_out,
         "buffer_size": cfg.buffer_size,
         "n_ems": cfg.n_ems,
         "cost_model": cfg.cost_model,

@@ -45,3 +45,8 @@ def test_bench_quick_reports_every_config():
             assert row["speedup_vs_naive"] > 0
         for module in ("contact", "cem"):
             assert out[f"{module}_placement_buffer5"][pol]["decisions"] == 300
+        for module in bench.WHOLE_BIN_PLACEMENTS:
+            for k in ("3", "5"):
+                n = 300 if module == "heuristic" else 30
+                assert out["whole_bin"]["results"][module][pol][k]["decisions"] == n
+    assert out["whole_bin"]["bin"] == [11, 14, 10]

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from step_sim import sim
+from step_sim.bins import BINS
 from step_sim.errors import UnknownNameError
+from step_sim.sim.layout import layout_for
 from step_sim.sim.reach import solve_down
 
 from .conftest import plain
@@ -16,11 +18,13 @@ def _warnings(physics) -> dict:
     return {i: w.number for i, w in enumerate(physics.data.warning) if w.number}
 
 
+@pytest.mark.parametrize("bin_name", sorted(BINS))
 @pytest.mark.parametrize("name", sim.registered())
-def test_registered_scene_compiles_and_steps_without_warnings(name: str) -> None:
+def test_registered_scene_compiles_and_steps_without_warnings(name: str, bin_name: str) -> None:
     from step_sim.bridge.setup import stream_specs
 
-    env = sim.load(name, seed=3, specs=stream_specs(3, sim.TASKS[name].n_boxes))
+    env = sim.load(name, seed=3, specs=stream_specs(3, sim.TASKS[name].n_boxes),
+                   layout=layout_for(bin_name))  # fmt: skip
     env.reset()
     physics, task = env.physics, env.task
     assert _warnings(physics) == {}
