@@ -26,6 +26,7 @@ def main() -> None:
     ap.add_argument("episodes", nargs="+", help="ROW:INDEX pairs, e.g. step:3")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=Path("experiments/results/physics_replays"))
+    ap.add_argument("--bin", default="paper", help="packing bin of the store (step_sim.bins)")
     args = ap.parse_args()
     pairs = []
     for arg in args.episodes:
@@ -36,7 +37,7 @@ def main() -> None:
             )
         pairs.append((row, int(idx)))
     for row, idx in pairs:
-        rec = play_record(replace(store.row_spec(row, args.seed), index=idx))
+        rec = play_record(replace(store.row_spec(row, args.seed, bin=args.bin), index=idx))
         write_json(store.episode_path(args.out, row, idx), rec)
         meta_path = args.out / row / "meta.json"
         meta = read_json(meta_path, "replay meta") if meta_path.exists() else {"episodes": {}}

@@ -76,7 +76,8 @@ class ArmCollision:
         self.last_collision = ""
         """The geom pair of the last :meth:`collides` hit (diagnostics)."""
         self.last_collision_boxes: tuple[int, ...] = ()
-        """Boxes (indices) among the geoms of the last carried-box hit (diagnostics)."""
+        """Boxes (indices) among the geoms of the last hit (diagnostics; the executor's
+        move home lets the arm leave a box it rests against)."""
         self.carried_collision = False
         """The last check's hit was the carried box's (not the arm's or gripper's)."""
 
@@ -166,6 +167,9 @@ class ArmCollision:
             return True
         if r1 != r2:
             self.last_collision = f"{geom_label(self.m, g1)} / {geom_label(self.m, g2)}"
+            self.last_collision_boxes = tuple(
+                self._box_geom.index(g) for g in (g1, g2) if g in self._box_geom
+            )
             return True
         return False
 

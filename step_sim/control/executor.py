@@ -172,6 +172,12 @@ class Executor:
         cell, planner = self.cell, self.planner
         planner.reset_failure()
         plan = planner.plan(box, face, dest, cell.arm_q())
+        if plan is None and planner.free_move_blocked and self.cfg.retreat:
+            # the arm may stand where no free move leaves (beside a flush wall): from
+            # home, the approach is the one the calibration measured
+            if self.after.go_home(dest.clear_z):
+                planner.reset_failure()
+                plan = planner.plan(box, face, dest, cell.arm_q())
         if plan is not None:
             return plan, 0.0
         if planner.blocked:

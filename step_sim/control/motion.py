@@ -129,6 +129,9 @@ class Mover:
         """Outcome the last failed plan stands for (IK_FAILED, NO_PATH, COLLISION)."""
         self.failed_waypoint: int | None = None
         """Index of the waypoint whose via pose failed (None: the plan succeeded)."""
+        self.free_move_hit = False
+        """Whether the last plan failed on its free joint move and that move's transit
+        (the arm's start pose may be the trouble, not the target)."""
         for w_idx, wp in enumerate(waypoints):
             self.failed_waypoint = w_idx
             vias = []
@@ -166,6 +169,7 @@ class Mover:
                             hit = False
 
                 if hit:
+                    self.free_move_hit = where.endswith("free move to")
                     what = self.cell.collision.last_collision
                     self.last_failure = f"{where} {np.round(pos, 2).tolist()}" + (
                         f" ({what})" if what else ""

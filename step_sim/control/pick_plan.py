@@ -80,6 +80,9 @@ class PickPlanner:
         self.blocked = False
         """The last attempt's target is blocked: the carried box would overlap the cell
         where it is to be set down."""
+        self.free_move_blocked = False
+        """Whether some grasp's approach in the last plan failed on its free move from the
+        arm's pose (the executor then tries from home, ``AfterRelease.go_home``)."""
 
     def start(self, box: int) -> None:
         """Plan for the action that moves ``box``."""
@@ -90,6 +93,7 @@ class PickPlanner:
         self.plan_failure = ""
         self.plan_failure_kind = None
         self.blocked = False
+        self.free_move_blocked = False
 
     def plan(
         self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None, twin=True
@@ -129,6 +133,7 @@ class PickPlanner:
                 if first is not None or self.mover.last_failure_kind is not Outcome.COLLISION:
                     break
             if first is None:
+                self.free_move_blocked |= self.mover.free_move_hit
                 self.plan_failure = f"grasp: {self.mover.last_failure}"
                 self.plan_failure_kind = self.mover.last_failure_kind
                 continue

@@ -1,6 +1,7 @@
 """What the executor does after a release: the retreat off the placed box and over the
-bin wall, and the wait until the released box comes to rest (its displacement and tilt
-from the plan are the action's placement error).
+bin wall, the wait until the released box comes to rest (its displacement and tilt
+from the plan are the action's placement error), and the move home when no approach
+plans from where the arm stands.
 
 A part of :class:`~step_sim.control.executor.Executor`: :class:`AfterRelease` takes the
 cell, the executor's config (:class:`~step_sim.control.executor_config.ExecutorConfig`)
@@ -14,6 +15,16 @@ import numpy as np
 
 from step_sim.control.measure import tilt_angle
 from step_sim.control.paths import UP, PlaceTarget, line
+
+HOME_SIDESTEPS_M = (
+    (0.0, 0.0, 0.0),
+    *((dx, dy, 0.0) for d in (0.04, 0.08) for dx, dy in ((d, 0), (-d, 0), (0, d), (0, -d))),
+)
+"""Horizontal steps (m) tried before :meth:`AfterRelease.go_home`'s lift: straight up
+first, then 40 and 80 mm along each bin axis (half and one grid cell)."""
+HOME_LIFT_M = 0.30
+"""How far above the bin wall top the tool rises before :meth:`AfterRelease.go_home`'s
+joint move (m): clear of the wall tops and of the tallest boxes on the belt."""
 
 
 class AfterRelease:
@@ -50,6 +61,51 @@ class AfterRelease:
             plan = self.mover.plan([line(p, p + UP * 0.15, R, self.cfg.via_step_m)], q)
         if plan is not None:
             self.mover.run(self.mover.trajectory(q, plan, ["retreat"] * len(plan), None))
+
+    def go_home(self, clear_z: float) -> bool:
+        """Bring the arm back to its reference posture (the ``home`` keyframe) from where a
+        retreat left it: the tool straight up to ``HOME_LIFT_M`` above ``clear_z`` (the bin
+        wall top), or first a step sideways (``HOME_SIDESTEPS_M``), then a checked free
+        joint move home (or its raised transit route).
+        Returns whether the arm moved. Used when no approach plans from where the arm
+        stands: left low in the bin against a box by a retreat that found no path, every
+        free move and its transit met the cell (measured: one whole-bin episode refused
+        28 decisions in a row from one such pose, the tool 0.4 m below the rim). Like the
+        retreat, not counted in any action's time."""
+        cell = self.cell
+        p, R = cell.tool_pose()
+        q = cell.arm_q()
+        home = np.asarray(cell.ik.posture, float)
+        top = p.copy()
+        top[2] = max(p[2], clear_z + HOME_LIFT_M)
+        # an arm left resting against a box (a failed retreat) may slide off it going up;
+        # one wedged under a neighbour's edge first steps sideways off it
+        against = None
+        if cell.arm_collides(q, None, None) and cell.collision.last_collision_boxes:
+            against = cell.collision.last_collision_boxes[0]
+        plan = [] if top[2] <= p[2] else None
+        for step in HOME_SIDESTEPS_M if plan is None else ():
+            side = p + np.asarray(step, float)
+            up = side.copy()
+            up[2] = top[2]
+            lift = [line(p, side, R, self.cfg.via_step_m)] if np.any(step) else []
+            plan = self.mover.plan([*lift, line(side, up, R, self.cfg.via_step_m)], q, against)
+            if plan is not None:
+                break
+        if plan is None:
+            return False
+        q_top = plan[-1][-1] if plan else q
+        checks = self.mover.checks
+        if not checks.free_move_collides(q_top, home, None, None):
+            joint = [home[None, :]]
+        else:
+            vias = checks.transit(q_top, home, None, None)
+            if vias is None:
+                return False
+            joint = [np.array([*vias, home])]
+        wps = [*plan, *joint]
+        self.mover.run(self.mover.trajectory(q, wps, ["home"] * len(wps), None))
+        return True
 
     def settle(self, box: int, dest: PlaceTarget) -> tuple[float, float]:
         """Wait for the released box to stop; displacement (mm) and tilt (deg) from plan."""
