@@ -59,6 +59,26 @@ def test_without_the_retreat_the_action_measures_the_same_and_the_arm_stays():
     assert cell.tool_pose()[0][2] < wall_top
 
 
+def test_the_move_home_lifts_the_arm_out_of_the_bin_to_its_posture():
+    # the arm left at a released box below the rim (no retreat): the move the executor
+    # makes when no approach plans from there brings it home without moving the box
+    spec = sim.BoxSpec(0, (3, 2, 2), dict.fromkeys(sim.FACES, 0))
+    env = sim.load("pack_buffer1", 0, specs=[spec], seal=SEAL)
+    env.reset()
+    cell = task_cell(env)
+    p = {"face": "top", "rotated": False, "position": [2, 3, 0], "size": [3, 2, 2]}
+    centre, R, wall = placement_target(env.task, p, (3, 2, 2))
+    ex = Executor(cell, ExecutorConfig(retreat=False))
+    m = ex.execute(0, 7, "top", PlaceTarget(centre, R, wall, (0.0, 0.0)), start_level=3)
+    assert m.status == "placed", ex.failures
+    assert cell.tool_pose()[0][2] < wall
+    box_before = cell.box_pose(0)[0].copy()
+    wall_top = sim.DEFAULT_LAYOUT.bin_origin[2] + sim.DEFAULT_LAYOUT.bin_inner[2]
+    assert ex.after.go_home(wall_top)
+    assert np.abs(cell.arm_q() - np.asarray(cell.ik.posture)).max() < 0.02
+    assert np.linalg.norm(cell.box_pose(0)[0] - box_before) < 0.005
+
+
 def test_measured_time_decreases_with_speed_level_without_failures():
     times, slowed = [], []
     for level in (4, 2, 0):
