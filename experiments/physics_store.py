@@ -58,12 +58,20 @@ ROWS = {
         "assets/checkpoints/step_measured_height_k3.pt",
         (0.75, 0.25),
     ),
+    # step-measured-slot continued on the whole bin's grid (config step-measured-slot-whole),
+    # at the measured-slot row's w (declared before any of its episodes)
+    "step-measured-slot-whole": (
+        "step",
+        "assets/checkpoints/step_measured_slot_whole_k3.pt",
+        (0.85, 0.15),
+    ),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
 }
 """Row name -> (policy, checkpoint, preference)."""
 ROW_TABLES = {
     "step-measured-slot": "assets/costs/measured_slot.json",
+    "step-measured-slot-whole": "assets/costs/measured_slot.json",
     "step-measured-slot-w75": "assets/costs/measured_slot.json",
     "step-measured-slot-w65": "assets/costs/measured_slot.json",
     "step-measured-height-w75": "assets/costs/measured_height.json",

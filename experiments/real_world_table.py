@@ -45,6 +45,7 @@ from step_sim.stats import bootstrap_mean, percentile_bounds, resample
 ROWS = {"step-measured-slot": "step-measured-slot",
         "step-measured-slot-w75": "step-measured-slot-w75",
         "step-measured-slot-w65": "step-measured-slot-w65",
+        "step-measured-slot-whole": "step-measured-slot-whole",
         "step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
         "step-assigned": "step", "step-assigned-w75": "step-assigned-w75",
         "step-measured-w75": "step-measured-w75",

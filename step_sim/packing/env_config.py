@@ -68,6 +68,7 @@ def checked_config(config: EnvConfig, overrides: dict) -> EnvConfig:
     cfg = dataclasses.replace(config, **overrides)
     cfg.bin_size = tuple(int(s) for s in cfg.bin_size)
     bin_ = BinState(cfg.bin_size)  # validates the size
+    given = cfg.keep_out
     try:
         cfg.keep_out = tuple(
             (tuple(int(v) for v in lo), tuple(int(v) for v in hi)) for lo, hi in cfg.keep_out
@@ -76,7 +77,7 @@ def checked_config(config: EnvConfig, overrides: dict) -> EnvConfig:
             bin_.block(lo, hi)
     except (TypeError, ValueError, InvalidActionError) as exc:
         raise ConfigError(
-            f"keep_out {config.keep_out!r} must be ((x0, y0, z0), (x1, y1, z1)) blocks inside "
+            f"keep_out {given!r} must be ((x0, y0, z0), (x1, y1, z1)) blocks inside "
             f"the bin {cfg.bin_size}: {exc}"
         ) from None
     if not isinstance(cfg.buffer_size, int | np.integer) or cfg.buffer_size < 1:

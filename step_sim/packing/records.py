@@ -288,16 +288,7 @@ def _check_bin(rec: dict, bin_: BinState) -> None:
     if not isinstance(keep_out, list):
         _fail(None, f"key 'keep_out' has type {type(keep_out).__name__}")
     for block in keep_out:
-        if (
-            not isinstance(block, list)
-            or len(block) != 2
-            or not all(isinstance(c, list) and len(c) == 3 and all(map(_is_int, c)) for c in block)
-        ):
-            _fail(None, f"keep_out block {block!r} must be [[x0, y0, z0], [x1, y1, z1]] integers")
-        try:
-            bin_.block(*block)
-        except InvalidActionError as exc:
-            _fail(None, f"keep_out block {block!r}: {exc}")
+        _apply_block(block, bin_, "keep_out")
     if "bin" not in rec:
         return
     name = rec["bin"]
@@ -312,9 +303,8 @@ def _check_bin(rec: dict, bin_: BinState) -> None:
         )
 
 
-def _check_block(block, dims, bin_, where: str) -> None:
-    """A ``[[x0, y0, z0], [x1, y1, z1]]`` block inside the bin that fits an item of
-    ``dims`` (``records_sim.check_block_fits``); applied to ``bin_``."""
+def _apply_block(block, bin_, where: str) -> None:
+    """A ``[[x0, y0, z0], [x1, y1, z1]]`` block inside the bin, applied to ``bin_``."""
     if (
         not isinstance(block, list)
         or len(block) != 2
@@ -325,6 +315,12 @@ def _check_block(block, dims, bin_, where: str) -> None:
         bin_.block(*block)
     except InvalidActionError as exc:
         _fail(None, f"{where} block {block!r}: {exc}")
+
+
+def _check_block(block, dims, bin_, where: str) -> None:
+    """:func:`_apply_block`, for a block that fits an item of ``dims``
+    (``records_sim.check_block_fits``)."""
+    _apply_block(block, bin_, where)
     check_block_fits(block, dims, bin_.size, where)
 
 

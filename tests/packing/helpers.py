@@ -1,4 +1,5 @@
-"""Independent checks for packing tests: a voxel grid and an LP point-in-hull test."""
+"""Independent checks for packing tests: a voxel grid and an LP point-in-hull test; a
+random policy's episode played to its end."""
 
 from __future__ import annotations
 
@@ -65,3 +66,18 @@ def edited(rec: dict, edit) -> dict:
     r = copy.deepcopy(rec)
     edit(r)
     return r
+
+
+def play_random(env, seed: int, policy_seed: int = 0):
+    """Reset ``env`` with ``seed`` and play the random policy (``policy_seed``) to the
+    episode's end; returns the last observation."""
+    from step_sim.packing.baselines import RandomPolicy
+
+    obs, _ = env.reset(seed=seed)
+    pol = RandomPolicy()
+    pol.reset(np.random.default_rng(policy_seed))
+    done = False
+    while not done:
+        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
+        done = term or trunc
+    return obs

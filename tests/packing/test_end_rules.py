@@ -5,20 +5,14 @@ import pytest
 
 from step_sim.errors import RecordError, UnknownNameError
 from step_sim.packing import FACES, PackingEnv, validate_record
-from step_sim.packing.baselines import RandomPolicy
 from step_sim.packing.end_rules import END_RULES, EndRule
+
+from .helpers import play_random
 
 
 def _play(rule, seed, policy_seed=0, k=3):
     env = PackingEnv(buffer_size=k, end_rule=rule)
-    obs, _ = env.reset(seed=seed)
-    pol = RandomPolicy()
-    pol.reset(np.random.default_rng(policy_seed))
-    done = False
-    while not done:
-        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
-        done = term or trunc
-    return env, obs
+    return env, play_random(env, seed, policy_seed)
 
 
 def test_the_rules_are_named_and_an_unknown_one_lists_them():

@@ -9,20 +9,15 @@ import pytest
 from step_sim.bins import BINS
 from step_sim.errors import ConfigError, RecordError
 from step_sim.packing import PackingEnv, validate_record
-from step_sim.packing.baselines import RandomPolicy
+
+from .helpers import play_random
 
 WHOLE = BINS["whole"]
 
 
 def _episode(seed: int = 0, **kw) -> tuple[PackingEnv, dict]:
     env = PackingEnv(bin_size=WHOLE.size, keep_out=WHOLE.keep_out, buffer_size=3, **kw)
-    obs, _ = env.reset(seed=seed)
-    pol = RandomPolicy()
-    pol.reset(np.random.default_rng(seed))
-    done = False
-    while not done:
-        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
-        done = term or trunc
+    play_random(env, seed, seed)
     return env, env.record("random", (0.5, 0.5))
 
 
