@@ -67,6 +67,11 @@ ROWS = {
     ),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
+    # the heuristics on the STEP network's placement module (ROW_PLACEMENTS): the paper's
+    # rows "share GOPT as their placement module, and differ only in their item's face
+    # selection strategy" (declared before any of their episodes)
+    "reorient-space-contact": ("reorient-space", None, (0.5, 0.5)),
+    "top-face-space-contact": ("top-face-space", None, (0.5, 0.5)),
 }
 """Row name -> (policy, checkpoint, preference)."""
 ROW_TABLES = {
@@ -77,6 +82,13 @@ ROW_TABLES = {
     "step-measured-height-w75": "assets/costs/measured_height.json",
 }
 """Rows that plan with another table than :data:`TABLE` (the one their policy trained on)."""
+ROW_PLACEMENTS = {
+    "reorient-space-contact": "contact-tool",
+    "top-face-space-contact": "contact-tool",
+}
+"""Rows whose placement module is named (``EpisodeSpec.placement``); the others pack with
+their policy's own (STEP: the module it trained with, contact; the heuristics: heuristic),
+tool-aware in physics."""
 
 
 def parser(doc: str, rows) -> argparse.ArgumentParser:
@@ -101,7 +113,8 @@ def row_spec(name: str, seed: int, max_items: int | None = None, bin: str = "pap
     policy, ckpt, pref = ROWS[name]
     return EpisodeSpec(policy=policy, checkpoint=ckpt, preference=pref, task="pack_buffer3",
                        seed=seed, cost_model=ROW_TABLES.get(name, TABLE),
-                       max_items=max_items, bin=bin)  # fmt: skip
+                       max_items=max_items, bin=bin,
+                       placement=ROW_PLACEMENTS.get(name))  # fmt: skip
 
 
 def row_folder(row: str, seal_scale: float = 1.0) -> str:

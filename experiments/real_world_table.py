@@ -12,6 +12,9 @@ policy seed and physics seed, ``EpisodeSpec(seed=S, index=i)``) for
 * ``step-measured``: STEP trained on the measured table (``step_measured_k5.pt``),
 * ``step-assigned``: STEP trained on the paper's assigned units (``step_k5.pt``),
 * ``reorient-space``, ``top-face-space``: the paper's heuristic baselines,
+* ``reorient-space-contact``, ``top-face-space-contact``: the same on the STEP network's
+  placement module (contact, tool-aware), as the paper's rows share one placement module
+  (``--baseline reorient-space-contact`` pairs the STEP rows with it),
 
 all others planning with the measured table. Per row: the physics row (on target per action and
 placed per decision, refusals and the reject lane, lost, utilization of the grid and of the
@@ -50,7 +53,9 @@ ROWS = {"step-measured-slot": "step-measured-slot",
         "step-assigned": "step", "step-assigned-w75": "step-assigned-w75",
         "step-measured-w75": "step-measured-w75",
         "step-measured-height-w75": "step-measured-height-w75",
-        "reorient-space": "reorient-space", "top-face-space": "top-face-space"}  # fmt: skip
+        "reorient-space": "reorient-space", "top-face-space": "top-face-space",
+        "reorient-space-contact": "reorient-space-contact",
+        "top-face-space-contact": "top-face-space-contact"}  # fmt: skip
 """Row name -> row of the shared episode store (physics_store.ROWS: policy, checkpoint,
 preference)."""
 BASELINE = "reorient-space"
@@ -95,7 +100,11 @@ def paired_in_order(step: list[dict], base: list[dict], seed: int) -> dict:
 def main() -> None:
     from step_sim.bridge.metrics import physics_row
 
-    args = store.parser(__doc__, ROWS).parse_args()
+    ap = store.parser(__doc__, ROWS)
+    ap.add_argument("--baseline", default=BASELINE, choices=sorted(ROWS),
+                    help="the ReorientSpace-3 row the STEP rows are paired with")  # fmt: skip
+    args = ap.parse_args()
+    baseline = args.baseline
     rows = [r.strip() for r in args.rows.split(",") if r.strip()]
     check_writable_dir(args.out, "--out")
     results = {}
@@ -121,8 +130,8 @@ def main() -> None:
     table_rows = []
     for name, res in results.items():
         row = res["row"]
-        vs = paired(res["records"], results[BASELINE]["records"], args.seed) if (
-            name.startswith("step") and BASELINE in results) else None  # fmt: skip
+        vs = paired(res["records"], results[baseline]["records"], args.seed) if (
+            name.startswith("step") and baseline in results) else None  # fmt: skip
         res["vs_reorient_space"] = vs
 
         def iv(d, f=".1f"):
@@ -138,7 +147,7 @@ def main() -> None:
     header = ["row", "episodes", "decisions", "actions", "on target / action %",
               "placed / decision %", "refused / decision %", "diverted + filtered / box %",
               "lost %", "util of grid %", "util of bin %", "measured s / episode", "boxes / h",
-              "time saved vs RS-3 %", "util lost vs RS-3 pts"]  # fmt: skip
+              f"time saved vs {baseline} %", f"util lost vs {baseline} pts"]  # fmt: skip
     paper = (f"Paper (real cell, 5 runs each): STEP-3 {PAPER['step'][0]:.0f} % in "
              f"{PAPER['step'][1]:.0f} s, ReorientSpace-3 {PAPER['reorient-space'][0]:.0f} % in "
              f"{PAPER['reorient-space'][1]:.0f} s (28 % less time for 3 points).")  # fmt: skip

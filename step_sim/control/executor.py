@@ -47,6 +47,27 @@ from step_sim.control.staging import Staging
 __all__ = ["Executor", "ExecutorConfig", "PlaceTarget", "target_rotation"]
 
 
+RECOVER_REACH_M = 0.45
+"""A box released tipped or off target is re-picked only this close (m, horizontally) to
+its target and below the rim: in the bin, beside the space it was planned for."""
+RECOVER_STILL_MM = 10.0
+"""A failed re-pick that moved the box less than this (mm) left it where it had settled."""
+
+
+@dataclass(frozen=True)
+class Settled:
+    """Where a box released tipped or off target settled, before its re-pick."""
+
+    outcome: Outcome
+    """The release's outcome (tipped or off target)."""
+    reason: str
+    """Its reason."""
+    pos: np.ndarray
+    """The box centre where it settled (world, m)."""
+    made: int
+    """Re-picks made so far, this one included (``ExecutorConfig.recover_limit``)."""
+
+
 @dataclass(frozen=True)
 class Grasped:
     """A box held in the cups, checked, before its carry (``Executor._grasp``)."""
@@ -105,12 +126,20 @@ class Executor:
         t_start = cell.time
         level: SpeedLevel | None = SPEED_LADDER[start_level]
         first_fail: float | None = None
+        settled: Settled | None = None
         while True:
             t_attempt = cell.time
             res = self._attempt(box, face, dest, level)
             if res.ok:
                 out.retry_s = 0.0 if first_fail is None else t_attempt - first_fail
-                return self._placed(out, res, box, dest, t_start)
+                self._placed(out, res, box, dest, t_start)
+                if not self._recoverable(out, box, dest, settled):
+                    return out
+                # released tipped or off target in the bin: pick it again from there
+                made = 1 if settled is None else settled.made + 1
+                settled = Settled(out.outcome, out.reason, cell.box_pose(box)[0], made)
+                res = Attempt.failed(out.outcome, f"re-pick: {out.reason}")
+                out.outcome, out.reason, out.released = Outcome.PLACED, "", None
             self.failures.append(res.reason)
             out.attempts.append(res.outcome)
             out.retries += 1
@@ -119,8 +148,33 @@ class Executor:
             level = res.level_used or level
             nxt = slower(level) if level is not None else None
             if res.fatal or out.retries > self.cfg.retry_limit:
-                return self._failed(out, res.reason, box, dest, t_start, first_fail)
+                self._failed(out, res.reason, box, dest, t_start, first_fail)
+                return self._unrecovered(out, box, settled)
             level = nxt or level
+
+    def _recoverable(self, out: MeasuredAction, box: int, dest, settled) -> bool:
+        """Whether a box released tipped or off target is picked again: it lies in the bin
+        near its target (below the rim, within ``RECOVER_REACH_M``), fewer than
+        ``cfg.recover_limit`` re-picks were made and an attempt is left."""
+        if out.outcome.on_target or out.outcome not in (Outcome.TIPPED, Outcome.OFF_TARGET):
+            return False
+        made = 0 if settled is None else settled.made
+        if made >= self.cfg.recover_limit or out.retries >= self.cfg.retry_limit:
+            return False
+        p = self.cell.box_pose(box)[0]
+        near = float(np.linalg.norm(p[:2] - dest.pos[:2])) <= RECOVER_REACH_M
+        return near and float(p[2]) < dest.clear_z
+
+    def _unrecovered(self, out: MeasuredAction, box: int, settled) -> MeasuredAction:
+        """A failed re-pick that left the box where it had settled reports the release's
+        outcome (the box is in the bin, released, as before the re-pick was tried)."""
+        if settled is None:
+            return out
+        moved = float(np.linalg.norm(self.cell.box_pose(box)[0] - settled.pos))
+        if moved * 1000 <= RECOVER_STILL_MM:
+            out.outcome, out.released = settled.outcome, True
+            out.reason = f"{settled.reason} (re-pick failed: {out.reason})"
+        return out
 
     def _placed(self, out: MeasuredAction, res: Attempt, box: int, dest, t_start: float):
         """The action of a released box: its timings, then how it settled."""

@@ -50,6 +50,14 @@ class ExecutorConfig:
     retry_limit: int = 5
     """Failed attempts after which the action is reported failed (5: from level 0 the
     last try runs at the bottom of the six-rung ladder)."""
+    recover_limit: int = 1
+    """Re-picks of a box released tipped or off target that still lies in the bin near
+    its target (``RECOVER_REACH_M``): picked again from where it settled, directly or
+    through the staging table, and set down on the same target; each counts as a failed
+    attempt (one speed level slower, within ``retry_limit``). 0: the release's outcome
+    stands. In whole-bin episodes one tipped or dropped box claimed up to 490 grid
+    cells (its bounding columns up to the grid top) and cost its episode up to 26 points
+    of utilization."""
     reorient_radii: tuple[float, ...] = (1.0, 1.2, 0.85)
     """Distances from the base axis (m) at which side-face reorientations are tried."""
     via_step_m: float = 0.04

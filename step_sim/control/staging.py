@@ -24,6 +24,27 @@ TURNS = (0.0, np.pi, np.pi / 2, -np.pi / 2)
 """Turns about the vertical the staging set-down tries."""
 
 
+LEVEL_DEG = 3.0
+"""A box whose up face is tilted more than this (deg) is set down on the staging table
+level (up face up): one re-picked from where it settled tilted in the bin. Boxes on the
+belt stand upright within a fraction of a degree and are set down as they are held."""
+
+
+def levelled(R_b, up_face: str) -> np.ndarray:
+    """The rotation of a box at ``R_b`` turned, by the least rotation, so that its face
+    ``up_face`` points straight up; ``R_b`` itself within ``LEVEL_DEG``."""
+    R_b = np.asarray(R_b, float)
+    n = R_b @ FACE_NORMALS[up_face]
+    angle = float(np.arccos(np.clip(n @ UP, -1.0, 1.0)))
+    if np.degrees(angle) <= LEVEL_DEG:
+        return R_b
+    axis = np.cross(n, UP)
+    axis /= max(float(np.linalg.norm(axis)), 1e-12)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    turn = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+    return turn @ R_b
+
+
 def presenting_turns(R_b, face: str, staging_pos, base_pos) -> list[float]:
     """``TURNS`` ordered by how squarely each presents ``face`` to the robot base (its
     horizontal normal toward the base first): the most reachable set-down is tried first."""
@@ -74,15 +95,17 @@ class Staging:
         """(pick plan to the staging table, its target) or None.
 
         The box is picked by the face that points up now and set down turned about the
-        vertical; of the turns, the first is taken whose follow-up pick of ``face`` (to
-        ``final``) plans, so the detour is only made when it leads somewhere.
+        vertical (level, :func:`levelled`, where it was picked tilted); of the turns, the
+        first is taken whose follow-up pick of ``face`` (to ``final``) plans, so the detour
+        is only made when it leads somewhere.
         """
         cell, planner = self.cell, self.planner
         p_s, _ = cell.staging_pose()
         p_b, R_b = cell.box_pose(box)
         up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
-        for turn in presenting_turns(R_b, face, p_s, self.cell.ik.base_pos):
-            R_new = rot_z(turn) @ R_b
+        R_set = levelled(R_b, up_face)
+        for turn in presenting_turns(R_set, face, p_s, self.cell.ik.base_pos):
+            R_new = rot_z(turn) @ R_set
             z_c = p_s[2] + float(np.abs(R_new[2]) @ planner.he) + 0.002
             # the set-down's transit clears the bin walls too: from the conveyor the base
             # swings over the bin to reach the table (joint 1 stays within +-180 deg)

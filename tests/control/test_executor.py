@@ -8,6 +8,7 @@ from step_sim.bridge import placement_target
 from step_sim.bridge.pose import slide_direction
 from step_sim.control.executor import Executor, ExecutorConfig, PlaceTarget
 from step_sim.control.grasp import place_rotation
+from step_sim.control.outcome import Outcome
 from step_sim.control.physics_cell import task_cell
 
 # pinned seal model so these tests do not move when the cell's default is re-tuned
@@ -202,3 +203,43 @@ def test_a_slab_on_the_staging_table_is_grasped_without_being_pushed_off(gentle,
         assert max(pushed) < 0.003
     else:  # the contrast that makes the test mean something
         assert "no cup sealed on the face" in ex.failures and max(pushed) > 0.004
+
+
+def _displace_first_release(ex, cell, env, shift_m):
+    """Make the first release settle ``shift_m`` (world x) off its target, flat on the
+    floor: as if it had slid there; later releases settle where physics puts them."""
+    settle = ex.after.settle
+    calls = []
+
+    def displaced(box, dest):
+        if not calls:
+            p, _ = cell.box_pose(box)
+            env.task.teleport_box(env.physics, box, p + np.array([shift_m, 0.0, 0.0]))
+        calls.append(box)
+        return settle(box, dest)
+
+    ex.after.settle = displaced
+    return calls
+
+
+@pytest.mark.parametrize("limit", [1, 0])
+def test_a_box_released_off_target_in_the_bin_is_picked_again(limit):
+    spec = sim.BoxSpec(0, (3, 2, 2), dict.fromkeys(sim.FACES, 0))
+    env = sim.load("pack_buffer1", 0, specs=[spec], seal=SEAL)
+    env.reset()
+    cell = task_cell(env)
+    p = {"face": "top", "rotated": False, "position": [2, 3, 0], "size": [3, 2, 2]}
+    centre, R, wall = placement_target(env.task, p, (3, 2, 2))
+    ex = Executor(cell, ExecutorConfig(recover_limit=limit))
+    releases = _displace_first_release(ex, cell, env, 0.16)
+    m = ex.execute(0, 7, "top", PlaceTarget(centre, R, wall, (0.0, 0.0)), start_level=3)
+    if limit == 0:  # the release's outcome stands
+        assert m.outcome is Outcome.OFF_TARGET and m.retries == 0, (m, ex.failures)
+        assert len(releases) == 1 and m.settle_mm > 150
+        return
+    # picked from where it lay, one level slower, and set down on its target
+    assert m.outcome is Outcome.PLACED, (m, ex.failures)
+    assert m.attempts == [Outcome.OFF_TARGET] and m.retries == 1
+    assert len(releases) == 2 and m.settle_mm < 20.0
+    assert m.level == 4 and 0 < m.retry_s < m.total_s
+    assert ex.failures[0].startswith("re-pick: off target by")
