@@ -283,7 +283,9 @@ class ClosedLoop:
             self.obs, self.done = env.forbid(int(pl.item), pl.face)
         self.pending_s += float(m.total_s)
         refusal = {"item": int(pl.item), "face": pl.face, "outcome": m.outcome.value,
-                   "reason": m.reason, "sim_s": round(float(m.total_s), 4)}  # fmt: skip
+                   "reason": m.reason, "sim_s": round(float(m.total_s), 4),
+                   "cell": [int(v) for v in pl.position], "size": [int(v) for v in pl.size],
+                   "rotated": bool(pl.rotated), "slot": int(d.slot)}  # fmt: skip
         if self.executor.blocked:
             refusal["blockers"] = blockers(
                 self.cell, d.box, env.placements, task, self.by_id, self.index

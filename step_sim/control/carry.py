@@ -75,7 +75,7 @@ class Carrier:
         rel = relative_pose(*cell.tool_pose(), *cell.box_pose(box))
         fix = self.planner.corrected_descent(box, dest, rel) or rest[-1:]
         res2 = mv.run(mv.trajectory(cell.arm_q(), fix, ["place"], level), monitor, box)
-        res.ok, res.reason = res2.ok, res2.reason
+        res.ok, res.reason, res.label = res2.ok, res2.reason, res2.label
         res.slowed = res.slowed or res2.slowed
         for k, v in res2.by_label.items():
             res.by_label[k] = res.by_label.get(k, 0.0) + v

@@ -276,8 +276,11 @@ class Executor:
         cell.set_vacuum(False)
         if not res.ok:
             mv.hold(0.8)  # the box comes to rest where physics puts it
+            where = f" in the {res.label}" if res.label else ""
             return Attempt.failed(
-                Outcome.SUCTION_LOST, f"{res.reason} at level {level.index}", level_used=level
+                Outcome.SUCTION_LOST,
+                f"{res.reason}{where} at level {level.index}",
+                level_used=level,
             )
         mv.hold(self.cfg.release_s)
         t_rel = cell.time

@@ -49,6 +49,8 @@ class MoveOutcome:
     """Simulated seconds per segment label."""
     slowed: bool = False
     """The grasp monitor saw a slip begin and the speed override came down."""
+    label: str = ""
+    """The segment (``lift``, ``transport``, ``place``, ...) a loss happened in."""
 
 
 APPROACH_CLEARANCE_M = 0.01
@@ -263,7 +265,8 @@ class Mover:
             k, reason = cell.track(q_all, qd_all, k, n, check, tick)
             tau = clock[0]
             if reason:
-                return MoveOutcome(False, reason, cell.time - t0, by_label, slowed)
+                lab = traj.label_at(min(tau, duration))
+                return MoveOutcome(False, reason, cell.time - t0, by_label, slowed, lab)
             slowed = reason == ""
         while tau < duration - 1e-12:
             if slowed:
@@ -283,7 +286,7 @@ class Mover:
             by_label[lab] = by_label.get(lab, 0.0) + dt
             reason = self._check(monitor, box)
             if reason:
-                return MoveOutcome(False, reason, cell.time - t0, by_label, slowed)
+                return MoveOutcome(False, reason, cell.time - t0, by_label, slowed, lab)
             if monitor is not None and monitor.onset and not slowed:
                 slowed = True
         # let the servos catch up before the next waypoint (counted as time, too)
@@ -293,7 +296,8 @@ class Mover:
             t_hold += dt
             reason = self._check(monitor, box)
             if reason:
-                return MoveOutcome(False, reason, cell.time - t0, by_label)
+                last = traj.labels[-1] if traj.labels else ""
+                return MoveOutcome(False, reason, cell.time - t0, by_label, label=last)
         last = traj.labels[-1] if traj.labels else ""
         by_label[last] = by_label.get(last, 0.0) + t_hold
         return MoveOutcome(True, None, cell.time - t0, by_label, slowed)

@@ -91,3 +91,32 @@ def test_an_episode_at_a_seal_scale_grips_with_it_and_its_record_says_so():
 
 def test_the_shipped_seal_leaves_the_record_as_it_was(record):
     assert "seal_scale" not in record["sim"] and record["env"]["face_filter"] == "cell-grip"
+
+
+def test_a_refusal_names_the_placement_it_refused(monkeypatch):
+    # the arm refuses the first decision with the box still on the belt: the record says
+    # which cells, size and belt slot the refused item-face was planned for
+    from step_sim.control.executor import Executor
+
+    execute = Executor.execute
+    calls = []
+
+    def refuse_first(self, box, item, face, dest, start_level=0):
+        calls.append(item)
+        if len(calls) == 1:
+            return MeasuredAction(item=item, outcome=Outcome.COLLISION, reason="refused here")
+        return execute(self, box, item, face, dest, start_level)
+
+    monkeypatch.setattr(Executor, "execute", refuse_first)
+    rec = run_closed_loop(
+        EpisodeSpec(policy="top-face-space", task="pack_buffer3", seed=0, max_items=1).build()
+    ).record
+    validate_record(rec)
+    (refusal,) = rec["sim"]["rejected"]
+    assert refusal["outcome"] == "collision" and refusal["item"] == calls[0]
+    dims = next(it["dims"] for it in rec["items"] if it["id"] == refusal["item"])
+    assert sorted(refusal["size"]) == sorted(dims)
+    grid = rec["bin_size"]
+    cells = zip(refusal["cell"], refusal["size"], grid, strict=True)
+    assert all(0 <= c and c + s <= g for c, s, g in cells)
+    assert refusal["slot"] in range(3) and isinstance(refusal["rotated"], bool)
