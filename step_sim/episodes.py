@@ -163,7 +163,8 @@ class EpisodeSpec:
     so."""
     end_rule: str = "none-fits"
     """When the episode ends (``packing.end_rules.END_RULES``): ``none-fits`` or
-    ``head-fits-nowhere`` (grid episodes only, until the cell closes its bin by it)."""
+    ``head-fits-nowhere`` (in physics the cell then closes its bin with the head box on
+    the belt; the record's ``sim.closed`` names it)."""
     faces: tuple[str, ...] | None = None
     """The faces the env offers (``EnvConfig.faces``: the others are always masked, and the
     episode ends when none of these fits). None: the policy's own faces (``policy.faces``,
@@ -213,15 +214,10 @@ class EpisodeSpec:
                     "cost table with a drops.start block (calibrate --start-carries)"
                 )
         object.__setattr__(self, "seal_scale", number(self.seal_scale, "seal scale"))
-        from step_sim.packing.end_rules import EndRule, end_rule
+        from step_sim.packing.end_rules import end_rule
 
         rule = end_rule(self.end_rule)
         object.__setattr__(self, "end_rule", rule.value)
-        if self.task is not None and rule is not EndRule.NONE_FITS:
-            raise ConfigError(
-                f"end rule {rule.value!r} is for grid episodes; a physics task plays "
-                "'none-fits' (the cell does not close its bin on the head box yet)"
-            )
         if self.task is None:
             if self.max_items is not None or self.video is not None:
                 raise ConfigError("max_items and video need a physics task")

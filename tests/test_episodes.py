@@ -113,7 +113,7 @@ def test_the_height_checkpoint_plans_with_the_height_term():
 
 def test_the_end_rule_is_part_of_the_spec_its_env_and_its_record_name():
     from step_sim.episodes import EpisodeSpec
-    from step_sim.errors import ConfigError, UnknownNameError
+    from step_sim.errors import UnknownNameError
 
     plain = EpisodeSpec(policy="reorient-time", buffer_size=3)
     head = EpisodeSpec(policy="reorient-time", buffer_size=3, end_rule="head-fits-nowhere")
@@ -126,8 +126,10 @@ def test_the_end_rule_is_part_of_the_spec_its_env_and_its_record_name():
     assert "end_rule" not in plain.inputs("heuristic")  # older runs keep their names
     with pytest.raises(UnknownNameError, match="none-fits"):
         EpisodeSpec(end_rule="never")
-    with pytest.raises(ConfigError, match="is for grid episodes"):
-        EpisodeSpec(task="pack_buffer3", end_rule="head-fits-nowhere")
+    # the physical cell plays it too: it closes its bin on the head box
+    cell = EpisodeSpec(task="pack_buffer3", end_rule="head-fits-nowhere")
+    assert cell.build().env.config.end_rule.value == "head-fits-nowhere"
+    assert cell.stem("reorient-space") != EpisodeSpec(task="pack_buffer3").stem("reorient-space")
 
 
 def test_the_bin_defaults_by_kind_and_names_only_other_runs():

@@ -58,6 +58,7 @@ from step_sim.bridge.video import VIDEO_STYLE, VideoStyle
 from step_sim.control.cell_paths import FAST, CellPaths
 from step_sim.episodes import Episode
 from step_sim.errors import ConfigError, SimulationError
+from step_sim.packing.end_rules import CLOSED_REASON
 from step_sim.packing.faces import N_FACES
 from step_sim.packing.support import support_case
 
@@ -405,6 +406,14 @@ class ClosedLoop:
         timings = {"build": self.t_loop - self.t0, "loop": t_end - self.t_loop}
         return PhysicsEpisode(rec, stats, timings, self.cell_env)
 
+    def _closed(self) -> dict:
+        """``{"closed": {"item", "reason"}}`` where the end rule closed the bin on the head
+        box (``head-fits-nowhere``: it fits nowhere, it stays on the belt), else empty."""
+        head = self.env.closed_on_head() if self.stopped is None else None
+        if head is None:
+            return {}
+        return {"closed": {"item": head, "reason": CLOSED_REASON}}
+
     def _sim_block(self, removed: list[dict], knocked_off, t_end: float) -> dict:
         """The record's ``sim`` extras."""
         lane = set(self.diverted) | set(self.env.filtered)  # the reject lane, not lost boxes
@@ -429,6 +438,7 @@ class ClosedLoop:
             "moved_outside": sorted(i for i, b in self.moved.items() if b is None),
             "faces": self.faces,
             "stopped": self.stopped,
+            **self._closed(),
             "sim_s": round(float(self.physics.data.time), 2),
             "wall_s": round(t_end - self.t0, 2),
         }

@@ -28,6 +28,9 @@ class EndRule(enum.StrEnum):
     forever, so the bin is closed."""
 
 
+CLOSED_REASON = "the head box fits nowhere: the bin is closed with it on the conveyor"
+"""Why a physics episode under ``head-fits-nowhere`` ended on its head box (the record's
+``sim.closed.reason``)."""
 END_RULES = tuple(r.value for r in EndRule)
 """The end rules by name (``none-fits`` is the default)."""
 
@@ -49,3 +52,10 @@ def episode_over(rule: EndRule, mask: np.ndarray) -> bool:
     if rule is EndRule.HEAD_FITS_NOWHERE:
         return not bool(mask[:N_FACES].any())
     return False
+
+
+def closed_on_head(rule: EndRule, mask: np.ndarray) -> bool:
+    """Whether ``rule`` ends the episode on the head item alone: ``head-fits-nowhere`` with
+    the oldest buffer item's item-faces all infeasible while another item-face still fits
+    (a physical cell closes its bin with the head box on the conveyor)."""
+    return rule is EndRule.HEAD_FITS_NOWHERE and bool(mask.any()) and not bool(mask[:N_FACES].any())

@@ -42,7 +42,7 @@ from step_sim.packing.actions import ActionCosts, MaskedDiscrete, propose_generi
 from step_sim.packing.bin import BinState
 from step_sim.packing.candidate_features import OBS_FEATURES, observed_features
 from step_sim.packing.costs import make_cost_model
-from step_sim.packing.end_rules import EndRule, episode_over
+from step_sim.packing.end_rules import EndRule, closed_on_head, episode_over
 from step_sim.packing.env_config import EnvConfig, checked_config
 from step_sim.packing.face_filter import FILTERED_REASON, MAX_DIVERTED_IN_A_ROW, carriable_faces
 from step_sim.packing.faces import FACES, N_FACES, placed_size
@@ -205,6 +205,14 @@ class PackingEnv(gymnasium.Env):
         """Whether the episode is over by the config's end rule
         (:func:`~step_sim.packing.end_rules.episode_over` on the current mask)."""
         return episode_over(self.config.end_rule, self._mask)
+
+    def closed_on_head(self) -> int | None:
+        """The head item's id where the end rule ends the episode on it alone (the bin is
+        closed with it at the head of the conveyor,
+        :func:`~step_sim.packing.end_rules.closed_on_head`), else None."""
+        if not closed_on_head(self.config.end_rule, self._mask):
+            return None
+        return int(self._state.buffer[0].id)
 
     # ---- gymnasium API -----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):

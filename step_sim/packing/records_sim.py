@@ -76,6 +76,22 @@ def check_block_fits(block, dims, bin_size, where: str) -> None:
             )
 
 
+def _check_closed(rec: dict, closed, n_items: int, handled: set) -> None:
+    """``sim.closed``: the head box the bin was closed on, under ``head-fits-nowhere``
+    only, still on the belt (neither placed nor removed), with the one reason."""
+    from step_sim.packing.end_rules import CLOSED_REASON, EndRule
+
+    closed = expect(closed, "sim.closed", dict, RecordError)
+    rule = (rec.get("env") or {}).get("end_rule", EndRule.NONE_FITS.value)
+    if rule != EndRule.HEAD_FITS_NOWHERE.value:
+        _fail(f"sim.closed needs env.end_rule {EndRule.HEAD_FITS_NOWHERE.value!r}, not {rule!r}")
+    iid = _id(closed.get("item"), "sim.closed item", n_items)
+    if iid in handled:
+        _fail(f"sim.closed item {iid} was placed or removed; the bin closes on a box on the belt")
+    if closed.get("reason") != CLOSED_REASON:
+        _fail(f"sim.closed reason {closed.get('reason')!r}; allowed: {CLOSED_REASON!r}")
+
+
 def check_sim(rec: dict, dims: list, placements: list, removed: list) -> None:
     """RecordError naming the first problem of ``rec["sim"]`` (see the module docstring).
     ``dims``: each item's dims by id; ``placements`` / ``removed``: the record's checked
@@ -155,6 +171,8 @@ def check_sim(rec: dict, dims: list, placements: list, removed: list) -> None:
             if iid not in placed:
                 _fail(f"sim.{key} item {iid} is not placed")
     _check_counts(sim, actions, removed, lane)
+    if "closed" in sim:
+        _check_closed(rec, sim["closed"], n_items, set(placed) | set(gone))
     rejected = expect(sim.get("rejected", []), "sim.rejected", list, RecordError)
     for j, r in enumerate(rejected):
         expect(r, f"sim.rejected[{j}]", dict, RecordError)

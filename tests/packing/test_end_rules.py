@@ -72,3 +72,30 @@ def test_each_rule_decides_on_the_mask():
     for rule in EndRule:
         assert episode_over(rule, np.zeros(3 * n, bool))
         assert not episode_over(rule, np.ones(3 * n, bool))
+
+
+def test_the_bin_is_closed_on_the_head_box_only_by_its_rule():
+    from step_sim.packing.end_rules import closed_on_head
+
+    n = len(FACES)
+    head_blocked = np.zeros(3 * n, bool)
+    head_blocked[n + 1] = True
+    assert closed_on_head(EndRule.HEAD_FITS_NOWHERE, head_blocked)
+    assert not closed_on_head(EndRule.NONE_FITS, head_blocked)
+    # nothing fits at all: the bin is full, not closed on its head box
+    assert not closed_on_head(EndRule.HEAD_FITS_NOWHERE, np.zeros(3 * n, bool))
+    assert not closed_on_head(EndRule.HEAD_FITS_NOWHERE, np.ones(3 * n, bool))
+
+
+def test_the_env_names_the_head_item_it_closed_on():
+    closed = 0
+    for seed in range(6):
+        env, obs = _play("head-fits-nowhere", seed)
+        head = env.closed_on_head()
+        if obs["action_mask"].any():  # ended on the head item alone
+            assert head == env.buffer[0].id
+            closed += 1
+        else:
+            assert head is None
+        assert _play("none-fits", seed)[0].closed_on_head() is None
+    assert closed >= 3  # most random episodes end on a head box that fits nowhere

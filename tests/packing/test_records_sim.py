@@ -49,7 +49,28 @@ def _box_missing(r):
     r["sim"]["actions"][-1]["item"] = waiting
 
 
+def _closed(item=None, reason=None, rule="head-fits-nowhere"):
+    """Edit: the bin closed on a head box (default the last item, still in the buffer)."""
+    from step_sim.packing.end_rules import CLOSED_REASON
+
+    def edit(r):
+        r["env"]["end_rule"] = rule
+        iid = len(r["items"]) - 1 if item is None else item(r)
+        r["sim"]["closed"] = {"item": iid, "reason": reason or CLOSED_REASON}
+
+    return edit
+
+
 PHYSICS_CASES = {
+    "closed under none-fits": (
+        _closed(rule="none-fits"),
+        "sim.closed needs env.end_rule 'head-fits-nowhere', not 'none-fits'",
+    ),
+    "closed on a placed box": (
+        _closed(item=lambda r: r["placements"][0]["item"]),
+        "was placed or removed; the bin closes on a box on the belt",
+    ),
+    "closed for another reason": (_closed(reason="tired"), "sim.closed reason 'tired'"),
     "removed time_cost -1000": (_removed_cost, "time_cost -1000 must be >= 0"),
     "removed block covers the bin": (_whole_bin, r"spans 10 cells in x; item dims \[3, 2, 1\]"),
     "action total_s -500": (
@@ -136,3 +157,7 @@ def test_every_stored_physics_record_still_validates(physics):
     ):
         for rec in load_records(path):
             validate_record(rec)
+
+
+def test_a_bin_closed_on_its_head_box_validates(physics):
+    validate_record(edited(physics, _closed()))
