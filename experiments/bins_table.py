@@ -5,7 +5,7 @@ no physics is played here). The same item streams and seeds play in both (episod
 seed S), so a row's two bins differ only in the grid the planner packs.
 
     python experiments/bins_table.py --paper experiments/results/physics_r24 \\
-        --whole experiments/results/physics_whole
+        --whole experiments/results/physics_whole_r3
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def iv(d: dict, f: str) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--paper", type=Path, default=RESULTS / "physics_r24")
-    ap.add_argument("--whole", type=Path, default=RESULTS / "physics_whole")
+    ap.add_argument("--whole", type=Path, default=RESULTS / "physics_whole_r3")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args()
     rows = []
@@ -46,9 +46,10 @@ def main() -> None:
             rows.append([bin_name, name, row["episodes"],
                          *(iv(row[key], f) for key, _, f in COLUMNS),
                          iv(vs["time_saved_pct"], ".1f") if vs else "-",
-                         iv(vs["util_lost_pts"], ".1f") if vs else "-"])  # fmt: skip
+                         iv(vs["util_lost_pts"], ".1f") if vs else "-",
+                         res.get("baseline", "reorient-space") if vs else "-"])  # fmt: skip
     header = ["bin", "row", "episodes", *(label for _, label, _ in COLUMNS),
-              "time saved vs RS-3 %", "util lost vs RS-3 pts"]  # fmt: skip
+              "time saved vs RS-3 %", "util lost vs RS-3 pts", "RS-3 row"]  # fmt: skip
     text = (
         "# The real-world table on both bins (pack_buffer3, held-out seed 0)\n\n"
         f"Paper's grid: `{shown(args.paper)}/real_world_table.md`; whole bin: "

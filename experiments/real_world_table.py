@@ -133,6 +133,8 @@ def main() -> None:
         vs = paired(res["records"], results[baseline]["records"], args.seed) if (
             name.startswith("step") and baseline in results) else None  # fmt: skip
         res["vs_reorient_space"] = vs
+        if vs:
+            res["baseline"] = baseline
 
         def iv(d, f=".1f"):
             return f"{d['value']:{f}} [{d['lo']:{f}}, {d['hi']:{f}}]"

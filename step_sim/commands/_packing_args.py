@@ -68,8 +68,9 @@ def add_policy_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--end-rule",
         default="none-fits",
-        help="when a grid episode ends: none-fits (nothing in the buffer fits) or "
-        "head-fits-nowhere (the oldest buffer item fits nowhere)",
+        help="when an episode ends: none-fits (nothing in the buffer fits) or "
+        "head-fits-nowhere (the oldest buffer item fits nowhere; in physics the cell then "
+        "closes its bin with that box on the belt)",
     )
     add_bin_arg(p)
 
