@@ -60,15 +60,20 @@ def test_without_the_retreat_the_action_measures_the_same_and_the_arm_stays():
     assert cell.tool_pose()[0][2] < wall_top
 
 
-def test_the_move_home_lifts_the_arm_out_of_the_bin_to_its_posture():
-    # the arm left at a released box below the rim (no retreat): the move the executor
-    # makes when no approach plans from there brings it home without moving the box
+def _one_box_cell():
+    """A smooth 3 x 2 x 2 box on the belt of a fresh cell, and the target (centre, rotation,
+    wall top) of its top-face placement at cell (2, 3, 0)."""
     spec = sim.BoxSpec(0, (3, 2, 2), dict.fromkeys(sim.FACES, 0))
     env = sim.load("pack_buffer1", 0, specs=[spec], seal=SEAL)
     env.reset()
-    cell = task_cell(env)
     p = {"face": "top", "rotated": False, "position": [2, 3, 0], "size": [3, 2, 2]}
-    centre, R, wall = placement_target(env.task, p, (3, 2, 2))
+    return env, task_cell(env), placement_target(env.task, p, (3, 2, 2))
+
+
+def test_the_move_home_lifts_the_arm_out_of_the_bin_to_its_posture():
+    # the arm left at a released box below the rim (no retreat): the move the executor
+    # makes when no approach plans from there brings it home without moving the box
+    env, cell, (centre, R, wall) = _one_box_cell()
     ex = Executor(cell, ExecutorConfig(retreat=False))
     m = ex.execute(0, 7, "top", PlaceTarget(centre, R, wall, (0.0, 0.0)), start_level=3)
     assert m.status == "placed", ex.failures
@@ -224,12 +229,7 @@ def _displace_first_release(ex, cell, env, shift_m):
 
 @pytest.mark.parametrize("limit", [1, 0])
 def test_a_box_released_off_target_in_the_bin_is_picked_again(limit):
-    spec = sim.BoxSpec(0, (3, 2, 2), dict.fromkeys(sim.FACES, 0))
-    env = sim.load("pack_buffer1", 0, specs=[spec], seal=SEAL)
-    env.reset()
-    cell = task_cell(env)
-    p = {"face": "top", "rotated": False, "position": [2, 3, 0], "size": [3, 2, 2]}
-    centre, R, wall = placement_target(env.task, p, (3, 2, 2))
+    env, cell, (centre, R, wall) = _one_box_cell()
     ex = Executor(cell, ExecutorConfig(recover_limit=limit))
     releases = _displace_first_release(ex, cell, env, 0.16)
     m = ex.execute(0, 7, "top", PlaceTarget(centre, R, wall, (0.0, 0.0)), start_level=3)
