@@ -96,7 +96,7 @@ def _pid_then_sleep(job: tuple[str, bool]) -> str:
     if path.exists():
         return f"retried after {path.read_text()} was killed"
     path.write_text(str(os.getpid()))
-    time.sleep(120)
+    time.sleep(600)
     return "first attempt finished (the kill did not happen)"
 
 
@@ -104,7 +104,8 @@ def test_a_killed_worker_loses_no_job(cluster, tmp_path):
     marker = tmp_path / "pid"
 
     def kill_when_published():
-        deadline = time.time() + 60
+        # a loaded 2-core machine has taken over 60 s to start the task's worker
+        deadline = time.time() + 300
         while time.time() < deadline and not marker.exists():
             time.sleep(0.05)
         time.sleep(0.2)
