@@ -156,7 +156,7 @@ class Executor:
         """Whether a box released tipped or off target is picked again: it lies in the bin
         near its target (below the rim, within ``RECOVER_REACH_M``), fewer than
         ``cfg.recover_limit`` re-picks were made and an attempt is left."""
-        if out.outcome.on_target or out.outcome not in (Outcome.TIPPED, Outcome.OFF_TARGET):
+        if out.outcome not in (Outcome.TIPPED, Outcome.OFF_TARGET):
             return False
         made = 0 if settled is None else settled.made
         if made >= self.cfg.recover_limit or out.retries >= self.cfg.retry_limit:

@@ -265,7 +265,7 @@ class Mover:
             k, reason = cell.track(q_all, qd_all, k, n, check, tick)
             tau = clock[0]
             if reason:
-                lab = traj.label_at(min(tau, duration))
+                lab = traj.label_at(tau)
                 return MoveOutcome(False, reason, cell.time - t0, by_label, slowed, lab)
             slowed = reason == ""
         while tau < duration - 1e-12:
@@ -290,15 +290,14 @@ class Mover:
             if monitor is not None and monitor.onset and not slowed:
                 slowed = True
         # let the servos catch up before the next waypoint (counted as time, too)
+        last = traj.labels[-1] if traj.labels else ""
         t_hold = 0.0
         while t_hold < settle_max and np.abs(cell.arm_q() - q_end).max() > self.tolerance:
             cell.step(q_end)
             t_hold += dt
             reason = self._check(monitor, box)
             if reason:
-                last = traj.labels[-1] if traj.labels else ""
                 return MoveOutcome(False, reason, cell.time - t0, by_label, label=last)
-        last = traj.labels[-1] if traj.labels else ""
         by_label[last] = by_label.get(last, 0.0) + t_hold
         return MoveOutcome(True, None, cell.time - t0, by_label, slowed)
 
