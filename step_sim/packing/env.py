@@ -36,20 +36,20 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from step_sim.bins import bin_name, keep_out_json
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.actions import ActionCosts, MaskedDiscrete, propose_generic
 from step_sim.packing.bin import BinState
-from step_sim.packing.candidate_features import OBS_FEATURES, observed_features
+from step_sim.packing.candidate_features import observed_features
 from step_sim.packing.costs import make_cost_model
-from step_sim.packing.end_rules import EndRule, closed_on_head, episode_over
+from step_sim.packing.end_rules import closed_on_head, episode_over
 from step_sim.packing.env_config import EnvConfig, checked_config
+from step_sim.packing.env_edits import ExecutionEdits
+from step_sim.packing.env_record import episode_record
 from step_sim.packing.face_filter import FILTERED_REASON, MAX_DIVERTED_IN_A_ROW, carriable_faces
 from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits, episode_sampler
+from step_sim.packing.observation import observation, observation_space
 from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal, make_placement
-from step_sim.packing.preference import check_preference
-from step_sim.packing.records import RECORD_SCHEMA
 
 __all__ = ["EnvConfig", "PackingEnv", "Placement"]
 
@@ -87,27 +87,7 @@ class _State:
     total_time: float = 0.0
 
 
-def observation_space(cfg: EnvConfig, n_actions: int) -> spaces.Dict:
-    """The env's observation space (the module docstring lists it)."""
-    big = float(max(cfg.bin_size))
-    n = n_actions
-    extra = {}
-    if cfg.face_features:
-        extra["face_features"] = spaces.Box(0.0, np.inf, (n, len(OBS_FEATURES)), np.float32)
-    return spaces.Dict(
-        {
-            **extra,
-            "ems": spaces.Box(0.0, big, (cfg.n_ems, 6), np.float32),
-            "ems_mask": spaces.Box(0, 1, (cfg.n_ems,), np.int8),
-            "item_faces": spaces.Box(-1.0, big, (n, 7), np.float32),
-            "time_costs": spaces.Box(0.0, np.finfo(np.float32).max, (n, 1), np.float32),
-            "action_mask": spaces.Box(0, 1, (n,), np.int8),
-            "item_mask": spaces.Box(0, 1, (n,), np.int8),
-        }
-    )
-
-
-class PackingEnv(gymnasium.Env):
+class PackingEnv(ExecutionEdits, gymnasium.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, config: EnvConfig | None = None, **overrides) -> None:
@@ -158,6 +138,11 @@ class PackingEnv(gymnasium.Env):
     @property
     def total_time(self) -> float:
         return self._state.total_time
+
+    @property
+    def items(self) -> list[Item]:
+        """Every item the stream has drawn this episode (the buffer's, placed, removed)."""
+        return self._state.items
 
     @property
     def sampler(self) -> ItemSampler:
@@ -297,120 +282,9 @@ class PackingEnv(gymnasium.Env):
             f"{MAX_DIVERTED_IN_A_ROW} items in a row"
         )
 
-    @property
-    def filtered(self) -> list[int]:
-        """Items the ``face_filter`` sent down the reject lane as they arrived."""
-        return [int(w["item"]) for w in self._withdrawn if w["reason"] == FILTERED_REASON]
-
     def cell_faces(self, item: Item) -> frozenset[str]:
         """The allowed faces of ``item`` the cell can carry (all of them without a filter)."""
         return carriable_faces(self.config.faces, self.config.face_filter, item)
-
-    # ---- edits by a caller that executes the placements elsewhere (physics) ----------
-    def withdraw_last(
-        self, bin_before: BinState, block=None, time_cost: float | None = None, reason: str = ""
-    ):
-        """Undo the grid effect of the last placement: the item did not end where planned.
-
-        For a caller that executes placements elsewhere (physics) and finds the item off
-        its planned pose. The bin becomes ``bin_before`` (a ``bin.copy()`` taken before that
-        step), with the cells ``block = (lo, hi)`` marked as an obstacle where the item
-        came to rest (None: it left the bin). The item stays consumed (it does not return
-        to the buffer); the placement leaves ``placements`` and its cost ``total_time``, and
-        the record lists it under ``"removed"`` (``time_cost``: what it cost, default its
-        planned cost). Returns ``(observation, terminated)``. Not part of snapshots.
-        """
-        st = self._state
-        if st is None or not st.placements:
-            raise InvalidActionError("withdraw_last needs a placement to withdraw")
-        if tuple(bin_before.size) != tuple(st.bin.size):
-            raise ConfigError(f"bin_before has size {bin_before.size}, the env {st.bin.size}")
-        pl = st.placements.pop()
-        st.total_time -= pl.time_cost
-        new = bin_before.copy()
-        if block is not None:
-            new.block(*block)
-        st.bin = new
-        cost = float(pl.time_cost if time_cost is None else time_cost)
-        n = len(st.placements)
-        entry = {
-            "item": pl.item,
-            "after": n,
-            "block": None if block is None else [[int(v) for v in c] for c in block],
-            "time_cost": cost,
-            "reason": str(reason),
-        }
-        # items a face filter diverted as they arrived in the withdrawn step came after
-        # this item left: they follow its entry, at the same count of placements
-        late = [dict(w, after=n) for w in self._withdrawn if w["after"] > n]
-        self._withdrawn = [w for w in self._withdrawn if w["after"] <= n] + [entry] + late
-        self._refresh()
-        return self._obs(), self.ended()
-
-    def obstruct(self, block, item_id: int, reason: str = ""):
-        """Mark the cells ``block = (lo, hi)`` occupied by an obstacle now, for a placed item
-        that physics moved after its placement (knocked, or settled tilted): the grid keeps
-        the item placed as planned (its volume counts, its cells stay full) and also holds
-        where it really is, so later plans do not aim at the space it took. The record
-        lists it under ``"obstacles"`` (``{"item", "after", "block", "reason"}``). Returns
-        ``(observation, terminated)``. Not part of snapshots."""
-        st = self._state
-        placed = {p.item for p in st.placements}
-        if int(item_id) not in placed:
-            raise InvalidActionError(
-                f"item {item_id} is not placed; obstruct takes a placed item ({sorted(placed)})"
-            )
-        lo, hi = block
-        st.bin.block(lo, hi)
-        self._obstacles.append(
-            {"item": int(item_id), "after": len(st.placements),
-             "block": [[int(v) for v in lo], [int(v) for v in hi]], "reason": str(reason)}
-        )  # fmt: skip
-        self._refresh()
-        return self._obs(), self.ended()
-
-    def forbid(self, item_id: int, face: str):
-        """Mask item ``item_id`` by ``face`` from now to the end of the episode.
-
-        For a caller whose executor cannot carry out an item-face where the item stands
-        (no grasp, no collision-free path), found before the item moved: it restores the
-        snapshot taken before that step and forbids the pair, so the policy decides again
-        among what can be done. Returns ``(observation, terminated)``.
-        """
-        if face not in FACES:
-            raise ConfigError(f"unknown face {face!r}; allowed: {', '.join(FACES)}")
-        self._forbidden.add((int(item_id), face))
-        self._refresh()
-        return self._obs(), self.ended()
-
-    def divert(self, item_id: int, reason: str = ""):
-        """Take item ``item_id`` out of the buffer unplaced (a reject lane: the cell cannot
-        handle it by any face); the next item of the stream takes its slot. The record
-        lists it under ``"removed"`` (no block, no time). Returns ``(observation,
-        terminated)``."""
-        st = self._state
-        slots = [i for i, it in enumerate(st.buffer) if it.id == int(item_id)]
-        if not slots:
-            held = [it.id for it in st.buffer]
-            raise InvalidActionError(f"item {item_id} is not in the buffer (it holds {held})")
-        del st.buffer[slots[0]]
-        self._withdrawn.append(
-            {"item": int(item_id), "after": len(st.placements), "block": None,
-             "time_cost": 0.0, "reason": str(reason)}
-        )  # fmt: skip
-        self._draw()
-        self._refresh()
-        return self._obs(), self.ended()
-
-    @property
-    def forbidden(self) -> set[tuple[int, str]]:
-        """The (item id, face) pairs :meth:`forbid` masked this episode."""
-        return set(self._forbidden)
-
-    @property
-    def withdrawn(self) -> list[dict]:
-        """The ``"removed"`` entries of :meth:`withdraw_last` calls (record order)."""
-        return [dict(w) for w in self._withdrawn]
 
     # ---- search support ------------------------------------------------------------------
     def snapshot(self) -> tuple:
@@ -451,44 +325,9 @@ class PackingEnv(gymnasium.Env):
 
     # ---- records -------------------------------------------------------------------------
     def record(self, policy: str, preference) -> dict:
-        """The ``step-sim.episode/1`` record of the episode so far."""
-        st, cfg = self._state, self.config
-        rec = {
-            "schema": RECORD_SCHEMA,
-            "bin_size": list(cfg.bin_size),
-            "buffer_size": self.k,
-            "seed": self.seed_value,
-            "policy": str(policy),
-            "preference": [float(p) for p in check_preference(preference)],
-            "cost_model": self.cost_model.describe(),
-            "items": [it.to_json() for it in st.items],
-            "placements": [p.to_json() for p in st.placements],
-            "utilization": st.bin.utilization,
-            "total_time": st.total_time,
-            "env": {
-                "n_ems": cfg.n_ems,
-                "placement": self.placement.name,
-                "faces": list(cfg.faces),
-                "item_low": cfg.item_low,
-                "item_high": self._sampler.high,
-                "variable_share": cfg.variable_share,
-            },
-        }
-        if cfg.face_filter is not None:
-            rec["env"]["face_filter"] = str(cfg.face_filter.name)
-        if cfg.end_rule is not EndRule.NONE_FITS:  # absent: none-fits, as every older record
-            rec["env"]["end_rule"] = cfg.end_rule.value
-        name = bin_name(cfg.bin_size, cfg.keep_out)
-        if name is not None:  # absent: a custom grid
-            rec["bin"] = name
-        if cfg.keep_out:  # absent: no kept-out cells, as every record of the paper's bin
-            rec["keep_out"] = keep_out_json(cfg.keep_out)
-        if self._obstacles:
-            rec["obstacles"] = [dict(o) for o in self._obstacles]
-        if self._withdrawn:
-            rec["removed"] = self.withdrawn
-            rec["total_time"] = st.total_time + sum(w["time_cost"] for w in self._withdrawn)
-        return rec
+        """The ``step-sim.episode/1`` record of the episode so far
+        (:func:`~step_sim.packing.env_record.episode_record`)."""
+        return episode_record(self, policy, preference)
 
     # ---- internals -----------------------------------------------------------------------
     def _check_action(self, action) -> int:
@@ -550,20 +389,10 @@ class PackingEnv(gymnasium.Env):
         return self._state.bin.ems(n)
 
     def _obs(self) -> dict:
-        cfg = self.config
-        ems = np.zeros((cfg.n_ems, 6), np.float32)
-        e = self._ems_rows(cfg.n_ems)
-        ems[: len(e)] = e
-        ems_mask = np.zeros(cfg.n_ems, np.int8)
-        ems_mask[: len(e)] = 1
-        obs = {
-            "ems": ems,
-            "ems_mask": ems_mask,
-            "item_faces": self._rows.copy(),
-            "time_costs": self._costs.astype(np.float32)[:, None],
-            "action_mask": self._mask.astype(np.int8),
-            "item_mask": self._item_mask.copy(),
-        }
-        if cfg.face_features:
+        obs = observation(
+            self.config, self._ems_rows(self.config.n_ems), self._rows, self._costs,
+            self._mask, self._item_mask,
+        )  # fmt: skip
+        if self.config.face_features:
             obs["face_features"] = self.face_features_of(obs)
         return obs
