@@ -71,7 +71,8 @@ def physics_overrides(overrides: dict):
 
 
 def play_episode(seed: int, index: int, name: str) -> dict:
-    from step_sim.bridge.closed_loop import run_closed_loop, without_wall_clock
+    from step_sim.bridge.closed_loop import run_closed_loop
+    from step_sim.bridge.physics_record import without_wall_clock
     from step_sim.episodes import EpisodeSpec
 
     paths, overrides = variant(name)

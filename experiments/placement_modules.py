@@ -37,7 +37,8 @@ def run_rows(policy_name: str, k: int, placement: str, episodes: int, seed: int,
     """A row's episodes, the env offering the policy's faces (``EpisodeSpec`` default), and
     how many proposals the learned module's heuristic fallback made (None: not learned).
     ``placement_checkpoint``: the learned module's network."""
-    from step_sim.episodes import LEARNED_PLACEMENTS, EpisodeSpec
+    from step_sim.episode_checks import LEARNED_PLACEMENTS
+    from step_sim.episodes import EpisodeSpec
     from step_sim.packing.preference import DEFAULT_PREFERENCE
 
     learned = placement in LEARNED_PLACEMENTS

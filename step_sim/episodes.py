@@ -25,11 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from step_sim.checks import number
+from step_sim.episode_checks import LEARNED_PLACEMENTS, PLACEMENT_CHOICES, check_spec
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
 from step_sim.packing.faces import FACES
-from step_sim.packing.placement import PLACEMENTS, tool_variant
+from step_sim.packing.placement import tool_variant
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 from step_sim.seeds import EpisodeSeeds, episode_seeds
 
@@ -37,16 +37,6 @@ DROP_FLOOR = Path(__file__).resolve().parents[1] / "assets" / "costs" / "measure
 """The shipped table whose ``drops.start`` block certifies, per surface and mass class, the
 fastest level that drops <= 2 % of boxes (upper 95 % bound; ``calibrate --drops-for
 assets/costs/measured.json --start-carries 189``): the default :attr:`EpisodeSpec.drop_floor`."""
-START_RULES = ("wilson", "fastest-mean", "no-fail")
-"""How a physics action's first speed level is chosen (``bridge.setup.start_levels``); the
-first, ``wilson``, is the default."""
-# the learned modules need torch, so they are resolved here and not in step_sim.packing
-LEARNED_PLACEMENTS = {"learned": "position", "learned-contactkey": "contact"}
-PLACEMENT_CHOICES = (*PLACEMENTS, *LEARNED_PLACEMENTS)
-
-
-POLICY_FIELDS = ("buffer_size", "checkpoint", "simulations")
-"""Policy factory arguments that are spec fields of their own (never ``policy_options``)."""
 
 
 def resolve_placement(name: str, checkpoint: str | None = None):
@@ -142,7 +132,7 @@ class EpisodeSpec:
     video: Path | None = None
     """Physics: write an mp4 of the episode here (None: no rendering)."""
     start_rule: str = "wilson"
-    """Physics: the first speed level of each action, one of :data:`START_RULES`."""
+    """Physics: the first speed level of each action, one of :data:`~step_sim.episode_checks.START_RULES`."""
     drop_floor: Path | None = DROP_FLOOR
     """Physics: a cost table with a ``drops.start`` block (certified start levels per
     surface and mass class, measured with the load rule off): no action starts faster than
@@ -174,110 +164,14 @@ class EpisodeSpec:
     policy_options: tuple[tuple[str, bool | int | float | str], ...] = ()
     """Further keyword arguments of the policy's factory, as sorted (name, value) pairs (a
     dict is read too), e.g. ``step-search``'s ``top`` or the key teacher's ``horizon`` and
-    ``key_unit``; the fields :data:`POLICY_FIELDS` are not options. Factories ignore names
+    ``key_unit``; the fields :data:`~step_sim.episode_checks.POLICY_FIELDS` are not options. Factories ignore names
     they do not take."""
     placement_checkpoint: str | None = None
     """The network of a learned placement module (``learned``, ``learned-contactkey``);
     None: the shipped ``gopt_placement.pt``."""
 
     def __post_init__(self) -> None:
-        from step_sim.policies import POLICIES
-
-        if self.policy not in POLICIES:
-            raise unknown_name("policy", self.policy, POLICIES)
-        self._check_env_fields()
-        object.__setattr__(self, "preference", Preference.of(self.preference))
-        if self.index < 0:
-            raise ConfigError(f"episode index {self.index} must be >= 0")
-        if self.buffer_size is not None and self.buffer_size < 1:
-            raise ConfigError(f"buffer size {self.buffer_size} must be >= 1")
-        cost = CostModelSpec.parse(self.cost_model)
-        object.__setattr__(self, "cost_model", cost)
-        if not cost.assigned and not Path(cost.table).is_file():
-            raise ConfigError(
-                f"cost model {cost.table!r} does not exist; allowed: 'assigned' or the "
-                "path of a step-sim.costs/1 table"
-            )
-        if self.checkpoint is not None and not Path(self.checkpoint).is_file():
-            raise ConfigError(f"checkpoint {self.checkpoint!r} does not exist")
-        if self.placement is not None and self.placement not in PLACEMENT_CHOICES:
-            raise unknown_name("placement module", self.placement, PLACEMENT_CHOICES)
-        if self.simulations is not None and self.simulations < 1:
-            raise ConfigError(f"simulations {self.simulations} must be >= 1")
-        if self.start_rule not in START_RULES:
-            raise unknown_name("start-level rule", self.start_rule, START_RULES)
-        if self.drop_floor is not None:
-            object.__setattr__(self, "drop_floor", Path(self.drop_floor))
-            if not self.drop_floor.is_file():
-                raise ConfigError(
-                    f"drop floor {str(self.drop_floor)!r} does not exist; allowed: None or a "
-                    "cost table with a drops.start block (calibrate --start-carries)"
-                )
-        object.__setattr__(self, "seal_scale", number(self.seal_scale, "seal scale"))
-        from step_sim.packing.end_rules import end_rule
-
-        rule = end_rule(self.end_rule)
-        object.__setattr__(self, "end_rule", rule.value)
-        if self.task is None:
-            if self.max_items is not None or self.video is not None:
-                raise ConfigError("max_items and video need a physics task")
-            if self.seal_scale != 1.0:
-                raise ConfigError(
-                    f"seal scale {self.seal_scale:g} needs a physics task (the grid has no seal)"
-                )
-            return
-        from step_sim.sim.gripper import check_seal_scale
-        from step_sim.sim.registry import TASKS  # physics specs only: no mujoco for the grid
-
-        check_seal_scale(self.seal_scale)  # one line naming the allowed range
-
-        if self.task not in TASKS:
-            raise unknown_name("task", self.task, TASKS)
-        k = TASKS[self.task].buffer_size
-        if self.buffer_size not in (None, k):
-            raise ConfigError(f"buffer size {self.buffer_size}: task {self.task} has k={k}")
-        if self.max_items is not None and self.max_items < 1:
-            raise ConfigError(f"max_items {self.max_items} must be >= 1")
-        if self.video is not None and Path(self.video).suffix.lower() != ".mp4":
-            raise ConfigError(f"video {str(self.video)!r} must end in .mp4")
-
-    def _check_env_fields(self) -> None:
-        """Check and normalise ``bin``, ``faces``, ``policy_options`` and
-        ``placement_checkpoint``."""
-        from step_sim.bins import grid_bin
-
-        if self.bin is not None:
-            grid_bin(self.bin)  # one line naming the bins
-        if self.faces is not None:
-            faces = (self.faces,) if isinstance(self.faces, str) else tuple(self.faces)
-            if not faces:
-                raise ConfigError("faces must name at least one face (None: the policy's)")
-            for face in faces:
-                if face not in FACES:
-                    raise unknown_name("face", face, FACES)
-            object.__setattr__(self, "faces", faces)
-        options = self.policy_options
-        pairs = options.items() if isinstance(options, dict) else options
-        pairs = [(str(k), v) for k, v in pairs]
-        if len({k for k, _ in pairs}) != len(pairs):
-            raise ConfigError(f"policy options {pairs} name an option twice")
-        options = tuple(sorted(pairs, key=lambda kv: kv[0]))
-        for key, value in options:
-            if key in POLICY_FIELDS:
-                raise ConfigError(f"policy option {key!r} is the spec field {key!r}, not an option")
-            if not isinstance(value, bool | int | float | str):
-                raise ConfigError(f"policy option {key!r}: {value!r} is not a number or text")
-        object.__setattr__(self, "policy_options", options)
-        if self.placement_checkpoint is not None:
-            if self.placement not in LEARNED_PLACEMENTS:
-                raise ConfigError(
-                    f"placement_checkpoint needs a learned placement ({', '.join(LEARNED_PLACEMENTS)}),"
-                    f" not {self.placement!r}"
-                )
-            if not Path(self.placement_checkpoint).is_file():
-                raise ConfigError(
-                    f"placement checkpoint {str(self.placement_checkpoint)!r} does not exist"
-                )
+        check_spec(self)  # one line naming the problem, before anything is built
 
     @property
     def physics(self) -> bool:

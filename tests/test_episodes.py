@@ -11,45 +11,6 @@ from step_sim.seeds import episode_seeds
 CHECKPOINTS = "assets/checkpoints/"
 
 
-@pytest.mark.parametrize(
-    "kwargs, match",
-    [
-        ({"policy": "nope"}, "unknown policy 'nope'"),
-        ({"preference": (0.0, 0.0)}, "must sum to 1"),
-        ({"preference": (1.5, -0.5)}, "weights must be >= 0"),
-        ({"buffer_size": 0}, "buffer size 0"),
-        ({"index": -1}, "episode index -1"),
-        ({"cost_model": "missing.json"}, "cost model 'missing.json'"),
-        ({"checkpoint": "nope.pt"}, "checkpoint 'nope.pt'"),
-        ({"placement": "best"}, "unknown placement module 'best'"),
-        ({"simulations": 0}, "simulations 0"),
-        ({"start_rule": "fastest"}, "unknown start-level rule 'fastest'"),
-        ({"max_items": 3}, "need a physics task"),
-        ({"task": "pack_buffer4"}, "unknown task 'pack_buffer4'"),
-        ({"task": "pack_buffer3", "buffer_size": 5}, "task pack_buffer3 has k=3"),
-        ({"task": "pack_buffer3", "max_items": 0}, "max_items 0"),
-        ({"task": "pack_buffer3", "video": "v.avi"}, "must end in .mp4"),
-        ({"faces": ("top", "bottom")}, "unknown face 'bottom'"),
-        ({"faces": ()}, "at least one face"),
-        ({"policy_options": {"checkpoint": "x.pt"}}, "is the spec field 'checkpoint'"),
-        ({"policy_options": {"top": [6]}}, "is not a number or text"),
-        ({"policy_options": [("top", 6), ("top", 5)]}, "name an option twice"),
-        ({"placement_checkpoint": CHECKPOINTS + "gopt_placement.pt"}, "needs a learned placement"),
-        ({"placement": "learned", "placement_checkpoint": "nope.pt"}, "'nope.pt' does not exist"),
-        ({"seal_scale": 0.7}, "seal scale 0.7 needs a physics task"),
-        ({"seal_scale": True}, "seal scale True must be a finite number"),
-        ({"task": "pack_buffer3", "seal_scale": 3.0}, r"seal scale 3.0 outside \(0, 2.222\]"),
-        ({"task": "pack_buffer3", "seal_scale": 0.0}, r"seal scale 0.0 outside \(0, 2.222\]"),
-    ],
-)
-def test_bad_values_fail_in_one_line(kwargs, match):
-    with pytest.raises(ConfigError, match=match) as err:
-        EpisodeSpec(**kwargs)
-    assert "\n" not in str(err.value)
-    if "unknown" in match:
-        assert isinstance(err.value, UnknownNameError)
-
-
 def test_seeds_are_the_evaluate_seeds_whatever_the_run_length():
     # episode i: the children of SeedSequence(seed).spawn(n)[i], for any n
     for i, child in enumerate(np.random.SeedSequence(7).spawn(4)):

@@ -132,7 +132,7 @@ def _median_row(rows: list[dict]) -> dict:
 
 
 def run(args) -> dict:
-    from step_sim.bridge.closed_loop import without_wall_clock
+    from step_sim.bridge.physics_record import without_wall_clock
     from step_sim.bridge.video import (
         LEGACY_STYLE,
         VIDEO_FPS,

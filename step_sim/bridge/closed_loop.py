@@ -27,25 +27,25 @@ chooses and places an item-face), :meth:`~ClosedLoop.execute` (the arm runs it),
 :meth:`~ClosedLoop.check` (a refusal on the belt: the grid decides again),
 :meth:`~ClosedLoop.account` (the grid takes what physics did, the action's entry) and
 :meth:`~ClosedLoop.settle` (the belt moves up, moved boxes become obstacles);
-:meth:`~ClosedLoop.record` assembles the record at the end.
+:meth:`~ClosedLoop.record` assembles the record at the end
+(:mod:`step_sim.bridge.physics_record`).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from step_sim.bridge.cell_checks import (
     OnBelt,
     blockers,
-    count_outcomes,
-    disturbed,
     left_on_belt,
     moved_blocks,
 )
+from step_sim.bridge.physics_record import PhysicsEpisode, physics_record
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
 from step_sim.bridge.setup import (
     CELL_ITEMS,
@@ -58,35 +58,11 @@ from step_sim.bridge.video import VIDEO_STYLE, VideoStyle
 from step_sim.control.cell_paths import FAST, CellPaths
 from step_sim.episodes import Episode
 from step_sim.errors import ConfigError, SimulationError
-from step_sim.packing.end_rules import CLOSED_REASON
 from step_sim.packing.faces import N_FACES
 from step_sim.packing.support import support_case
 
 BELT_WAIT_S = 1.5
 """Seconds the arm waits after a pick for the belt (runs 1 s after a feed) to settle."""
-WALL_CLOCK_KEYS = ("wall_s", "render")
-"""Keys of ``record["sim"]`` that depend on the machine, not on the seed."""
-
-
-def without_wall_clock(rec: dict) -> dict:
-    """``rec`` without the :data:`WALL_CLOCK_KEYS` of its ``sim`` block: what two runs of
-    one spec must agree in."""
-    return rec | {"sim": {k: v for k, v in rec["sim"].items() if k not in WALL_CLOCK_KEYS}}
-
-
-@dataclass
-class PhysicsEpisode:
-    """What one closed-loop episode produced."""
-
-    record: dict
-    """The episode record (validates with ``step-sim validate``)."""
-    video: dict | None = None
-    """Video stats (path, frames, size, render_s) when one was rendered."""
-    timings: dict = field(default_factory=dict)
-    """Wall seconds: ``build`` (env, policy, cell) and ``loop`` (decisions + physics)."""
-    cell_env: object = None
-    """The cell's composer environment at the end (``.physics`` to render it; it owns
-    the physics, which lives as long as this does; not picklable)."""
 
 
 @dataclass
@@ -375,70 +351,6 @@ class ClosedLoop:
 
     # ----------------------------------------------------------------- the record
     def record(self) -> PhysicsEpisode:
-        """The episode record: the env's, priced by the measured seconds, with ``sim``."""
-        if self.pending_s and self.entries:
-            # refusals after the last action (then a diversion, or the end): their arm
-            # time goes to the last action, as a refusal's goes to the next one
-            last = self.entries[-1]
-            last["total_s"] = round(last["total_s"] + self.pending_s, 4)
-            self.measured[int(last["item"])] += self.pending_s
-            self.pending_s = 0.0
-        rec = self.env.record(self.episode.policy_name, self.episode.preference)
-        rec["cost_model"] = {"name": "measured", "units": "s", "planning": rec["cost_model"]}
-        for p in rec["placements"]:
-            p["time_cost"] = round(self.measured[int(p["item"])], 4)
-        removed = rec.get("removed", [])
-        for r in removed:
-            if int(r["item"]) in self.measured:
-                r["time_cost"] = round(self.measured[int(r["item"])], 4)
-        rec["total_time"] = float(
-            sum(p["time_cost"] for p in rec["placements"]) + sum(r["time_cost"] for r in removed)
-        )
-        rec["seed_root"] = self.spec.seed
-        knocked_off = disturbed(
-            self.env.placements, self.task, self.cell, self.by_id, self.index, self.executor.cfg
-        )
-        t_end = time.perf_counter()
-        rec["sim"] = self._sim_block(removed, knocked_off, t_end)
-        stats = self.video.stats() if self.video is not None else None
-        if stats is not None:
-            rec["sim"]["render"] = stats
-        timings = {"build": self.t_loop - self.t0, "loop": t_end - self.t_loop}
-        return PhysicsEpisode(rec, stats, timings, self.cell_env)
-
-    def _closed(self) -> dict:
-        """``{"closed": {"item", "reason"}}`` where the end rule closed the bin on the head
-        box (``head-fits-nowhere``: it fits nowhere, it stays on the belt), else empty."""
-        head = self.env.closed_on_head() if self.stopped is None else None
-        if head is None:
-            return {}
-        return {"closed": {"item": head, "reason": CLOSED_REASON}}
-
-    def _sim_block(self, removed: list[dict], knocked_off, t_end: float) -> dict:
-        """The record's ``sim`` extras."""
-        lane = set(self.diverted) | set(self.env.filtered)  # the reject lane, not lost boxes
-        seal = {} if self.spec.seal_scale == 1.0 else {"seal_scale": self.spec.seal_scale}
-        return {
-            "task": self.spec.task,
-            **seal,  # the shipped seal: the block as before
-            "cell_m": float(self.task.bin.cell_m),
-            "closed_loop": True,
-            "episode": self.spec.index,
-            "physics_seed": self.episode.physics_seed,
-            "actions": self.entries,
-            "rejected": self.rejected,
-            "diverted": self.diverted,
-            "filtered": self.env.filtered,
-            "rejected_s": round(sum(r["sim_s"] for r in self.rejected), 4),
-            "unassigned_s": round(self.pending_s, 4),
-            "outcomes": count_outcomes(self.entries),
-            "obstacles": sum(1 for r in removed if r["block"] is not None),
-            "outside_bin": sum(1 for r in removed if r["block"] is None and r["item"] not in lane),
-            "disturbed": knocked_off,
-            "moved_outside": sorted(i for i, b in self.moved.items() if b is None),
-            "faces": self.faces,
-            "stopped": self.stopped,
-            **self._closed(),
-            "sim_s": round(float(self.physics.data.time), 2),
-            "wall_s": round(t_end - self.t0, 2),
-        }
+        """The episode record: the env's, priced by the measured seconds, with ``sim``
+        (:func:`~step_sim.bridge.physics_record.physics_record`)."""
+        return physics_record(self)

@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from step_sim.episodes import START_RULES, cost_model_spec
+from step_sim.episode_checks import START_RULES
+from step_sim.episodes import cost_model_spec
 from step_sim.errors import ConfigError, unknown_name
 
 CELL_ITEMS = {"paper": 64, "whole": 96}

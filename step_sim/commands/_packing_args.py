@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import argparse
 
-from step_sim.episodes import PLACEMENT_CHOICES, EpisodeSpec
+from step_sim.episode_checks import PLACEMENT_CHOICES
+from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError
 from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference

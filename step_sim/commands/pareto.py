@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 from step_sim.commands._packing_args import add_bin_arg
-from step_sim.episodes import PLACEMENT_CHOICES
+from step_sim.episode_checks import PLACEMENT_CHOICES
 
 
 def register(sub: argparse._SubParsersAction) -> None:

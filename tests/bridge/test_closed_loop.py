@@ -2,7 +2,8 @@
 
 import pytest
 
-from step_sim.bridge.closed_loop import run_closed_loop, without_wall_clock
+from step_sim.bridge.closed_loop import run_closed_loop
+from step_sim.bridge.physics_record import without_wall_clock
 from step_sim.control.measure import MeasuredAction
 from step_sim.control.outcome import Outcome
 from step_sim.episodes import EpisodeSpec
@@ -120,28 +121,3 @@ def test_a_refusal_names_the_placement_it_refused(monkeypatch):
     cells = zip(refusal["cell"], refusal["size"], grid, strict=True)
     assert all(0 <= c and c + s <= g for c, s, g in cells)
     assert refusal["slot"] in range(3) and isinstance(refusal["rotated"], bool)
-
-
-def test_the_record_names_the_head_box_the_bin_was_closed_on():
-    # the loop's end under head-fits-nowhere, on the grid env it drives (no physics)
-    from types import SimpleNamespace
-
-    from step_sim.bridge.closed_loop import ClosedLoop
-    from step_sim.packing import PackingEnv
-    from step_sim.packing.end_rules import CLOSED_REASON
-
-    from ..packing.helpers import play_random
-
-    closed = 0
-    for seed in range(4):
-        env = PackingEnv(buffer_size=3, end_rule="head-fits-nowhere")
-        obs = play_random(env, seed)
-        block = ClosedLoop._closed(SimpleNamespace(env=env, stopped=None))
-        if obs["action_mask"].any():
-            assert block == {"closed": {"item": env.buffer[0].id, "reason": CLOSED_REASON}}
-            closed += 1
-        else:
-            assert block == {}
-        # a loop stopped at the cell's box limit did not close the bin
-        assert ClosedLoop._closed(SimpleNamespace(env=env, stopped="limit")) == {}
-    assert closed >= 2

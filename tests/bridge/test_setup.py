@@ -14,7 +14,8 @@ from step_sim.bridge.setup import (
     stream_specs,
     wilson_level,
 )
-from step_sim.episodes import START_RULES, EpisodeSpec
+from step_sim.episode_checks import START_RULES
+from step_sim.episodes import EpisodeSpec
 from step_sim.packing import FACES
 from step_sim.stats import wilson
 

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from step_sim.bridge.closed_loop import without_wall_clock
 from step_sim.bridge.metrics import ACTION_COLUMNS
+from step_sim.bridge.physics_record import without_wall_clock
 from step_sim.cli import main
 from step_sim.packing import load_records
 

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from step_sim.bridge.closed_loop import run_closed_loop, without_wall_clock
+from step_sim.bridge.closed_loop import run_closed_loop
+from step_sim.bridge.physics_record import without_wall_clock
 from step_sim.control.cell_paths import FAST, LEGACY, CellPaths
 from step_sim.episodes import EpisodeSpec
 

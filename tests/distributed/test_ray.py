@@ -144,7 +144,7 @@ def test_the_driver_dying_leaves_no_task_worker(tmp_path):
 
 @pytest.mark.slow
 def test_a_physics_evaluation_matches_without_ray(cluster):
-    from step_sim.bridge.closed_loop import without_wall_clock
+    from step_sim.bridge.physics_record import without_wall_clock
     from step_sim.bridge.play import play_all
     from step_sim.episodes import EpisodeSpec
 
