@@ -15,7 +15,7 @@ from step_sim.checks import number
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.costs import CostModelSpec
 from step_sim.packing.faces import FACES
-from step_sim.packing.placement import PLACEMENTS
+from step_sim.packing.placements import PLACEMENTS
 from step_sim.packing.preference import Preference
 
 START_RULES = ("wilson", "fastest-mean", "no-fail")

@@ -29,7 +29,7 @@ from step_sim.episode_checks import LEARNED_PLACEMENTS, PLACEMENT_CHOICES, check
 from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.costs import ASSIGNED_COSTS, CostModelSpec
 from step_sim.packing.faces import FACES
-from step_sim.packing.placement import tool_variant
+from step_sim.packing.placements import tool_variant
 from step_sim.packing.preference import DEFAULT_PREFERENCE, Preference
 from step_sim.seeds import EpisodeSeeds, episode_seeds
 

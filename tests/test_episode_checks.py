@@ -6,7 +6,7 @@ import pytest
 from step_sim.episode_checks import LEARNED_PLACEMENTS, PLACEMENT_CHOICES, START_RULES
 from step_sim.episodes import EpisodeSpec
 from step_sim.errors import ConfigError, UnknownNameError
-from step_sim.packing.placement import PLACEMENTS
+from step_sim.packing.placements import PLACEMENTS
 
 CHECKPOINTS = "assets/checkpoints/"
 

@@ -26,12 +26,8 @@ from step_sim.packing.costs import AssignedCost, CostModel, TableCost, make_cost
 from step_sim.packing.env import EnvConfig, PackingEnv, Placement
 from step_sim.packing.faces import FACES, PRINCIPAL_FACES, face_index, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits, make_item
-from step_sim.packing.placement import (
-    HeuristicPlacement,
-    PlacementModule,
-    Proposal,
-    make_placement,
-)
+from step_sim.packing.placement import HeuristicPlacement, PlacementModule, Proposal
+from step_sim.packing.placements import make_placement
 from step_sim.packing.records import RECORD_SCHEMA, load_records, validate_record, write_record
 
 __all__ = [

@@ -49,7 +49,8 @@ from step_sim.packing.face_filter import FILTERED_REASON, MAX_DIVERTED_IN_A_ROW,
 from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits, episode_sampler
 from step_sim.packing.observation import observation, observation_space
-from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal, make_placement
+from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal
+from step_sim.packing.placements import make_placement
 
 __all__ = ["EnvConfig", "PackingEnv", "Placement"]
 

@@ -24,7 +24,6 @@ from typing import Protocol
 
 import numpy as np
 
-from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing._kernels import HAVE_NUMBA, propose_rows_kernel
 from step_sim.packing._kernels import NONE as NO_PROPOSAL
 from step_sim.packing.bin import BinState
@@ -225,58 +224,3 @@ def contact_score(h: np.ndarray, height: int, size, position) -> int:
     contact = side_contact(h, size, position)
     smax = 2 * (L + W) * height + 1
     return (((waste * smax + (smax - 1 - contact)) * height + z) * L + x) * W + y
-
-
-PLACEMENTS = {"heuristic": HeuristicPlacement, "contact": ContactPlacement}
-TOOL_AWARE = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
-"""Base module -> its registered tool-aware variant (``placement_tool.ToolAwarePlacement``:
-the base restricted to positions the gripper plate can reach)."""
-
-
-def tool_variant(name: str) -> str:
-    """The tool-aware variant of the registered module ``name`` (:data:`TOOL_AWARE`), or
-    ``name`` itself where it has none (it is one already, or another kind of module)."""
-    return TOOL_AWARE.get(name, name)
-
-
-def make_placement(name: str | PlacementModule) -> PlacementModule:
-    """The registered module ``name``, or ``name`` itself if it is already a module object.
-
-    Objects let layers above packing (e.g. the torch-based learned placement in
-    ``step_sim.rl.learned_placement``) plug in without packing importing them.
-    """
-    if not isinstance(name, str):
-        if not callable(getattr(name, "propose", None)) or not isinstance(
-            getattr(name, "name", None), str
-        ):
-            raise ConfigError(
-                f"placement {name!r} is neither a registered name ({', '.join(PLACEMENTS)}) "
-                "nor an object with a str 'name' and a 'propose(bin, size)' method"
-            )
-        return name
-    if name not in PLACEMENTS:
-        raise unknown_name("placement module", name, PLACEMENTS)
-    return PLACEMENTS[name]()
-
-
-def _tool_aware(base: str):
-    def make() -> PlacementModule:
-        from step_sim.packing.placement_tool import ToolAwarePlacement
-
-        return ToolAwarePlacement(base)
-
-    return make
-
-
-def _linear(name: str):
-    def make() -> PlacementModule:
-        from step_sim.packing.placement_linear import SHIPPED_WEIGHTS, LinearPlacement
-
-        return LinearPlacement(SHIPPED_WEIGHTS[name], name=name)
-
-    return make
-
-
-PLACEMENTS.update({variant: _tool_aware(base) for base, variant in TOOL_AWARE.items()})
-# the CEM-tuned linear afterstate score, shipped weights (placement_linear.py)
-PLACEMENTS.update({name: _linear(name) for name in ("cem", "cem-fits")})

@@ -33,7 +33,6 @@ from step_sim.errors import ConfigError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.placement import (
     NO_PROPOSAL,
-    TOOL_AWARE,
     ContactPlacement,
     HeuristicPlacement,
     Proposal,
@@ -48,6 +47,10 @@ packing does not depend on the control layer; a test checks they agree)."""
 CELL_M = 0.08
 """Default grid cell (m): ``step_sim.sim.layout.CellLayout.cell_m``."""
 BASES = {"heuristic": HeuristicPlacement, "contact": ContactPlacement}
+"""The base modules a tool-aware variant restricts."""
+TOOL_AWARE = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
+"""Base module -> the registered name of its tool-aware variant
+(``step_sim.packing.placements``)."""
 
 
 def overhang_cells(plate_half_m: float, footprint_cells: int, cell_m: float) -> int:

@@ -29,7 +29,7 @@ import torch
 from step_sim.packing.bin import BinState
 from step_sim.packing.faces import placed_size
 from step_sim.packing.items import ItemSampler
-from step_sim.packing.placement import make_placement
+from step_sim.packing.placements import make_placement
 from step_sim.rl.gopt import GoptNet
 from step_sim.rl.gopt_configs import GoptTrainConfig
 from step_sim.rl.gopt_env import (

@@ -226,7 +226,7 @@ def _check_fields(obj, ranges: dict, prefix: str) -> None:
 def check_config(cfg: TrainConfig) -> TrainConfig:
     """Range-check every field of ``cfg`` (one-line ConfigError naming the field)."""
     from step_sim.packing.faces import FACES
-    from step_sim.packing.placement import PLACEMENTS
+    from step_sim.packing.placements import PLACEMENTS
 
     if not isinstance(cfg.model, ModelConfig):
         raise ConfigError(f"config field model must be a ModelConfig, got {cfg.model!r}")

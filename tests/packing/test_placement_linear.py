@@ -19,7 +19,6 @@ from step_sim.packing._linear_kernel import (
     window_maxima,
 )
 from step_sim.packing.bin import BinState
-from step_sim.packing.placement import make_placement
 from step_sim.packing.placement_cem import START, CemConfig, streams
 from step_sim.packing.placement_linear import (
     DEFAULT_WEIGHTS,
@@ -27,6 +26,7 @@ from step_sim.packing.placement_linear import (
     PlacementWeights,
     load_weights,
 )
+from step_sim.packing.placements import make_placement
 from step_sim.packing.support import is_stable
 from step_sim.policies import make_policy
 from step_sim.seeds import episode_seeds

@@ -9,8 +9,9 @@ import pytest
 
 from step_sim.errors import ConfigError
 from step_sim.packing import BinState, PackingEnv
-from step_sim.packing.placement import NO_PROPOSAL, contact_score, make_placement
+from step_sim.packing.placement import NO_PROPOSAL, contact_score
 from step_sim.packing.placement_tool import ToolAwarePlacement, overhang_cells
+from step_sim.packing.placements import make_placement
 from step_sim.packing.support import is_stable
 
 CELL = 0.08
@@ -201,7 +202,8 @@ def test_bad_parameters():
 
 
 def test_each_base_names_its_tool_aware_variant_once():
-    from step_sim.packing.placement import TOOL_AWARE, tool_variant
+    from step_sim.packing.placement_tool import TOOL_AWARE
+    from step_sim.packing.placements import tool_variant
 
     for base, variant in TOOL_AWARE.items():
         assert tool_variant(base) == variant == make_placement(variant).name

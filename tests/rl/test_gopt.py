@@ -9,7 +9,8 @@ import torch
 from step_sim.errors import CheckpointError, ConfigError
 from step_sim.packing import BinState, PackingEnv
 from step_sim.packing.items import ItemSampler
-from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, make_placement
+from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement
+from step_sim.packing.placements import make_placement
 from step_sim.rl.gopt import GoptConfig, GoptNet
 from step_sim.rl.gopt_env import EMS_FEATURES, N_SLOTS, PlacementTrainEnv, candidates
 from step_sim.rl.learned_placement import (

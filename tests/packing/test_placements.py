@@ -1,4 +1,4 @@
-"""Every registered placement module: it builds by name, proposes only stable positions
+"""The placement registry (packing/placements.py): every registered module builds by name, proposes only stable positions
 inside the bin, names itself, and unknown names list the registered ones."""
 
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 
 from step_sim.errors import UnknownNameError
 from step_sim.packing.bin import BinState
-from step_sim.packing.placement import PLACEMENTS, make_placement
+from step_sim.packing.placements import PLACEMENTS, make_placement
 from step_sim.packing.support import is_stable
 
 
@@ -35,3 +35,16 @@ def test_every_registered_module_packs_valid_positions(name):
 def test_an_unknown_module_lists_the_registered_ones():
     with pytest.raises(UnknownNameError, match="allowed: .*cem.*contact"):
         make_placement("cme")
+
+
+def test_the_linear_names_are_the_shipped_weights_and_objects_stand_for_themselves():
+    from step_sim.errors import ConfigError
+    from step_sim.packing.placement import HeuristicPlacement
+    from step_sim.packing.placement_linear import SHIPPED_WEIGHTS
+    from step_sim.packing.placements import LINEAR
+
+    assert set(LINEAR) == set(SHIPPED_WEIGHTS)
+    module = HeuristicPlacement()
+    assert make_placement(module) is module
+    with pytest.raises(ConfigError, match="neither a registered name"):
+        make_placement(object())
