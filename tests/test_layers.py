@@ -11,6 +11,10 @@ FOUNDATION = ("errors", "files", "checks", "cartons", "bins", "stats", "seeds", 
 ROOT_PACKAGE = "step_sim"
 """The package root itself (``from step_sim import sim``, the gymnasium id)."""
 
+PART_OF = {"episode_checks": "episodes"}
+"""Top-level modules that share a group's row of the map (``episodes.py``,
+``episode_checks.py``)."""
+
 # group -> the step_sim groups it may import (docs/design.md, "Module map")
 ALLOWED = {
     **{name: FOUNDATION for name in FOUNDATION},
@@ -54,7 +58,7 @@ def imports(path: Path) -> set[str]:
 
 def group(path: Path) -> str:
     rel = path.relative_to(ROOT)
-    return rel.parts[0] if len(rel.parts) > 1 else rel.stem
+    return rel.parts[0] if len(rel.parts) > 1 else PART_OF.get(rel.stem, rel.stem)
 
 
 def step_sim_group(module: str) -> str | None:
@@ -62,7 +66,7 @@ def step_sim_group(module: str) -> str | None:
     parts = module.split(".")
     if parts[0] != "step_sim":
         return None
-    return parts[1] if len(parts) > 1 else ROOT_PACKAGE
+    return PART_OF.get(parts[1], parts[1]) if len(parts) > 1 else ROOT_PACKAGE
 
 
 def test_the_module_map_names_every_group():
