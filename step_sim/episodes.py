@@ -142,6 +142,12 @@ class EpisodeSpec:
     """Physics: the grid masks the item-faces the cell's cups cannot hold at any speed
     (``control.grip_check.CellGripFilter``), in the closed loop and in its grid-only twin;
     False: the grid plans every face and the cell refuses those (the ablation)."""
+    cell_reach: bool = True
+    """Physics: the grid masks the side faces the cell can grasp neither where the box
+    stands on the belt nor through its staging table
+    (``control.slot_reach.CellSlotReach``), in the closed loop and in its grid-only twin;
+    False: the cell refuses those when the grid chooses them (the stores of whole-bin
+    rounds 1-3 and paper-bin rounds up to 24)."""
     seal_scale: float = 1.0
     """Physics: the cell's seal model is ``sim.gripper.SealModel.scaled(seal_scale)``, the
     taped and labelled seal efficiencies times this (smooth stays ideal; allowed (0, 1 /
@@ -238,6 +244,8 @@ class EpisodeSpec:
                           cell_faces=self.cell_faces)  # fmt: skip
             if self.drop_floor is not None:
                 inputs["drop_floor_sha256"] = file_sha256(self.drop_floor)
+            if self.cell_reach:  # absent: the runs before the reach check
+                inputs["cell_reach"] = True
             if self.seal_scale != 1.0:  # absent at the shipped seal: record names unchanged
                 inputs["seal_scale"] = self.seal_scale
         return inputs
@@ -285,11 +293,15 @@ class EpisodeSpec:
         placement = getattr(policy, "placement", None) or resolve_placement(
             name, self.placement_checkpoint
         )
-        face_filter = None
+        face_filter = slot_filter = None
         if self.physics and self.cell_faces:
             from step_sim.control.grip_check import CellGripFilter
 
             face_filter = CellGripFilter(seal_scale=self.seal_scale)
+        if self.physics and self.cell_reach:
+            from step_sim.control.slot_reach import CellSlotReach
+
+            slot_filter = CellSlotReach(self.grid_bin.name, self.task, self.seal_scale)
         faces = self.faces if self.faces is not None else getattr(policy, "faces", FACES)
         grid = self.grid_bin
         return {
@@ -301,6 +313,7 @@ class EpisodeSpec:
             "variable_share": self.variable_share,
             "placement": placement,
             "face_filter": face_filter,
+            "slot_filter": slot_filter,
             "end_rule": self.end_rule,
         }
 

@@ -187,11 +187,11 @@ def holds_every_place(grips, R_b: np.ndarray, face: str) -> bool:
     ``R_b`` to each place orientation the grid may choose for ``face``
     (:func:`place_rotations`: to it or to its twin)."""
     return bool(grips) and all(
-        _held_to(grips, R_b, R) or _held_to(grips, R_b, twin) for R, twin in place_rotations(face)
+        held_to(grips, R_b, R) or held_to(grips, R_b, twin) for R, twin in place_rotations(face)
     )
 
 
-def _held_to(grips, R_b: np.ndarray, dest_R: np.ndarray) -> bool:
+def held_to(grips, R_b: np.ndarray, dest_R: np.ndarray) -> bool:
     """Whether some grip of ``grips`` ((Grip, orientations) at the grasp) holds the box
     through its turn from ``R_b`` to ``dest_R``."""
     return any(

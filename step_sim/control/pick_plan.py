@@ -16,7 +16,13 @@ import numpy as np
 
 from step_sim.control.cups import grasp_candidates
 from step_sim.control.grasp import FACE_NORMALS, grasp_pose, rot_z
-from step_sim.control.grip_check import candidate_grip, carriable, carry_rotations
+from step_sim.control.grip_check import (
+    candidate_grip,
+    carriable,
+    carry_rotations,
+    held_to,
+    place_rotations,
+)
 from step_sim.control.load import MIN_CARRY_FACTOR, first_level
 from step_sim.control.measure import relative_pose
 from step_sim.control.outcome import Outcome
@@ -163,6 +169,38 @@ class PickPlanner:
                     if face == "top":
                         break
         return None
+
+    def can_grasp(self, box: int, face: str, q0: np.ndarray, pose=None) -> bool:
+        """Whether some grasp candidate of ``face`` whose grip holds the box through the
+        turn to one of the place orientations the grid may choose for the face
+        (``grip_check.place_rotations``) has an approach and a grasp that plan from
+        ``q0``, the box where it is (or at ``pose``, (position, rotation)): the part of
+        :meth:`plan` that does not depend on the target (``slot_reach`` asks it before
+        the grid decides)."""
+        cfg = self.cfg
+        self.box = box
+        p_b, R_b = self.cell.box_pose(box) if pose is None else pose
+        he = self.cell.box_half_extents(box)
+        n_world = R_b @ FACE_NORMALS[face]
+        if n_world @ UP < -0.5:
+            return False
+        places = place_rotations(face)
+        for flip, across, shift, grip in self.grasp_variants(face, p_b, R_b, he):
+            if grip is not None and not any(
+                held_to([grip], R_b, R) or held_to([grip], R_b, twin) for R, twin in places
+            ):
+                continue
+            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across, shift=shift)
+            pre = g_p - g_R[:, 2] * cfg.standoff_m
+            press = g_p + g_R[:, 2] * cfg.press_m
+            grasp = [line(pre, press, g_R, cfg.via_step_m / 2)]
+            for approach in self._approaches(pre, g_R, n_world, p_b, he, R_b):
+                plan = self.mover.plan(approach + grasp, q0, box, free_first=True, touch_from=1)
+                if plan is not None:
+                    return True
+                if self.mover.last_failure_kind is not Outcome.COLLISION:
+                    break
+        return False
 
     def _approaches(self, pre, g_R, n_world, p_b, he, R_b):
         """Approach waypoints to try, each ending at the pre-grasp pose ``pre``: straight

@@ -120,6 +120,27 @@ class Staging:
             return plan, dest
         return None
 
+    def can_stage(self, box: int, face: str, clear_z: float) -> bool:
+        """Whether the detour could make ``face`` graspable, whatever the target: for some
+        turn of :meth:`plan`, the face is graspable on the table
+        (:meth:`PickPlanner.can_grasp` from the posture) and the pick by the face that
+        points up now plans onto the table (transit above ``clear_z``, the bin rim)."""
+        cell, planner = self.cell, self.planner
+        p_s, _ = cell.staging_pose()
+        p_b, R_b = cell.box_pose(box)
+        up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
+        R_set = levelled(R_b, up_face)
+        for turn in presenting_turns(R_set, face, p_s, cell.ik.base_pos):
+            R_new = rot_z(turn) @ R_set
+            z_c = p_s[2] + float(np.abs(R_new[2]) @ planner.he) + 0.002
+            pos = np.array([p_s[0], p_s[1], z_c])
+            if not planner.can_grasp(box, face, cell.ik.posture, pose=(pos, R_new)):
+                continue
+            dest = PlaceTarget(pos, R_new, max(p_s[2], clear_z))
+            if planner.plan(box, up_face, dest, cell.arm_q(), twin=False) is not None:
+                return True
+        return False
+
     def run(self, box: int, plan: PickPlan, level: SpeedLevel) -> Attempt:
         """Execute an already checked pick plan (the pick to the staging table)."""
         cell, mv, carrier = self.cell, self.mover, self.carrier

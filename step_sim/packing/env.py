@@ -375,9 +375,12 @@ class PackingEnv(ExecutionEdits, gymnasium.Env):
         keys = keys_u[uidx]
         present = uidx >= 0
         mask = present & self._allowed & (keys != NO_PROPOSAL)
-        if self._forbidden or self.config.face_filter is not None:
+        reach = self.config.slot_filter
+        if self._forbidden or self.config.face_filter is not None or reach is not None:
             for slot, item in enumerate(st.buffer):
                 ok = self.cell_faces(item)
+                if reach is not None:
+                    ok = reach.allowed_at(item, slot, ok)
                 for fi, face in enumerate(FACES):
                     if (item.id, face) in self._forbidden or face not in ok:
                         mask[slot * N_FACES + fi] = False

@@ -12,7 +12,7 @@ from step_sim.errors import ConfigError, InvalidActionError, unknown_name
 from step_sim.packing.bin import BinState
 from step_sim.packing.costs import CostModel, CostModelSpec
 from step_sim.packing.end_rules import EndRule, end_rule
-from step_sim.packing.face_filter import FaceFilter
+from step_sim.packing.face_filter import FaceFilter, SlotFilter
 from step_sim.packing.faces import FACES
 from step_sim.packing.placement import PlacementModule
 
@@ -53,6 +53,9 @@ class EnvConfig:
     """The item-faces the executing cell can carry (None: every face of ``faces``): the
     others are masked, and an item with none left goes down the reject lane as it
     arrives (a ``"removed"`` entry, as :meth:`PackingEnv.divert`)."""
+    slot_filter: SlotFilter | None = None
+    """The item-faces the executing cell can grasp from each belt slot (None: every face
+    from every slot): the others are masked while the item stands in that slot."""
     end_rule: EndRule = EndRule.NONE_FITS
     """When the episode ends (:class:`~step_sim.packing.end_rules.EndRule`; its name is
     accepted too)."""

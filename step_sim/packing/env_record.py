@@ -3,7 +3,7 @@ episode: what was drawn, placed and removed, and the config that decides how it 
 played (``step_sim.packing.records`` validates it).
 
 Keys that older records lack are written only when they differ from what those records
-played (a face filter, an end rule other than ``none-fits``, the bin's name, kept-out
+played (a face or slot filter, an end rule other than ``none-fits``, the bin's name, kept-out
 cells, obstacles, removals), so the records of earlier runs keep their bytes.
 """
 
@@ -41,6 +41,8 @@ def episode_record(env, policy: str, preference) -> dict:
     }
     if cfg.face_filter is not None:
         rec["env"]["face_filter"] = str(cfg.face_filter.name)
+    if cfg.slot_filter is not None:
+        rec["env"]["slot_filter"] = str(cfg.slot_filter.name)
     if cfg.end_rule is not EndRule.NONE_FITS:  # absent: none-fits, as every older record
         rec["env"]["end_rule"] = cfg.end_rule.value
     name = bin_name(cfg.bin_size, cfg.keep_out)

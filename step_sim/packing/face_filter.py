@@ -5,6 +5,11 @@ join answers with the suction cell's grip check
 (``step_sim.control.grip_check.CellGripFilter``). The env masks the faces a filter
 refuses, and an item it refuses by every allowed face goes down the reject lane as it
 arrives (a ``"removed"`` entry of the record, reason :data:`FILTERED_REASON`).
+
+A :class:`SlotFilter` (``EnvConfig.slot_filter``) answers for an item where it stands: the
+faces the cell can grasp from that belt slot (directly or through its staging table),
+whatever the target. The env masks the others at that slot only; the item keeps its
+faces for the slots it moves up to, and it never goes down the reject lane for it.
 """
 
 from __future__ import annotations
@@ -27,6 +32,19 @@ class FaceFilter(Protocol):
 
     def allowed(self, item) -> frozenset[str]:
         """Faces of ``item`` (a :class:`~step_sim.packing.items.Item`) the cell can carry."""
+        ...
+
+
+class SlotFilter(Protocol):
+    """The faces an executing cell can grasp an item by where it stands on the belt (the
+    physics join's reach check, ``step_sim.control.slot_reach.CellSlotReach``)."""
+
+    name: str
+    """Recorded in the episode record's ``env`` block."""
+
+    def allowed_at(self, item, slot: int, faces: frozenset[str]) -> frozenset[str]:
+        """Of ``faces`` (the ones the env would offer), those by which the cell can grasp
+        ``item`` from belt slot ``slot`` (its buffer position)."""
         ...
 
 

@@ -86,3 +86,27 @@ def test_a_filter_that_refuses_everything_is_an_error_not_an_endless_draw():
 
     with pytest.raises(ConfigError, match="refused every face"):
         PackingEnv(buffer_size=3, face_filter=_Nothing()).reset(seed=0)
+
+
+def test_a_slot_filter_masks_a_face_in_its_slot_only():
+    import numpy as np
+
+    from step_sim.packing import FACES, PackingEnv
+
+    class NoLeftInSlot0:
+        name = "no-left-in-slot-0"
+
+        def allowed_at(self, item, slot, faces):
+            return faces - {"left"} if slot == 0 else faces
+
+    env = PackingEnv(buffer_size=3, slot_filter=NoLeftInSlot0())
+    plain = PackingEnv(buffer_size=3)
+    obs, _ = env.reset(seed=2)
+    ref, _ = plain.reset(seed=2)
+    left = FACES.index("left")
+    assert ref["action_mask"][left] == 1 and obs["action_mask"][left] == 0
+    want = ref["action_mask"].copy()
+    want[left] = 0
+    assert np.array_equal(obs["action_mask"], want)  # the other slots keep their left faces
+    assert env.record("x", (0.5, 0.5))["env"]["slot_filter"] == "no-left-in-slot-0"
+    assert "slot_filter" not in plain.record("x", (0.5, 0.5))["env"]

@@ -1,0 +1,42 @@
+"""The slot reach check (control/slot_reach.py): asked by the executor's own planner on a
+cell of its own, before the grid decides."""
+
+import pytest
+
+from step_sim.control.slot_reach import CellSlotReach
+from step_sim.packing import FACES, make_item
+
+# two boxes of whole-bin round 3 (held-out seed 0, reorient-space-contact): a slab whose
+# 8 cm wide top no cup placement holds (refused by its left face from slot 2, episode 1)
+# and a flat box the executor turned on the staging table (placed by its left face from
+# slot 2, episode 0)
+SLAB = make_item(6, (1, 5, 5), {"top": 1, "front": 1, "back": 2, "left": 1, "right": 1})
+FLAT = make_item(11, (4, 4, 2), {"top": 2, "front": 2, "back": 2, "left": 0, "right": 0})
+
+
+@pytest.fixture(scope="module")
+def reach():
+    return CellSlotReach("whole", "pack_buffer3")
+
+
+def test_a_side_face_out_of_reach_with_no_staging_is_masked_in_that_slot_only(reach):
+    assert "left" not in reach.allowed_at(SLAB, 2, frozenset(FACES))
+    assert "left" in reach.allowed_at(SLAB, 0, frozenset(FACES))
+    assert "top" in reach.allowed_at(SLAB, 2, frozenset(FACES))  # the reach map's part
+
+
+def test_a_face_the_staging_table_makes_graspable_stays(reach):
+    import mujoco
+
+    from step_sim.control.slot_reach import SIDE_FACES
+
+    assert "left" in reach.allowed_at(FLAT, 2, frozenset(FACES))
+    # not directly: only the staging detour reaches it
+    env, cell, executor = reach._cell(FLAT)
+    env.task.feed_slot(env.physics, 2, 0, settled=True)
+    mujoco.mj_forward(env.physics.model.ptr, env.physics.data.ptr)
+    assert not executor.planner.can_grasp(0, "left", cell.arm_q())
+    # only the faces asked come back, and the answers are kept per size, surface and slot
+    assert reach.allowed_at(FLAT, 2, frozenset({"left"})) == {"left"}
+    keys = [k for k in reach._answers if k[0] == (4, 4, 2)]
+    assert {k[3] for k in keys} <= set(SIDE_FACES) and {k[4] for k in keys} == {2}
