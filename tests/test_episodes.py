@@ -55,7 +55,7 @@ def test_the_slot_checkpoint_plays_its_physics_rows_grid_twin():
     table = "assets/costs/measured_slot.json"
     spec = EpisodeSpec(policy="step", checkpoint="assets/checkpoints/step_measured_slot_k3.pt",
                        task="pack_buffer3", cost_model=table, preference=(0.9, 0.1),
-                       max_items=10)  # fmt: skip
+                       max_items=10, cell_reach=False)  # fmt: skip
     rec = spec.build().play_grid()
     assert len(rec["placements"]) >= 5 and rec["total_time"] > 0
     assert "slot" in rec["cost_model"]
@@ -66,7 +66,7 @@ def test_the_height_checkpoint_plans_with_the_height_term():
     loads and plans with the height table, whose costs depend on each placement's height."""
     spec = EpisodeSpec(policy="step", checkpoint="assets/checkpoints/step_measured_height_k3.pt",
                        task="pack_buffer3", cost_model="assets/costs/measured_height.json",
-                       preference=(0.75, 0.25), max_items=10)  # fmt: skip
+                       preference=(0.75, 0.25), max_items=10, cell_reach=False)  # fmt: skip
     rec = spec.build().play_grid()
     assert len(rec["placements"]) >= 5 and rec["total_time"] > 0
     assert rec["cost_model"]["height"]["per_cell"] < 0
@@ -214,9 +214,12 @@ def test_pareto_sweep_writes_every_episode_and_the_interval(tmp_path):
 
 
 def test_the_seal_scale_is_an_input_only_off_the_shipped_seal_and_the_mask_reads_it():
-    shipped = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2)
-    same = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2, seal_scale=1)
-    weak = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2, seal_scale=0.7)
+    # the grid-only twins without the reach check (tests/control/test_slot_reach.py), which
+    # would build a reach cell per box size
+    cell = {"policy": "reorient-space", "task": "pack_buffer3", "seed": 2, "cell_reach": False}
+    shipped = EpisodeSpec(**cell)
+    same = EpisodeSpec(**cell, seal_scale=1)
+    weak = EpisodeSpec(**cell, seal_scale=0.7)
     assert "seal_scale" not in shipped.inputs("heuristic-tool")  # older runs keep their names
     assert same.stem("heuristic-tool") == shipped.stem("heuristic-tool")
     assert weak.inputs("heuristic-tool")["seal_scale"] == 0.7
@@ -226,3 +229,15 @@ def test_the_seal_scale_is_an_input_only_off_the_shipped_seal_and_the_mask_reads
     rec = ep.play_grid()  # the grid-only twin plans with the same mask
     assert rec["env"]["face_filter"] == "cell-grip-seal0.7"
     assert shipped.build().env.config.face_filter.seal_scale == 1.0
+
+
+def test_a_physics_env_masks_by_the_cells_reach_unless_told_not_to():
+    physics = EpisodeSpec(policy="reorient-space", task="pack_buffer3")
+    reach = physics.env_options()["slot_filter"]
+    assert (reach.name, reach.bin, reach.task) == ("cell-reach", "whole", "pack_buffer3")
+    assert physics.inputs("heuristic-tool")["cell_reach"] is True
+    off = EpisodeSpec(policy="reorient-space", task="pack_buffer3", cell_reach=False)
+    assert off.env_options()["slot_filter"] is None
+    assert "cell_reach" not in off.inputs("heuristic-tool")  # the older runs' names
+    assert off.stem("heuristic-tool") != physics.stem("heuristic-tool")
+    assert EpisodeSpec(policy="reorient-space").env_options()["slot_filter"] is None

@@ -24,12 +24,19 @@ picks from every slot (``step-sim reach-map``: 0 unreachable belt slots).
 from __future__ import annotations
 
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 SIDE_FACES = ("front", "back", "left", "right")
 """The faces the check asks about (the top is certified by the reach map)."""
-CACHE_CELLS = 4
-"""Reach cells (one per box size) a filter keeps compiled."""
+CACHE_CELLS = 16
+"""Reach cells (one per box size and cell) this process keeps compiled."""
+
+_ANSWERS: dict = {}
+"""(bin, task, seal scale, size, face surface, top surface, face, slot) -> reachable, for
+every filter of this process: an answer is a function of its key alone (the reach cell is
+reset to it, the planner's IK is memoized on exact inputs), so episodes played one after
+the other in a worker share them."""
+_CELLS: OrderedDict = OrderedDict()
 
 
 @dataclass
@@ -44,8 +51,6 @@ class CellSlotReach:
     """The cell's seal model (``SealModel.scaled``), as the episode's cell has it."""
     name: str = "cell-reach"
     """Recorded in the episode record's ``env.slot_filter``."""
-    _answers: dict = field(default_factory=dict, repr=False)
-    _cells: OrderedDict = field(default_factory=OrderedDict, repr=False)
 
     def allowed_at(self, item, slot: int, faces) -> frozenset[str]:
         """Of ``faces``, those the cell can grasp ``item`` by from belt slot ``slot``."""
@@ -54,11 +59,11 @@ class CellSlotReach:
             if face not in SIDE_FACES:
                 ok.add(face)
                 continue
-            key = (tuple(int(d) for d in item.dims), int(item.surfaces[face]),
-                   int(item.surfaces["top"]), face, int(slot))  # fmt: skip
-            if key not in self._answers:
-                self._answers[key] = self._reachable(item, face, int(slot))
-            if self._answers[key]:
+            key = (self.bin, self.task, float(self.seal_scale), tuple(int(d) for d in item.dims),
+                   int(item.surfaces[face]), int(item.surfaces["top"]), face, int(slot))  # fmt: skip
+            if key not in _ANSWERS:
+                _ANSWERS[key] = self._reachable(item, face, int(slot))
+            if _ANSWERS[key]:
                 ok.add(face)
         return frozenset(ok)
 
@@ -77,17 +82,18 @@ class CellSlotReach:
 
     def _cell(self, item):
         """(env, cell, executor) holding one box of the item's size, resurfaced as the item."""
-        from step_sim import sim
+        import step_sim.sim as sim
         from step_sim.control.executor import Executor
         from step_sim.control.physics_cell import task_cell
         from step_sim.sim.gripper import SealModel
         from step_sim.sim.layout import layout_for
 
         dims = tuple(int(d) for d in item.dims)
+        key = (self.bin, self.task, float(self.seal_scale), dims)
         surfaces = {f: int(item.surfaces[f]) for f in sim.FACES}
-        if dims in self._cells:
-            self._cells.move_to_end(dims)
-            env, cell, executor = self._cells[dims]
+        if key in _CELLS:
+            _CELLS.move_to_end(key)
+            env, cell, executor = _CELLS[key]
             if env.task.boxes[0].spec.surfaces != surfaces:
                 env.task.resurface(env.physics, 0, surfaces)
             return env, cell, executor
@@ -95,7 +101,7 @@ class CellSlotReach:
                        seal=SealModel.scaled(self.seal_scale), layout=layout_for(self.bin))  # fmt: skip
         env.reset()
         cell = task_cell(env)
-        self._cells[dims] = (env, cell, Executor(cell))
-        while len(self._cells) > CACHE_CELLS:
-            self._cells.popitem(last=False)
-        return self._cells[dims]
+        _CELLS[key] = (env, cell, Executor(cell))
+        while len(_CELLS) > CACHE_CELLS:
+            _CELLS.popitem(last=False)
+        return _CELLS[key]

@@ -64,8 +64,9 @@ def test_physics_specs_mask_and_grid_specs_do_not():
 
 
 def test_grid_twin_of_a_physics_spec_plays_only_faces_the_cell_can_carry():
-    ep = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2).build()
-    rec = ep.play_grid()
+    # the grip mask alone (the reach check is tests/control/test_slot_reach.py's)
+    spec = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2, cell_reach=False)
+    rec = spec.build().play_grid()
     filt = CellGripFilter()
     by_id = {it["id"]: it for it in rec["items"]}
     for p in rec["placements"]:

@@ -38,5 +38,19 @@ def test_a_face_the_staging_table_makes_graspable_stays(reach):
     assert not executor.planner.can_grasp(0, "left", cell.arm_q())
     # only the faces asked come back, and the answers are kept per size, surface and slot
     assert reach.allowed_at(FLAT, 2, frozenset({"left"})) == {"left"}
-    keys = [k for k in reach._answers if k[0] == (4, 4, 2)]
-    assert {k[3] for k in keys} <= set(SIDE_FACES) and {k[4] for k in keys} == {2}
+    from step_sim.control.slot_reach import _ANSWERS
+
+    keys = [k for k in _ANSWERS if k[3] == (4, 4, 2)]
+    assert {k[6] for k in keys} <= set(SIDE_FACES)
+    assert ("whole", "pack_buffer3", 1.0, (4, 4, 2), 0, 2, "left", 2) in keys
+
+
+def test_an_answer_depends_on_its_key_alone(reach):
+    from step_sim.control import slot_reach
+
+    faces = frozenset(FACES)
+    first = [reach.allowed_at(SLAB, s, faces) for s in (2, 0, 1)]
+    slot_reach._ANSWERS.clear()
+    slot_reach._CELLS.clear()  # a fresh reach cell, asked in another order
+    again = [reach.allowed_at(SLAB, s, faces) for s in (1, 0, 2)][::-1]
+    assert again == first  # slots 2, 0, 1 both times
