@@ -23,20 +23,17 @@ from step_sim.control.grip_check import (
     held_to,
     place_rotations,
 )
+from step_sim.control.lift_clearance import lift_clear_z
 from step_sim.control.load import MIN_CARRY_FACTOR, first_level
 from step_sim.control.measure import relative_pose
 from step_sim.control.outcome import Outcome
 from step_sim.control.paths import UP, PlaceTarget, line, loaded_path, place_descent, yaw_twin
-from step_sim.errors import ConfigError
 
 APPROACH_CLEAR_M = 0.25
 """Height (m) above the box top of the via pose of the fallback approach: the cup plate's
 half diagonal (0.125 m) twice, so the wrist can turn the plate over the box."""
 
 
-STAGING_REACH_M = 0.35
-"""A box whose centre is this close (m, horizontally) to the staging table's centre is on
-the table (its top is 0.5 x 0.5 m: the half diagonal)."""
 NUDGE_M = (0.005, 0.010)
 """Horizontal offsets (m) of the fallback targets, where the exact target cannot be
 reached (the corrected descent) or is blocked by a neighbour a few mm into its cell (the
@@ -115,29 +112,20 @@ class PickPlanner:
         how to set it down on the staging table). ``twin`` False: ``dest`` only (a staging
         set-down, where the twin would turn the wanted face away from the robot).
         """
-        cfg, cell = self.cfg, self.cell
         self.box = box
         dests = (dest, replace(dest, R=rot_z(np.pi) @ dest.R)) if twin else (dest,)
-        p_b, R_b = cell.box_pose(box) if pose is None else pose
-        he = cell.box_half_extents(box)
-        n_world = R_b @ FACE_NORMALS[face]
-        if n_world @ UP < -0.5:  # the face lies on the support: not graspable from here
+        frame = self._grasp_frame(box, face, pose)
+        if frame is None:
             return None
+        p_b, R_b, he, n_world = frame
         for flip, across, shift, grip in self.grasp_variants(face, p_b, R_b, he):
-            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across, shift=shift)
-            z = g_R[:, 2]
-            pre = g_p - z * cfg.standoff_m
-            press = g_p + z * cfg.press_m
+            pre, press, g_R = self._grasp_poses(face, p_b, R_b, he, flip, across, shift)
             # predicted box in tool once grasped (the measured one replaces it later)
             rel = relative_pose(press, g_R, p_b, R_b)
             held = self._targets_held(grip, p_b, R_b, rel, dests, face)
             if not held:
                 continue
-            grasp = [line(pre, press, g_R, cfg.via_step_m / 2)]
-            for approach in self._approaches(pre, g_R, n_world, p_b, he, R_b):
-                first = self.mover.plan(approach + grasp, q0, box, free_first=True, touch_from=1)
-                if first is not None or self.mover.last_failure_kind is not Outcome.COLLISION:
-                    break
+            first = self._approach_and_grasp(box, q0, pre, press, g_R, n_world, frame)
             if first is None:
                 self.free_move_blocked |= self.mover.free_move_hit
                 self.plan_failure = f"grasp: {self.mover.last_failure}"
@@ -177,30 +165,50 @@ class PickPlanner:
         ``q0``, the box where it is (or at ``pose``, (position, rotation)): the part of
         :meth:`plan` that does not depend on the target (``slot_reach`` asks it before
         the grid decides)."""
-        cfg = self.cfg
         self.box = box
-        p_b, R_b = self.cell.box_pose(box) if pose is None else pose
-        he = self.cell.box_half_extents(box)
-        n_world = R_b @ FACE_NORMALS[face]
-        if n_world @ UP < -0.5:
+        frame = self._grasp_frame(box, face, pose)
+        if frame is None:
             return False
+        p_b, R_b, he, n_world = frame
         places = place_rotations(face)
         for flip, across, shift, grip in self.grasp_variants(face, p_b, R_b, he):
             if grip is not None and not any(
                 held_to([grip], R_b, R) or held_to([grip], R_b, twin) for R, twin in places
             ):
                 continue
-            g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across, shift=shift)
-            pre = g_p - g_R[:, 2] * cfg.standoff_m
-            press = g_p + g_R[:, 2] * cfg.press_m
-            grasp = [line(pre, press, g_R, cfg.via_step_m / 2)]
-            for approach in self._approaches(pre, g_R, n_world, p_b, he, R_b):
-                plan = self.mover.plan(approach + grasp, q0, box, free_first=True, touch_from=1)
-                if plan is not None:
-                    return True
-                if self.mover.last_failure_kind is not Outcome.COLLISION:
-                    break
+            pre, press, g_R = self._grasp_poses(face, p_b, R_b, he, flip, across, shift)
+            if self._approach_and_grasp(box, q0, pre, press, g_R, n_world, frame) is not None:
+                return True
         return False
+
+    def _grasp_frame(self, box: int, face: str, pose=None):
+        """(box position, rotation, half extents, face normal in the world) for a grasp of
+        ``face`` with the box where it is (or at ``pose``); None where the face lies on the
+        support (not graspable from there)."""
+        p_b, R_b = self.cell.box_pose(box) if pose is None else pose
+        n_world = R_b @ FACE_NORMALS[face]
+        if n_world @ UP < -0.5:
+            return None
+        return p_b, R_b, self.cell.box_half_extents(box), n_world
+
+    def _grasp_poses(self, face: str, p_b, R_b, he, flip, across, shift):
+        """(pre-grasp position, press position, tool rotation) of one grasp candidate."""
+        g_p, g_R = grasp_pose(face, p_b, R_b, he, yaw_flip=flip, across=across, shift=shift)
+        z = g_R[:, 2]
+        return g_p - z * self.cfg.standoff_m, g_p + z * self.cfg.press_m, g_R
+
+    def _approach_and_grasp(self, box: int, q0, pre, press, g_R, n_world, frame):
+        """Joint plan of the approach (:meth:`_approaches`: the next only where the one
+        before meets the cell) and the straight press onto the face, or None (the mover's
+        ``last_failure`` says why)."""
+        p_b, R_b, he, _ = frame
+        grasp = [line(pre, press, g_R, self.cfg.via_step_m / 2)]
+        first = None
+        for approach in self._approaches(pre, g_R, n_world, p_b, he, R_b):
+            first = self.mover.plan(approach + grasp, q0, box, free_first=True, touch_from=1)
+            if first is not None or self.mover.last_failure_kind is not Outcome.COLLISION:
+                break
+        return first
 
     def _approaches(self, pre, g_R, n_world, p_b, he, R_b):
         """Approach waypoints to try, each ending at the pre-grasp pose ``pre``: straight
@@ -357,44 +365,9 @@ class PickPlanner:
         """Tool waypoints of the loaded part: lift, [reorient], transport, place."""
         wps, labels, _ = loaded_path(
             self.cfg, self.cell.ik.base_pos, self.he, p_b, R_b, rel, dest, face,
-            reorient_radius, self._lift_clear_z(p_b, dest),
+            reorient_radius, lift_clear_z(self.cell, self.cfg, self.box, p_b, dest),
         )  # fmt: skip
         return wps, labels
-
-    def _lift_clear_z(self, p_b, dest: PlaceTarget) -> float | None:
-        """World z the straight lift must clear before the box moves sideways: the belt
-        neighbours' tops, the top of a box waiting on the staging table (the swing from
-        the belt's downstream slot passes over the table: a stick picked there hit a
-        3 x 5 x 4 box left on the table and tore off), and for a
-        pick from the table ``dest.clear_z`` (the bin rim): the table stands 0.4 m from
-        the bin's near corner, inside the swing's climb (``paths.CLIMB_SHARE``), and a
-        1 x 5 x 3 box picked there by its top scraped wall_left's top edge."""
-        tops = [self._neighbour_top(p_b)]
-        try:
-            centre = np.asarray(self.cell.staging_pose()[0], float)
-        except (AttributeError, ConfigError):  # a cell without a staging table
-            return tops[0]
-        tops.append(self._neighbour_top(centre, STAGING_REACH_M))
-        if np.linalg.norm(np.asarray(p_b)[:2] - centre[:2]) <= STAGING_REACH_M:
-            tops.append(dest.clear_z)
-        tops = [t for t in tops if t is not None]
-        return max(tops) if tops else None
-
-    def _neighbour_top(self, p_b, radius: float | None = None) -> float | None:
-        """Highest top (world z) of the other boxes within ``radius`` (default
-        ``cfg.neighbour_m``) of ``p_b``, horizontally; None when there are none."""
-        boxes = getattr(self.cell, "boxes", ())
-        reach = self.cfg.neighbour_m if radius is None else radius
-        top = None
-        for other in range(len(boxes)):
-            if other == self.box:
-                continue
-            p, R = self.cell.box_pose(other)
-            if np.linalg.norm(p[:2] - np.asarray(p_b)[:2]) > reach:
-                continue
-            z = float(p[2] + np.abs(R[2]) @ self.cell.box_half_extents(other))
-            top = z if top is None else max(top, z)
-        return top
 
     def twin(self, box: int, dest: PlaceTarget) -> PlaceTarget:
         """Of ``dest`` and its 180 deg twin about the vertical, the one that needs less yaw

@@ -99,22 +99,15 @@ class Staging:
         first is taken whose follow-up pick of ``face`` (to ``final``) plans, so the detour
         is only made when it leads somewhere.
         """
-        cell, planner = self.cell, self.planner
-        p_s, _ = cell.staging_pose()
-        p_b, R_b = cell.box_pose(box)
-        up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
-        R_set = levelled(R_b, up_face)
-        for turn in presenting_turns(R_set, face, p_s, self.cell.ik.base_pos):
-            R_new = rot_z(turn) @ R_set
-            z_c = p_s[2] + float(np.abs(R_new[2]) @ planner.he) + 0.002
-            # the set-down's transit clears the bin walls too: from the conveyor the base
-            # swings over the bin to reach the table (joint 1 stays within +-180 deg)
-            dest = PlaceTarget(np.array([p_s[0], p_s[1], z_c]), R_new, max(p_s[2], final.clear_z))
-            after = planner.plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, R_new))
+        planner = self.planner
+        # the set-down's transit clears the bin walls too: from the conveyor the base
+        # swings over the bin to reach the table (joint 1 stays within +-180 deg)
+        for up_face, dest in self._set_downs(box, face, final.clear_z):
+            after = planner.plan(box, face, final, self.cell.ik.posture, pose=(dest.pos, dest.R))
             if after is None:
                 continue
             # not the 180 deg twin: it would turn the face just checked away again
-            plan = planner.plan(box, up_face, dest, cell.arm_q(), twin=False)
+            plan = planner.plan(box, up_face, dest, self.cell.arm_q(), twin=False)
             if plan is None:
                 continue
             return plan, dest
@@ -122,24 +115,30 @@ class Staging:
 
     def can_stage(self, box: int, face: str, clear_z: float) -> bool:
         """Whether the detour could make ``face`` graspable, whatever the target: for some
-        turn of :meth:`plan`, the face is graspable on the table
+        set-down of :meth:`plan`, the face is graspable on the table
         (:meth:`PickPlanner.can_grasp` from the posture) and the pick by the face that
         points up now plans onto the table (transit above ``clear_z``, the bin rim)."""
         cell, planner = self.cell, self.planner
+        for up_face, dest in self._set_downs(box, face, clear_z):
+            if not planner.can_grasp(box, face, cell.ik.posture, pose=(dest.pos, dest.R)):
+                continue
+            if planner.plan(box, up_face, dest, cell.arm_q(), twin=False) is not None:
+                return True
+        return False
+
+    def _set_downs(self, box: int, face: str, clear_z: float):
+        """(the face that points up now, a set-down target on the table) for each turn of
+        :func:`presenting_turns`, most reachable first; the transit clears ``clear_z``."""
+        cell = self.cell
         p_s, _ = cell.staging_pose()
-        p_b, R_b = cell.box_pose(box)
+        R_b = cell.box_pose(box)[1]
         up_face = max(FACE_NORMALS, key=lambda f: (R_b @ FACE_NORMALS[f]) @ UP)
         R_set = levelled(R_b, up_face)
         for turn in presenting_turns(R_set, face, p_s, cell.ik.base_pos):
             R_new = rot_z(turn) @ R_set
-            z_c = p_s[2] + float(np.abs(R_new[2]) @ planner.he) + 0.002
+            z_c = p_s[2] + float(np.abs(R_new[2]) @ self.planner.he) + 0.002
             pos = np.array([p_s[0], p_s[1], z_c])
-            if not planner.can_grasp(box, face, cell.ik.posture, pose=(pos, R_new)):
-                continue
-            dest = PlaceTarget(pos, R_new, max(p_s[2], clear_z))
-            if planner.plan(box, up_face, dest, cell.arm_q(), twin=False) is not None:
-                return True
-        return False
+            yield up_face, PlaceTarget(pos, R_new, max(p_s[2], clear_z))
 
     def run(self, box: int, plan: PickPlan, level: SpeedLevel) -> Attempt:
         """Execute an already checked pick plan (the pick to the staging table)."""
