@@ -88,7 +88,8 @@ def run_step_prefs(checkpoint: Path, buffer: int, preferences, episodes: int, se
     records[pref][episode] (``step_sim.episodes.play_preferences``): the env of the
     ``EpisodeSpec`` of ``fields`` (e.g. ``placement``, ``cost_model``, ``end_rule``), the
     checkpoint's faces and placement module where they name none."""
-    from step_sim.episodes import EpisodeSpec, play_preferences
+    from step_sim.episode_sweeps import play_preferences
+    from step_sim.episodes import EpisodeSpec
 
     spec = EpisodeSpec(policy="step", checkpoint=str(checkpoint), buffer_size=buffer, seed=seed,
                        **fields)  # fmt: skip
@@ -101,7 +102,8 @@ def sweep_checkpoint(checkpoint, buffer: int, episodes: int, out: Path, seed: in
     """A STEP checkpoint's Pareto sweep written to ``out`` (``step_sim.episodes.pareto_sweep``,
     as `step-sim pareto`), its episodes ending by ``end_rule``: its hypervolume.json (which
     names a rule other than ``none-fits`` in ``end_rule``)."""
-    from step_sim.episodes import EpisodeSpec, pareto_sweep
+    from step_sim.episode_sweeps import pareto_sweep
+    from step_sim.episodes import EpisodeSpec
 
     spec = EpisodeSpec(policy="step", checkpoint=str(checkpoint), buffer_size=buffer, seed=seed,
                        placement=placement, end_rule=end_rule)  # fmt: skip

@@ -11,9 +11,9 @@ FOUNDATION = ("errors", "files", "checks", "cartons", "bins", "stats", "seeds", 
 ROOT_PACKAGE = "step_sim"
 """The package root itself (``from step_sim import sim``, the gymnasium id)."""
 
-PART_OF = {"episode_checks": "episodes"}
+PART_OF = {"episode_checks": "episodes", "episode_sweeps": "episodes"}
 """Top-level modules that share a group's row of the map (``episodes.py``,
-``episode_checks.py``)."""
+``episode_checks.py``, ``episode_sweeps.py``)."""
 
 # group -> the step_sim groups it may import (docs/design.md, "Module map")
 ALLOWED = {

@@ -41,7 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from step_sim.episodes import EpisodeSpec, pareto_sweep
+    from step_sim.episode_sweeps import pareto_sweep
+    from step_sim.episodes import EpisodeSpec
     from step_sim.files import check_writable_dir
 
     check_writable_dir(args.out, "--out")
