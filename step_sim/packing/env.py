@@ -44,7 +44,7 @@ from step_sim.packing.costs import make_cost_model
 from step_sim.packing.end_rules import closed_on_head, episode_over
 from step_sim.packing.env_config import EnvConfig, checked_config
 from step_sim.packing.env_edits import ExecutionEdits
-from step_sim.packing.env_record import episode_record
+from step_sim.packing.env_record import Placement, episode_record
 from step_sim.packing.face_filter import FILTERED_REASON, MAX_DIVERTED_IN_A_ROW, carriable_faces
 from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits, episode_sampler
@@ -53,28 +53,6 @@ from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal
 from step_sim.packing.placements import make_placement
 
 __all__ = ["EnvConfig", "PackingEnv", "Placement"]
-
-
-@dataclass(frozen=True)
-class Placement:
-    """One executed pick-and-place."""
-
-    item: int
-    face: str
-    rotated: bool
-    position: tuple[int, int, int]
-    size: tuple[int, int, int]
-    time_cost: float
-
-    def to_json(self) -> dict:
-        return {
-            "item": self.item,
-            "face": self.face,
-            "rotated": self.rotated,
-            "position": list(self.position),
-            "size": list(self.size),
-            "time_cost": self.time_cost,
-        }
 
 
 @dataclass

@@ -1,18 +1,43 @@
 """The ``step-sim.episode/1`` record of a :class:`~step_sim.packing.env.PackingEnv`
-episode: what was drawn, placed and removed, and the config that decides how it was
-played (``step_sim.packing.records`` validates it).
+episode and its placement entries (:class:`Placement`): what was drawn, placed and
+removed, and the config that decides how it was played (``step_sim.packing.records``
+validates it).
 
 Keys that older records lack are written only when they differ from what those records
-played (a face or slot filter, an end rule other than ``none-fits``, the bin's name, kept-out
-cells, obstacles, removals), so the records of earlier runs keep their bytes.
+played (a face or slot filter, an end rule other than ``none-fits``, the bin's name,
+kept-out cells, obstacles, removals), so the records of earlier runs keep their bytes.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 from step_sim.bins import bin_name, keep_out_json
 from step_sim.packing.end_rules import EndRule
 from step_sim.packing.preference import check_preference
 from step_sim.packing.records import RECORD_SCHEMA
+
+
+@dataclass(frozen=True)
+class Placement:
+    """One executed pick-and-place."""
+
+    item: int
+    face: str
+    rotated: bool
+    position: tuple[int, int, int]
+    size: tuple[int, int, int]
+    time_cost: float
+
+    def to_json(self) -> dict:
+        return {
+            "item": self.item,
+            "face": self.face,
+            "rotated": self.rotated,
+            "position": list(self.position),
+            "size": list(self.size),
+            "time_cost": self.time_cost,
+        }
 
 
 def episode_record(env, policy: str, preference) -> dict:
