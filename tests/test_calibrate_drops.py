@@ -65,9 +65,9 @@ def test_a_forced_slow_carry_of_a_light_box_is_placed():
 def test_the_shipped_seal_model_drops_a_heavy_labelled_box_at_speed_but_not_slowly():
     """Drops under the shipped seal model (not a forced weak one): a 5x5x4 labelled box
     of 9.9 kg carried by its top face is lost at level 1 and placed at level 4."""
-    from step_sim.calibrate.plan import _trial
+    from step_sim.calibrate.plan import planned_trial
 
-    base = _trial("top", 2, 1, (5, 5, 4), [5, 0, 0], box=0)
+    base = planned_trial("top", 2, 1, (5, 5, 4), [5, 0, 0], box=0)
     fast = run_drop_trial(base)
     assert fast["carried"] and fast["dropped"] and fast["outcome"] == "suction_lost"
     slow = run_drop_trial({**base, "level": 4})
@@ -197,9 +197,9 @@ def test_the_curve_at_a_seal_scale_records_it_and_refuses_start_levels(monkeypat
 def test_a_weaker_seal_drops_what_the_shipped_one_carries_slowly_and_a_stronger_holds_faster():
     """The 5x5x4 labelled box of the test above: placed at level 4 with the shipped seal,
     lost with the seal x 0.7; with the seal x 1.3 placed at level 2 already."""
-    from step_sim.calibrate.plan import _trial
+    from step_sim.calibrate.plan import planned_trial
 
-    base = _trial("top", 2, 4, (5, 5, 4), [5, 0, 0], box=0)
+    base = planned_trial("top", 2, 4, (5, 5, 4), [5, 0, 0], box=0)
     weak = run_drop_trial({**base, "seal_scale": 0.7})
     assert weak["carried"] and weak["dropped"] and weak["seal_scale"] == 0.7
     strong = run_drop_trial({**base, "level": 2, "seal_scale": 1.3})

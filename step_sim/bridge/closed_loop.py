@@ -93,6 +93,9 @@ class Decision:
     """The speed level the action starts at."""
     truncated: bool
     """The grid's step truncated the episode."""
+    creep: bool = False
+    """The grid was offered the item only at a creep (no face it is carried by at ladder
+    speed: ``grip_check.CellGripFilter.allowed``); the executor plans for one."""
 
 
 def run_closed_loop(
@@ -230,7 +233,15 @@ class ClosedLoop:
             box=box, slot=slot, start_pose=self.cell.box_pose(box),
             target=PlaceTarget(centre, R, wall_top, slide), surface=surface,
             level=self._start_level(pl.face, surface, box), truncated=trunc,
+            creep=self._creep(item),
         )  # fmt: skip
+
+    def _creep(self, item) -> bool:
+        """Whether the env's grip filter offers ``item`` only at a creep."""
+        from step_sim.control.grip_check import CellGripFilter
+
+        ff, faces = self.env.config.face_filter, frozenset(self.env.config.faces)
+        return isinstance(ff, CellGripFilter) and not ff.at_speed(item, faces)
 
     def _start_level(self, face: str, surface: int, box: int) -> int:
         """The action's first level: the start rule's for the face and surface, no faster
@@ -245,7 +256,9 @@ class ClosedLoop:
         pl = d.placement
         if self.video is not None:
             self.video.start_action(int(pl.item), pl.face, d.level)
-        return self.executor.execute(d.box, int(pl.item), pl.face, d.target, start_level=d.level)
+        return self.executor.execute(
+            d.box, int(pl.item), pl.face, d.target, start_level=d.level, creep=d.creep
+        )
 
     def check(self, d: Decision, m) -> bool:
         """True where the cell could not do the item-face before the box moved: the grid

@@ -43,7 +43,7 @@ def drop_plan(carries: int, seed: int, seal_scale: float = 1.0) -> list[dict]:
     the speed ladder in every surface category (54 trials per box triple of classes).
     ``seal_scale``: the cell's seal, ``SealModel.scaled(seal_scale)`` (range-checked; other
     than 1 a key of every trial, ``calibrate.run.with_seal_scale``)."""
-    from step_sim.calibrate.plan import CATEGORIES, _floor_position, _trial
+    from step_sim.calibrate.plan import CATEGORIES, floor_position, planned_trial
     from step_sim.calibrate.run import with_seal_scale
     from step_sim.cartons import MASS_CLASSES, draw_dims_in_class
     from step_sim.errors import ConfigError
@@ -57,10 +57,10 @@ def drop_plan(carries: int, seed: int, seal_scale: float = 1.0) -> list[dict]:
     for cls in MASS_CLASSES:
         for b in range(carries):
             dims = draw_dims_in_class(rng, cls)
-            pos = _floor_position(rng, DROP_FACE, dims)
+            pos = floor_position(rng, DROP_FACE, dims)
             for cat in CATEGORIES:
                 for lv in SPEED_LADDER:
-                    out.append(_trial(DROP_FACE, cat, lv.index, dims, pos, box=b))
+                    out.append(planned_trial(DROP_FACE, cat, lv.index, dims, pos, box=b))
     return with_seal_scale(out, seal_scale)
 
 
@@ -154,15 +154,17 @@ def curve_level(by_level: dict) -> int:
 def start_trials(cells: dict, seed_rng, needed: int) -> list[dict]:
     """The carries the uncertified ``cells`` ({(category, class): {"level", "carried"}})
     still need at their level: new boxes of the class, each carried once by its top face."""
-    from step_sim.calibrate.plan import _floor_position, _trial
+    from step_sim.calibrate.plan import floor_position, planned_trial
     from step_sim.cartons import draw_dims_in_class
 
     out = []
     for (cat, cls), cell in sorted(cells.items()):
         for b in range(max(0, needed - cell["carried"])):
             dims = draw_dims_in_class(seed_rng, cls)
-            pos = _floor_position(seed_rng, DROP_FACE, dims)
-            out.append(_trial(DROP_FACE, cat, cell["level"], dims, pos, box=b, stage="start"))
+            pos = floor_position(seed_rng, DROP_FACE, dims)
+            out.append(
+                planned_trial(DROP_FACE, cat, cell["level"], dims, pos, box=b, stage="start")
+            )
     return out
 
 

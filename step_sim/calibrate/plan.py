@@ -69,7 +69,7 @@ def parse_levels(text: str) -> tuple[int, ...]:
     return check_plan(1, levels)
 
 
-def _trial(face: str, category: int, level: int, dims, position, **extra) -> dict:
+def planned_trial(face: str, category: int, level: int, dims, position, **extra) -> dict:
     """One planned trial (the keys, in this order, are what the plan's hash covers)."""
     mass = carton_mass(dims)
     return {"face": face, "category": int(category), "level": int(level), "dims": tuple(dims),
@@ -77,7 +77,7 @@ def _trial(face: str, category: int, level: int, dims, position, **extra) -> dic
             **extra}  # fmt: skip
 
 
-def _floor_position(rng: np.random.Generator, face: str, dims) -> list[int]:
+def floor_position(rng: np.random.Generator, face: str, dims) -> list[int]:
     """A random grid position on the bin floor where the box, placed by ``face``, fits."""
     from step_sim.control.grasp import place_rotation
 
@@ -97,9 +97,9 @@ def plan_trials(
         for _ in range(trials):
             dims = draw_dims_in_class(rng, cls)
             for face in FACES:
-                pos = _floor_position(rng, face, dims)
+                pos = floor_position(rng, face, dims)
                 for cat, level in itertools.product(CATEGORIES, levels):
-                    out.append(_trial(face, cat, level, dims, pos))
+                    out.append(planned_trial(face, cat, level, dims, pos))
     return out + plan_low_trials(low_trials, seed, min(levels))
 
 
@@ -110,9 +110,9 @@ def plan_low_trials(trials: int, seed: int, level: int = 0) -> list[dict]:
     for face in LOW_FACES:
         for _ in range(trials):
             dims = (*(int(d) for d in rng.integers(1, 6, size=2)), 1)
-            pos = _floor_position(rng, face, dims)
+            pos = floor_position(rng, face, dims)
             for cat in CATEGORIES:
-                out.append(_trial(face, cat, level, dims, pos, size_class="low"))
+                out.append(planned_trial(face, cat, level, dims, pos, size_class="low"))
     return out
 
 
@@ -121,5 +121,5 @@ def quick_plan(seed: int) -> list[dict]:
     at start level 0 (3 trials; a smoke run of the whole pipeline, not a calibration)."""
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(3)[2])
     dims = draw_dims_in_class(rng, "light", *QUICK_DIMS)
-    pos = _floor_position(rng, "top", dims)
-    return [_trial("top", cat, 0, dims, pos) for cat in CATEGORIES]
+    pos = floor_position(rng, "top", dims)
+    return [planned_trial("top", cat, 0, dims, pos) for cat in CATEGORIES]

@@ -63,13 +63,16 @@ def clear_cells() -> None:
     _ENVS.clear()
 
 
-def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = FAST, config=None):
+def execute_trial(
+    env, trial: dict, slot: int | None = None, paths: CellPaths = FAST, config=None, creep=False
+):
     """Reset ``env`` and pick a box by the trial's face, from the trial's start level, onto
     the trial's floor cell: box 0, or (``slot``) the box the reset put in that conveyor
     slot. Returns (measurement, executor). Shared by the main trials and the slot runs
     (``slots.run_slot_trial``). ``paths``: the cell's hot-path implementations (the
     legacy ones measure the same trial, slower). ``config``: the executor's
-    ``ExecutorConfig`` (default: the episode's, less its untimed retreat)."""
+    ``ExecutorConfig`` (default: the episode's, less its untimed retreat). ``creep``: plan
+    as for an item the grid was offered only at a creep (``Executor.execute``)."""
     from step_sim.bridge import placement_target
     from step_sim.bridge.pose import slide_direction
     from step_sim.control.executor import Executor, PlaceTarget
@@ -94,7 +97,7 @@ def execute_trial(env, trial: dict, slot: int | None = None, paths: CellPaths = 
     # the trial ends at the settled release: no untimed retreat (ExecutorConfig.retreat)
     ex = Executor(cell, ExecutorConfig(retreat=False) if config is None else config)
     target = PlaceTarget(centre, R, wall, slide)
-    return ex.execute(box, box, trial["face"], target, start_level=trial["level"]), ex
+    return ex.execute(box, box, trial["face"], target, trial["level"], creep), ex
 
 
 def trial_seal_scale(trial: dict) -> float:
@@ -120,6 +123,7 @@ def run_trial(trial: dict) -> dict:
         # the level the successful carry ran at (the load rule's choice, >= the start)
         "level_used": int(m.level) if m.released else None,
         "safety_factor": round(float(m.safety_factor), 3) if m.released else None,
+        "a_tool": round(float(m.a_tool), 4) if m.released else None,
         "failures": list(ex.failures),
         "wall_s": time.time() - t0,
     }

@@ -28,6 +28,7 @@ import numpy as np
 from step_sim.control.carry import Carrier
 from step_sim.control.cell import Cell
 from step_sim.control.executor_config import ExecutorConfig
+from step_sim.control.grip_check import BOTTOM_A_TOOL
 from step_sim.control.load import (
     MIN_CARRY_FACTOR,
     LevelChoice,
@@ -41,7 +42,7 @@ from step_sim.control.paths import (
 )
 from step_sim.control.pick_plan import PickPlanner
 from step_sim.control.release import AfterRelease
-from step_sim.control.speed import SPEED_LADDER, SpeedLevel, slower
+from step_sim.control.speed import CREEP_A_TOOL, SPEED_LADDER, SpeedLevel, slower
 from step_sim.control.staging import Staging
 
 __all__ = ["Executor", "ExecutorConfig", "PlaceTarget", "target_rotation"]
@@ -114,12 +115,22 @@ class Executor:
 
     # --------------------------------------------------------------- execution
     def execute(
-        self, box: int, item: int, face: str, dest: PlaceTarget, start_level: int = 0
+        self,
+        box: int,
+        item: int,
+        face: str,
+        dest: PlaceTarget,
+        start_level: int = 0,
+        creep: bool = False,
     ) -> MeasuredAction:
         """Pick ``box`` by ``face`` and place it at ``dest``; never raises for a lost box.
-        Attempts retry one speed level slower after a failure, up to ``retry_limit``."""
+        Attempts retry one speed level slower after a failure, up to ``retry_limit``.
+        ``creep``: the grid was offered the item only at a creep (no face of it carried at
+        ladder speed, ``grip_check.CellGripFilter.allowed``), so the planner keeps grasp
+        candidates that hold the box at the creep floor (``speed.CREEP_A_TOOL``)."""
         cell = self.cell
         self.planner.start(box)
+        self.planner.carry_floor = CREEP_A_TOOL if creep else BOTTOM_A_TOOL
         dest = self.planner.twin(box, dest)
         self.failures = []
         out = MeasuredAction(item=item)
@@ -182,6 +193,7 @@ class Executor:
         out.reorient_s = res.reorient_s
         out.level = res.level
         out.safety_factor = res.safety_factor
+        out.a_tool = res.a_tool
         out.slowed = bool(res.slowed)
         out.total_s = res.t_release - t_start
         if self.cfg.retreat:
@@ -291,6 +303,7 @@ class Executor:
             reorient_s=res.by_label.get("reorient", 0.0) + staging_s,
             level=level.index,
             safety_factor=choice.factor if choice is not None else 0.0,
+            a_tool=level.a_tool,
             slowed=res.slowed,
         )
 

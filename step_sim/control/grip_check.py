@@ -8,7 +8,7 @@ so the grid does not plan what the arm refuses.
 A grasp candidate (:func:`step_sim.control.cups.grasp_candidates`) puts some cups on the
 face; with those cups at the force the face's surface seals to (``seal efficiency``
 times the ideal cup force), the load check (:mod:`step_sim.control.load`) says whether
-the grip holds the box at the slowest speed level with ``MIN_CARRY_FACTOR`` at
+the grip holds the box at the slowest carry (the creep floor) with ``MIN_CARRY_FACTOR`` at
 every tool orientation of the carry: at the grasp, along the reorientation that turns the
 grasped face up (:func:`reorient_rotations`) and tool down. The orientations in between
 matter: a side-face grip on one row of cups peels most part-way through the turn (measured:
@@ -45,12 +45,16 @@ from step_sim.control.grasp import grasp_pose, place_rotation, rot_z
 from step_sim.control.load import MIN_CARRY_FACTOR, Grip, holds
 from step_sim.control.measure import relative_pose
 from step_sim.control.motion import interpolate_poses
-from step_sim.control.speed import SPEED_LADDER
+from step_sim.control.speed import CREEP_A_TOOL, SPEED_LADDER
 from step_sim.sim.conveyor import BOX_YAW
 
 TOOL_DOWN = np.diag([1.0, -1.0, -1.0])
 """Tool rotation with the cups facing straight down (the place orientation)."""
 
+
+BOTTOM_A_TOOL = SPEED_LADDER[-1].a_tool
+"""Tool acceleration (m/s^2) of the ladder's bottom rung: the slowest carry the face mask
+offers while an item has a face carried at ladder speed (:class:`CellGripFilter`)."""
 
 REORIENT_STEPS = 12
 """Box orientations along a reorientation (``paths.loaded_path`` interpolates the turn in
@@ -138,14 +142,14 @@ def one_row(grip: Grip) -> bool:
     return bool(np.linalg.svd(xy - xy.mean(0), compute_uv=False)[-1] < 1e-3)
 
 
-def carriable(grip: Grip, orientations) -> bool:
-    """The grip meets ``MIN_CARRY_FACTOR`` at the slowest regular rung (the bottom rung is
-    a reserve, ``load.choose_level``: a grip carried there must reach the factor one rung up
-    or at the reserve itself, and the reserve is the weaker bound) at every orientation; a
+def carriable(grip: Grip, orientations, a_tool: float = CREEP_A_TOOL) -> bool:
+    """The grip meets ``MIN_CARRY_FACTOR`` at tool acceleration ``a_tool`` (default the
+    slowest carry the load check may choose: ``speed.CREEP_A_TOOL``, the floor of the creep
+    below the ladder's bottom rung, ``load.choose_level``) at every orientation; a
     grip on one row of cups (:func:`one_row`) also with the box tilted up to
     ``TILT_TOLERANCE_DEG`` in the cups."""
     rots = _tilted(orientations, TILT_TOLERANCE_DEG) if one_row(grip) else orientations
-    return holds(grip, rots, SPEED_LADDER[-1].a_tool, MIN_CARRY_FACTOR) >= 0
+    return holds(grip, rots, a_tool, MIN_CARRY_FACTOR) >= 0
 
 
 def carriable_faces(
@@ -154,48 +158,54 @@ def carriable_faces(
     efficiency: Mapping[str, float],
     faces: Iterable[str],
     R_b: np.ndarray | None = None,
+    a_tool: float = CREEP_A_TOOL,
 ) -> frozenset[str]:
     """The faces of ``faces`` by which the box can be carried to every place orientation
     the grid may choose (:func:`place_rotations`: for each rotation, to it or to its twin),
     each by some grasp candidate that holds (:func:`carriable`) along the turn
     (:func:`reorient_rotations`) from ``R_b``, the box's rotation where it is picked (the
     belt's, ``sim.conveyor.BOX_YAW`` about the vertical, by default); ``efficiency`` maps
-    each face to its seal efficiency."""
+    each face to its seal efficiency; ``a_tool`` the carry's acceleration (:func:`carriable`)."""
     he = np.asarray(half_extents, float)
     R_b = rot_z(BOX_YAW) if R_b is None else np.asarray(R_b, float)
     ok = set()
     for face in faces:
-        if holds_every_place(carriable_grips(face, he, mass_kg, efficiency[face], R_b), R_b, face):
+        grips = carriable_grips(face, he, mass_kg, efficiency[face], R_b, a_tool)
+        if holds_every_place(grips, R_b, face, a_tool):
             ok.add(face)
     return frozenset(ok)
 
 
-def carriable_grips(face: str, he, mass_kg: float, efficiency: float, R_b) -> list:
+def carriable_grips(
+    face: str, he, mass_kg: float, efficiency: float, R_b, a_tool: float = CREEP_A_TOOL
+) -> list:
     """The (Grip, orientations) of the grasp candidates on ``face`` of a box with half
     extents ``he`` at rotation ``R_b`` that hold it at the grasp and tool down
     (:func:`carriable`), the face sealing at ``efficiency``."""
     out = []
     for cand in grasp_candidates(face, R_b, he):
         g = candidate_grip(face, np.zeros(3), R_b, he, cand, mass_kg, efficiency)
-        if g is not None and carriable(*g):
+        if g is not None and carriable(*g, a_tool):
             out.append(g)
     return out
 
 
-def holds_every_place(grips, R_b: np.ndarray, face: str) -> bool:
+def holds_every_place(grips, R_b: np.ndarray, face: str, a_tool: float = CREEP_A_TOOL) -> bool:
     """Whether some grip of ``grips`` (:func:`carriable_grips`) carries the box from
     ``R_b`` to each place orientation the grid may choose for ``face``
     (:func:`place_rotations`: to it or to its twin)."""
     return bool(grips) and all(
-        held_to(grips, R_b, R) or held_to(grips, R_b, twin) for R, twin in place_rotations(face)
+        held_to(grips, R_b, R, a_tool) or held_to(grips, R_b, twin, a_tool)
+        for R, twin in place_rotations(face)
     )
 
 
-def held_to(grips, R_b: np.ndarray, dest_R: np.ndarray) -> bool:
+def held_to(grips, R_b: np.ndarray, dest_R: np.ndarray, a_tool: float = CREEP_A_TOOL) -> bool:
     """Whether some grip of ``grips`` ((Grip, orientations) at the grasp) holds the box
     through its turn from ``R_b`` to ``dest_R``."""
     return any(
-        carriable(grip, reorient_rotations(R_b, dest_R, rots[0]) + rots[1:]) for grip, rots in grips
+        carriable(grip, reorient_rotations(R_b, dest_R, rots[0]) + rots[1:], a_tool)
+        for grip, rots in grips
     )
 
 
@@ -206,7 +216,7 @@ class CellGripFilter:
     dims and surfaces).
 
     The executor refuses an item-face before anything moves when no cup placement that
-    fits the face holds the box at the slowest speed. That refusal depends on the box's
+    fits the face holds the box at the slowest carry (the creep floor). That refusal depends on the box's
     size, mass and surfaces only, so the grid can know it up front and plan only what the
     cell can do, as an integrator's pattern planner knows its gripper
     (``tests/control/test_grip_check.py`` compares the two on boxes on the belt). A
@@ -231,11 +241,36 @@ class CellGripFilter:
         if self.seal_scale != 1.0 and self.name == "cell-grip":
             self.name = f"cell-grip-seal{self.seal_scale:g}"
 
-    def allowed(self, item) -> frozenset[str]:
-        key = (tuple(int(d) for d in item.dims), tuple(sorted(item.surfaces.items())))
-        if key not in self._cache:
-            seal = self._seal  # the cell's seal model (sim.load builds it with the same)
-            eff = {f: seal.efficiency(int(item.surfaces[f])) for f in FACES}
-            he = carton_size_m(key[0], self.cell_m) / 2
-            self._cache[key] = carriable_faces(he, carton_mass(key[0], self.cell_m), eff, FACES)
-        return self._cache[key]
+    def allowed(self, item, faces: frozenset[str] = frozenset(FACES)) -> frozenset[str]:
+        """Of ``faces``, those the cell carries ``item`` by at ladder speed
+        (:meth:`at_speed`); where that leaves none, those it carries by at a creep
+        (:meth:`carried`, ``speed.creep``), the cell's last resort before the reject lane:
+        a creep is several times slower and the cost table prices the face at its ladder
+        speed, so it is not offered where a face carried at ladder speed is."""
+        return self.at_speed(item, faces) or self.carried(item, faces)
+
+    def at_speed(self, item, faces: frozenset[str] = frozenset(FACES)) -> frozenset[str]:
+        """Of ``faces``, those some grip carries ``item`` by at the ladder's bottom rung."""
+        return self._faces(item, faces, BOTTOM_A_TOOL)
+
+    def carried(self, item, faces: frozenset[str] = frozenset(FACES)) -> frozenset[str]:
+        """Of ``faces``, those some grip carries ``item`` by at all (at the creep floor):
+        the faces the executor's pick planner keeps candidates for."""
+        return self._faces(item, faces, CREEP_A_TOOL)
+
+    def _faces(self, item, faces, a_tool: float) -> frozenset[str]:
+        """Of ``faces``, those carried at ``a_tool`` (each face checked once per item
+        size, surfaces and acceleration)."""
+        dims = tuple(int(d) for d in item.dims)
+        surfaces = tuple(sorted(item.surfaces.items()))
+        out = set()
+        for face in faces:
+            key = (dims, surfaces, a_tool, face)
+            if key not in self._cache:
+                eff = {face: self._seal.efficiency(int(item.surfaces[face]))}
+                he = carton_size_m(dims, self.cell_m) / 2
+                mass = carton_mass(dims, self.cell_m)
+                self._cache[key] = bool(carriable_faces(he, mass, eff, [face], a_tool=a_tool))
+            if self._cache[key]:
+                out.add(face)
+        return frozenset(out)

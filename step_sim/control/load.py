@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from step_sim.control.speed import SPEED_LADDER, SpeedLevel
+from step_sim.control.speed import CREEP_A_TOOL, SPEED_LADDER, SpeedLevel, creep
 from step_sim.errors import ConfigError
 
 G = np.array([0.0, 0.0, -9.81])
@@ -202,7 +202,9 @@ def choose_level(
     """Fastest level at index >= ``start`` whose worst case meets ``factor``, of the
     ladder's rungs but the bottom one; where none does, the slowest of them if the grip
     reaches ``MIN_CARRY_FACTOR`` there, else the bottom rung (a reserve for heavy boxes
-    held far above their centre of mass; ``start`` at it: the bottom rung).
+    held far above their centre of mass; ``start`` at it: the bottom rung), and where the
+    grip misses ``MIN_CARRY_FACTOR`` even there, the fastest creep below it that reaches
+    it (``speed.creep``, the default ladder only; the factor says when none does).
 
     ``continuous``: where a rung passes and the faster rung above it (still >= ``start``)
     does not, the tool acceleration is raised between the two to the largest value that
@@ -233,7 +235,22 @@ def choose_level(
         and holds(grip, orientations, ladder[regular - 1].a_tool, MIN_CARRY_FACTOR) >= 0
     ):
         lv = ladder[regular - 1]
+    elif ladder is SPEED_LADDER and holds(grip, orientations, lv.a_tool, MIN_CARRY_FACTOR) < 0:
+        lv = _creep(grip, orientations) or lv
     return LevelChoice(lv, reached_factor(grip, orientations, lv.a_tool), static)
+
+
+def _creep(grip: Grip, orientations) -> SpeedLevel | None:
+    """The fastest creep (``speed.creep``) at which the grip reaches ``MIN_CARRY_FACTOR``,
+    or None where it misses it even at ``CREEP_A_TOOL``."""
+    if holds(grip, orientations, CREEP_A_TOOL, MIN_CARRY_FACTOR) < 0:
+        return None
+    lo, hi = np.log(CREEP_A_TOOL), np.log(SPEED_LADDER[-1].a_tool)
+    for _ in range(10):
+        mid = 0.5 * (lo + hi)
+        ok = holds(grip, orientations, float(np.exp(mid)), MIN_CARRY_FACTOR) >= 0
+        lo, hi = (mid, hi) if ok else (lo, mid)
+    return creep(float(np.exp(lo)))
 
 
 def _between(grip, orientations, factor, fast: SpeedLevel, slow: SpeedLevel) -> SpeedLevel:

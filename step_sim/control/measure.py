@@ -45,6 +45,9 @@ class MeasuredAction:
     """Speed level of the successful attempt's loaded motion (0 = fastest)."""
     safety_factor: float = 0.0
     """Seal safety factor that level reaches (control/load.py; 0 = not computed)."""
+    a_tool: float = 0.0
+    """Tool acceleration bound (m/s^2) of the successful attempt's loaded motion (below
+    the bottom rung's 0.95: a creep, ``speed.creep``; 0 = not placed)."""
     slowed: bool = False
     """A slip began during the successful attempt and the mover slowed down."""
     outcome: Outcome = Outcome.PLACED
@@ -79,6 +82,7 @@ class MeasuredAction:
         out["retries"] = int(self.retries)
         out["level"] = int(self.level)
         out["safety_factor"] = round(float(self.safety_factor), 3)
+        out["a_tool"] = round(float(self.a_tool), 4)
         out["slowed"] = bool(self.slowed)
         out["outcome"] = self.outcome.value
         out["reason"] = self.reason

@@ -102,6 +102,9 @@ class Attempt:
     """Index of the speed level the box was carried at."""
     safety_factor: float = 0.0
     """The load check's safety factor at that level (0: the check was off)."""
+    a_tool: float = 0.0
+    """Tool acceleration bound (m/s^2) of the carry: the level's, load-tailored between
+    rungs or a creep below the bottom rung (``speed.creep``)."""
     slowed: bool = False
     """The grasp monitor slowed the carry down."""
 

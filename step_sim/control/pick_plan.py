@@ -17,6 +17,7 @@ import numpy as np
 from step_sim.control.cups import grasp_candidates
 from step_sim.control.grasp import FACE_NORMALS, grasp_pose, rot_z
 from step_sim.control.grip_check import (
+    BOTTOM_A_TOOL,
     candidate_grip,
     carriable,
     carry_rotations,
@@ -76,6 +77,10 @@ class PickPlanner:
         """Half extents of the box the action moves (set by :meth:`start`)."""
         self.radius = 1.0
         """The reorientation radius of the last plan found."""
+        self.carry_floor = BOTTOM_A_TOOL
+        """Slowest tool acceleration (m/s^2) a grasp candidate must hold the box at: the
+        ladder's bottom rung, or the creep floor for an action the grid was offered only
+        at a creep (``Executor.execute``'s ``creep``; ``grip_check.CellGripFilter``)."""
         self.plan_failure = ""
         """Why the last pick plan failed: stage (grasp / carry) and the mover's reason."""
         self.plan_failure_kind: Outcome | None = None
@@ -173,7 +178,9 @@ class PickPlanner:
         places = place_rotations(face)
         for flip, across, shift, grip in self.grasp_variants(face, p_b, R_b, he):
             if grip is not None and not any(
-                held_to([grip], R_b, R) or held_to([grip], R_b, twin) for R, twin in places
+                held_to([grip], R_b, R, self.carry_floor)
+                or held_to([grip], R_b, twin, self.carry_floor)
+                for R, twin in places
             ):
                 continue
             pre, press, g_R = self._grasp_poses(face, p_b, R_b, he, flip, across, shift)
@@ -293,7 +300,9 @@ class PickPlanner:
             d
             for d in dests
             if carriable(
-                grip[0], carry_rotations(self.loaded_poses(p_b, R_b, rel, d, face, radius)[0])
+                grip[0],
+                carry_rotations(self.loaded_poses(p_b, R_b, rel, d, face, radius)[0]),
+                self.carry_floor,
             )
         ]
         if not held and self.plan_failure_kind is None:
@@ -354,7 +363,7 @@ class PickPlanner:
             else 1.0
         )
         g = candidate_grip(face, p_b, R_b, he, cand, self.cell.box_mass(self.box), eff)
-        if g is None or not carriable(*g):
+        if g is None or not carriable(*g, self.carry_floor):
             return None, 0.0, g
         level, spare = first_level(*g, self.cfg.safety_factor)
         return level, spare, g

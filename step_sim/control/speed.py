@@ -14,11 +14,22 @@ mass: a 9.9 kg box of 5x5x4 cells on six taped cups (45 % seal) reaches safety f
 centre of mass 158 mm below the plate) and 1.34 at 0.95 m/s^2; without the rung such
 boxes were refused by every face and diverted. The load check uses it only for a grip
 below factor 1 at 1.9 m/s^2 (``load.choose_level``); retries step down into it.
+
+Below the bottom rung is the **creep** (:func:`creep`): for a grip that misses safety
+factor 1 even at 0.95 m/s^2 (the heaviest boxes, 40 cm cubes of 12.4 kg, on a taped or
+labelled top: factor 0.96 / 0.70 there, 1.67 / 1.23 at rest), the load check lowers the
+tool acceleration to the largest value, down to :data:`CREEP_A_TOOL`, at which the grip
+reaches it. A payload-adapted acceleration is how an industrial controller carries a heavy
+load (ABB's motion control scales acceleration to the identified payload); without it
+those boxes had no face the cell carries and went down the reject lane (1.4 % of the
+stream; measured in ``experiments/results/creep_trials.md``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import numpy as np
 
 from step_sim.errors import ConfigError
 
@@ -45,6 +56,34 @@ SPEED_LADDER: tuple[SpeedLevel, ...] = (
     SpeedLevel(4, 1.9, 0.6, 0.4),
     SpeedLevel(5, 0.95, 0.4, 0.3),
 )
+
+
+CREEP_A_TOOL = 0.2
+"""Lowest tool acceleration (m/s^2) of a creep carry. Chosen by the stream: of 2,000 items
+of the default stream (seed 0), 64 have a top face no grip carries at 0.95 m/s^2 with
+factor 1, 22 at 0.6-0.3 m/s^2 and none at 0.2 (and 27 / 9 / 0 have no face at all)."""
+
+
+def creep(a_tool: float) -> SpeedLevel:
+    """A carry below the bottom rung at tool acceleration ``a_tool`` (``CREEP_A_TOOL`` up to
+    the bottom rung's): it keeps the bottom rung's index (a retry has nowhere slower to go)
+    and scales its speed and joint limits by the power law of the ladder's last halving
+    (0.6 -> 0.4 m/s and 0.4 -> 0.3 for 1.9 -> 0.95 m/s^2), so the speed stays positive."""
+    slow, above = SPEED_LADDER[-1], SPEED_LADDER[-2]
+    if not CREEP_A_TOOL - 1e-12 <= a_tool <= slow.a_tool:
+        raise ConfigError(
+            f"creep acceleration {a_tool} m/s^2 outside {CREEP_A_TOOL}..{slow.a_tool}"
+        )
+    ratio = a_tool / slow.a_tool
+    octave = np.log(above.a_tool / slow.a_tool)
+    v_pow = np.log(above.v_tool / slow.v_tool) / octave
+    j_pow = np.log(above.joint_scale / slow.joint_scale) / octave
+    return SpeedLevel(
+        slow.index,
+        float(a_tool),
+        float(slow.v_tool * ratio**v_pow),
+        float(slow.joint_scale * ratio**j_pow),
+    )
 
 
 def speed_level(index: int) -> SpeedLevel:

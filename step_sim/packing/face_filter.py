@@ -30,8 +30,11 @@ class FaceFilter(Protocol):
     name: str
     """Recorded in the episode record's ``env`` block."""
 
-    def allowed(self, item) -> frozenset[str]:
-        """Faces of ``item`` (a :class:`~step_sim.packing.items.Item`) the cell can carry."""
+    def allowed(self, item, faces: frozenset[str]) -> frozenset[str]:
+        """Of ``faces`` (the env's allowed ones), those by which the cell can carry
+        ``item`` (a :class:`~step_sim.packing.items.Item`): the answer may depend on the
+        faces offered (the cell's last-resort carry, when none of them is carried at
+        speed)."""
         ...
 
 
@@ -52,4 +55,4 @@ def carriable_faces(faces: tuple[str, ...], face_filter: FaceFilter | None, item
     """The faces of ``faces`` (the env's allowed ones) by which the cell can carry ``item``
     (all of them without a filter)."""
     allowed = frozenset(faces)
-    return allowed if face_filter is None else allowed & face_filter.allowed(item)
+    return allowed if face_filter is None else allowed & face_filter.allowed(item, allowed)

@@ -102,11 +102,11 @@ def test_a_refusal_names_the_placement_it_refused(monkeypatch):
     execute = Executor.execute
     calls = []
 
-    def refuse_first(self, box, item, face, dest, start_level=0):
+    def refuse_first(self, box, item, face, dest, start_level=0, creep=False):
         calls.append(item)
         if len(calls) == 1:
             return MeasuredAction(item=item, outcome=Outcome.COLLISION, reason="refused here")
-        return execute(self, box, item, face, dest, start_level)
+        return execute(self, box, item, face, dest, start_level, creep)
 
     monkeypatch.setattr(Executor, "execute", refuse_first)
     rec = run_closed_loop(

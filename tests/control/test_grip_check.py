@@ -27,8 +27,13 @@ def belt():
     return env, task_cell(env)
 
 
-def _executor_holds(ex: Executor, box: int, face: str) -> bool:
-    """Whether the executor's pick planner keeps any grasp candidate for the face."""
+def _executor_holds(ex: Executor, box: int, face: str, creep: bool = False) -> bool:
+    """Whether the executor's pick planner keeps any grasp candidate for the face (planning
+    for a creep or not, as ``Executor.execute`` sets it)."""
+    from step_sim.control.grip_check import BOTTOM_A_TOOL
+    from step_sim.control.speed import CREEP_A_TOOL
+
+    ex.planner.carry_floor = CREEP_A_TOOL if creep else BOTTOM_A_TOOL
     ex.planner.box = box
     p_b, R_b = ex.cell.box_pose(box)
     he = ex.cell.box_half_extents(box)
@@ -43,13 +48,16 @@ def test_the_mask_is_the_executors_refusal(belt):
     refused = 0
     for item in ITEMS:
         box = next(b for b in env.task.slots if env.task.boxes[b].spec.item_id == item.id)
-        allowed = filt.allowed(item)
+        carried, at_speed = filt.carried(item), filt.at_speed(item)
         for face in ("top", "front", "back", "left", "right"):
             # the executor keeps candidates that hold at the grasp and tool down; the mask
             # asks more (the whole turn to every place orientation): it never allows what
             # the executor drops, and on these boxes drops nothing the executor keeps
-            assert (face in allowed) == _executor_holds(ex, box, face), (item, face)
-            refused += face not in allowed
+            assert (face in at_speed) == _executor_holds(ex, box, face), (item, face)
+            assert (face in carried) == _executor_holds(ex, box, face, creep=True), (item, face)
+            refused += face not in carried
+        # the grid is offered the faces carried at ladder speed, the creep only without one
+        assert filt.allowed(item) == (filt.at_speed(item) or carried)
     # the test means something: some faces are refused, the small smooth cube by none
     assert refused >= 2 and filt.allowed(ITEMS[2]) == frozenset(FACES)
     assert "front" not in filt.allowed(ITEMS[0])
@@ -148,10 +156,11 @@ def test_the_mask_at_a_scaled_seal_is_the_refusal_of_a_cell_built_with_it():
     for item in ITEMS:
         box = next(b for b in env.task.slots if env.task.boxes[b].spec.item_id == item.id)
         for face in ("top", "front", "back", "left", "right"):
-            assert (face in weak.allowed(item)) == _executor_holds(ex, box, face), (item, face)
-        assert weak.allowed(item) <= shipped.allowed(item)
-    assert sum(len(weak.allowed(it)) for it in ITEMS) < sum(
-        len(shipped.allowed(it)) for it in ITEMS
+            assert (face in weak.at_speed(item)) == _executor_holds(ex, box, face), (item, face)
+            assert (face in weak.carried(item)) == _executor_holds(ex, box, face, True), face
+        assert weak.carried(item) <= shipped.carried(item)
+    assert sum(len(weak.carried(it)) for it in ITEMS) < sum(
+        len(shipped.carried(it)) for it in ITEMS
     )
 
 
@@ -187,8 +196,13 @@ def test_a_tall_box_on_one_row_of_cups_is_checked_tilted_as_it_hangs():
     tall = grips((1, 5, 5), 1)
     assert all(one_row(g) for g, _ in tall) and TILT_TOLERANCE_DEG > 0
     assert any(holds(g, rots, slow, MIN_CARRY_FACTOR) >= 0 for g, rots in tall)  # upright
-    assert not any(carriable(g, rots) for g, rots in tall)  # tilted as it hangs: no
+    assert not any(carriable(g, rots, slow) for g, rots in tall)  # tilted as it hangs: no
     item = Item(9, (1, 5, 5), {"top": 1, "front": 1, "back": 2, "left": 1, "right": 1})
+    assert CellGripFilter().at_speed(item) == frozenset({"left", "right"})
+    # a creep carries it tilted too (slower than the bottom rung: the mask offers the side
+    # faces at ladder speed and keeps the creep for a box with none)
+    assert any(carriable(g, rots) for g, rots in tall)
     assert CellGripFilter().allowed(item) == frozenset({"left", "right"})
+    assert CellGripFilter().allowed(item, frozenset({"top"})) == frozenset({"top"})
     cube = grips((3, 3, 3), 1)
-    assert any(not one_row(g) and carriable(g, rots) for g, rots in cube)
+    assert any(not one_row(g) and carriable(g, rots, slow) for g, rots in cube)

@@ -124,3 +124,34 @@ def test_the_reserve_rung_is_not_used_to_reach_the_design_factor():
     )
     # a retry that starts at the reserve stays there
     assert choose_level(light, [DOWN], start=len(SPEED_LADDER) - 1).level == SPEED_LADDER[-1]
+
+
+def test_a_grip_below_factor_1_at_the_bottom_rung_creeps_at_the_fastest_that_holds():
+    # 5x5x5 cells, 12.4 kg, taped top on six cups: factor 0.96 at 0.95 m/s^2, 1.67 at rest
+    from step_sim.control.load import MIN_CARRY_FACTOR, holds, reached_factor
+    from step_sim.control.speed import CREEP_A_TOOL
+
+    grip = Grip(12.4, np.array([0, 0, 0.198]), CUPS, np.full(6, 75.4 * 0.45))
+    bottom = SPEED_LADDER[-1]
+    assert holds(grip, [DOWN], bottom.a_tool, MIN_CARRY_FACTOR) < 0
+    c = choose_level(grip, [DOWN])
+    assert c.level.index == bottom.index and CREEP_A_TOOL <= c.level.a_tool < bottom.a_tool
+    assert 0 < c.level.v_tool < bottom.v_tool and 0 < c.level.joint_scale < bottom.joint_scale
+    assert MIN_CARRY_FACTOR <= c.factor < MIN_CARRY_FACTOR * 1.02  # the fastest that holds
+    assert reached_factor(grip, [DOWN], c.level.a_tool * 1.1) < MIN_CARRY_FACTOR
+    # a retry at the bottom rung creeps as well; a grip too weak even at the floor does not
+    assert choose_level(grip, [DOWN], start=bottom.index).level == c.level
+    weak = Grip(12.4, np.array([0, 0, 0.198]), CUPS[:2], np.full(2, 75.4 * 0.33))
+    assert choose_level(weak, [DOWN]).level == bottom
+
+
+def test_a_creep_is_range_checked_and_meets_the_bottom_rung_at_its_top():
+    from step_sim.control.speed import CREEP_A_TOOL, creep
+
+    bottom = SPEED_LADDER[-1]
+    assert creep(bottom.a_tool) == bottom
+    slow = creep(CREEP_A_TOOL)
+    assert slow.a_tool == CREEP_A_TOOL and 0 < slow.v_tool < bottom.v_tool
+    for bad in (CREEP_A_TOOL / 2, bottom.a_tool * 1.5):
+        with pytest.raises(ConfigError, match="creep acceleration"):
+            creep(bad)

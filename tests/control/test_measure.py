@@ -77,6 +77,7 @@ def test_measured_action_record_keys():
         "tilt_deg",
         "level",
         "safety_factor",
+        "a_tool",
         "slowed",
         "outcome",
         "reason",

@@ -19,8 +19,8 @@ class _EveryFourth:
 
     name: str = "test-filter"
 
-    def allowed(self, item) -> frozenset[str]:
-        return frozenset() if item.id % 4 == 0 else frozenset({"top", "left"})
+    def allowed(self, item, faces) -> frozenset[str]:
+        return frozenset() if item.id % 4 == 0 else frozenset({"top", "left"}) & faces
 
 
 def _play(env, seed=3, withdraw_every=None):
@@ -81,7 +81,7 @@ def test_a_filter_that_refuses_everything_is_an_error_not_an_endless_draw():
     class _Nothing:
         name: str = "nothing"
 
-        def allowed(self, item):
+        def allowed(self, item, faces):
             return frozenset()
 
     with pytest.raises(ConfigError, match="refused every face"):
