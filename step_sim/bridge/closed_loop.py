@@ -195,10 +195,10 @@ class ClosedLoop:
                     break
                 d = self.decide()
                 m = self.execute(d)
-                if self.check(d, m):
-                    continue
-                self.account(d, m)
-                self.settle(d)
+                if not self.check(d, m):
+                    self.account(d, m)
+                    self.settle(d)
+                self.lane_stuck()
         finally:
             if self.video is not None:
                 self.video.close()
@@ -361,6 +361,20 @@ class ClosedLoop:
             self.moved[item] = block
             if block is not None:
                 self.obs, self.done = self.env.obstruct(block, item, "moved after its placement")
+
+    def lane_stuck(self) -> None:
+        """The boxes of items the grid sent down the reject lane from the buffer (offered
+        only as a last resort and fitting nowhere: ``PackingEnv.stuck``) leave the belt,
+        which moves up, in the order the grid sent them."""
+        for item in self.env.stuck:
+            if item in self.diverted or item not in self.index:
+                continue  # done, or drawn past the boxes the cell holds (the loop stops)
+            box = self.index[item]
+            slot = self.task.slots.index(box)
+            self.task.park_box(self.physics, box)
+            self.task.advance(self.physics, slot)
+            self.executor.mover.hold(BELT_WAIT_S)
+            self.diverted.append(item)
 
     # ----------------------------------------------------------------- the record
     def record(self) -> PhysicsEpisode:

@@ -231,6 +231,9 @@ class CellGripFilter:
     seal_scale: float = 1.0
     """The cell's seal model: ``sim.gripper.SealModel.scaled(seal_scale)``, the one the
     episode's cell is built with (``EpisodeSpec.seal_scale``), so mask and cell agree."""
+    creep: bool = True
+    """Offer an item's faces at a creep where none is carried at ladder speed (False: such
+    an item has no face and goes down the reject lane on arrival, as before the creep)."""
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -240,6 +243,8 @@ class CellGripFilter:
         self.seal_scale = float(self.seal_scale)
         if self.seal_scale != 1.0 and self.name == "cell-grip":
             self.name = f"cell-grip-seal{self.seal_scale:g}"
+        if not self.creep and self.name.startswith("cell-grip"):
+            self.name = f"{self.name}-nocreep"
 
     def allowed(self, item, faces: frozenset[str] = frozenset(FACES)) -> frozenset[str]:
         """Of ``faces``, those the cell carries ``item`` by at ladder speed
@@ -247,7 +252,13 @@ class CellGripFilter:
         (:meth:`carried`, ``speed.creep``), the cell's last resort before the reject lane:
         a creep is several times slower and the cost table prices the face at its ladder
         speed, so it is not offered where a face carried at ladder speed is."""
-        return self.at_speed(item, faces) or self.carried(item, faces)
+        fast = self.at_speed(item, faces)
+        return fast if fast or not self.creep else self.carried(item, faces)
+
+    def last_resort(self, item, faces: frozenset[str] = frozenset(FACES)) -> bool:
+        """Whether :meth:`allowed` offers ``item`` only at a creep (none of ``faces`` is
+        carried at ladder speed): the env diverts it once it fits nowhere."""
+        return self.creep and not self.at_speed(item, faces)
 
     def at_speed(self, item, faces: frozenset[str] = frozenset(FACES)) -> frozenset[str]:
         """Of ``faces``, those some grip carries ``item`` by at the ladder's bottom rung."""

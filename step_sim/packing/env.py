@@ -45,7 +45,12 @@ from step_sim.packing.end_rules import closed_on_head, episode_over
 from step_sim.packing.env_config import EnvConfig, checked_config
 from step_sim.packing.env_edits import ExecutionEdits
 from step_sim.packing.env_record import Placement, episode_record
-from step_sim.packing.face_filter import FILTERED_REASON, MAX_DIVERTED_IN_A_ROW, carriable_faces
+from step_sim.packing.face_filter import (
+    FILTERED_REASON,
+    MAX_DIVERTED_IN_A_ROW,
+    STUCK_REASON,
+    carriable_faces,
+)
 from step_sim.packing.faces import FACES, N_FACES, placed_size
 from step_sim.packing.items import Item, ItemSampler, check_item_fits, episode_sampler
 from step_sim.packing.observation import observation, observation_space
@@ -362,10 +367,41 @@ class PackingEnv(ExecutionEdits, gymnasium.Env):
                 for fi, face in enumerate(FACES):
                     if (item.id, face) in self._forbidden or face not in ok:
                         mask[slot * N_FACES + fi] = False
+        if self.config.face_filter is not None and self._divert_stuck(keys):
+            return  # the buffer changed: _divert_stuck refreshed it
         keys[~mask] = NO_PROPOSAL
         costs = self._action_costs(st.buffer, rows, present)
         self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs
         self._item_mask = present.astype(np.int8)
+
+    def _divert_stuck(self, keys: np.ndarray) -> bool:
+        """Send down the reject lane the buffer items the face filter offers only as a
+        last resort whose offered faces have no position in the bin (``keys``: the
+        proposals' keys before any mask), each replaced by the stream's next item, then
+        refresh; False where there is none."""
+        st, ff = self._state, self.config.face_filter
+        faces = frozenset(self.config.faces)
+        stuck = [
+            item
+            for slot, item in enumerate(st.buffer)
+            if ff.last_resort(item, faces)
+            and all(
+                keys[slot * N_FACES + fi] == NO_PROPOSAL
+                for fi, face in enumerate(FACES)
+                if face in self.cell_faces(item)
+            )
+        ]
+        if not stuck:
+            return False
+        for item in stuck:
+            st.buffer.remove(item)
+            self._withdrawn.append(
+                {"item": int(item.id), "after": len(st.placements), "block": None,
+                 "time_cost": 0.0, "reason": STUCK_REASON}
+            )  # fmt: skip
+            self._draw()
+        self._refresh()
+        return True
 
     def _ems_rows(self, n: int) -> np.ndarray:
         return self._state.bin.ems(n)

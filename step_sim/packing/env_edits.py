@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
-from step_sim.packing.face_filter import FILTERED_REASON
+from step_sim.packing.face_filter import FILTERED_REASON, STUCK_REASON
 from step_sim.packing.faces import FACES
 
 
@@ -134,3 +134,9 @@ class ExecutionEdits:
     def filtered(self) -> list[int]:
         """Items the ``face_filter`` sent down the reject lane as they arrived."""
         return [int(w["item"]) for w in self._withdrawn if w["reason"] == FILTERED_REASON]
+
+    @property
+    def stuck(self) -> list[int]:
+        """Items sent down the reject lane from the buffer: offered only as a last resort
+        and fitting nowhere (``face_filter.STUCK_REASON``), in record order."""
+        return [int(w["item"]) for w in self._withdrawn if w["reason"] == STUCK_REASON]

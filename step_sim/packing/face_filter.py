@@ -4,7 +4,9 @@ The packing core only asks (:class:`FaceFilter`, ``EnvConfig.face_filter``); the
 join answers with the suction cell's grip check
 (``step_sim.control.grip_check.CellGripFilter``). The env masks the faces a filter
 refuses, and an item it refuses by every allowed face goes down the reject lane as it
-arrives (a ``"removed"`` entry of the record, reason :data:`FILTERED_REASON`).
+arrives (a ``"removed"`` entry of the record, reason :data:`FILTERED_REASON`). An item the
+filter offers only as a last resort goes down the lane from the buffer once no face of it
+fits anywhere (reason :data:`STUCK_REASON`).
 
 A :class:`SlotFilter` (``EnvConfig.slot_filter``) answers for an item where it stands: the
 faces the cell can grasp from that belt slot (directly or through its staging table),
@@ -21,6 +23,11 @@ MAX_DIVERTED_IN_A_ROW = 1000
 filter refuses everything (a ConfigError, not an endless draw)."""
 FILTERED_REASON = "diverted: no face the cell can carry"
 """The ``"removed"`` reason of an item a ``face_filter`` sent down the reject lane."""
+STUCK_REASON = "diverted: carried only as a last resort and fits nowhere"
+"""The ``"removed"`` reason of an item the env sent down the reject lane from the buffer:
+its ``face_filter`` offers it only as a last resort (:meth:`FaceFilter.last_resort`) and
+no face of it has a position in the bin. A bin only fills, so it never will; left in the
+buffer it would hold a conveyor slot until the bin closes."""
 
 
 class FaceFilter(Protocol):
@@ -35,6 +42,12 @@ class FaceFilter(Protocol):
         ``item`` (a :class:`~step_sim.packing.items.Item`): the answer may depend on the
         faces offered (the cell's last-resort carry, when none of them is carried at
         speed)."""
+        ...
+
+    def last_resort(self, item, faces: frozenset[str]) -> bool:
+        """Whether the cell carries ``item`` by the faces :meth:`allowed` offers only as a
+        last resort (a slow creep): the env sends such an item down the reject lane once
+        it fits nowhere, rather than keep it waiting in the buffer."""
         ...
 
 

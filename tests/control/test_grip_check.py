@@ -206,3 +206,13 @@ def test_a_tall_box_on_one_row_of_cups_is_checked_tilted_as_it_hangs():
     assert CellGripFilter().allowed(item, frozenset({"top"})) == frozenset({"top"})
     cube = grips((3, 3, 3), 1)
     assert any(not one_row(g) and carriable(g, rots, slow) for g, rots in cube)
+
+
+def test_an_item_offered_only_at_a_creep_is_a_last_resort_and_creep_can_be_switched_off():
+    cube = Item(1, (5, 5, 5), dict.fromkeys(FACES, 1))  # 12.4 kg, taped: no face at speed
+    small = Item(2, (2, 2, 2), dict.fromkeys(FACES, 1))
+    filt, off = CellGripFilter(), CellGripFilter(creep=False)
+    assert filt.last_resort(cube) and not filt.last_resort(small)
+    assert filt.allowed(cube) == frozenset({"top"}) and off.allowed(cube) == frozenset()
+    assert not off.last_resort(cube) and off.allowed(small) == filt.allowed(small)
+    assert off.name == "cell-grip-nocreep" and filt.name == "cell-grip"

@@ -22,6 +22,9 @@ class _EveryFourth:
     def allowed(self, item, faces) -> frozenset[str]:
         return frozenset() if item.id % 4 == 0 else frozenset({"top", "left"}) & faces
 
+    def last_resort(self, item, faces) -> bool:
+        return False
+
 
 def _play(env, seed=3, withdraw_every=None):
     obs, _ = env.reset(seed=seed)
@@ -84,6 +87,9 @@ def test_a_filter_that_refuses_everything_is_an_error_not_an_endless_draw():
         def allowed(self, item, faces):
             return frozenset()
 
+        def last_resort(self, item, faces):
+            return False
+
     with pytest.raises(ConfigError, match="refused every face"):
         PackingEnv(buffer_size=3, face_filter=_Nothing()).reset(seed=0)
 
@@ -110,3 +116,42 @@ def test_a_slot_filter_masks_a_face_in_its_slot_only():
     assert np.array_equal(obs["action_mask"], want)  # the other slots keep their left faces
     assert env.record("x", (0.5, 0.5))["env"]["slot_filter"] == "no-left-in-slot-0"
     assert "slot_filter" not in plain.record("x", (0.5, 0.5))["env"]
+
+
+@dataclass
+class _BigOnesLastResort:
+    """Every face of every item; items with a side of 5 cells only as a last resort."""
+
+    name: str = "big-last-resort"
+
+    def allowed(self, item, faces) -> frozenset[str]:
+        return frozenset(faces)
+
+    def last_resort(self, item, faces) -> bool:
+        return max(item.dims) == 5
+
+
+def test_a_last_resort_item_that_fits_nowhere_goes_down_the_lane_from_the_buffer():
+    from step_sim.packing.face_filter import STUCK_REASON
+
+    filt = _BigOnesLastResort()
+    env = PackingEnv(buffer_size=3, face_filter=filt)
+    obs, _ = env.reset(seed=5)
+    pol, done = ReorientSpacePolicy(), False
+    while not done:
+        mask = obs["action_mask"].reshape(3, -1)
+        for slot, item in enumerate(env.buffer):
+            # no last-resort item waits in the buffer without a position for some face
+            assert not filt.last_resort(item, None) or mask[slot].any(), item
+        obs, _, term, trunc, _ = env.step(pol.act(env, obs, None))
+        done = term or trunc
+    rec = env.record("reorient-space", [0.5, 0.5])
+    stuck = [r for r in rec["removed"] if r["reason"] == STUCK_REASON]
+    assert stuck and env.stuck == [r["item"] for r in stuck]  # the test means something
+    by_id = {it["id"]: it for it in rec["items"]}
+    assert all(max(by_id[r["item"]]["dims"]) == 5 for r in stuck)
+    assert not {r["item"] for r in stuck} & {p["item"] for p in rec["placements"]}
+    # without last resorts the same episode keeps them waiting (today's game)
+    plain = PackingEnv(buffer_size=3, face_filter=_EveryFourth())
+    plain.reset(seed=5)
+    assert plain.stuck == []
