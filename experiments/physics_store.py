@@ -102,18 +102,23 @@ def parser(doc: str, rows) -> argparse.ArgumentParser:
     ap.add_argument("--store", type=Path, default=Path("experiments/results/physics_runs_r21"))
     ap.add_argument("--bin", default="paper", choices=sorted(BINS),
                     help="the store's packing bin (paper: rounds 21-24; whole: the whole bin)")  # fmt: skip
+    ap.add_argument("--creep", action="store_true",
+                    help="the store's episodes carry boxes at a creep (EpisodeSpec.cell_creep)")  # fmt: skip
     ap.add_argument("--out", type=Path, default=Path("experiments/results"))
     return ap
 
 
-def row_spec(name: str, seed: int, max_items: int | None = None, bin: str = "paper") -> EpisodeSpec:
-    """The row's physics spec on ``bin`` (the stores of rounds 21-24 are of the paper's)."""
+def row_spec(
+    name: str, seed: int, max_items: int | None = None, bin: str = "paper", creep: bool = False
+) -> EpisodeSpec:
+    """The row's physics spec on ``bin`` (the stores of rounds 21-24 are of the paper's);
+    ``creep``: ``EpisodeSpec.cell_creep`` (whole-bin round 5)."""
     if name not in ROWS:
         raise SystemExit(f"unknown row {name!r}; allowed: {', '.join(ROWS)}")
     policy, ckpt, pref = ROWS[name]
     return EpisodeSpec(policy=policy, checkpoint=ckpt, preference=pref, task="pack_buffer3",
                        seed=seed, cost_model=ROW_TABLES.get(name, TABLE),
-                       max_items=max_items, bin=bin,
+                       max_items=max_items, bin=bin, cell_creep=creep,
                        placement=ROW_PLACEMENTS.get(name))  # fmt: skip
 
 
@@ -153,18 +158,20 @@ def missing(store: Path, row: str, episodes: int) -> list[int]:
 
 def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int = 1,
                  max_items: int | None = None, seal_scale: float = 1.0,
-                 bin: str = "paper") -> int:  # fmt: skip
+                 bin: str = "paper", creep: bool = False) -> int:  # fmt: skip
     """Play the row's episodes 0..episodes-1 that the store lacks; returns how many.
     ``seal_scale``: the row on a cell with that seal (``EpisodeSpec.seal_scale``), in its
     own folder (:func:`row_folder`). ``bin``: the packing bin, which must be the store's
-    (its ``meta.json`` names it; a store without the name is of the paper's bin)."""
+    (its ``meta.json`` names it; a store without the name is of the paper's bin).
+    ``creep``: ``EpisodeSpec.cell_creep``, which must be the store's (``meta.json``'s
+    ``creep``; a store without it was played without the creep)."""
     from step_sim.bridge.play import play_all
 
     folder = row_folder(row, seal_scale)
     todo = missing(store, folder, episodes)
     if not todo:
         return 0
-    base = row_spec(row, seed, max_items, bin)
+    base = row_spec(row, seed, max_items, bin, creep)
     if float(seal_scale) != 1.0:
         base = replace(base, seal_scale=float(seal_scale))
     specs = [replace(base, index=i) for i in todo]
@@ -172,11 +179,21 @@ def play_missing(store: Path, row: str, episodes: int, seed: int, workers: int =
     meta = (
         read_json(meta_path, "store meta")
         if meta_path.exists()
-        else {"schema": META_SCHEMA, "spec": repr(base), "bin": bin, "episodes": {}}
+        else {
+            "schema": META_SCHEMA,
+            "spec": repr(base),
+            "bin": bin,
+            "creep": bool(creep),
+            "episodes": {},
+        }  # fmt: skip
     )
     if meta.get("bin", "paper") != bin:
         raise SystemExit(
             f"store {store / folder} is of bin {meta.get('bin', 'paper')!r}, not {bin!r}"
+        )
+    if bool(meta.get("creep", False)) != bool(creep):
+        raise SystemExit(
+            f"store {store / folder} was played with creep={meta.get('creep', False)}, not {creep}"
         )
     commit = CODE_COMMIT
     table = table_hash(row)

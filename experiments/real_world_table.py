@@ -116,7 +116,13 @@ def main() -> None:
             continue
         if args.play:
             store.play_missing(
-                args.store, row, args.episodes, args.seed, args.workers, bin=args.bin
+                args.store,
+                row,
+                args.episodes,
+                args.seed,
+                args.workers,
+                bin=args.bin,
+                creep=args.creep,
             )
         recs = store.load(args.store, row, args.episodes)
         if not recs:

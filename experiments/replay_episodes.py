@@ -27,6 +27,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=Path("experiments/results/physics_replays"))
     ap.add_argument("--bin", default="paper", help="packing bin of the store (step_sim.bins)")
+    ap.add_argument("--creep", action="store_true", help="EpisodeSpec.cell_creep (round w5)")
     args = ap.parse_args()
     pairs = []
     for arg in args.episodes:
@@ -37,7 +38,9 @@ def main() -> None:
             )
         pairs.append((row, int(idx)))
     for row, idx in pairs:
-        rec = play_record(replace(store.row_spec(row, args.seed, bin=args.bin), index=idx))
+        rec = play_record(
+            replace(store.row_spec(row, args.seed, bin=args.bin, creep=args.creep), index=idx)
+        )
         write_json(store.episode_path(args.out, row, idx), rec)
         meta_path = args.out / row / "meta.json"
         meta = read_json(meta_path, "replay meta") if meta_path.exists() else {"episodes": {}}

@@ -147,6 +147,14 @@ class EpisodeSpec:
     (``control.slot_reach.CellSlotReach``), in the closed loop and in its grid-only twin;
     False: the cell refuses those when the grid chooses them (the stores of whole-bin
     rounds 1-3 and paper-bin rounds up to 24)."""
+    cell_creep: bool = False
+    """Physics: the grid's grip filter offers an item the cell carries by no face at ladder
+    speed by the faces it carries at a creep (``CellGripFilter(creep=True)``: below the
+    ladder's bottom rung, down to ``control.speed.CREEP_A_TOOL``), instead of sending it
+    down the reject lane on arrival; such an item goes down the lane from the belt once it
+    fits nowhere. Off by default: measured on the whole bin (round 5), it took the reject
+    lane from 1.5 to 0.5 % of the boxes and cost 2.8 [0.7, 5.7] points of the contact
+    ReorientSpace-3's utilization (the heavy boxes wait in belt slots)."""
     seal_scale: float = 1.0
     """Physics: the cell's seal model is ``sim.gripper.SealModel.scaled(seal_scale)``, the
     taped and labelled seal efficiencies times this (smooth stays ideal; allowed (0, 1 /
@@ -247,6 +255,8 @@ class EpisodeSpec:
                 inputs["cell_reach"] = True
             if self.seal_scale != 1.0:  # absent at the shipped seal: record names unchanged
                 inputs["seal_scale"] = self.seal_scale
+            if self.cell_creep:  # absent without: record names unchanged
+                inputs["cell_creep"] = True
         return inputs
 
     def stem(self, placement: str, episodes: int = 1) -> str:
@@ -296,7 +306,7 @@ class EpisodeSpec:
         if self.physics and self.cell_faces:
             from step_sim.control.grip_check import CellGripFilter
 
-            face_filter = CellGripFilter(seal_scale=self.seal_scale)
+            face_filter = CellGripFilter(seal_scale=self.seal_scale, creep=self.cell_creep)
         if self.physics and self.cell_reach:
             from step_sim.control.slot_reach import CellSlotReach
 

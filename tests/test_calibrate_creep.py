@@ -11,7 +11,7 @@ from step_sim.packing import FACES, Item
 def test_the_plan_is_seeded_and_holds_only_faces_offered_at_a_creep():
     plan = creep_plan(400, 4, seed=0)
     assert plan == creep_plan(400, 4, seed=0) and len(plan) == 4
-    grip = CellGripFilter()
+    grip = CellGripFilter(creep=True)
     for t in plan:
         item = Item(0, t["dims"], dict.fromkeys(FACES, t["category"]))
         assert t["face"] in grip.carried(item) and t["face"] not in grip.at_speed(item)
@@ -19,7 +19,7 @@ def test_the_plan_is_seeded_and_holds_only_faces_offered_at_a_creep():
 
 
 def test_a_box_with_a_face_at_speed_is_not_offered_a_creep():
-    grip = CellGripFilter()
+    grip = CellGripFilter(creep=True)
     small = Item(0, (2, 2, 2), dict.fromkeys(FACES, 0))
     assert unlocked_faces(small, grip) == []
     # a heavy cube on a taped top: no face at ladder speed, its top at a creep

@@ -51,7 +51,7 @@ def creep_plan(items: int, trials: int, seed: int) -> list[dict]:
     stream, cells = np.random.SeedSequence(seed).spawn(CREEP_SEED_CHILDREN)
     sampler = ItemSampler(low=1, high=5, rng=np.random.default_rng(stream))
     rng = np.random.default_rng(cells)
-    grip = CellGripFilter()
+    grip = CellGripFilter(creep=True)
     out = []
     for _ in range(items):
         item = sampler.next()

@@ -231,9 +231,10 @@ class CellGripFilter:
     seal_scale: float = 1.0
     """The cell's seal model: ``sim.gripper.SealModel.scaled(seal_scale)``, the one the
     episode's cell is built with (``EpisodeSpec.seal_scale``), so mask and cell agree."""
-    creep: bool = True
-    """Offer an item's faces at a creep where none is carried at ladder speed (False: such
-    an item has no face and goes down the reject lane on arrival, as before the creep)."""
+    creep: bool = False
+    """Offer an item's faces at a creep where none is carried at ladder speed (the default
+    name then says so: ``cell-grip-creep``); False: such an item has no face and goes down
+    the reject lane on arrival (``EpisodeSpec.cell_creep``)."""
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -243,8 +244,8 @@ class CellGripFilter:
         self.seal_scale = float(self.seal_scale)
         if self.seal_scale != 1.0 and self.name == "cell-grip":
             self.name = f"cell-grip-seal{self.seal_scale:g}"
-        if not self.creep and self.name.startswith("cell-grip"):
-            self.name = f"{self.name}-nocreep"
+        if self.creep and self.name.startswith("cell-grip"):
+            self.name = f"{self.name}-creep"
 
     def allowed(self, item, faces: frozenset[str] = frozenset(FACES)) -> frozenset[str]:
         """Of ``faces``, those the cell carries ``item`` by at ladder speed

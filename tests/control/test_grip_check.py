@@ -57,7 +57,8 @@ def test_the_mask_is_the_executors_refusal(belt):
             assert (face in carried) == _executor_holds(ex, box, face, creep=True), (item, face)
             refused += face not in carried
         # the grid is offered the faces carried at ladder speed, the creep only without one
-        assert filt.allowed(item) == (filt.at_speed(item) or carried)
+        assert filt.allowed(item) == at_speed
+        assert CellGripFilter(creep=True).allowed(item) == (at_speed or carried)
     # the test means something: some faces are refused, the small smooth cube by none
     assert refused >= 2 and filt.allowed(ITEMS[2]) == frozenset(FACES)
     assert "front" not in filt.allowed(ITEMS[0])
@@ -69,6 +70,11 @@ def test_physics_specs_mask_and_grid_specs_do_not():
     off = EpisodeSpec(policy="reorient-space", task="pack_buffer3", max_items=4, cell_faces=False)
     assert off.build().env.config.face_filter is None
     assert EpisodeSpec(policy="reorient-space").build().env.config.face_filter is None
+    # the creep is opt-in, and a spec with it names it in its inputs (its record names)
+    assert not spec.build().env.config.face_filter.creep
+    creep = EpisodeSpec(policy="reorient-space", task="pack_buffer3", max_items=4, cell_creep=True)
+    assert creep.build().env.config.face_filter.creep
+    assert creep.inputs("contact-tool")["cell_creep"] and "cell_creep" not in spec.inputs("x")
 
 
 def test_grid_twin_of_a_physics_spec_plays_only_faces_the_cell_can_carry():
@@ -202,8 +208,8 @@ def test_a_tall_box_on_one_row_of_cups_is_checked_tilted_as_it_hangs():
     # a creep carries it tilted too (slower than the bottom rung: the mask offers the side
     # faces at ladder speed and keeps the creep for a box with none)
     assert any(carriable(g, rots) for g, rots in tall)
-    assert CellGripFilter().allowed(item) == frozenset({"left", "right"})
-    assert CellGripFilter().allowed(item, frozenset({"top"})) == frozenset({"top"})
+    assert CellGripFilter(creep=True).allowed(item) == frozenset({"left", "right"})
+    assert CellGripFilter(creep=True).allowed(item, frozenset({"top"})) == frozenset({"top"})
     cube = grips((3, 3, 3), 1)
     assert any(not one_row(g) and carriable(g, rots, slow) for g, rots in cube)
 
@@ -211,8 +217,8 @@ def test_a_tall_box_on_one_row_of_cups_is_checked_tilted_as_it_hangs():
 def test_an_item_offered_only_at_a_creep_is_a_last_resort_and_creep_can_be_switched_off():
     cube = Item(1, (5, 5, 5), dict.fromkeys(FACES, 1))  # 12.4 kg, taped: no face at speed
     small = Item(2, (2, 2, 2), dict.fromkeys(FACES, 1))
-    filt, off = CellGripFilter(), CellGripFilter(creep=False)
+    filt, off = CellGripFilter(creep=True), CellGripFilter()
     assert filt.last_resort(cube) and not filt.last_resort(small)
     assert filt.allowed(cube) == frozenset({"top"}) and off.allowed(cube) == frozenset()
     assert not off.last_resort(cube) and off.allowed(small) == filt.allowed(small)
-    assert off.name == "cell-grip-nocreep" and filt.name == "cell-grip"
+    assert off.name == "cell-grip" and filt.name == "cell-grip-creep"
