@@ -8,7 +8,8 @@ so the grid does not plan what the arm refuses.
 A grasp candidate (:func:`step_sim.control.cups.grasp_candidates`) puts some cups on the
 face; with those cups at the force the face's surface seals to (``seal efficiency``
 times the ideal cup force), the load check (:mod:`step_sim.control.load`) says whether
-the grip holds the box at the slowest carry (the creep floor) with ``MIN_CARRY_FACTOR`` at
+the grip holds the box at the slowest carry (the ladder's bottom rung, or the creep floor
+where the grid offers creeps) with ``MIN_CARRY_FACTOR`` at
 every tool orientation of the carry: at the grasp, along the reorientation that turns the
 grasped face up (:func:`reorient_rotations`) and tool down. The orientations in between
 matter: a side-face grip on one row of cups peels most part-way through the turn (measured:
@@ -142,10 +143,11 @@ def one_row(grip: Grip) -> bool:
     return bool(np.linalg.svd(xy - xy.mean(0), compute_uv=False)[-1] < 1e-3)
 
 
-def carriable(grip: Grip, orientations, a_tool: float = CREEP_A_TOOL) -> bool:
+def carriable(grip: Grip, orientations, a_tool: float = BOTTOM_A_TOOL) -> bool:
     """The grip meets ``MIN_CARRY_FACTOR`` at tool acceleration ``a_tool`` (default the
-    slowest carry the load check may choose: ``speed.CREEP_A_TOOL``, the floor of the creep
-    below the ladder's bottom rung, ``load.choose_level``) at every orientation; a
+    ladder's bottom rung, the slowest carry of the default cell; ``speed.CREEP_A_TOOL``, the
+    floor of the creep below it, where the grid offers creeps, ``load.choose_level``) at
+    every orientation; a
     grip on one row of cups (:func:`one_row`) also with the box tilted up to
     ``TILT_TOLERANCE_DEG`` in the cups."""
     rots = _tilted(orientations, TILT_TOLERANCE_DEG) if one_row(grip) else orientations
@@ -158,7 +160,7 @@ def carriable_faces(
     efficiency: Mapping[str, float],
     faces: Iterable[str],
     R_b: np.ndarray | None = None,
-    a_tool: float = CREEP_A_TOOL,
+    a_tool: float = BOTTOM_A_TOOL,
 ) -> frozenset[str]:
     """The faces of ``faces`` by which the box can be carried to every place orientation
     the grid may choose (:func:`place_rotations`: for each rotation, to it or to its twin),
@@ -177,7 +179,7 @@ def carriable_faces(
 
 
 def carriable_grips(
-    face: str, he, mass_kg: float, efficiency: float, R_b, a_tool: float = CREEP_A_TOOL
+    face: str, he, mass_kg: float, efficiency: float, R_b, a_tool: float = BOTTOM_A_TOOL
 ) -> list:
     """The (Grip, orientations) of the grasp candidates on ``face`` of a box with half
     extents ``he`` at rotation ``R_b`` that hold it at the grasp and tool down
@@ -190,7 +192,7 @@ def carriable_grips(
     return out
 
 
-def holds_every_place(grips, R_b: np.ndarray, face: str, a_tool: float = CREEP_A_TOOL) -> bool:
+def holds_every_place(grips, R_b: np.ndarray, face: str, a_tool: float = BOTTOM_A_TOOL) -> bool:
     """Whether some grip of ``grips`` (:func:`carriable_grips`) carries the box from
     ``R_b`` to each place orientation the grid may choose for ``face``
     (:func:`place_rotations`: to it or to its twin)."""
@@ -200,7 +202,7 @@ def holds_every_place(grips, R_b: np.ndarray, face: str, a_tool: float = CREEP_A
     )
 
 
-def held_to(grips, R_b: np.ndarray, dest_R: np.ndarray, a_tool: float = CREEP_A_TOOL) -> bool:
+def held_to(grips, R_b: np.ndarray, dest_R: np.ndarray, a_tool: float = BOTTOM_A_TOOL) -> bool:
     """Whether some grip of ``grips`` ((Grip, orientations) at the grasp) holds the box
     through its turn from ``R_b`` to ``dest_R``."""
     return any(
@@ -216,7 +218,8 @@ class CellGripFilter:
     dims and surfaces).
 
     The executor refuses an item-face before anything moves when no cup placement that
-    fits the face holds the box at the slowest carry (the creep floor). That refusal depends on the box's
+    fits the face holds the box at the slowest carry it plans for (the bottom rung, or the
+    creep floor for an action offered at a creep). That refusal depends on the box's
     size, mass and surfaces only, so the grid can know it up front and plan only what the
     cell can do, as an integrator's pattern planner knows its gripper
     (``tests/control/test_grip_check.py`` compares the two on boxes on the belt). A

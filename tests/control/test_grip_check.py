@@ -186,7 +186,7 @@ def test_a_tall_box_on_one_row_of_cups_is_checked_tilted_as_it_hangs():
     from step_sim.control.grasp import rot_z
     from step_sim.control.grip_check import TILT_TOLERANCE_DEG, candidate_grip, carriable, one_row
     from step_sim.control.load import MIN_CARRY_FACTOR, holds
-    from step_sim.control.speed import SPEED_LADDER
+    from step_sim.control.speed import CREEP_A_TOOL, SPEED_LADDER
     from step_sim.sim.conveyor import BOX_YAW
     from step_sim.sim.gripper import SealModel
 
@@ -207,7 +207,7 @@ def test_a_tall_box_on_one_row_of_cups_is_checked_tilted_as_it_hangs():
     assert CellGripFilter().at_speed(item) == frozenset({"left", "right"})
     # a creep carries it tilted too (slower than the bottom rung: the mask offers the side
     # faces at ladder speed and keeps the creep for a box with none)
-    assert any(carriable(g, rots) for g, rots in tall)
+    assert any(carriable(g, rots, CREEP_A_TOOL) for g, rots in tall)
     assert CellGripFilter(creep=True).allowed(item) == frozenset({"left", "right"})
     assert CellGripFilter(creep=True).allowed(item, frozenset({"top"})) == frozenset({"top"})
     cube = grips((3, 3, 3), 1)
