@@ -245,22 +245,26 @@ def _creep(grip: Grip, orientations) -> SpeedLevel | None:
     or None where it misses it even at ``CREEP_A_TOOL``."""
     if holds(grip, orientations, CREEP_A_TOOL, MIN_CARRY_FACTOR) < 0:
         return None
-    lo, hi = np.log(CREEP_A_TOOL), np.log(SPEED_LADDER[-1].a_tool)
-    for _ in range(10):
-        mid = 0.5 * (lo + hi)
-        ok = holds(grip, orientations, float(np.exp(mid)), MIN_CARRY_FACTOR) >= 0
-        lo, hi = (mid, hi) if ok else (lo, mid)
+    lo = _fastest_log_a(grip, orientations, MIN_CARRY_FACTOR, CREEP_A_TOOL, SPEED_LADDER[-1].a_tool)
     return creep(float(np.exp(lo)))
 
 
-def _between(grip, orientations, factor, fast: SpeedLevel, slow: SpeedLevel) -> SpeedLevel:
-    """The fastest level between two rungs (``slow`` passes, ``fast`` does not)."""
-    lo, hi = np.log(slow.a_tool), np.log(fast.a_tool)
+def _fastest_log_a(grip, orientations, factor: float, a_slow: float, a_fast: float) -> float:
+    """The log of the largest tool acceleration between ``a_slow`` (where the grip meets
+    ``factor``) and ``a_fast`` (where it does not) at which it meets it (a bisection in log
+    acceleration, 10 halvings)."""
+    lo, hi = np.log(a_slow), np.log(a_fast)
     for _ in range(10):
         mid = 0.5 * (lo + hi)
         lo, hi = (
             (mid, hi) if holds(grip, orientations, float(np.exp(mid)), factor) >= 0 else (lo, mid)
         )
+    return lo
+
+
+def _between(grip, orientations, factor, fast: SpeedLevel, slow: SpeedLevel) -> SpeedLevel:
+    """The fastest level between two rungs (``slow`` passes, ``fast`` does not)."""
+    lo = _fastest_log_a(grip, orientations, factor, slow.a_tool, fast.a_tool)
     f = (lo - np.log(slow.a_tool)) / (np.log(fast.a_tool) - np.log(slow.a_tool))
     return SpeedLevel(
         slow.index,
