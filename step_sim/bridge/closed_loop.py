@@ -237,11 +237,10 @@ class ClosedLoop:
         )  # fmt: skip
 
     def _creep(self, item) -> bool:
-        """Whether the env's grip filter offers ``item`` only at a creep."""
-        from step_sim.control.grip_check import CellGripFilter
-
-        ff, faces = self.env.config.face_filter, frozenset(self.env.config.faces)
-        return isinstance(ff, CellGripFilter) and not ff.at_speed(item, faces)
+        """Whether the env's grip filter offers ``item`` only at a creep
+        (``FaceFilter.last_resort``)."""
+        ff = self.env.config.face_filter
+        return ff is not None and ff.last_resort(item, frozenset(self.env.config.faces))
 
     def _start_level(self, face: str, surface: int, box: int) -> int:
         """The action's first level: the start rule's for the face and surface, no faster
