@@ -14,8 +14,8 @@ Action ``a = slot * 5 + FACES.index(face)`` (:mod:`step_sim.packing.actions`). R
 ``[volume / bin volume, -time_cost / cost_model.scale]`` (a vector, as mo-gymnasium
 expects; ``reward_space`` describes it). The buffer keeps arrival order: the picked item
 leaves, the next item of the stream joins at the end (unless the config's ``face_filter``
-sends it down the reject lane, :mod:`step_sim.packing.face_filter`); an item that fits
-nowhere stays. The episode terminates by its ``EnvConfig.end_rule``
+sends it down the reject lane, :mod:`step_sim.packing.env_lane`); an item that fits
+nowhere stays (unless the filter offers it only as a last resort). The episode terminates by its ``EnvConfig.end_rule``
 (:mod:`step_sim.packing.end_rules`); it truncates after ``max_steps`` placements. A masked
 or out of range action raises InvalidActionError. ``action_space.sample()`` without a mask
 draws among the currently valid actions.
@@ -36,7 +36,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from step_sim.errors import ConfigError, InvalidActionError
+from step_sim.errors import InvalidActionError
 from step_sim.packing.actions import ActionCosts, MaskedDiscrete, propose_generic
 from step_sim.packing.bin import BinState
 from step_sim.packing.candidate_features import observed_features
@@ -44,15 +44,10 @@ from step_sim.packing.costs import make_cost_model
 from step_sim.packing.end_rules import closed_on_head, episode_over
 from step_sim.packing.env_config import EnvConfig, checked_config
 from step_sim.packing.env_edits import ExecutionEdits
+from step_sim.packing.env_lane import RejectLane
 from step_sim.packing.env_record import Placement, episode_record
-from step_sim.packing.face_filter import (
-    FILTERED_REASON,
-    MAX_DIVERTED_IN_A_ROW,
-    STUCK_REASON,
-    carriable_faces,
-)
-from step_sim.packing.faces import FACES, N_FACES, placed_size
-from step_sim.packing.items import Item, ItemSampler, check_item_fits, episode_sampler
+from step_sim.packing.faces import FACES, N_FACES
+from step_sim.packing.items import Item, ItemSampler, episode_sampler
 from step_sim.packing.observation import observation, observation_space
 from step_sim.packing.placement import NO_PROPOSAL, HeuristicPlacement, Proposal
 from step_sim.packing.placements import make_placement
@@ -71,7 +66,7 @@ class _State:
     total_time: float = 0.0
 
 
-class PackingEnv(ExecutionEdits, gymnasium.Env):
+class PackingEnv(ExecutionEdits, RejectLane, gymnasium.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, config: EnvConfig | None = None, **overrides) -> None:
@@ -243,33 +238,6 @@ class PackingEnv(ExecutionEdits, gymnasium.Env):
         truncated = (not terminated) and len(st.placements) >= self.max_steps
         return pl, reward, terminated, truncated
 
-    # ---- item arrival ------------------------------------------------------------------
-    def _draw(self) -> None:
-        """The stream's next item joins the buffer; with a ``face_filter``, items the cell
-        can carry by no allowed face go down the reject lane instead."""
-        for _ in range(MAX_DIVERTED_IN_A_ROW):
-            item = self._sampler.next()
-            info = self._info.get(item.dims)
-            if info is None:
-                check_item_fits(item.dims, self.config.bin_size, self.config.faces)
-                info = self._info[item.dims] = [placed_size(item.dims, f) for f in FACES]
-            self._state.items.append(item)
-            if self.cell_faces(item):
-                self._state.buffer.append(item)
-                return
-            self._withdrawn.append(
-                {"item": int(item.id), "after": len(self._state.placements), "block": None,
-                 "time_cost": 0.0, "reason": FILTERED_REASON}
-            )  # fmt: skip
-        raise ConfigError(
-            f"face filter {self.config.face_filter.name!r} refused every face of "
-            f"{MAX_DIVERTED_IN_A_ROW} items in a row"
-        )
-
-    def cell_faces(self, item: Item) -> frozenset[str]:
-        """The allowed faces of ``item`` the cell can carry (all of them without a filter)."""
-        return carriable_faces(self.config.faces, self.config.face_filter, item)
-
     # ---- search support ------------------------------------------------------------------
     def snapshot(self) -> tuple:
         """Cheap copy of the episode state; :meth:`restore` returns to it (reusable)."""
@@ -373,35 +341,6 @@ class PackingEnv(ExecutionEdits, gymnasium.Env):
         costs = self._action_costs(st.buffer, rows, present)
         self._rows, self._keys, self._mask, self._costs = rows, keys, mask, costs
         self._item_mask = present.astype(np.int8)
-
-    def _divert_stuck(self, keys: np.ndarray) -> bool:
-        """Send down the reject lane the buffer items the face filter offers only as a
-        last resort whose offered faces have no position in the bin (``keys``: the
-        proposals' keys before any mask), each replaced by the stream's next item, then
-        refresh; False where there is none."""
-        st, ff = self._state, self.config.face_filter
-        faces = frozenset(self.config.faces)
-        stuck = [
-            item
-            for slot, item in enumerate(st.buffer)
-            if ff.last_resort(item, faces)
-            and all(
-                keys[slot * N_FACES + fi] == NO_PROPOSAL
-                for fi, face in enumerate(FACES)
-                if face in self.cell_faces(item)
-            )
-        ]
-        if not stuck:
-            return False
-        for item in stuck:
-            st.buffer.remove(item)
-            self._withdrawn.append(
-                {"item": int(item.id), "after": len(st.placements), "block": None,
-                 "time_cost": 0.0, "reason": STUCK_REASON}
-            )  # fmt: skip
-            self._draw()
-        self._refresh()
-        return True
 
     def _ems_rows(self, n: int) -> np.ndarray:
         return self._state.bin.ems(n)

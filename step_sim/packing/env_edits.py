@@ -3,8 +3,8 @@ closed loop, ``step_sim.bridge.closed_loop``): the grid learns what really happe
 
 :class:`ExecutionEdits` is a part of :class:`~step_sim.packing.env.PackingEnv` (a mixin on
 its state: ``_state``, the ``"removed"`` entries ``_withdrawn``, the ``"obstacles"``
-``_obstacles`` and the forbidden item-faces ``_forbidden``, with the env's ``_draw``,
-``_refresh``, ``_obs`` and ``ended``). Each edit re-derives the mask and returns
+``_obstacles`` and the forbidden item-faces ``_forbidden``, with the env's ``_draw`` and
+``_to_lane`` (:mod:`step_sim.packing.env_lane`), ``_refresh``, ``_obs`` and ``ended``). Each edit re-derives the mask and returns
 ``(observation, terminated)``; none of them is part of a snapshot (search runs on the
 grid alone). The record lists what they did (:mod:`step_sim.packing.env_record`).
 """
@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
-from step_sim.packing.face_filter import FILTERED_REASON, STUCK_REASON
 from step_sim.packing.faces import FACES
 
 
@@ -107,10 +106,7 @@ class ExecutionEdits:
             held = [it.id for it in st.buffer]
             raise InvalidActionError(f"item {item_id} is not in the buffer (it holds {held})")
         del st.buffer[slots[0]]
-        self._withdrawn.append(
-            {"item": int(item_id), "after": len(st.placements), "block": None,
-             "time_cost": 0.0, "reason": str(reason)}
-        )  # fmt: skip
+        self._to_lane(item_id, reason)
         self._draw()
         self._refresh()
         return self._obs(), self.ended()
@@ -129,14 +125,3 @@ class ExecutionEdits:
     def obstacles(self) -> list[dict]:
         """The ``"obstacles"`` entries of :meth:`obstruct` calls (record order)."""
         return [dict(o) for o in self._obstacles]
-
-    @property
-    def filtered(self) -> list[int]:
-        """Items the ``face_filter`` sent down the reject lane as they arrived."""
-        return [int(w["item"]) for w in self._withdrawn if w["reason"] == FILTERED_REASON]
-
-    @property
-    def stuck(self) -> list[int]:
-        """Items sent down the reject lane from the buffer: offered only as a last resort
-        and fitting nowhere (``face_filter.STUCK_REASON``), in record order."""
-        return [int(w["item"]) for w in self._withdrawn if w["reason"] == STUCK_REASON]
