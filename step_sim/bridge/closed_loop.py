@@ -24,7 +24,8 @@ prints nor writes files: :func:`run_closed_loop` returns a :class:`PhysicsEpisod
 The loop is a :class:`ClosedLoop` (the episode's state: the cell, the executor and what
 the record accumulates) stepped by named phases: :meth:`~ClosedLoop.decide` (the grid
 chooses and places an item-face), :meth:`~ClosedLoop.execute` (the arm runs it),
-:meth:`~ClosedLoop.check` (a refusal on the belt: the grid decides again),
+:meth:`~ClosedLoop.check` (a refusal on the belt: the grid decides again, kept off the
+spot or without the face, :mod:`step_sim.bridge.refusals`),
 :meth:`~ClosedLoop.account` (the grid takes what physics did, the action's entry) and
 :meth:`~ClosedLoop.settle` (the belt moves up, moved boxes become obstacles);
 :meth:`~ClosedLoop.record` assembles the record at the end
@@ -40,14 +41,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from step_sim.bridge.cell_checks import (
-    OnBelt,
-    blockers,
-    left_on_belt,
     moved_blocks,
 )
 from step_sim.bridge.physics_record import PhysicsEpisode, physics_record
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
+from step_sim.bridge.refusals import Refusals
 from step_sim.bridge.setup import (
+    BELT_WAIT_S,
     CELL_ITEMS,
     box_specs,
     drop_start_levels,
@@ -60,9 +60,6 @@ from step_sim.episodes import Episode
 from step_sim.errors import ConfigError, SimulationError
 from step_sim.packing.faces import N_FACES
 from step_sim.packing.support import support_case
-
-BELT_WAIT_S = 1.5
-"""Seconds the arm waits after a pick for the belt (runs 1 s after a feed) to settle."""
 
 
 @dataclass
@@ -112,7 +109,7 @@ def run_closed_loop(
     return ClosedLoop(episode, on_action, paths, video_style).run()
 
 
-class ClosedLoop:
+class ClosedLoop(Refusals):
     """The state of one closed-loop episode and the phases that step it."""
 
     def __init__(self, episode: Episode, on_action, paths: CellPaths, video_style: VideoStyle):
@@ -259,38 +256,6 @@ class ClosedLoop:
             d.box, int(pl.item), pl.face, d.target, start_level=d.level, creep=d.creep
         )
 
-    def check(self, d: Decision, m) -> bool:
-        """True where the cell could not do the item-face before the box moved: the grid
-        decides again without it (the box stays on the belt, nothing is lost); a box
-        that tipped on the belt, or has no face left, goes down the reject lane."""
-        env, pl, task = self.env, d.placement, self.task
-        belt = left_on_belt(m, d.start_pose, self.cell.box_pose(d.box), task, d.slot)
-        if belt is OnBelt.NO:
-            return False
-        env.restore(d.snapshot)
-        if belt is OnBelt.UPRIGHT:
-            self.obs, self.done = env.forbid(int(pl.item), pl.face)
-        self.pending_s += float(m.total_s)
-        refusal = {"item": int(pl.item), "face": pl.face, "outcome": m.outcome.value,
-                   "reason": m.reason, "sim_s": round(float(m.total_s), 4),
-                   "cell": [int(v) for v in pl.position], "size": [int(v) for v in pl.size],
-                   "rotated": bool(pl.rotated), "slot": int(d.slot)}  # fmt: skip
-        if self.executor.blocked:
-            refusal["blockers"] = blockers(
-                self.cell, d.box, env.placements, task, self.by_id, self.index
-            )
-        self.rejected.append(refusal)
-        if belt is OnBelt.TIPPED or all(
-            (int(pl.item), f) in env.forbidden for f in env.config.faces
-        ):
-            task.park_box(self.physics, d.box)
-            task.advance(self.physics, d.slot)
-            self.executor.mover.hold(BELT_WAIT_S)
-            why = "tipped on the belt" if belt is OnBelt.TIPPED else "no face the cell can do"
-            self.obs, self.done = env.divert(int(pl.item), f"diverted: {why}")
-            self.diverted.append(int(pl.item))
-        return True
-
     def account(self, d: Decision, m) -> None:
         """Charge the action its time (with the refusals before it), let the grid take
         what physics did, and write the action's record entry."""
@@ -360,20 +325,6 @@ class ClosedLoop:
             self.moved[item] = block
             if block is not None:
                 self.obs, self.done = self.env.obstruct(block, item, "moved after its placement")
-
-    def lane_stuck(self) -> None:
-        """The boxes of items the grid sent down the reject lane from the buffer (offered
-        only as a last resort and fitting nowhere: ``PackingEnv.stuck``) leave the belt,
-        which moves up, in the order the grid sent them."""
-        for item in self.env.stuck:
-            if item in self.diverted or item not in self.index:
-                continue  # done, or drawn past the boxes the cell holds (the loop stops)
-            box = self.index[item]
-            slot = self.task.slots.index(box)
-            self.task.park_box(self.physics, box)
-            self.task.advance(self.physics, slot)
-            self.executor.mover.hold(BELT_WAIT_S)
-            self.diverted.append(item)
 
     # ----------------------------------------------------------------- the record
     def record(self) -> PhysicsEpisode:

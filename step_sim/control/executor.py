@@ -102,6 +102,11 @@ class Executor:
         self.staging = Staging(cell, self.cfg, self.mover, self.planner, self.carrier, self.after)
         self.failures: list[str] = []
         """Reasons of the last action's failed attempts (diagnostics)."""
+        self.target_failed = False
+        """Whether the last attempt's direct plan (from where the box stands) found an
+        approach and a grasp but no carry to the target or its twin: the target, not the
+        face, is what the cell could not do (the closed loop then moves the item's target
+        rather than mask its face)."""
 
     @property
     def plan_failure(self) -> str:
@@ -133,6 +138,7 @@ class Executor:
         self.planner.carry_floor = CREEP_A_TOOL if creep else BOTTOM_A_TOOL
         dest = self.planner.twin(box, dest)
         self.failures = []
+        self.target_failed = False
         out = MeasuredAction(item=item)
         t_start = cell.time
         level: SpeedLevel | None = SPEED_LADDER[start_level]
@@ -246,6 +252,7 @@ class Executor:
                 plan = planner.plan(box, face, dest, cell.arm_q())
         if plan is not None:
             return plan, 0.0
+        self.target_failed = planner.grasp_planned or planner.blocked
         if planner.blocked:
             return Attempt.failed(Outcome.COLLISION, planner.plan_failure, fatal=True)
         if planner.plan_failure_kind is Outcome.WEAK_GRIP:

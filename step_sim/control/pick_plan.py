@@ -91,6 +91,9 @@ class PickPlanner:
         self.free_move_blocked = False
         """Whether some grasp's approach in the last plan failed on its free move from the
         arm's pose (the executor then tries from home, ``AfterRelease.go_home``)."""
+        self.grasp_planned = False
+        """Whether some candidate's approach and grasp planned in the last plan: where that
+        plan failed, it failed on the loaded part, the carry to the target (or its twin)."""
 
     def start(self, box: int) -> None:
         """Plan for the action that moves ``box``."""
@@ -102,6 +105,7 @@ class PickPlanner:
         self.plan_failure_kind = None
         self.blocked = False
         self.free_move_blocked = False
+        self.grasp_planned = False
 
     def plan(
         self, box: int, face: str, dest: PlaceTarget, q0: np.ndarray, pose=None, twin=True
@@ -136,6 +140,7 @@ class PickPlanner:
                 self.plan_failure = f"grasp: {self.mover.last_failure}"
                 self.plan_failure_kind = self.mover.last_failure_kind
                 continue
+            self.grasp_planned = True
             for d in held:
                 for radius in self.cfg.reorient_radii:
                     loaded = self.loaded_poses(p_b, R_b, rel, d, face, radius)

@@ -100,6 +100,7 @@ class PackingEnv(ExecutionEdits, RejectLane, gymnasium.Env):
         self._withdrawn: list[dict] = []
         self._obstacles: list[dict] = []
         self._forbidden: set[tuple[int, str]] = set()
+        self._excluded: dict[int, set[tuple[int, int, int, int]]] = {}
 
     # ---- public state ----------------------------------------------------------------
     @property
@@ -194,6 +195,7 @@ class PackingEnv(ExecutionEdits, RejectLane, gymnasium.Env):
         self._withdrawn = []
         self._obstacles = []
         self._forbidden = set()
+        self._excluded = {}
         for _ in range(self.k):
             self._draw()
         self._refresh()
@@ -324,6 +326,8 @@ class PackingEnv(ExecutionEdits, RejectLane, gymnasium.Env):
         keys_u = np.append(keys_u, NO_PROPOSAL)
         rows = rows_u[uidx].astype(np.float32)
         keys = keys_u[uidx]
+        if self._excluded:
+            self._move_excluded(rows, keys)
         present = uidx >= 0
         mask = present & self._allowed & (keys != NO_PROPOSAL)
         reach = self.config.slot_filter

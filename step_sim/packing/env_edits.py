@@ -3,21 +3,24 @@ closed loop, ``step_sim.bridge.closed_loop``): the grid learns what really happe
 
 :class:`ExecutionEdits` is a part of :class:`~step_sim.packing.env.PackingEnv` (a mixin on
 its state: ``_state``, the ``"removed"`` entries ``_withdrawn``, the ``"obstacles"``
-``_obstacles`` and the forbidden item-faces ``_forbidden``, with the env's ``_draw`` and
-``_to_lane`` (:mod:`step_sim.packing.env_lane`), ``_refresh``, ``_obs`` and ``ended``). Each edit re-derives the mask and returns
-``(observation, terminated)``; none of them is part of a snapshot (search runs on the
-grid alone). The record lists what they did (:mod:`step_sim.packing.env_record`).
+``_obstacles``, the forbidden item-faces ``_forbidden`` and the spots items are kept out
+of ``_excluded``, with the env's ``_draw`` and ``_to_lane``
+(:mod:`step_sim.packing.env_lane`), ``_refresh``, ``_obs`` and ``ended``). Each edit
+re-derives the mask and returns ``(observation, terminated)``; none of them is part of a
+snapshot (search runs on the grid alone). The record lists what they did
+(:mod:`step_sim.packing.env_record`).
 """
 
 from __future__ import annotations
 
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
-from step_sim.packing.faces import FACES
+from step_sim.packing.faces import FACES, N_FACES
 
 
 class ExecutionEdits:
-    """``withdraw_last``, ``obstruct``, ``forbid`` and ``divert`` (see module docstring)."""
+    """``withdraw_last``, ``obstruct``, ``forbid``, ``exclude_spot`` and ``divert`` (see
+    module docstring)."""
 
     def withdraw_last(
         self, bin_before: BinState, block=None, time_cost: float | None = None, reason: str = ""
@@ -95,6 +98,51 @@ class ExecutionEdits:
         self._refresh()
         return self._obs(), self.ended()
 
+    def exclude_spot(self, item_id: int, position, size):
+        """Keep item ``item_id`` off the footprint of ``size`` at ``position`` (x, y, ...:
+        a placement's front-left-bottom cell and placed size) from now to the end of the
+        episode, by every face: no proposal of it overlaps that footprint.
+
+        For a caller whose executor grasped the item in planning but found no carry to
+        that target (an arm link, the plate or a cup meets a neighbour or a wall on the
+        way down), found before the item moved: it restores the snapshot taken before that
+        step and excludes the spot, so the placement module proposes the item elsewhere
+        (the best position it scores off the spot: ``propose_excluding``; a module without
+        it masks the item-faces it would put there) and the policy decides again. The
+        face stays offered. Returns ``(observation, terminated)``.
+        """
+        if int(item_id) not in {it.id for it in self._state.items}:
+            raise InvalidActionError(f"item {item_id} was not drawn this episode")
+        if len(position) < 2 or len(size) < 2:
+            raise ConfigError(
+                f"position {position!r} and size {size!r} must give x and y in grid cells"
+            )
+        x, y, sx, sy = int(position[0]), int(position[1]), int(size[0]), int(size[1])
+        self._excluded.setdefault(int(item_id), set()).add((x, y, x + sx, y + sy))
+        self._refresh()
+        return self._obs(), self.ended()
+
+    def _move_excluded(self, rows, keys) -> None:
+        """Replace, in place, the proposals (``rows``, ``keys``: one per action) that put a
+        buffer item on a spot :meth:`exclude_spot` keeps it off."""
+        from step_sim.packing.placement import NO_PROPOSAL
+        from step_sim.packing.placement_tool import on_spots
+
+        alt = getattr(self.placement, "propose_excluding", None)
+        for slot, item in enumerate(self._state.buffer):
+            spots = self._excluded.get(item.id)
+            if not spots:
+                continue
+            for fi in range(N_FACES):
+                a = slot * N_FACES + fi
+                if keys[a] == NO_PROPOSAL or not on_spots(spots, rows[a, 3:5], rows[a, :2]):
+                    continue
+                if alt is None:
+                    keys[a] = NO_PROPOSAL
+                    continue
+                row, key = alt(self._state.bin, self._info[item.dims][fi], frozenset(spots))
+                rows[a], keys[a] = row, key
+
     def divert(self, item_id: int, reason: str = ""):
         """Take item ``item_id`` out of the buffer unplaced (a reject lane: the cell cannot
         handle it by any face); the next item of the stream takes its slot. The record
@@ -115,6 +163,12 @@ class ExecutionEdits:
     def forbidden(self) -> set[tuple[int, str]]:
         """The (item id, face) pairs :meth:`forbid` masked this episode."""
         return set(self._forbidden)
+
+    @property
+    def excluded(self) -> dict[int, set[tuple[int, int, int, int]]]:
+        """Item id -> the footprints ``(x0, y0, x1, y1)`` :meth:`exclude_spot` keeps it
+        off."""
+        return {i: set(s) for i, s in self._excluded.items()}
 
     @property
     def withdrawn(self) -> list[dict]:

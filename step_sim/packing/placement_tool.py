@@ -53,6 +53,14 @@ TOOL_AWARE = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
 (``step_sim.packing.placements``)."""
 
 
+def on_spots(spots, position, size) -> bool:
+    """Whether the footprint of ``size`` at ``position`` (x, y, ...) overlaps one of
+    ``spots``, footprints ``(x0, y0, x1, y1)`` in cells (``PackingEnv.exclude_spot``)."""
+    x, y = int(position[0]), int(position[1])
+    x1, y1 = x + int(size[0]), y + int(size[1])
+    return any(x < b[2] and b[0] < x1 and y < b[3] and b[1] < y1 for b in spots)
+
+
 def overhang_cells(plate_half_m: float, footprint_cells: int, cell_m: float) -> int:
     """Cells the plate reaches past one side of a footprint ``footprint_cells`` wide."""
     over = plate_half_m - footprint_cells * cell_m / 2
@@ -140,8 +148,9 @@ class ToolAwarePlacement:
             return contact_score(h, H, size, pos)
         return pos[2] * LW + pos[0] * W + pos[1]
 
-    def _best(self, bin: BinState, size) -> tuple[int, tuple[int, int, int]]:
-        """(key, position) of the best stable, tool-feasible position of one footprint."""
+    def _best(self, bin: BinState, size, exclude=frozenset()) -> tuple[int, tuple[int, int, int]]:
+        """(key, position) of the best stable, tool-feasible position of one footprint,
+        off the footprints ``exclude`` (:func:`on_spots`)."""
         L, W, H = bin.size
         sx, sy, sz = size
         if sx > L or sy > W or sz > H:
@@ -150,6 +159,8 @@ class ToolAwarePlacement:
         z = np.lib.stride_tricks.sliding_window_view(h, (sx, sy)).max(axis=(2, 3))
         ok = self.feasible_map(bin, size) & (z + sz <= H)
         cand = [(int(x), int(y), int(z[x, y])) for x, y in zip(*np.nonzero(ok), strict=True)]
+        if exclude:
+            cand = [p for p in cand if not on_spots(exclude, p, size)]
         keys = [self._key(h, H, size, p, L * W, W) for p in cand]
         for j in np.argsort(keys, kind="stable"):
             if is_stable(h, size, cand[j]):
@@ -166,19 +177,28 @@ class ToolAwarePlacement:
                 continue  # nothing fits at all
             if self.feasible(bin, rows[i, :3], rows[i, 3:5]):
                 continue  # the base's best is reachable: it is the best reachable one
-            size = tuple(int(v) for v in s[i])
-            k0, p0 = self._best(bin, size)
-            k1, p1 = self._best(bin, (size[1], size[0], size[2]))
-            if k0 == NO_PROPOSAL and k1 == NO_PROPOSAL:
-                rows[i] = (*size, -1, -1, -1, 0)
-                keys[i] = NO_PROPOSAL
-            elif k1 < k0:
-                rows[i] = (size[1], size[0], size[2], *p1, 1)
-                keys[i] = k1
-            else:
-                rows[i] = (*size, *p0, 0)
-                keys[i] = k0
+            rows[i], keys[i] = self._best_row(bin, s[i])
         return rows, keys
+
+    def _best_row(self, bin: BinState, size, exclude=frozenset()) -> tuple[np.ndarray, int]:
+        """(row, key) of the best stable, tool-feasible position over both in-plane
+        rotations of ``size``, off the footprints ``exclude``; the unrotated one on ties."""
+        size = tuple(int(v) for v in size)
+        k0, p0 = self._best(bin, size, exclude)
+        k1, p1 = self._best(bin, (size[1], size[0], size[2]), exclude)
+        if k0 == NO_PROPOSAL and k1 == NO_PROPOSAL:
+            return np.array([*size, -1, -1, -1, 0], np.int64), NO_PROPOSAL
+        if k1 < k0:
+            return np.array([size[1], size[0], size[2], *p1, 1], np.int64), int(k1)
+        return np.array([*size, *p0, 0], np.int64), int(k0)
+
+    def propose_excluding(self, bin: BinState, size, exclude) -> tuple[np.ndarray, int]:
+        """(row, key) as one row of :meth:`propose_array` for ``size``, among the positions
+        whose footprint (either rotation) overlaps none of ``exclude``, footprints
+        ``(x0, y0, x1, y1)`` where the cell could not set the item down
+        (``PackingEnv.exclude_spot``)."""
+        spots = frozenset(tuple(int(v) for v in b) for b in exclude)
+        return self._best_row(bin, size, spots)
 
     def propose_many(self, bin: BinState, sizes) -> list[Proposal | None]:
         return proposals_from_rows(*self.propose_array(bin, sizes))

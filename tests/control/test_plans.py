@@ -1,6 +1,8 @@
 """Kinematic plans on the full cell (no stepping): the swing about the base keeps axis 1
 in its range, and the staging regrasp of a left face plans."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -25,14 +27,18 @@ def test_swing_never_crosses_behind_the_base():
     assert np.all(np.diff(az) > 0), az  # monotone: no jump through +-180 deg
 
 
-@pytest.fixture(scope="module")
-def cell3():
+def _cell3():
     items = [
         Item(i, d, dict.fromkeys(sim.FACES, 0)) for i, d in enumerate([(2, 2, 2)] * 2 + [(1, 5, 4)])
     ]
     env = sim.load("pack_buffer3", 0, items=items)
     env.reset()
     return env, task_cell(env)
+
+
+@pytest.fixture(scope="module")
+def cell3():
+    return _cell3()
 
 
 def _target(env, dims, face, position):
@@ -133,3 +139,25 @@ def test_the_lift_clears_a_box_waiting_on_the_staging_table(cell3):
     finally:
         env.task.teleport_box(env.physics, other, saved)
         env.physics.forward()
+
+
+def test_the_planner_says_whether_a_failed_plan_failed_on_the_grasp_or_the_carry():
+    # what the closed loop moves the target for (Executor.target_failed) rather than mask
+    # the face: a carry that fails after the grasp planned (a cell of its own: the arm at
+    # home, as the other tests' plans leave it elsewhere)
+    env, cell = _cell3()
+    ex = Executor(cell)
+    box = env.task.slots[1]
+    ex.planner.start(box)
+    ex.planner.reset_failure()
+    near = ex.planner.twin(box, _target(env, (2, 2, 2), "top", (2, 8, 0)))
+    far = replace(near, pos=near.pos + np.array([2.5, 0.0, 0.0]))  # 2.5 m past the bin
+    assert ex.planner.plan(box, "top", far, cell.arm_q()) is None
+    assert ex.planner.grasp_planned and ex.plan_failure.startswith("carry")
+    # the left face against its slot's stop: no grasp plans, whatever the target
+    box = env.task.slots[2]
+    ex.planner.start(box)
+    ex.planner.reset_failure()
+    final = ex.planner.twin(box, _target(env, (1, 5, 4), "left", (4, 0, 0)))
+    assert ex.planner.plan(box, "left", final, cell.arm_q()) is None
+    assert not ex.planner.grasp_planned

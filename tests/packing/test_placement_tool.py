@@ -10,7 +10,7 @@ import pytest
 from step_sim.errors import ConfigError
 from step_sim.packing import BinState, PackingEnv
 from step_sim.packing.placement import NO_PROPOSAL, contact_score
-from step_sim.packing.placement_tool import ToolAwarePlacement, overhang_cells
+from step_sim.packing.placement_tool import ToolAwarePlacement, on_spots, overhang_cells
 from step_sim.packing.placements import make_placement
 from step_sim.packing.support import is_stable
 
@@ -190,6 +190,34 @@ def test_env_uses_it_and_keeps_the_base_where_reachable():
         obs, _, term, trunc, _ = env.step(a)
         done = term or trunc
     assert same > 0 and differ > 0
+
+
+def test_propose_excluding_is_the_next_best_position_off_the_spots():
+    env = PackingEnv(buffer_size=3, placement="contact-tool")
+    obs, _ = env.reset(seed=5)
+    mod = env.placement
+    done, checked = False, 0
+    while not done:
+        for a in np.flatnonzero(obs["action_mask"]):
+            p = env.proposal(int(a))
+            size = (p.size[1], p.size[0], p.size[2]) if p.rotated else p.size
+            # no spot excluded: the module's own proposal's key (ties may turn either way)
+            _, key = mod.propose_excluding(env.bin, size, set())
+            assert key == p.key
+            x, y = p.position[:2]
+            spot = (x, y, x + p.size[0], y + p.size[1])
+            row, key2 = mod.propose_excluding(env.bin, size, {spot})
+            if key2 == NO_PROPOSAL:
+                continue
+            moved = tuple(int(v) for v in row[3:6])
+            placed = tuple(int(v) for v in row[:3])
+            assert not on_spots({spot}, moved, placed) and key2 >= key
+            assert mod.feasible(env.bin, placed, moved[:2])
+            assert is_stable(env.bin.heightmap, placed, moved)
+            checked += 1
+        obs, _, term, trunc, _ = env.step(int(np.flatnonzero(obs["action_mask"])[0]))
+        done = term or trunc
+    assert checked > 20
 
 
 def test_bad_parameters():
