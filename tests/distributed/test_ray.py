@@ -166,7 +166,16 @@ def test_ctrl_c_stops_a_ray_map_and_its_task_workers(tmp_path):
         'try:\n    RayRunner("local", 2).map(hang, [sys.argv[1]] * 2)\n'
         "except KeyboardInterrupt:\n    sys.exit(130)",
     )
-    proc = subprocess.Popen([sys.executable, "-c", driver, str(pids)], start_new_session=True)
+    # the driver starts as a terminal's foreground command does, with SIGINT at its
+    # default: an ignored disposition is inherited through exec, and Python then never
+    # raises KeyboardInterrupt (the pytest worker may have had SIGINT ignored by an earlier
+    # test's library, as tests/rl/test_train_guards.py found; seen here once the suite's
+    # scheduling put other tests before this one in the Ray group's worker)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", driver, str(pids)],
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.time() + 120
     while time.time() < deadline and (not pids.exists() or len(pids.read_text().split()) < 2):
         time.sleep(0.2)
