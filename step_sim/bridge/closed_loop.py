@@ -40,9 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from step_sim.bridge.cell_checks import (
-    moved_blocks,
-)
+from step_sim.bridge.cell_checks import moved_blocks
 from step_sim.bridge.physics_record import PhysicsEpisode, physics_record
 from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
 from step_sim.bridge.refusals import Refusals

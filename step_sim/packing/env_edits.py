@@ -16,6 +16,8 @@ from __future__ import annotations
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
 from step_sim.packing.faces import FACES, N_FACES
+from step_sim.packing.placement import NO_PROPOSAL
+from step_sim.packing.placement_tool import on_spots
 
 
 class ExecutionEdits:
@@ -125,9 +127,6 @@ class ExecutionEdits:
     def _move_excluded(self, rows, keys) -> None:
         """Replace, in place, the proposals (``rows``, ``keys``: one per action) that put a
         buffer item on a spot :meth:`exclude_spot` keeps it off."""
-        from step_sim.packing.placement import NO_PROPOSAL
-        from step_sim.packing.placement_tool import on_spots
-
         alt = getattr(self.placement, "propose_excluding", None)
         for slot, item in enumerate(self._state.buffer):
             spots = self._excluded.get(item.id)
