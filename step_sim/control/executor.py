@@ -138,7 +138,6 @@ class Executor:
         self.planner.carry_floor = CREEP_A_TOOL if creep else BOTTOM_A_TOOL
         dest = self.planner.twin(box, dest)
         self.failures = []
-        self.target_failed = False
         out = MeasuredAction(item=item)
         t_start = cell.time
         level: SpeedLevel | None = SPEED_LADDER[start_level]
@@ -250,9 +249,9 @@ class Executor:
             if self.after.go_home(dest.clear_z):
                 planner.reset_failure()
                 plan = planner.plan(box, face, dest, cell.arm_q())
+        self.target_failed = plan is None and (planner.grasp_planned or planner.blocked)
         if plan is not None:
             return plan, 0.0
-        self.target_failed = planner.grasp_planned or planner.blocked
         if planner.blocked:
             return Attempt.failed(Outcome.COLLISION, planner.plan_failure, fatal=True)
         if planner.plan_failure_kind is Outcome.WEAK_GRIP:
