@@ -24,9 +24,8 @@ import mujoco
 import numpy as np
 
 from step_sim import sim
-from step_sim.bridge import placement_target
-from step_sim.bridge.pose import slide_direction
-from step_sim.control.executor import Executor, PlaceTarget
+from step_sim.bridge import place_target
+from step_sim.control.executor import Executor
 from step_sim.control.physics_cell import task_cell
 from step_sim.sim.layout import layout_for
 
@@ -49,12 +48,10 @@ def replan(refusal: dict, item: dict, bin_name: str, task: str) -> tuple[bool, s
     mujoco.mj_forward(env.physics.model.ptr, env.physics.data.ptr)
     placement = {k: refusal[k] for k in ("face", "rotated")}
     placement |= {"position": refusal["cell"], "size": refusal["size"]}
-    centre, R, wall = placement_target(env.task, placement, item["dims"])
     empty = np.zeros(env.task.bin.grid[:2], int)
-    slide = slide_direction(empty, refusal["cell"], refusal["size"], env.task.bin.layout.wall_gaps)
     ex.planner.start(0)
     ex.planner.reset_failure()
-    target = ex.planner.twin(0, PlaceTarget(centre, R, wall, slide))
+    target = ex.planner.twin(0, place_target(env.task, placement, item["dims"], empty))
     plan = ex.planner.plan(0, refusal["face"], target, cell.arm_q())
     return plan is not None, "" if plan is not None else ex.plan_failure
 

@@ -16,7 +16,7 @@
 The join neither prints nor writes files; the commands do.
 """
 
-from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target
+from step_sim.bridge.pose import in_bin, obstacle_cells, place_target, placement_target
 from step_sim.bridge.setup import start_levels
 
-__all__ = ["in_bin", "obstacle_cells", "placement_target", "start_levels"]
+__all__ = ["in_bin", "obstacle_cells", "place_target", "placement_target", "start_levels"]

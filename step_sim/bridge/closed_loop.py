@@ -42,7 +42,7 @@ import numpy as np
 
 from step_sim.bridge.cell_checks import moved_blocks
 from step_sim.bridge.physics_record import PhysicsEpisode, physics_record
-from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target, slide_direction
+from step_sim.bridge.pose import in_bin, obstacle_cells, place_target
 from step_sim.bridge.refusals import Refusals
 from step_sim.bridge.setup import (
     BELT_WAIT_S,
@@ -201,8 +201,6 @@ class ClosedLoop(Refusals):
 
     def decide(self) -> Decision:
         """The policy chooses an item-face, the grid places it; its target in the cell."""
-        from step_sim.control.executor import PlaceTarget
-
         env, task = self.env, self.task
         before, snap = env.bin.copy(), env.snapshot()
         action = self.episode.policy.act(env, self.obs, self.episode.preference)
@@ -219,14 +217,12 @@ class ClosedLoop(Refusals):
                 f"item {pl.item} stands in belt slot {slot} but buffer position "
                 f"{action // N_FACES}: the grid's buffer and the belt disagree"
             )
-        centre, R, wall_top = placement_target(task, pl.to_json(), item.dims)
-        slide = slide_direction(before.heightmap, pl.position, pl.size, task.bin.layout.wall_gaps)
         surface = int(item.surfaces[pl.face])
         return Decision(
             before=before, snapshot=snap, planned_s=planned_s, placement=pl,
             support=support_case(before.heightmap, pl.size, pl.position).value,
             box=box, slot=slot, start_pose=self.cell.box_pose(box),
-            target=PlaceTarget(centre, R, wall_top, slide), surface=surface,
+            target=place_target(task, pl.to_json(), item.dims, before.heightmap), surface=surface,
             level=self._start_level(pl.face, surface, box), truncated=trunc,
             creep=self._creep(item),
         )  # fmt: skip

@@ -58,6 +58,18 @@ def slide_direction(
     return out[0], out[1]
 
 
+def place_target(task, placement: dict, dims, heightmap):
+    """The arm's target (``control.paths.PlaceTarget``) for a grid placement: the box pose
+    of :func:`placement_target` and the side it comes down from, :func:`slide_direction`
+    on ``heightmap``, the grid's before the placement (zeros: an empty bin)."""
+    from step_sim.control.paths import PlaceTarget
+
+    centre, R, wall_top = placement_target(task, placement, dims)
+    gaps = task.bin.layout.wall_gaps
+    slide = slide_direction(heightmap, placement["position"], placement["size"], gaps)
+    return PlaceTarget(centre, R, wall_top, slide)
+
+
 def _side_blocked(hm: np.ndarray, pos, sz, axis: int, col: int, wall_gap_m: float) -> bool:
     """Whether grid line ``col`` along ``axis`` beside a placement is a wall closer than
     ``EDGE_OPEN_M`` or holds a column taller than the placement's bottom."""

@@ -73,9 +73,8 @@ def execute_trial(
     legacy ones measure the same trial, slower). ``config``: the executor's
     ``ExecutorConfig`` (default: the episode's, less its untimed retreat). ``creep``: plan
     as for an item the grid was offered only at a creep (``Executor.execute``)."""
-    from step_sim.bridge import placement_target
-    from step_sim.bridge.pose import slide_direction
-    from step_sim.control.executor import Executor, PlaceTarget
+    from step_sim.bridge import place_target
+    from step_sim.control.executor import Executor
     from step_sim.control.executor_config import ExecutorConfig
     from step_sim.control.grasp import place_rotation
     from step_sim.control.physics_cell import task_cell
@@ -91,12 +90,9 @@ def execute_trial(
         "position": trial["position"],
         "size": size.tolist(),
     }
-    centre, R, wall = placement_target(task, placement, trial["dims"])
-    empty = np.zeros(task.bin.grid[:2], int)
-    slide = slide_direction(empty, trial["position"], size, task.bin.layout.wall_gaps)
+    target = place_target(task, placement, trial["dims"], np.zeros(task.bin.grid[:2], int))
     # the trial ends at the settled release: no untimed retreat (ExecutorConfig.retreat)
     ex = Executor(cell, ExecutorConfig(retreat=False) if config is None else config)
-    target = PlaceTarget(centre, R, wall, slide)
     return ex.execute(box, box, trial["face"], target, trial["level"], creep), ex
 
 

@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from step_sim import sim
-from step_sim.bridge.pose import in_bin, obstacle_cells, placement_target
+from step_sim.bridge.pose import (
+    in_bin,
+    obstacle_cells,
+    place_target,
+    placement_target,
+    slide_direction,
+)
 from step_sim.errors import SimulationError
 
 
@@ -102,3 +108,16 @@ def test_a_grid_edge_far_from_its_wall_is_open():
     assert slide_direction(hm, (0, 0, 0), (3, 3, 1), gaps) == (-1.0, 0.0)
     # a wall 1 cm off the edge is still a wall
     assert slide_direction(hm * 0, (0, 0, 0), (3, 3, 1), (0.01, 0.06, 0.16, 0.16)) == (1.0, 0.0)
+
+
+def test_place_target_is_the_pose_and_the_side_the_box_comes_down_from(task):
+    placement = {"face": "top", "rotated": False, "position": [0, 3, 0], "size": [3, 2, 1]}
+    hm = np.zeros(task.bin.grid[:2], int)
+    hm[3, 3:5] = 4  # a taller column beside the placement on its x+ side
+    t = place_target(task, placement, (3, 2, 1), hm)
+    centre, R, wall = placement_target(task, placement, (3, 2, 1))
+    np.testing.assert_allclose(t.pos, centre)
+    np.testing.assert_allclose(t.R, R)
+    assert t.clear_z == wall
+    assert tuple(t.slide) == slide_direction(hm, [0, 3, 0], [3, 2, 1], task.bin.layout.wall_gaps)
+    assert t.slide[0] == -1  # the taller column on its x+ side: it comes down from x-
