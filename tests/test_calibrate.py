@@ -230,3 +230,43 @@ def test_a_trial_at_a_seal_scale_runs_on_a_cell_gripping_with_that_seal():
     assert trial.trial_seal_scale({"face": "top"}) == 1.0
     assert trial.trial_seal_scale({"seal_scale": 0.7}) == 0.7
     trial._ENVS.clear()
+
+
+def test_a_whole_bin_plan_targets_its_floor_off_the_kept_out_blocks():
+    from step_sim.bins import BINS
+    from step_sim.calibrate.plan import trial_bin
+
+    whole = BINS["whole"]
+    plan = plan_trials(20, 0, bin_name="whole")
+    assert len(plan) == len(plan_trials(20, 0)) and all(trial_bin(t) == "whole" for t in plan)
+    assert (
+        all(trial_bin(t) == "paper" for t in plan_trials(1, 0))
+        and "bin" not in plan_trials(1, 0)[0]
+    )
+    free = np.ones(whole.size[:2], bool)
+    for lo, hi in whole.keep_out:
+        free[lo[0] : hi[0], lo[1] : hi[1]] = False
+    reach = np.zeros(2, int)
+    for t in plan:
+        x, y, z = t["position"]
+        sx, sy, _ = placed_size(t["dims"], t["face"], False)
+        assert z == 0 and x + sx <= whole.size[0] and y + sy <= whole.size[1]
+        assert free[x : x + sx, y : y + sy].all(), t  # no target on a corner block
+        reach = np.maximum(reach, (x + sx, y + sy))
+    assert tuple(reach) == whole.size[:2]  # beyond the paper's 10 x 10
+    with pytest.raises(ConfigError, match="unknown bin"):
+        plan_trials(1, 0, bin_name="cube")
+
+
+def test_a_whole_bin_trial_runs_in_the_cell_laid_out_for_that_bin():
+    from step_sim.calibrate import trial
+
+    trial._ENVS.clear()
+    (t,) = [x for x in quick_plan(0, "whole") if x["category"] == 0]
+    res = run_trial(t)
+    (env,) = trial._ENVS.values()
+    assert env.task.layout.grid == (11, 14, 10) and env.task.layout.keep_out
+    assert res["bin"] == "whole" and res["placed"], res
+    hm = trial.empty_heightmap(env.task.layout)
+    assert hm.shape == (11, 14) and hm.max() == 2 and int((hm == 2).sum()) == 8
+    trial._ENVS.clear()

@@ -6,7 +6,10 @@ stream restricted to that class (dims uniform 1..5 cells, kept when the box's ma
 the class). Every box is picked by every face, each face with its own random free-floor
 target of the 10 x 10 grid, in every surface category at every start level (paired:
 faces, categories and levels are compared on equal boxes; a face x class cell still has
-``trials`` distinct boxes). Sharing the boxes across faces compiles a fifth of the cells
+``trials`` distinct boxes). The targets lie on the paper's 10 x 10 grid (the shipped
+tables) or on another named bin's floor (``--bin whole``: the physical tasks' grid, whose
+targets lie farther from the belt; each trial then carries a ``bin`` key and its cell is
+laid out for that bin, ``sim.layout.layout_for``). Sharing the boxes across faces compiles a fifth of the cells
 (a cell is compiled per box and category, ~0.6 s each). The default start level is 0 only:
 ``ExecutorConfig.load_speed`` chooses each carry's level from the load, so the start level
 is a lower bound and level 0 lets the load rule decide (``--levels 0,2,4`` restores the
@@ -24,13 +27,13 @@ import itertools
 
 import numpy as np
 
+from step_sim.bins import BINS, PAPER_BIN, GridBin, grid_bin
 from step_sim.cartons import FACES, MASS_CLASSES, carton_mass, draw_dims_in_class, mass_class
 from step_sim.errors import ConfigError
 
 CATEGORIES = (0, 1, 2)
 DEFAULT_LEVELS = (0,)
 """Start levels of the main trials: 0, the load rule's choice (see the module docstring)."""
-GRID = (10, 10, 10)
 LOW_FACES = ("front", "back", "left", "right")
 DEFAULT_LOW_TRIALS = 4
 """Low boxes per side face (x 3 categories: 48 trials). Fewer than the main trials: the
@@ -77,49 +80,85 @@ def planned_trial(face: str, category: int, level: int, dims, position, **extra)
             **extra}  # fmt: skip
 
 
-def floor_position(rng: np.random.Generator, face: str, dims) -> list[int]:
-    """A random grid position on the bin floor where the box, placed by ``face``, fits."""
+def floor_position(
+    rng: np.random.Generator, face: str, dims, packing_bin: GridBin = BINS[PAPER_BIN]
+) -> list[int]:
+    """A random grid position on ``packing_bin``'s floor where the box, placed by
+    ``face``, fits and misses the kept-out blocks (drawn again until it does)."""
     from step_sim.control.grasp import place_rotation
 
-    size = np.abs(place_rotation(face)) @ np.array(dims, float)
-    return [int(rng.integers(0, GRID[a] - int(size[a]) + 1)) for a in range(2)] + [0]
+    size = (np.abs(place_rotation(face)) @ np.array(dims, float)).astype(int)
+    grid = packing_bin.size
+    while True:
+        pos = [int(rng.integers(0, grid[a] - int(size[a]) + 1)) for a in range(2)]
+        if not any(_overlaps(pos, size, lo, hi) for lo, hi in packing_bin.keep_out if lo[2] == 0):
+            return pos + [0]
+
+
+def _overlaps(pos, size, lo, hi) -> bool:
+    """Whether the footprint at ``pos`` of ``size`` meets the block ``lo..hi`` (x, y)."""
+    return all(pos[a] < hi[a] and lo[a] < pos[a] + size[a] for a in range(2))
+
+
+def with_bin(plan: list[dict], bin_name: str) -> list[dict]:
+    """Each planned trial with its packing bin (a ``bin`` key, so in the plan's hash and
+    the trials file), unless it is the paper's grid (the trials of the shipped tables)."""
+    if bin_name == PAPER_BIN:
+        return plan
+    return [{**t, "bin": bin_name} for t in plan]
+
+
+def trial_bin(trial: dict) -> str:
+    """The packing bin a planned trial's cell is laid out for (its ``bin`` key; the
+    paper's grid without)."""
+    return str(trial.get("bin", PAPER_BIN))
 
 
 def plan_trials(
-    trials: int, seed: int, levels=DEFAULT_LEVELS, low_trials: int = DEFAULT_LOW_TRIALS
+    trials: int,
+    seed: int,
+    levels=DEFAULT_LEVELS,
+    low_trials: int = DEFAULT_LOW_TRIALS,
+    bin_name: str = PAPER_BIN,
 ) -> list[dict]:
     """The seeded trial list: one dict per trial (face, category, level, dims, position,
-    mass), the main trials first, then the low-box trials."""
+    mass), the main trials first, then the low-box trials; targets on the floor of the
+    bin ``bin_name`` (``step_sim.bins``; the draw is the paper grid's where its targets
+    fit)."""
     levels = check_plan(trials, levels, low_trials)
+    packing_bin = grid_bin(bin_name)
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
     out = []
     for cls in MASS_CLASSES:
         for _ in range(trials):
             dims = draw_dims_in_class(rng, cls)
             for face in FACES:
-                pos = floor_position(rng, face, dims)
+                pos = floor_position(rng, face, dims, packing_bin)
                 for cat, level in itertools.product(CATEGORIES, levels):
                     out.append(planned_trial(face, cat, level, dims, pos))
-    return out + plan_low_trials(low_trials, seed, min(levels))
+    low = plan_low_trials(low_trials, seed, min(levels), packing_bin)
+    return with_bin(out + low, bin_name)
 
 
-def plan_low_trials(trials: int, seed: int, level: int = 0) -> list[dict]:
+def plan_low_trials(
+    trials: int, seed: int, level: int = 0, packing_bin: GridBin = BINS[PAPER_BIN]
+) -> list[dict]:
     """Per side face ``trials`` boxes one cell high (h = 1), every category."""
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1])
     out = []
     for face in LOW_FACES:
         for _ in range(trials):
             dims = (*(int(d) for d in rng.integers(1, 6, size=2)), 1)
-            pos = floor_position(rng, face, dims)
+            pos = floor_position(rng, face, dims, packing_bin)
             for cat in CATEGORIES:
                 out.append(planned_trial(face, cat, level, dims, pos, size_class="low"))
     return out
 
 
-def quick_plan(seed: int) -> list[dict]:
+def quick_plan(seed: int, bin_name: str = PAPER_BIN) -> list[dict]:
     """``--quick``: one small light box picked by its top face in each surface category
     at start level 0 (3 trials; a smoke run of the whole pipeline, not a calibration)."""
     rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(3)[2])
     dims = draw_dims_in_class(rng, "light", *QUICK_DIMS)
-    pos = floor_position(rng, "top", dims)
-    return [planned_trial("top", cat, 0, dims, pos) for cat in CATEGORIES]
+    pos = floor_position(rng, "top", dims, grid_bin(bin_name))
+    return with_bin([planned_trial("top", cat, 0, dims, pos) for cat in CATEGORIES], bin_name)

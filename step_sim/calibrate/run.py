@@ -18,6 +18,7 @@ import subprocess
 import time
 from pathlib import Path
 
+from step_sim.bins import PAPER_BIN, grid_bin
 from step_sim.calibrate.plan import (
     DEFAULT_LEVELS,
     DEFAULT_LOW_TRIALS,
@@ -45,6 +46,7 @@ def calibrate(
     resume: bool = False,
     overwrite: bool = False,
     seal_scale: float = 1.0,
+    bin_name: str = PAPER_BIN,
 ):
     """Run the plan (``quick``: :func:`~step_sim.calibrate.plan.quick_plan`) -> (table
     dict, trial results, wall seconds). ``checkpoint``: append each finished trial there
@@ -53,7 +55,9 @@ def calibrate(
     ``seal_scale``: every trial's cell grips with ``SealModel.scaled(seal_scale)`` (the
     seal sensitivity study; range-checked before any trial runs); other than 1 it is a
     key of each planned trial (so of the checkpoint's plan and the trials file) and of
-    the table's ``source``."""
+    the table's ``source``. ``bin_name``: the packing bin whose floor the targets lie on
+    and whose cell the trials run in (``plan.plan_trials``; the paper's: the shipped
+    tables)."""
     from step_sim.calibrate import checkpoint as ckpt
     from step_sim.control.cost_table import build_table
     from step_sim.errors import ConfigError
@@ -62,9 +66,10 @@ def calibrate(
 
     seal_scale = check_seal_scale(seal_scale)
     if quick:
-        plan, levels, low_trials = quick_plan(seed), (0,), 0
+        plan, levels, low_trials = quick_plan(seed, grid_bin(bin_name).name), (0,), 0
     else:
-        plan = plan_trials(trials, seed, check_plan(trials, levels, low_trials), low_trials)
+        levels = check_plan(trials, levels, low_trials)
+        plan = plan_trials(trials, seed, levels, low_trials, grid_bin(bin_name).name)
     plan = with_seal_scale(plan, seal_scale)
     # group equal boxes on one worker so each reuses its compiled cell
     plan.sort(key=lambda t: (t["dims"], t["category"], t["face"], t["level"]))
@@ -92,7 +97,7 @@ def calibrate(
                     ": pass --resume to go on from it"
                     if same
                     else " for another plan (--quick, --trials, --seed, --levels, "
-                    "--low-trials or --seal-scale differ): rerun its arguments with --resume"
+                    "--low-trials, --seal-scale or --bin differ): rerun its arguments with --resume"
                 )
                 + ", or --overwrite to discard it and start afresh"
             )
@@ -137,6 +142,8 @@ def calibrate(
     }
     if seal_scale != 1.0:
         source["seal_scale"] = seal_scale
+    if bin_name != PAPER_BIN:
+        source["bin"] = bin_name
     if quick:
         source["quick"] = True
     return build_table(results, source, complete=not quick), results, wall

@@ -34,9 +34,9 @@ N_SLOTS = 3
 _ENVS: OrderedDict = OrderedDict()
 
 
-def slot_plan(boxes: int, seed: int) -> list[dict]:
-    """Per face, ``boxes`` trials of the default main plan (``plan_trials(20, 0)``:
-    surface 0, level 0, no low boxes),
+def slot_plan(boxes: int, seed: int, bin_name: str = "paper") -> list[dict]:
+    """Per face, ``boxes`` trials of the default main plan (``plan_trials(20, 0)`` on the
+    bin ``bin_name``: surface 0, level 0, no low boxes),
     sampled with a generator per face; each trial appears once per run: ``slot`` None
     (alone, on pack_buffer1) and 0..2."""
     from step_sim.calibrate.plan import FACES, plan_trials
@@ -44,7 +44,8 @@ def slot_plan(boxes: int, seed: int) -> list[dict]:
 
     if isinstance(boxes, bool) or not isinstance(boxes, int) or boxes < 1:
         raise ConfigError(f"slot boxes {boxes!r} must be an integer >= 1")
-    pool = [t for t in plan_trials(20, 0) if t["category"] == 0 and t["level"] == 0]
+    pool = plan_trials(20, 0, bin_name=bin_name)
+    pool = [t for t in pool if t["category"] == 0 and t["level"] == 0]
     pool = [t for t in pool if "size_class" not in t]  # not the one-cell-high boxes
     out = []
     for fi, face in enumerate(FACES):
@@ -58,14 +59,16 @@ def slot_plan(boxes: int, seed: int) -> list[dict]:
     return out
 
 
-def _env(dims):
-    """A pack_buffer3 cell with three boxes of ``dims`` (surface 0), cached per size."""
+def _env(dims, bin_name: str):
+    """A pack_buffer3 cell laid out for ``bin_name`` with three boxes of ``dims``
+    (surface 0), cached per size and bin."""
     from step_sim import sim
+    from step_sim.sim.layout import layout_for
 
-    key = tuple(int(d) for d in dims)
+    key = (*(int(d) for d in dims), bin_name)
     if key not in _ENVS:
-        specs = [sim.BoxSpec(i, key, dict.fromkeys(sim.FACES, 0)) for i in range(N_SLOTS)]
-        _ENVS[key] = sim.load(SLOT_TASK, 0, specs=specs)
+        specs = [sim.BoxSpec(i, key[:3], dict.fromkeys(sim.FACES, 0)) for i in range(N_SLOTS)]
+        _ENVS[key] = sim.load(SLOT_TASK, 0, specs=specs, layout=layout_for(bin_name))
         while len(_ENVS) > 4:
             _ENVS.popitem(last=False)
     return _ENVS[key]
@@ -73,6 +76,7 @@ def _env(dims):
 
 def run_slot_trial(trial: dict) -> dict:
     """One run of a slot trial: alone (``slot`` None) or from its slot of pack_buffer3."""
+    from step_sim.calibrate.plan import trial_bin
     from step_sim.calibrate.trial import execute_trial, run_trial
 
     if trial["slot"] is None:
@@ -80,7 +84,7 @@ def run_slot_trial(trial: dict) -> dict:
         return {**trial, "total_s": r["total_s"], "reorient_s": r["reorient_s"],
                 "outcome": r["outcome"], "wall_s": r["wall_s"]}  # fmt: skip
     t0 = time.time()
-    m, _ = execute_trial(_env(trial["dims"]), trial, trial["slot"])
+    m, _ = execute_trial(_env(trial["dims"], trial_bin(trial)), trial, trial["slot"])
     return {**trial, "total_s": m.total_s, "reorient_s": m.reorient_s,
             "outcome": m.outcome.value, "wall_s": time.time() - t0}  # fmt: skip
 
@@ -113,15 +117,19 @@ def slot_block(results: list[dict], seed: int, wall_s: float) -> dict:
                        "runs": len(results), "wall_s": round(wall_s, 1)}}  # fmt: skip
 
 
-def calibrate_slots(boxes: int, seed: int, workers: int = 2, ray=None, log=print):
+def calibrate_slots(
+    boxes: int, seed: int, workers: int = 2, ray=None, log=print, bin_name: str = "paper"
+):
     """Run :func:`slot_plan` on a backend -> (``slot`` block, run results)."""
     from step_sim.calibrate.run import run_plan
 
-    plan = slot_plan(boxes, seed)
+    plan = slot_plan(boxes, seed, bin_name)
     plan.sort(key=lambda t: (t["dims"], t["slot"] is not None, t["face"], t["box"]))
     results, wall, commit = run_plan(plan, run_slot_trial, "slot runs", workers, ray, log)
     block = slot_block(results, seed, wall)
     block["source"]["commit"] = commit
+    if bin_name != "paper":
+        block["source"]["bin"] = bin_name
     return block, results
 
 

@@ -26,6 +26,8 @@ from collections import OrderedDict
 
 import numpy as np
 
+from step_sim.bins import PAPER_BIN
+from step_sim.calibrate.plan import trial_bin
 from step_sim.control.cell_paths import FAST, CellPaths
 
 CACHE_CELLS = 6
@@ -34,16 +36,17 @@ CACHE_CELLS = 6
 _ENVS: OrderedDict = OrderedDict()
 
 
-def env_for(dims, category: int, seal_scale: float = 1.0):
+def env_for(dims, category: int, seal_scale: float = 1.0, bin_name: str = PAPER_BIN):
     """The cell for a box of ``dims`` with every face in ``category`` and the gripper's
-    seal ``SealModel.scaled(seal_scale)`` (cached per size and seal scale, LRU; a cached
-    cell of another category is resurfaced: the category is no part of the physics, and a
-    compile costs ~0.3 s)."""
+    seal ``SealModel.scaled(seal_scale)``, laid out for the packing bin ``bin_name``
+    (cached per size, seal scale and bin, LRU; a cached cell of another category is
+    resurfaced: the category is no part of the physics, and a compile costs ~0.3 s)."""
     from step_sim import sim
     from step_sim.sim.gripper import SealModel
+    from step_sim.sim.layout import layout_for
 
     seal = SealModel.scaled(seal_scale)
-    key = (*(int(d) for d in dims), float(seal_scale))
+    key = (*(int(d) for d in dims), float(seal_scale), bin_name)
     surfaces = dict.fromkeys(sim.FACES, int(category))
     if key in _ENVS:
         _ENVS.move_to_end(key)
@@ -52,7 +55,7 @@ def env_for(dims, category: int, seal_scale: float = 1.0):
             env.task.resurface(env.physics, 0, surfaces)
         return env
     spec = sim.BoxSpec(0, key[:3], surfaces)
-    _ENVS[key] = sim.load("pack_buffer1", 0, specs=[spec], seal=seal)
+    _ENVS[key] = sim.load("pack_buffer1", 0, specs=[spec], seal=seal, layout=layout_for(bin_name))
     while len(_ENVS) > CACHE_CELLS:
         _ENVS.popitem(last=False)
     return _ENVS[key]
@@ -90,10 +93,19 @@ def execute_trial(
         "position": trial["position"],
         "size": size.tolist(),
     }
-    target = place_target(task, placement, trial["dims"], np.zeros(task.bin.grid[:2], int))
+    target = place_target(task, placement, trial["dims"], empty_heightmap(task.layout))
     # the trial ends at the settled release: no untimed retreat (ExecutorConfig.retreat)
     ex = Executor(cell, ExecutorConfig(retreat=False) if config is None else config)
     return ex.execute(box, box, trial["face"], target, trial["level"], creep), ex
+
+
+def empty_heightmap(layout) -> np.ndarray:
+    """The height map (cells) of the layout's empty bin: zero but under its kept-out
+    blocks, which stand from the floor."""
+    hm = np.zeros(layout.grid[:2], int)
+    for lo, hi in layout.keep_out:
+        hm[lo[0] : hi[0], lo[1] : hi[1]] = np.maximum(hm[lo[0] : hi[0], lo[1] : hi[1]], hi[2])
+    return hm
 
 
 def trial_seal_scale(trial: dict) -> float:
@@ -104,7 +116,7 @@ def trial_seal_scale(trial: dict) -> float:
 def run_trial(trial: dict) -> dict:
     """Execute one trial in a fresh episode of its cell; returns the trial plus results."""
     t0 = time.time()
-    env = env_for(trial["dims"], trial["category"], trial_seal_scale(trial))
+    env = env_for(trial["dims"], trial["category"], trial_seal_scale(trial), trial_bin(trial))
     m, ex = execute_trial(env, trial)
     return {
         **trial,

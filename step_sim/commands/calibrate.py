@@ -112,6 +112,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "seal sensitivity study (experiments/seal_sensitivity.py)",
     )
     p.add_argument(
+        "--bin",
+        default="paper",
+        help="the packing bin whose floor the main and slot trials' targets lie on, the "
+        "cell laid out for it (step_sim.bins: paper, where the shipped tables were "
+        "measured; whole, the physical tasks' grid)",
+    )
+    p.add_argument(
         "--height-for",
         type=Path,
         default=None,
@@ -129,6 +136,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from step_sim.bins import grid_bin
     from step_sim.calibrate import calibrate, check_plan, parse_levels, rebuild, write_outputs
     from step_sim.calibrate.checkpoint import checkpoint_path
     from step_sim.calibrate.slots import calibrate_slots, slot_plan, write_slot_outputs
@@ -149,6 +157,9 @@ def run(args: argparse.Namespace) -> int:
     if args.height_for is not None or args.height_from is not None:
         return _height(args)
     levels = check_plan(args.trials, parse_levels(args.levels), args.low_trials)
+    grid_bin(args.bin)  # a registered name, before any trial runs
+    if args.bin != "paper" and args.drops_for is not None:
+        raise ConfigError("--drops-for carries to the paper grid's floor; drop --bin")
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     if args.slot_boxes < 0 or (args.slots_for is not None and args.slot_boxes < 1):
@@ -158,23 +169,27 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--quick runs no slot trials; drop --slot-boxes / --slots-for "
                           "or --quick")  # fmt: skip
     if args.slot_boxes:
-        slot_plan(args.slot_boxes, args.seed)  # its range check, before any trial runs
+        slot_plan(args.slot_boxes, args.seed, args.bin)  # its range check, before any trial runs
     if args.drops_for is not None:
         return _drops(args)
     if args.slots_for is not None:
         return _add_term(
             args.slots_for, args.out, "slot", "slot runs", write_slot_outputs,
-            lambda: calibrate_slots(args.slot_boxes, args.seed, args.workers, args.ray),
+            lambda: calibrate_slots(
+                args.slot_boxes, args.seed, args.workers, args.ray, bin_name=args.bin
+            ),
         )  # fmt: skip
     checkpoint = checkpoint_path(args.out)
     table, results, wall = calibrate(
         args.trials, args.seed, args.workers, levels, ray=args.ray,
         low_trials=args.low_trials, quick=args.quick, checkpoint=checkpoint, resume=args.resume,
-        overwrite=args.overwrite, seal_scale=args.seal_scale,
+        overwrite=args.overwrite, seal_scale=args.seal_scale, bin_name=args.bin,
     )  # fmt: skip
     runs = []
     if args.slot_boxes:
-        table["slot"], runs = calibrate_slots(args.slot_boxes, args.seed, args.workers, args.ray)
+        table["slot"], runs = calibrate_slots(
+            args.slot_boxes, args.seed, args.workers, args.ray, bin_name=args.bin
+        )
     paths = write_outputs(table, results, args.out)
     if runs:
         paths = (*paths, *write_slot_outputs(table, runs, args.out)[1:])
