@@ -144,6 +144,21 @@ def _step_measured_slot_whole() -> TrainConfig:
     return cfg
 
 
+WHOLE_TABLE = "assets/costs/measured_slot_whole.json"
+"""The table measured with the whole bin's targets, slot term included (``step-sim
+calibrate --bin whole --slot-boxes 16``): the paper grid's table prices its nearer
+targets, and top faces there 3 s under what the whole bin's episodes measure."""
+
+
+def _step_measured_whole_table() -> TrainConfig:
+    """step-measured-slot-whole continued on the table measured in the whole bin (the same
+    recipe, k = 3 and 40 EMS tokens, from its weights; the time input keeps their scale)."""
+    cfg = _step_measured_slot_whole()
+    cfg.cost_model = WHOLE_TABLE
+    cfg.init_checkpoint = "assets/checkpoints/step_measured_slot_whole_k3.pt"
+    return cfg
+
+
 def _step_cem() -> TrainConfig:
     """The step-features recipe on the CEM-learned placement (``cem``), from the
     shipped weights, which saw only the contact module's proposals."""
@@ -252,6 +267,7 @@ CONFIGS = {
     "step-measured-slot": _step_measured_slot,
     "step-measured-height": _step_measured_height,
     "step-measured-slot-whole": _step_measured_slot_whole,
+    "step-measured-whole-table": _step_measured_whole_table,
     "step-cem": _step_cem,
     "step-cem-k1": _step_cem_k1,
     "step-cem-k1-margin": _step_cem_k1_margin,
