@@ -65,6 +65,15 @@ ROWS = {
         "assets/checkpoints/step_measured_slot_whole_k3.pt",
         (0.85, 0.15),
     ),
+    # step-measured-slot-whole continued on the table measured in the whole bin (config
+    # step-measured-whole-table), at the measured-slot row's w (declared before any of its
+    # episodes; the grid twin's tuning, seed 1, found the trade flat: 20.7 / 21.3 / 22.0 %
+    # saved at w 0.85 / 0.7 / 0.55, +2.5 / +0.9 / -0.2 points of utilization)
+    "step-measured-whole-table": (
+        "step",
+        "assets/checkpoints/step_measured_whole_table_k3.pt",
+        (0.85, 0.15),
+    ),
     "reorient-space": ("reorient-space", None, (0.5, 0.5)),
     "top-face-space": ("top-face-space", None, (0.5, 0.5)),
     # the heuristics on the STEP network's placement module (ROW_PLACEMENTS): the paper's
@@ -79,6 +88,7 @@ ROW_TABLES = {
     "step-measured-slot-whole": "assets/costs/measured_slot.json",
     "step-measured-slot-w75": "assets/costs/measured_slot.json",
     "step-measured-slot-w65": "assets/costs/measured_slot.json",
+    "step-measured-whole-table": "assets/costs/measured_slot_whole.json",
     "step-measured-height-w75": "assets/costs/measured_height.json",
 }
 """Rows that plan with another table than :data:`TABLE` (the one their policy trained on)."""
