@@ -11,6 +11,13 @@
     python experiments/grid_vs_physics.py experiments/results/real_world/*.json
 
 (``real_world/`` is written from the episode store by ``real_world_table.py --play 0``.)
+
+``--table PATH`` prices every action by that cost table instead of the record's own
+``planned_s`` (the item's dims and surfaces from the record, the action's face, belt slot
+and target cell): rows planned with different tables compared on one, e.g. the paper
+grid's table against the one measured in the whole bin
+(``--table assets/costs/measured_slot_whole.json``). The bias (mean measured minus
+planned seconds) is reported beside the MAE.
 """
 
 from __future__ import annotations
@@ -24,7 +31,7 @@ from common import markdown_table, write
 from scipy.stats import spearmanr
 
 from step_sim.files import save_figure, write_json
-from step_sim.packing import load_records
+from step_sim.packing import Item, TableCost, load_records
 from step_sim.stats import bootstrap_mean, wilson
 
 SURFACES = ("smooth", "taped", "labeled")
@@ -37,7 +44,23 @@ def _agreement(planned: np.ndarray, measured: np.ndarray, seed: int) -> dict:
         "n": int(len(planned)),
         "mae_s": bootstrap_mean(np.abs(planned - measured), seed).to_json(3),
         "spearman": None if np.isnan(rho) else round(rho, 3),
+        "bias_s": round(float(np.mean(measured - planned)), 3) if len(planned) else None,
     }
+
+
+def repriced(records: list[dict], table: TableCost) -> list[dict]:
+    """Each record's timed actions with ``planned_s`` the time ``table`` gives them."""
+    out = []
+    for rec in records:
+        items = {it["id"]: Item(it["id"], tuple(it["dims"]), it["surfaces"]) for it in rec["items"]}
+        rotated = {p["item"]: bool(p.get("rotated", False)) for p in rec["placements"]}
+        for a in rec["sim"]["actions"]:
+            if a.get("planned_s") in (None, ""):
+                continue
+            s = table.time_cost(items[a["item"]], a["face"], rotated.get(a["item"], False),
+                                position=a.get("cell"), slot=a.get("slot"))  # fmt: skip
+            out.append({**a, "planned_s": s})
+    return out
 
 
 def main() -> None:
@@ -45,9 +68,16 @@ def main() -> None:
     ap.add_argument("records", nargs="+", type=Path)
     ap.add_argument("--out", type=Path, default=Path("experiments/results"))
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--table", type=Path, default=None,
+                    help="price every action by this cost table (default: the record's plan)")  # fmt: skip
     args = ap.parse_args()
-    acts = [a for p in args.records for rec in load_records(p) for a in rec["sim"]["actions"]]
-    timed = [a for a in acts if a.get("planned_s") not in (None, "")]
+    table = None if args.table is None else TableCost.from_json(args.table)
+    records = [rec for p in args.records for rec in load_records(p)]
+    acts = [a for rec in records for a in rec["sim"]["actions"]]
+    if table is None:
+        timed = [a for a in acts if a.get("planned_s") not in (None, "")]
+    else:
+        timed = repriced(records, table)
     planned = np.array([float(a["planned_s"]) for a in timed])
     measured = np.array([float(a["total_s"]) for a in timed])
     result = {"all": _agreement(planned, measured, args.seed), "by_face_surface": {}}
@@ -68,11 +98,17 @@ def main() -> None:
             by_case[a["support"]][1] += 1
     result["stability"] = {c: wilson(m, n).scaled(100).to_json(1) for c, (m, n) in by_case.items()}
     a = result["all"]
+    if table is not None:
+        result["table"] = str(args.table)
+    priced = "the record's plan" if table is None else f"`{args.table}`"
+    command = " ".join(map(str, args.records)) + ("" if table is None else f" --table {args.table}")
     text = (
         f"# Grid vs physics ({len(acts)} actions, {len(timed)} with a planned time)\n\n"
-        f"Command: `python experiments/grid_vs_physics.py {' '.join(map(str, args.records))}`\n\n"
+        f"Command: `python experiments/grid_vs_physics.py {command}`\n\n"
+        f"Planned seconds: {priced}.\n\n"
         f"All actions: MAE {a['mae_s']['value']:.2f} s [{a['mae_s']['lo']:.2f}, "
-        f"{a['mae_s']['hi']:.2f}], Spearman {a['spearman']}.\n\n"
+        f"{a['mae_s']['hi']:.2f}], Spearman {a['spearman']}, bias (measured - planned) "
+        f"{a['bias_s']:+.2f} s.\n\n"
         + markdown_table(["face", "surface", "actions", "MAE s [95 %]", "Spearman"], rows)
     )
     if by_case:

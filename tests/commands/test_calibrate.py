@@ -32,6 +32,8 @@ def no_physics(monkeypatch):
         (["--levels", "0,x"], "--levels '0,x' must be integers"),
         (["--low-trials", "-1"], "--low-trials must be an integer >= 0"),
         (["--workers", "0"], "--workers must be >= 1"),
+        (["--bin", "cube"], "unknown bin 'cube'"),
+        (["--bin", "whole", "--drops-for", "t.json"], "drop --bin"),
     ],
 )
 def test_bad_input_fails_in_one_line_before_work(extra, message, tmp_path, capsys, no_physics):
