@@ -45,20 +45,10 @@ from step_sim.files import check_writable_dir, write_json
 from step_sim.packing import write_record
 from step_sim.stats import bootstrap_mean, percentile_bounds, resample
 
-ROWS = {"step-measured-slot": "step-measured-slot",
-        "step-measured-slot-w75": "step-measured-slot-w75",
-        "step-measured-slot-w65": "step-measured-slot-w65",
-        "step-measured-slot-whole": "step-measured-slot-whole",
-        "step-measured-whole-table": "step-measured-whole-table",
-        "step-measured": "step-measured", "step-measured-w85": "step-measured-w85",
-        "step-assigned": "step", "step-assigned-w75": "step-assigned-w75",
-        "step-measured-w75": "step-measured-w75",
-        "step-measured-height-w75": "step-measured-height-w75",
-        "reorient-space": "reorient-space", "top-face-space": "top-face-space",
-        "reorient-space-contact": "reorient-space-contact",
-        "top-face-space-contact": "top-face-space-contact"}  # fmt: skip
+ROWS = {**{name: name for name in store.ROWS if name != "step"}, "step-assigned": "step"}
 """Row name -> row of the shared episode store (physics_store.ROWS: policy, checkpoint,
-preference)."""
+preference): every store row by its own name, but the assigned-cost STEP row ``step``,
+which the tables call ``step-assigned``."""
 BASELINE = "reorient-space"
 PAPER = {"step": (60.0, 291.0), "reorient-space": (63.0, 404.0)}
 """The paper's real-cell rows: (utilization %, seconds per run)."""
