@@ -72,6 +72,18 @@ def test_one_slot_run_executes_from_its_slot_in_physics():
     assert r["outcome"] == "placed" and r["slot"] == 2 and r["total_s"] > 0
 
 
+def test_a_whole_bin_slot_run_executes_in_the_cell_laid_out_for_that_bin():
+    from step_sim.calibrate import slots
+
+    plan = slot_plan(1, 0, "whole")
+    assert all(t["bin"] == "whole" for t in plan) and all("bin" not in t for t in slot_plan(1, 0))
+    trial = next(t for t in plan if t["face"] == "top" and t["slot"] == 0)
+    r = run_slot_trial(trial)
+    assert r["outcome"] == "placed" and r["bin"] == "whole"
+    key = (*trial["dims"], "whole")
+    assert slots._ENVS[key].task.layout.grid == (11, 14, 10)
+
+
 def test_slot_flags_are_checked_before_any_trial(tmp_path, capsys):
     out = tmp_path / "t.json"
     bad = tmp_path / "bad.json"

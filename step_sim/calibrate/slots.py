@@ -25,6 +25,8 @@ from collections import OrderedDict
 
 import numpy as np
 
+from step_sim.bins import PAPER_BIN
+
 SLOT_TASK = "pack_buffer3"
 """The episodes' cell, whose slots the term prices."""
 
@@ -34,7 +36,7 @@ N_SLOTS = 3
 _ENVS: OrderedDict = OrderedDict()
 
 
-def slot_plan(boxes: int, seed: int, bin_name: str = "paper") -> list[dict]:
+def slot_plan(boxes: int, seed: int, bin_name: str = PAPER_BIN) -> list[dict]:
     """Per face, ``boxes`` trials of the default main plan (``plan_trials(20, 0)`` on the
     bin ``bin_name``: surface 0, level 0, no low boxes),
     sampled with a generator per face; each trial appears once per run: ``slot`` None
@@ -118,7 +120,7 @@ def slot_block(results: list[dict], seed: int, wall_s: float) -> dict:
 
 
 def calibrate_slots(
-    boxes: int, seed: int, workers: int = 2, ray=None, log=print, bin_name: str = "paper"
+    boxes: int, seed: int, workers: int = 2, ray=None, log=print, bin_name: str = PAPER_BIN
 ):
     """Run :func:`slot_plan` on a backend -> (``slot`` block, run results)."""
     from step_sim.calibrate.run import run_plan
@@ -128,7 +130,7 @@ def calibrate_slots(
     results, wall, commit = run_plan(plan, run_slot_trial, "slot runs", workers, ray, log)
     block = slot_block(results, seed, wall)
     block["source"]["commit"] = commit
-    if bin_name != "paper":
+    if bin_name != PAPER_BIN:
         block["source"]["bin"] = bin_name
     return block, results
 

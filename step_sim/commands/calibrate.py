@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from step_sim.bins import PAPER_BIN
 from step_sim.commands._ray import add_ray_argument
 
 DEFAULT_OUT = Path("assets/costs/measured.json")
@@ -113,7 +114,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--bin",
-        default="paper",
+        default=PAPER_BIN,
         help="the packing bin whose floor the main and slot trials' targets lie on, the "
         "cell laid out for it (step_sim.bins: paper, where the shipped tables were "
         "measured; whole, the physical tasks' grid)",
@@ -158,7 +159,7 @@ def run(args: argparse.Namespace) -> int:
         return _height(args)
     levels = check_plan(args.trials, parse_levels(args.levels), args.low_trials)
     grid_bin(args.bin)  # a registered name, before any trial runs
-    if args.bin != "paper" and args.drops_for is not None:
+    if args.bin != PAPER_BIN and args.drops_for is not None:
         raise ConfigError("--drops-for carries to the paper grid's floor; drop --bin")
     if args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
