@@ -147,14 +147,17 @@ class EpisodeSpec:
     (``control.slot_reach.CellSlotReach``), in the closed loop and in its grid-only twin;
     False: the cell refuses those when the grid chooses them (the stores of whole-bin
     rounds 1-3 and paper-bin rounds up to 24)."""
-    cell_creep: bool = False
+    cell_creep: bool = True
     """Physics: the grid's grip filter offers an item the cell carries by no face at ladder
     speed by the faces it carries at a creep (``CellGripFilter(creep=True)``: below the
     ladder's bottom rung, down to ``control.speed.CREEP_A_TOOL``), instead of sending it
     down the reject lane on arrival; such an item goes down the lane from the belt once it
-    fits nowhere. Off by default: measured on the whole bin (round 5), it took the reject
-    lane from 1.5 to 0.5 % of the boxes and cost 2.8 [0.7, 5.7] points of the contact
-    ReorientSpace-3's utilization (the heavy boxes wait in belt slots)."""
+    fits nowhere. On by default since whole-bin round 7 (``physics_runs_whole_r7c``, on
+    round 6's cell): the reject lane fell from 1.5 / 1.4 / 3.6 % of the boxes to 0.5 / 0.5 /
+    0.9 % (contact ReorientSpace-3 / STEP-3 / TopFaceSpace-3) at -2.0 [-4.7, -0.2] / +1.1 /
+    -1.0 points of their utilization; on round 4's cell (round 5) the first of those cost
+    2.8. False: such an item goes down the lane on arrival (whole-bin rounds 1-4 and 6, the
+    paper-bin rounds)."""
     seal_scale: float = 1.0
     """Physics: the cell's seal model is ``sim.gripper.SealModel.scaled(seal_scale)``, the
     taped and labelled seal efficiencies times this (smooth stays ideal; allowed (0, 1 /

@@ -174,7 +174,7 @@ def test_the_seal_scale_is_an_input_only_off_the_shipped_seal_and_the_mask_reads
     ep = weak.build()
     assert ep.env.config.face_filter.seal_scale == 0.7
     rec = ep.play_grid()  # the grid-only twin plans with the same mask
-    assert rec["env"]["face_filter"] == "cell-grip-seal0.7"
+    assert rec["env"]["face_filter"] == "cell-grip-seal0.7-creep"
     assert shipped.build().env.config.face_filter.seal_scale == 1.0
 
 

@@ -21,8 +21,8 @@ labelled top: factor 0.96 / 0.70 there, 1.67 / 1.23 at rest), the load check low
 tool acceleration to the largest value, down to :data:`CREEP_A_TOOL`, at which the grip
 reaches it. A payload-adapted acceleration is how an industrial controller carries a heavy
 load (ABB's motion control scales acceleration to the identified payload). The grid is
-offered such boxes only with ``EpisodeSpec.cell_creep`` (off by default: without it they
-have no face the cell carries and go down the reject lane, 1.4 % of the stream); the
+offered such boxes with ``EpisodeSpec.cell_creep`` (on by default; without it they have
+no face the cell carries and go down the reject lane, 1.4 % of the stream); the
 creep carries are measured in ``experiments/results/creep_trials.md``, and a grip that
 seals weaker than predicted creeps too, rather than being let go after the seal.
 """

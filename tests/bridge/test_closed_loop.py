@@ -87,11 +87,13 @@ def test_an_episode_at_a_seal_scale_grips_with_it_and_its_record_says_so():
     rec = done.record
     validate_record(rec)
     assert done.cell_env.task.gripper.seal == SealModel.scaled(0.7)  # cell and mask agree
-    assert rec["sim"]["seal_scale"] == 0.7 and rec["env"]["face_filter"] == "cell-grip-seal0.7"
+    assert (
+        rec["sim"]["seal_scale"] == 0.7 and rec["env"]["face_filter"] == "cell-grip-seal0.7-creep"
+    )
 
 
-def test_the_shipped_seal_leaves_the_record_as_it_was(record):
-    assert "seal_scale" not in record["sim"] and record["env"]["face_filter"] == "cell-grip"
+def test_the_shipped_seal_is_no_input_of_the_record(record):
+    assert "seal_scale" not in record["sim"] and record["env"]["face_filter"] == "cell-grip-creep"
 
 
 def test_a_refusal_names_the_placement_it_refused(monkeypatch):

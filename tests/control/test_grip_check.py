@@ -70,23 +70,24 @@ def test_physics_specs_mask_and_grid_specs_do_not():
     off = EpisodeSpec(policy="reorient-space", task="pack_buffer3", max_items=4, cell_faces=False)
     assert off.build().env.config.face_filter is None
     assert EpisodeSpec(policy="reorient-space").build().env.config.face_filter is None
-    # the creep is opt-in, and a spec with it names it in its inputs (its record names)
-    assert not spec.build().env.config.face_filter.creep
-    creep = EpisodeSpec(policy="reorient-space", task="pack_buffer3", max_items=4, cell_creep=True)
-    assert creep.build().env.config.face_filter.creep
-    assert creep.inputs("contact-tool")["cell_creep"] and "cell_creep" not in spec.inputs("x")
+    # the creep is the default, and a spec with it names it in its inputs (its record
+    # names); one without it keeps the names of the records played before it was
+    assert spec.build().env.config.face_filter.creep
+    off = EpisodeSpec(policy="reorient-space", task="pack_buffer3", max_items=4, cell_creep=False)
+    assert not off.build().env.config.face_filter.creep
+    assert spec.inputs("contact-tool")["cell_creep"] and "cell_creep" not in off.inputs("x")
 
 
 def test_grid_twin_of_a_physics_spec_plays_only_faces_the_cell_can_carry():
     # the grip mask alone (the reach check is tests/control/test_slot_reach.py's)
     spec = EpisodeSpec(policy="reorient-space", task="pack_buffer3", seed=2, cell_reach=False)
     rec = spec.build().play_grid()
-    filt = CellGripFilter()
+    filt = CellGripFilter(creep=True)  # the default cell offers the creep's faces too
     by_id = {it["id"]: it for it in rec["items"]}
     for p in rec["placements"]:
         it = by_id[p["item"]]
         assert p["face"] in filt.allowed(Item(it["id"], tuple(it["dims"]), it["surfaces"]))
-    assert rec["env"]["face_filter"] == "cell-grip"
+    assert rec["env"]["face_filter"] == "cell-grip-creep"
     assert np.isfinite(rec["utilization"])
 
 
