@@ -86,18 +86,15 @@ def floor_position(
     """A random grid position on ``packing_bin``'s floor where the box, placed by
     ``face``, fits and misses the kept-out blocks (drawn again until it does)."""
     from step_sim.control.grasp import place_rotation
+    from step_sim.packing.placement_tool import on_spots
 
     size = (np.abs(place_rotation(face)) @ np.array(dims, float)).astype(int)
     grid = packing_bin.size
+    floor_blocks = [(lo[0], lo[1], hi[0], hi[1]) for lo, hi in packing_bin.keep_out if lo[2] == 0]
     while True:
         pos = [int(rng.integers(0, grid[a] - int(size[a]) + 1)) for a in range(2)]
-        if not any(_overlaps(pos, size, lo, hi) for lo, hi in packing_bin.keep_out if lo[2] == 0):
+        if not on_spots(floor_blocks, pos, size):
             return pos + [0]
-
-
-def _overlaps(pos, size, lo, hi) -> bool:
-    """Whether the footprint at ``pos`` of ``size`` meets the block ``lo..hi`` (x, y)."""
-    return all(pos[a] < hi[a] and lo[a] < pos[a] + size[a] for a in range(2))
 
 
 def with_bin(plan: list[dict], bin_name: str) -> list[dict]:

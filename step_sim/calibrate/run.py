@@ -18,7 +18,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from step_sim.bins import PAPER_BIN, grid_bin
+from step_sim.bins import PAPER_BIN
 from step_sim.calibrate.plan import (
     DEFAULT_LEVELS,
     DEFAULT_LOW_TRIALS,
@@ -66,10 +66,10 @@ def calibrate(
 
     seal_scale = check_seal_scale(seal_scale)
     if quick:
-        plan, levels, low_trials = quick_plan(seed, grid_bin(bin_name).name), (0,), 0
+        plan, levels, low_trials = quick_plan(seed, bin_name), (0,), 0
     else:
         levels = check_plan(trials, levels, low_trials)
-        plan = plan_trials(trials, seed, levels, low_trials, grid_bin(bin_name).name)
+        plan = plan_trials(trials, seed, levels, low_trials, bin_name)
     plan = with_seal_scale(plan, seal_scale)
     # group equal boxes on one worker so each reuses its compiled cell
     plan.sort(key=lambda t: (t["dims"], t["category"], t["face"], t["level"]))

@@ -100,12 +100,14 @@ def execute_trial(
 
 
 def empty_heightmap(layout) -> np.ndarray:
-    """The height map (cells) of the layout's empty bin: zero but under its kept-out
-    blocks, which stand from the floor."""
-    hm = np.zeros(layout.grid[:2], int)
+    """The height map (cells) of the layout's empty bin: its kept-out blocks filled, as
+    the grid env starts an episode (``BinState.block``)."""
+    from step_sim.packing import BinState
+
+    state = BinState(layout.grid)
     for lo, hi in layout.keep_out:
-        hm[lo[0] : hi[0], lo[1] : hi[1]] = np.maximum(hm[lo[0] : hi[0], lo[1] : hi[1]], hi[2])
-    return hm
+        state.block(lo, hi)
+    return state.heightmap
 
 
 def trial_seal_scale(trial: dict) -> float:
