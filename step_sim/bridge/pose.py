@@ -47,14 +47,32 @@ def slide_direction(
     bottom on one side only, it comes in from the other side; 0 where both sides are open
     or both are blocked. ``heightmap`` is the grid's before the placement (cells);
     ``wall_gaps_m`` (x-, x+, y-, y+; ``CellLayout.wall_gaps``) say how far the bin walls
-    stand off the grid's edges: an edge at least ``EDGE_OPEN_M`` from its wall is open."""
+    stand off the grid's edges: an edge at least ``EDGE_OPEN_M`` from its wall is open.
+
+    Offset along both axes, the box comes down over the corner cell diagonal to its
+    footprint on the open sides; where that column is taller than the box's bottom (the
+    two side lines are open, the corner is not), it comes in along one axis only: the one
+    whose blocked side is higher (a wall highest; x on a tie). Measured: a 40 cm tall box
+    offset 12 mm along both axes into such a corner pushed the stack there 70-100 mm and
+    knocked 7 placed boxes off their cells (whole bin, round 7, top-face-space episode 7)."""
     hm = np.asarray(heightmap)
     pos, sz = [int(v) for v in position], [int(v) for v in size]
-    out = []
+    out, blocked_at = [], []
     for axis in range(2):
-        low = _side_blocked(hm, pos, sz, axis, pos[axis] - 1, wall_gaps_m[2 * axis])
-        high = _side_blocked(hm, pos, sz, axis, pos[axis] + sz[axis], wall_gaps_m[2 * axis + 1])
+        cols = (pos[axis] - 1, pos[axis] + sz[axis])
+        gaps = (wall_gaps_m[2 * axis], wall_gaps_m[2 * axis + 1])
+        low, high = (
+            _side_blocked(hm, pos, sz, axis, c, g) for c, g in zip(cols, gaps, strict=True)
+        )
         out.append(float(low) - float(high))
+        # the height of the side the box ends against (inf: a wall)
+        blocked_at.append(_side_height(hm, pos, sz, axis, cols[0] if low else cols[1]))
+    if out[0] and out[1]:
+        cx = pos[0] + sz[0] if out[0] > 0 else pos[0] - 1
+        cy = pos[1] + sz[1] if out[1] > 0 else pos[1] - 1
+        if 0 <= cx < hm.shape[0] and 0 <= cy < hm.shape[1] and hm[cx, cy] > pos[2]:
+            keep = 0 if blocked_at[0] >= blocked_at[1] else 1
+            out[1 - keep] = 0.0
     return out[0], out[1]
 
 
@@ -68,6 +86,15 @@ def place_target(task, placement: dict, dims, heightmap):
     gaps = task.bin.layout.wall_gaps
     slide = slide_direction(heightmap, placement["position"], placement["size"], gaps)
     return PlaceTarget(centre, R, wall_top, slide)
+
+
+def _side_height(hm: np.ndarray, pos, sz, axis: int, col: int) -> float:
+    """The tallest column (cells) of grid line ``col`` along ``axis`` beside a placement;
+    inf beyond the grid (a wall)."""
+    if col < 0 or col >= hm.shape[axis]:
+        return float("inf")
+    other = slice(pos[1 - axis], pos[1 - axis] + sz[1 - axis])
+    return float((hm[col, other] if axis == 0 else hm[other, col]).max())
 
 
 def _side_blocked(hm: np.ndarray, pos, sz, axis: int, col: int, wall_gap_m: float) -> bool:

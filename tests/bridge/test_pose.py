@@ -94,6 +94,33 @@ def test_slide_comes_in_from_the_open_side():
     assert slide_direction(hm, (4, 4, 0), (2, 2, 1)) == (0.0, 0.0)
 
 
+def test_slide_keeps_off_a_taller_corner_column():
+    from step_sim.bridge.pose import slide_direction
+
+    # against the low-y wall and a 9-cell column at high x: offset toward -x, +y, over the
+    # diagonal cell (4, 1); a free corner keeps both offsets
+    hm = np.zeros((11, 14), int)
+    hm[7, 0] = 9
+    assert slide_direction(hm, (5, 0, 5), (2, 1, 5)) == (-1.0, 1.0)
+    # that corner taller than the box's bottom: along one axis only, the one that ends
+    # against the higher side (the wall)
+    hm[4, 1] = 10
+    assert slide_direction(hm, (5, 0, 5), (2, 1, 5)) == (0.0, 1.0)
+    # a corner column no taller than the bottom is no obstacle
+    hm[4, 1] = 5
+    assert slide_direction(hm, (5, 0, 5), (2, 1, 5)) == (-1.0, 1.0)
+    # off the walls: a 3-cell column at high x and a 6-cell one at low y; the corner
+    # (4, 6) taller than the bottom: the axis of the 6-cell side is kept
+    hm = np.zeros((11, 14), int)
+    hm[7, 5] = 3
+    hm[5, 4] = 6
+    assert slide_direction(hm, (5, 5, 0), (2, 1, 1)) == (-1.0, 1.0)
+    hm[4, 6] = 2
+    assert slide_direction(hm, (5, 5, 0), (2, 1, 1)) == (0.0, 1.0)
+    hm[5, 4], hm[7, 5] = 3, 6
+    assert slide_direction(hm, (5, 5, 0), (2, 1, 1)) == (-1.0, 0.0)
+
+
 def test_a_grid_edge_far_from_its_wall_is_open():
     from step_sim.bridge.pose import EDGE_OPEN_M, slide_direction
     from step_sim.sim.layout import DEFAULT_LAYOUT
