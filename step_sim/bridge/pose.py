@@ -102,9 +102,7 @@ def _side_blocked(hm: np.ndarray, pos, sz, axis: int, col: int, wall_gap_m: floa
     ``EDGE_OPEN_M`` or holds a column taller than the placement's bottom."""
     if col < 0 or col >= hm.shape[axis]:
         return wall_gap_m < EDGE_OPEN_M
-    other = slice(pos[1 - axis], pos[1 - axis] + sz[1 - axis])
-    line = hm[col, other] if axis == 0 else hm[other, col]
-    return bool(line.max() > pos[2])
+    return _side_height(hm, pos, sz, axis, col) > pos[2]
 
 
 def obstacle_cells(
