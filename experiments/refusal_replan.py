@@ -21,10 +21,9 @@ from collections import Counter
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
 from step_sim import sim
-from step_sim.bridge import place_target
+from step_sim.bridge import empty_heightmap, place_target
 from step_sim.control.executor import Executor
 from step_sim.control.physics_cell import task_cell
 from step_sim.sim.layout import layout_for
@@ -48,7 +47,7 @@ def replan(refusal: dict, item: dict, bin_name: str, task: str) -> tuple[bool, s
     mujoco.mj_forward(env.physics.model.ptr, env.physics.data.ptr)
     placement = {k: refusal[k] for k in ("face", "rotated")}
     placement |= {"position": refusal["cell"], "size": refusal["size"]}
-    empty = np.zeros(env.task.bin.grid[:2], int)
+    empty = empty_heightmap(env.task.layout)
     ex.planner.start(0)
     ex.planner.reset_failure()
     target = ex.planner.twin(0, place_target(env.task, placement, item["dims"], empty))

@@ -267,6 +267,4 @@ def test_a_whole_bin_trial_runs_in_the_cell_laid_out_for_that_bin():
     (env,) = trial._ENVS.values()
     assert env.task.layout.grid == (11, 14, 10) and env.task.layout.keep_out
     assert res["bin"] == "whole" and res["placed"], res
-    hm = trial.empty_heightmap(env.task.layout)
-    assert hm.shape == (11, 14) and hm.max() == 2 and int((hm == 2).sum()) == 8
     trial._ENVS.clear()

@@ -16,7 +16,20 @@
 The join neither prints nor writes files; the commands do.
 """
 
-from step_sim.bridge.pose import in_bin, obstacle_cells, place_target, placement_target
+from step_sim.bridge.pose import (
+    empty_heightmap,
+    in_bin,
+    obstacle_cells,
+    place_target,
+    placement_target,
+)
 from step_sim.bridge.setup import start_levels
 
-__all__ = ["in_bin", "obstacle_cells", "place_target", "placement_target", "start_levels"]
+__all__ = [
+    "empty_heightmap",
+    "in_bin",
+    "obstacle_cells",
+    "place_target",
+    "placement_target",
+    "start_levels",
+]

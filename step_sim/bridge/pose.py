@@ -76,6 +76,17 @@ def slide_direction(
     return out[0], out[1]
 
 
+def empty_heightmap(layout) -> np.ndarray:
+    """The height map (cells) of the layout's empty bin: its kept-out blocks filled, as
+    the grid env starts an episode (``BinState.block``)."""
+    from step_sim.packing import BinState
+
+    state = BinState(layout.grid)
+    for lo, hi in layout.keep_out:
+        state.block(lo, hi)
+    return state.heightmap
+
+
 def place_target(task, placement: dict, dims, heightmap):
     """The arm's target (``control.paths.PlaceTarget``) for a grid placement: the box pose
     of :func:`placement_target` and the side it comes down from, :func:`slide_direction`

@@ -76,7 +76,7 @@ def execute_trial(
     legacy ones measure the same trial, slower). ``config``: the executor's
     ``ExecutorConfig`` (default: the episode's, less its untimed retreat). ``creep``: plan
     as for an item the grid was offered only at a creep (``Executor.execute``)."""
-    from step_sim.bridge import place_target
+    from step_sim.bridge import empty_heightmap, place_target
     from step_sim.control.executor import Executor
     from step_sim.control.executor_config import ExecutorConfig
     from step_sim.control.grasp import place_rotation
@@ -97,17 +97,6 @@ def execute_trial(
     # the trial ends at the settled release: no untimed retreat (ExecutorConfig.retreat)
     ex = Executor(cell, ExecutorConfig(retreat=False) if config is None else config)
     return ex.execute(box, box, trial["face"], target, trial["level"], creep), ex
-
-
-def empty_heightmap(layout) -> np.ndarray:
-    """The height map (cells) of the layout's empty bin: its kept-out blocks filled, as
-    the grid env starts an episode (``BinState.block``)."""
-    from step_sim.packing import BinState
-
-    state = BinState(layout.grid)
-    for lo, hi in layout.keep_out:
-        state.block(lo, hi)
-    return state.heightmap
 
 
 def trial_seal_scale(trial: dict) -> float:

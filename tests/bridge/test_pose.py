@@ -148,3 +148,17 @@ def test_place_target_is_the_pose_and_the_side_the_box_comes_down_from(task):
     assert t.clear_z == wall
     assert tuple(t.slide) == slide_direction(hm, [0, 3, 0], [3, 2, 1], task.bin.layout.wall_gaps)
     assert t.slide[0] == -1  # the taller column on its x+ side: it comes down from x-
+
+
+def test_the_empty_bin_holds_only_its_kept_out_blocks():
+    from step_sim.bridge import empty_heightmap
+    from step_sim.sim.layout import layout_for
+
+    whole = layout_for("whole")
+    hm = empty_heightmap(whole)
+    assert hm.shape == tuple(whole.grid[:2])
+    filled = np.zeros(hm.shape, int)
+    for lo, hi in whole.keep_out:
+        filled[lo[0] : hi[0], lo[1] : hi[1]] = hi[2]
+    assert np.array_equal(hm, filled) and hm.max() == 2 and (hm > 0).sum() == 8
+    assert not empty_heightmap(layout_for("paper")).any()
