@@ -73,18 +73,21 @@ def paired_in_order(step: list[dict], base: list[dict], seed: int) -> dict:
     t_b = np.array([r["total_time"] for r in base])
     u_s = 100 * np.array([r["utilization"] for r in step])
     u_b = 100 * np.array([r["utilization"] for r in base])
-    idx = resample(len(t_s), seed)
-    saved_lo, saved_hi = percentile_bounds(100 * (1 - t_s[idx].mean(1) / t_b[idx].mean(1)))
-    point = 100 * (1 - t_s.mean() / t_b.mean())
     lost = bootstrap_mean(u_b - u_s, seed)
+    return {"time_saved_pct": time_saved(t_s, t_b, seed), "util_lost_pts": lost.to_json(2)}
+
+
+def time_saved(t_new: np.ndarray, t_base: np.ndarray, seed: int) -> dict:
+    """``1 - mean(t_new) / mean(t_base)`` in %, paired episodes, with the percentile interval
+    of the same ratio over bootstrap resamples of the pairs."""
+    idx = resample(len(t_new), seed)
+    lo, hi = percentile_bounds(100 * (1 - t_new[idx].mean(1) / t_base[idx].mean(1)))
+    point = 100 * (1 - t_new.mean() / t_base.mean())
     return {
-        "time_saved_pct": {
-            "value": round(float(point), 2),
-            "lo": round(saved_lo, 2),
-            "hi": round(saved_hi, 2),
-            "n": len(t_s),
-        },
-        "util_lost_pts": lost.to_json(2),
+        "value": round(float(point), 2),
+        "lo": round(lo, 2),
+        "hi": round(hi, 2),
+        "n": len(t_new),
     }
 
 

@@ -30,10 +30,8 @@ from pathlib import Path
 
 import numpy as np
 from common import RESULTS, markdown_table, shown, write
-from decision_rows import load
-from real_world_table import paired
-
-from step_sim.stats import percentile_bounds, resample
+from decision_rows import iv, load
+from real_world_table import paired, time_saved
 
 
 def top_picks(records: list[dict]) -> np.ndarray:
@@ -74,14 +72,6 @@ def repriced(rec: dict, tops: np.ndarray, k: int) -> dict:
     return {"measured": t, "no_reorientation": t - no_turn, "top_pick": t - top, "sides": sides}
 
 
-def saving(new: np.ndarray, base: np.ndarray, seed: int) -> dict:
-    """``1 - sum(new) / sum(base)`` in %, with its bootstrap interval over episodes."""
-    idx = resample(len(base), seed)
-    lo, hi = percentile_bounds(100 * (1 - new[idx].mean(1) / base[idx].mean(1)))
-    value = 100 * (1 - new.mean() / base.mean())
-    return {"value": round(float(value), 2), "lo": round(lo, 2), "hi": round(hi, 2), "n": len(base)}
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--store", type=Path, default=RESULTS / "physics_runs_whole_r8")
@@ -110,17 +100,14 @@ def main() -> None:
         "side_actions": int(sum(p["sides"] for p in per)),
         "actions": int(sum(len(r["sim"]["actions"]) for r in base)),
         "baseline_s_per_episode": round(float(t["measured"].mean()), 1),
-        "no_reorientation_saving_pct": saving(t["no_reorientation"], t["measured"], args.seed),
-        "top_pick_saving_pct": saving(t["top_pick"], t["measured"], args.seed),
+        "no_reorientation_saving_pct": time_saved(t["no_reorientation"], t["measured"], args.seed),
+        "top_pick_saving_pct": time_saved(t["top_pick"], t["measured"], args.seed),
         "step_rows": {
             name: paired(recs, base, args.seed)
             for name, recs in rows.items()
             if name.startswith("step") and recs
         },
     }
-
-    def iv(d: dict) -> str:
-        return f"{d['value']:.1f} [{d['lo']:.1f}, {d['hi']:.1f}]"
 
     table = [
         [f"{args.baseline}, side picks without their reorientation",

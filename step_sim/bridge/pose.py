@@ -57,22 +57,19 @@ def slide_direction(
     knocked 7 placed boxes off their cells (whole bin, round 7, top-face-space episode 7)."""
     hm = np.asarray(heightmap)
     pos, sz = [int(v) for v in position], [int(v) for v in size]
-    out, blocked_at = [], []
+    out = []
     for axis in range(2):
-        cols = (pos[axis] - 1, pos[axis] + sz[axis])
-        gaps = (wall_gaps_m[2 * axis], wall_gaps_m[2 * axis + 1])
-        low, high = (
-            _side_blocked(hm, pos, sz, axis, c, g) for c, g in zip(cols, gaps, strict=True)
-        )
+        low = _side_blocked(hm, pos, sz, axis, pos[axis] - 1, wall_gaps_m[2 * axis])
+        high = _side_blocked(hm, pos, sz, axis, pos[axis] + sz[axis], wall_gaps_m[2 * axis + 1])
         out.append(float(low) - float(high))
-        # the height of the side the box ends against (inf: a wall)
-        blocked_at.append(_side_height(hm, pos, sz, axis, cols[0] if low else cols[1]))
     if out[0] and out[1]:
-        cx = pos[0] + sz[0] if out[0] > 0 else pos[0] - 1
-        cy = pos[1] + sz[1] if out[1] > 0 else pos[1] - 1
+        # the open side's line (the box comes down over it) and the blocked one it ends at
+        open_col = [pos[a] + sz[a] if out[a] > 0 else pos[a] - 1 for a in range(2)]
+        ends_at = [pos[a] - 1 if out[a] > 0 else pos[a] + sz[a] for a in range(2)]
+        cx, cy = open_col
         if 0 <= cx < hm.shape[0] and 0 <= cy < hm.shape[1] and hm[cx, cy] > pos[2]:
-            keep = 0 if blocked_at[0] >= blocked_at[1] else 1
-            out[1 - keep] = 0.0
+            h = [_side_height(hm, pos, sz, a, ends_at[a]) for a in range(2)]
+            out[1 if h[0] >= h[1] else 0] = 0.0
     return out[0], out[1]
 
 
