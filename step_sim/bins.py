@@ -44,6 +44,9 @@ class GridBin:
     keep_out: tuple[Block, ...] = ()
     """Blocks ``(lo, hi)`` of cells (``lo <= cell < hi``) filled from the start: the cell
     cannot reach them, and a fixed block stands there that boxes may rest on."""
+    block_top_min_y: int = 0
+    """Fewest cells along y of a footprint a physics episode sets down on a keep-out
+    block's top (``EnvConfig.block_top_min_y``; measured in :mod:`step_sim.packing.block_tops`)."""
 
     def __post_init__(self) -> None:
         for lo, hi in self.keep_out:
@@ -69,6 +72,7 @@ BINS: dict[str, GridBin] = {
         "whole",
         (11, 14, 10),
         keep_out=(((0, 0, 0), (2, 2, 2)), ((0, 12, 0), (2, 14, 2))),
+        block_top_min_y=3,
     ),
 }
 PAPER_BIN = "paper"

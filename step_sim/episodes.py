@@ -319,6 +319,9 @@ class EpisodeSpec:
         return {
             "bin_size": grid.size,
             "keep_out": grid.keep_out,
+            # the cell's rule, as its face and slot filters: grid-only specs keep the bin's
+            # blocks open to every item, as the grid experiments were run
+            "block_top_min_y": grid.block_top_min_y if self.physics else 0,
             "buffer_size": self.k,
             "cost_model": self.cost_model,
             "faces": tuple(faces),

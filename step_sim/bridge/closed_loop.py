@@ -45,7 +45,6 @@ from step_sim.bridge.physics_record import PhysicsEpisode, physics_record
 from step_sim.bridge.pose import in_bin, obstacle_cells, place_target
 from step_sim.bridge.refusals import Refusals
 from step_sim.bridge.setup import (
-    BELT_WAIT_S,
     CELL_ITEMS,
     box_specs,
     drop_start_levels,
@@ -135,6 +134,9 @@ class ClosedLoop(Refusals):
         """Items sent down the reject lane (no face the cell can do, or tipped)."""
         self.pending_s = 0.0
         """Arm seconds of refusals not yet charged to an action."""
+        self.rest_s = 0.0
+        """Seconds the arm waited for the belt's boxes to come to rest past the fixed
+        belt wait (``belt.wait_for_belt``)."""
         self.measured: dict[int, float] = {}
         """Item -> the measured seconds its action took."""
         self.faces: dict[str, int] = {}
@@ -310,7 +312,7 @@ class ClosedLoop(Refusals):
         settled tilted) become obstacles where they really lie, else the next plans aim
         at the space they took."""
         self.task.advance(self.physics, d.slot)
-        self.executor.mover.hold(BELT_WAIT_S)
+        self.wait_for_belt()
         for item, block in moved_blocks(
             self.env.placements, self.task, self.cell, self.by_id, self.index, self.env.bin.size
         ):

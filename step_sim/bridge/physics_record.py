@@ -108,6 +108,7 @@ def sim_block(loop, removed: list[dict], knocked_off, t_end: float) -> dict:
         "filtered": env.filtered,
         "rejected_s": round(sum(r["sim_s"] for r in loop.rejected), 4),
         "unassigned_s": round(loop.pending_s, 4),
+        "belt_rest_s": round(loop.rest_s, 4),
         "outcomes": count_outcomes(loop.entries),
         "obstacles": sum(1 for r in removed if r["block"] is not None),
         "outside_bin": sum(1 for r in removed if r["block"] is None and r["item"] not in lane),

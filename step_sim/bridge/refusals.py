@@ -18,8 +18,8 @@ and a box that tipped on the belt, or has no face left, goes down the reject lan
 
 from __future__ import annotations
 
+from step_sim.bridge.belt import wait_for_belt
 from step_sim.bridge.cell_checks import OnBelt, blockers, left_on_belt
-from step_sim.bridge.setup import BELT_WAIT_S
 
 SPOTS_PER_ITEM = 2
 """Target spots an item is kept out of after carries to them failed in planning; a further
@@ -91,4 +91,8 @@ class Refusals:
         """Box ``box`` leaves belt slot ``slot`` down the reject lane; the belt moves up."""
         self.task.park_box(self.physics, box)
         self.task.advance(self.physics, slot)
-        self.executor.mover.hold(BELT_WAIT_S)
+        self.wait_for_belt()
+
+    def wait_for_belt(self) -> None:
+        """The arm waits for the belt after it moved up (``belt.wait_for_belt``)."""
+        self.rest_s += wait_for_belt(self.executor.mover, self.cell, self.task.slots)

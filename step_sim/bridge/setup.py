@@ -154,7 +154,3 @@ def start_levels(cost_model: str | None, rule: str = "wilson") -> dict[tuple[str
             if level is not None:
                 levels[(face, cat)] = int(float(level))
     return levels
-
-
-BELT_WAIT_S = 1.5
-"""Seconds the arm waits after a pick for the belt (runs 1 s after a feed) to settle."""

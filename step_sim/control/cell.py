@@ -89,6 +89,10 @@ class Cell(Protocol):
         """Centre linear velocity of ``box``."""
         ...
 
+    def box_spin(self, box: int) -> np.ndarray:
+        """Angular velocity of ``box`` (rad/s, world axes)."""
+        ...
+
     def seal_efficiency(self, box: int, face: str) -> float:
         """Share of the ideal cup force a seal on ``face`` of ``box`` achieves."""
         ...

@@ -272,11 +272,18 @@ class PhysicsCell:
         return self.d.xpos[b].copy(), self.d.xmat[b].reshape(3, 3).copy()
 
     def box_velocity(self, box: int) -> np.ndarray:
+        return self._box_twist(box)[3:]
+
+    def box_spin(self, box: int) -> np.ndarray:
+        """The box's angular velocity (rad/s, world axes)."""
+        return self._box_twist(box)[:3]
+
+    def _box_twist(self, box: int) -> np.ndarray:
         v = np.zeros(6)
         mujoco.mj_objectVelocity(
             self.m, self.d, mujoco.mjtObj.mjOBJ_BODY, self._box_body[box], v, 0
         )
-        return v[3:]
+        return v
 
     def box_half_extents(self, box: int) -> np.ndarray:
         return self.m.geom_size[self._box_geom[box]].copy()

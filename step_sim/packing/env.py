@@ -39,6 +39,7 @@ from gymnasium import spaces
 from step_sim.errors import InvalidActionError
 from step_sim.packing.actions import ActionCosts, MaskedDiscrete, propose_generic
 from step_sim.packing.bin import BinState
+from step_sim.packing.block_tops import keep_narrow_off_block_tops
 from step_sim.packing.candidate_features import observed_features
 from step_sim.packing.costs import make_cost_model
 from step_sim.packing.end_rules import closed_on_head, episode_over
@@ -328,6 +329,7 @@ class PackingEnv(ExecutionEdits, RejectLane, gymnasium.Env):
         keys = keys_u[uidx]
         if self._excluded:
             self._move_excluded(rows, keys)
+        keep_narrow_off_block_tops(self, rows, keys)
         present = uidx >= 0
         mask = present & self._allowed & (keys != NO_PROPOSAL)
         reach = self.config.slot_filter

@@ -27,6 +27,11 @@ class EnvConfig:
     """Blocks ``((x0, y0, z0), (x1, y1, z1))`` of cells filled from the start (the cell
     cannot reach them; a fixed block stands there, ``step_sim.bins.GridBin.keep_out``):
     items may rest on them, none takes them. Not counted as packed volume."""
+    block_top_min_y: int = 0
+    """Fewest cells along y of a footprint that rests on a ``keep_out`` block's top (its
+    footprint overlaps the block, its bottom at the block's top); narrower ones are
+    proposed elsewhere (:mod:`step_sim.packing.block_tops`). 0: no limit (a physics
+    episode takes its bin's, ``step_sim.bins.GridBin.block_top_min_y``)."""
     buffer_size: int = 5
     """k: how many items are selectable at once."""
     n_ems: int = 80
@@ -83,6 +88,10 @@ def checked_config(config: EnvConfig, overrides: dict) -> EnvConfig:
             f"keep_out {given!r} must be ((x0, y0, z0), (x1, y1, z1)) blocks inside "
             f"the bin {cfg.bin_size}: {exc}"
         ) from None
+    if not isinstance(cfg.block_top_min_y, int | np.integer) or cfg.block_top_min_y < 0:
+        raise ConfigError(
+            f"block_top_min_y {cfg.block_top_min_y!r} must be a non-negative integer (cells)"
+        )
     if not isinstance(cfg.buffer_size, int | np.integer) or cfg.buffer_size < 1:
         raise ConfigError(f"buffer_size {cfg.buffer_size!r} must be a positive integer")
     if cfg.n_ems < 1:

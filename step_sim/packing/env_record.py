@@ -68,6 +68,8 @@ def episode_record(env, policy: str, preference) -> dict:
         rec["env"]["face_filter"] = str(cfg.face_filter.name)
     if cfg.slot_filter is not None:
         rec["env"]["slot_filter"] = str(cfg.slot_filter.name)
+    if cfg.block_top_min_y:  # absent: 0, as every older record
+        rec["env"]["block_top_min_y"] = int(cfg.block_top_min_y)
     if cfg.end_rule is not EndRule.NONE_FITS:  # absent: none-fits, as every older record
         rec["env"]["end_rule"] = cfg.end_rule.value
     name = bin_name(cfg.bin_size, cfg.keep_out)

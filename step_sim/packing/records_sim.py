@@ -41,7 +41,7 @@ ACTION_NONNEGATIVE = ("settle_mm", "settle_xy_mm", "tilt_deg", "mass_kg", "safet
 """Other finite, non-negative numbers of an action (optional)."""
 ACTION_COUNTS = ("retries", "level", "start_level", "slot", "surface")
 """Integers >= 0 of an action (optional)."""
-SIM_SECONDS = ("sim_s", "wall_s", "rejected_s", "unassigned_s")
+SIM_SECONDS = ("sim_s", "wall_s", "rejected_s", "unassigned_s", "belt_rest_s")
 """Seconds of the episode (optional), finite and >= 0."""
 ITEM_LISTS = ("diverted", "filtered", "disturbed", "moved_outside")
 """Lists of item ids in the block."""
