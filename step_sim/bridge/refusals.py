@@ -71,7 +71,11 @@ class Refusals:
         item = int(pl.item)
         if not self.executor.target_failed:
             return False
-        if len(self.env.excluded.get(item, ())) >= SPOTS_PER_ITEM:
+        spots = self.env.excluded.get(item, set())
+        spot = (int(pl.position[0]), int(pl.position[1]))
+        spot = (*spot, spot[0] + int(pl.size[0]), spot[1] + int(pl.size[1]))
+        if len(spots) >= SPOTS_PER_ITEM or spot in spots:
+            # a spot refused twice masks the face: the grid must not ask for it again
             return False
         self.obs, self.done = self.env.exclude_spot(item, pl.position, pl.size)
         return True

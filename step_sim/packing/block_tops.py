@@ -38,15 +38,18 @@ def on_block_top(tops, row) -> bool:
 def keep_narrow_off_block_tops(env, rows: np.ndarray, keys: np.ndarray) -> None:
     """Replace, in place, the proposals (``rows``, ``keys``: one per action of ``env``'s
     buffer) that rest a footprint narrower than ``env.config.block_top_min_y`` cells along
-    y on a keep-out block's top: by the best one off the blocks' footprints (the module's
-    ``propose_excluding``), or masked where the module has none."""
+    y on a keep-out block's top: by the best one off the blocks' footprints and the
+    item's excluded spots (the module's ``propose_excluding``), or masked where the
+    module has none."""
     cfg = env.config
     if cfg.block_top_min_y <= 0 or not cfg.keep_out:
         return
     tops = block_tops(cfg.keep_out)
-    spots = frozenset(spot for spot, _ in tops)
+    blocks = frozenset(spot for spot, _ in tops)
     alt = getattr(env.placement, "propose_excluding", None)
     for slot, item in enumerate(env._state.buffer):
+        # off the spots the cell could not reach for this item too (``exclude_spot``)
+        spots = blocks | env._excluded.get(item.id, frozenset())
         for fi in range(N_FACES):
             a = slot * N_FACES + fi
             if keys[a] == NO_PROPOSAL or rows[a, 1] >= cfg.block_top_min_y:

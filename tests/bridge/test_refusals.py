@@ -57,3 +57,12 @@ def test_a_failed_grasp_does_not_move_the_target():
     loop = _Loop(target_failed=False)
     pl, _ = _placement(loop)
     assert not loop._move_target(pl) and loop.env.excluded == {}
+
+
+def test_a_spot_refused_again_masks_the_face_instead_of_asking_for_it_a_third_time():
+    loop = _Loop(target_failed=True)
+    pl, _ = _placement(loop)
+    assert loop._move_target(pl)
+    # a module that proposed the excluded spot again would otherwise loop for ever
+    assert not loop._move_target(pl)
+    assert loop.env.excluded == {pl.item: {_spot(pl)}}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from step_sim.bins import BINS
@@ -73,3 +74,42 @@ def test_the_rule_moves_only_the_proposals_it_names():
 def test_a_bad_limit_is_refused_before_the_env_is_built():
     with pytest.raises(ConfigError, match="block_top_min_y"):
         _env(-1)
+
+
+def _moved_action(env, tops) -> int | None:
+    """An action whose module proposal rests a narrow item on a block top (so the rule
+    moved it), or None."""
+    for slot, item in enumerate(env._state.buffer):
+        for fi in range(N_FACES):
+            a = slot * N_FACES + fi
+            if env._keys[a] == NO_PROPOSAL:
+                continue
+            rows, keys = env.placement.propose_array(env._state.bin, [env._info[item.dims][fi]])
+            if keys[0] != NO_PROPOSAL and rows[0][1] < 3 and on_block_top(tops, rows[0]):
+                return a
+    return None
+
+
+def test_a_moved_proposal_keeps_off_the_items_excluded_spots_too():
+    from step_sim.packing.placement_tool import on_spots
+
+    tops = block_tops(WHOLE.keep_out)
+    env, rng, a = _env(3), np.random.default_rng(0), None
+    env.reset(seed=0)
+    for _ in range(200):
+        a = _moved_action(env, tops)
+        if a is not None:
+            break
+        valid = np.flatnonzero(env._mask)
+        _, _, term, trunc, _ = env.step(int(rng.choice(valid)))
+        if term or trunc:
+            env.reset(seed=int(rng.integers(1 << 30)))
+    assert a is not None, "random play never proposed a narrow item on a block top"
+    item = env._state.buffer[a // N_FACES]
+    row = env._rows[a].astype(int)
+    env.exclude_spot(item.id, row[3:6], row[:3])
+    spot = (row[3], row[4], row[3] + row[0], row[4] + row[1])
+    new = env._rows[a]
+    assert env._keys[a] == NO_PROPOSAL or not (
+        on_spots([spot], new[3:5], new[:2]) or (new[1] < 3 and on_block_top(tops, new))
+    )
