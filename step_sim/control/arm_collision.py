@@ -81,9 +81,12 @@ class ArmCollision:
         self.carried_collision = False
         """The last check's hit was the carried box's (not the arm's or gripper's)."""
 
-    def collides(self, q: np.ndarray, box: int | None, held=None, clearance: float = 0.0) -> bool:
+    def collides(
+        self, q: np.ndarray, box: int | tuple[int, ...] | None, held=None, clearance: float = 0.0
+    ) -> bool:
         """Whether the arm at ``q`` touches the cell. ``box`` is the box being grasped:
-        its contacts are ignored, unless ``held`` (its pose in the tool frame, position
+        its contacts are ignored (a tuple: the boxes the arm rests against, all ignored;
+        never with ``held``), unless ``held`` (its pose in the tool frame, position
         and rotation) says it is carried: then it is moved with the tool and checked
         against everything but the gripper (a carried box must clear belt neighbours,
         walls and placed boxes as the arm does). ``clearance`` (m): the arm must also stay
@@ -95,7 +98,11 @@ class ArmCollision:
         s.qpos[:] = self.d.qpos
         s.qpos[self._qadr] = q
         mujoco.mj_kinematics(m, s)
-        ignore = self._box_geom[box] if box is not None else -1
+        if isinstance(box, tuple):
+            ignore = tuple(self._box_geom[b] for b in box)
+            box = None
+        else:
+            ignore = self._box_geom[box] if box is not None else -1
         carried = -1
         if held is not None and box is not None:
             p_t = s.site_xpos[self._site]
@@ -150,7 +157,7 @@ class ArmCollision:
         if so its diagnostics (``last_collision``, ``last_collision_boxes``,
         ``carried_collision``)."""
         near = clearance > 0 and (g1 in self._box_geom_set or g2 in self._box_geom_set)
-        if (dist > -0.002 and not near) or ignore in (g1, g2):
+        if (dist > -0.002 and not near) or _ignored(ignore, g1, g2):
             return False
         b1, b2 = self.m.geom_bodyid[g1], self.m.geom_bodyid[g2]
         r1, r2 = b1 in self._robot_bodies, b2 in self._robot_bodies
@@ -172,6 +179,14 @@ class ArmCollision:
             )
             return True
         return False
+
+
+def _ignored(ignore: int | tuple[int, ...], g1: int, g2: int) -> bool:
+    """Whether a contact of geoms ``g1``, ``g2`` is with an ignored box geom (one id, -1
+    for none, or a tuple of ids)."""
+    if isinstance(ignore, tuple):
+        return g1 in ignore or g2 in ignore
+    return ignore in (g1, g2)
 
 
 class PlanningModel:

@@ -21,10 +21,38 @@ HOME_SIDESTEPS_M = (
     *((dx, dy, 0.0) for d in (0.04, 0.08) for dx, dy in ((d, 0), (-d, 0), (0, d), (0, -d))),
 )
 """Horizontal steps (m) tried before :meth:`AfterRelease.go_home`'s lift: straight up
-first, then 40 and 80 mm along each bin axis (half and one grid cell)."""
+first, then 40 and 80 mm along each bin axis (half and one grid cell); the arm may touch
+the first box it rests against (:func:`resting_against`)."""
+HOME_SHORT_STEPS_M = tuple(
+    (dx, dy, 0.0) for dx, dy in ((0.02, 0), (-0.02, 0), (0, 0.02), (0, -0.02))
+)
+"""Steps (m) tried where none of :data:`HOME_SIDESTEPS_M` plans, the arm allowed to touch
+every box it rests against: between two boxes, a 40 mm step meets the one across. Tried
+last, so a move home that planned before plans as it did."""
 HOME_LIFT_M = 0.30
 """How far above the bin wall top the tool rises before :meth:`AfterRelease.go_home`'s
 joint move (m): clear of the wall tops and of the tallest boxes on the belt."""
+
+
+MAX_RESTING = 4
+"""Most boxes :func:`resting_against` collects."""
+
+
+def resting_against(cell, q) -> tuple[int, ...] | None:
+    """The boxes the arm at ``q`` touches (each found by ignoring those before it, at
+    most :data:`MAX_RESTING`), or None where it touches none (or something else, a wall).
+    Measured: after a placement beside a taller box, the plate rested on the box just
+    placed and beside a taller neighbour; every lift and sidestep met one of them or the
+    wall, and the arm stayed low in the bin: 15 boxes in a row were refused and sent down
+    the reject lane (whole-bin round 9, top-face-space episode 5). A 20 mm step off the
+    neighbour with both boxes ignored gets it out (:data:`HOME_SHORT_STEPS_M`)."""
+    boxes: tuple[int, ...] = ()
+    while len(boxes) < MAX_RESTING and cell.arm_collides(q, boxes or None, None):
+        found = [b for b in cell.collision.last_collision_boxes if b not in boxes]
+        if not found:
+            break
+        boxes += (found[0],)
+    return boxes or None
 
 
 class AfterRelease:
@@ -78,13 +106,13 @@ class AfterRelease:
         home = np.asarray(cell.ik.posture, float)
         top = p.copy()
         top[2] = max(p[2], clear_z + HOME_LIFT_M)
-        # an arm left resting against a box (a failed retreat) may slide off it going up;
-        # one wedged under a neighbour's edge first steps sideways off it
-        against = None
-        if cell.arm_collides(q, None, None) and cell.collision.last_collision_boxes:
-            against = cell.collision.last_collision_boxes[0]
+        # an arm left resting against boxes (a failed retreat) may slide off them going
+        # up; one wedged under a neighbour's edge first steps sideways off it
+        resting = resting_against(cell, q)
+        tries = [(resting[:1] if resting else None, step) for step in HOME_SIDESTEPS_M]
+        tries += [(resting, step) for step in HOME_SHORT_STEPS_M]
         plan = [] if top[2] <= p[2] else None
-        for step in HOME_SIDESTEPS_M if plan is None else ():
+        for against, step in tries if plan is None else ():
             side = p + np.asarray(step, float)
             up = side.copy()
             up[2] = top[2]

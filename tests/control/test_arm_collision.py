@@ -94,3 +94,22 @@ def test_the_physics_model_is_left_as_it_was(cell):
     boxes = cell._box_geom
     assert set(pm.geom_contype[boxes]) == {PlanningModel.BOX_TYPE}
     assert np.array_equal(pm.geom_margin, m.geom_margin)  # the clearance is undone
+
+
+def test_a_tuple_of_boxes_ignores_each_of_them(cell):
+    # boxes 0-2 touch each other on the table: press the plate down onto box 1's top so
+    # that it meets box 1 and perhaps its neighbours; ignoring all that it meets clears it
+    from step_sim.control.release import resting_against
+
+    p1, _ = cell.box_pose(1)
+    top = p1 + np.array([0.0, 0.0, cell.box_half_extents(1)[2] - 0.01])
+    res = cell.ik.solve_multi(top, DOWN, [cell.arm_q(), cell.ik.posture])
+    assert res.converged and cell.arm_collides(res.q, None)
+    rng = np.random.default_rng(1)
+    for q in [cell.arm_q(), *(cell.arm_q() + rng.normal(0.0, 0.6, 6) for _ in range(40))]:
+        for b in (0, 1):
+            assert cell.arm_collides(q, (b,)) == cell.arm_collides(q, b)
+    boxes = resting_against(cell, res.q)
+    assert boxes is not None and 1 in boxes
+    assert not cell.arm_collides(res.q, boxes)
+    assert resting_against(cell, cell.ik.posture) is None
