@@ -5,7 +5,7 @@ no physics is played here). The same item streams and seeds play in both (episod
 seed S), so a row's two bins differ only in the grid the planner packs.
 
     python experiments/bins_table.py --paper experiments/results/physics_r24 \\
-        --whole experiments/results/physics_whole_r8
+        --whole experiments/results/physics_whole_r9
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def iv(d: dict, f: str) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--paper", type=Path, default=RESULTS / "physics_r24")
-    ap.add_argument("--whole", type=Path, default=RESULTS / "physics_whole_r8")
+    ap.add_argument("--whole", type=Path, default=RESULTS / "physics_whole_r9")
     ap.add_argument("--out", type=Path, default=RESULTS)
     args = ap.parse_args()
     rows = []

@@ -19,7 +19,7 @@ baseline saves more only by needing fewer or faster actions. Each saving is in %
 baseline's mean episode seconds, with a 95 % bootstrap interval over episodes, beside the
 measured savings of the store's STEP rows (``real_world_table.paired``).
 
-    python experiments/saving_ceiling.py --store experiments/results/physics_runs_whole_r8
+    python experiments/saving_ceiling.py --store experiments/results/physics_runs_whole_r9
 """
 
 from __future__ import annotations
@@ -74,7 +74,7 @@ def repriced(rec: dict, tops: np.ndarray, k: int) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--store", type=Path, default=RESULTS / "physics_runs_whole_r8")
+    ap.add_argument("--store", type=Path, default=RESULTS / "physics_runs_whole_r9")
     ap.add_argument("--baseline", default="reorient-space-contact")
     ap.add_argument("--k", type=int, default=15, help="top picks averaged per item")
     ap.add_argument("--out", type=Path, default=RESULTS)
