@@ -41,11 +41,12 @@ MAX_RESTING = 4
 def resting_against(cell, q) -> tuple[int, ...] | None:
     """The boxes the arm at ``q`` touches (each found by ignoring those before it, at
     most :data:`MAX_RESTING`), or None where it touches none (or something else, a wall).
-    Measured: after a placement beside a taller box, the plate rested on the box just
-    placed and beside a taller neighbour; every lift and sidestep met one of them or the
-    wall, and the arm stayed low in the bin: 15 boxes in a row were refused and sent down
-    the reject lane (whole-bin round 9, top-face-space episode 5). A 20 mm step off the
-    neighbour with both boxes ignored gets it out (:data:`HOME_SHORT_STEPS_M`)."""
+    Measured: after a placement the plate stood 0.41 m high in the bin between two
+    neighbours, one of them taller; the retreat found no path, every lift and 40 / 80 mm
+    sidestep met one of them or the wall, and the arm stayed there: 15 boxes in a row were
+    refused and sent down the reject lane (whole-bin round 9, top-face-space episode 5).
+    A 20 mm step, the arm allowed to touch every box it rests against, gets it out
+    (:data:`HOME_SHORT_STEPS_M`)."""
     boxes: tuple[int, ...] = ()
     while len(boxes) < MAX_RESTING and cell.arm_collides(q, boxes or None, None):
         found = [b for b in cell.collision.last_collision_boxes if b not in boxes]

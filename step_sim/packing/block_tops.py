@@ -7,8 +7,7 @@ top-face placements on a block's top (z = 2) whose footprint was 1-2 cells along
 (24 %; every row of the whole-bin stores of rounds 6, 7c and 8 and of the tuning seed),
 against 3 of 125 with a footprint 3 cells along y, and 183 of 11,463 top-face placements
 anywhere else (1.6 %). The refusals were arm collisions on the way down, with the front or a
-side wall (plate, cups, forearm) or with the box beside it: in that corner the plate
-overhangs a narrow box toward both walls at once. A refusal costs no box (the grid
+side wall (plate, cups, forearm) or with the box beside it. A refusal costs no box (the grid
 decides again) but counts as a decision; an env with ``block_top_min_y`` proposes such
 a footprint elsewhere, as it does an item kept off a spot the cell could not reach
 (:meth:`~step_sim.packing.env.PackingEnv.exclude_spot`). Numpy only.
