@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from step_sim.bridge.belt import wait_for_belt
 from step_sim.bridge.cell_checks import OnBelt, blockers, left_on_belt
+from step_sim.packing.placement_tool import footprint
 
 SPOTS_PER_ITEM = 2
 """Target spots an item is kept out of after carries to them failed in planning; a further
@@ -72,9 +73,7 @@ class Refusals:
         if not self.executor.target_failed:
             return False
         spots = self.env.excluded.get(item, set())
-        spot = (int(pl.position[0]), int(pl.position[1]))
-        spot = (*spot, spot[0] + int(pl.size[0]), spot[1] + int(pl.size[1]))
-        if len(spots) >= SPOTS_PER_ITEM or spot in spots:
+        if len(spots) >= SPOTS_PER_ITEM or footprint(pl.position, pl.size) in spots:
             # a spot refused twice masks the face: the grid must not ask for it again
             return False
         self.obs, self.done = self.env.exclude_spot(item, pl.position, pl.size)

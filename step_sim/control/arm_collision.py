@@ -98,11 +98,12 @@ class ArmCollision:
         s.qpos[:] = self.d.qpos
         s.qpos[self._qadr] = q
         mujoco.mj_kinematics(m, s)
+        # the box geoms whose contacts are ignored (none, the grasped box, or the boxes the
+        # arm rests against)
         if isinstance(box, tuple):
-            ignore = tuple(self._box_geom[b] for b in box)
-            box = None
+            ignore, box = tuple(self._box_geom[b] for b in box), None
         else:
-            ignore = self._box_geom[box] if box is not None else -1
+            ignore = () if box is None else (self._box_geom[box],)
         carried = -1
         if held is not None and box is not None:
             p_t = s.site_xpos[self._site]
@@ -113,7 +114,7 @@ class ArmCollision:
             mujoco.mju_mat2Quat(quat, (R_t @ np.asarray(held[1], float).reshape(3, 3)).ravel())
             s.qpos[adr + 3 : adr + 7] = quat
             mujoco.mj_kinematics(m, s)
-            carried, ignore = ignore, -1
+            carried, ignore = ignore[0], ()
         self.carried_collision = False
         if plan is not None:
             plan.collide(s, carried, clearance)
@@ -136,7 +137,7 @@ class ArmCollision:
                 return True
         return False
 
-    def _scan_contacts(self, s, ignore: int, carried: int, clearance: float) -> bool:
+    def _scan_contacts(self, s, ignore: tuple[int, ...], carried: int, clearance: float) -> bool:
         """The contact loop of :meth:`collides` over the planning data's contacts:
         the same rule, in the same contact order, on the contacts that can be a hit
         (one geom on the robot, or the carried box), selected as arrays first."""
@@ -152,12 +153,14 @@ class ArmCollision:
                 return True
         return False
 
-    def _is_hit(self, g1: int, g2: int, dist: float, ignore: int, carried: int, clearance):
+    def _is_hit(
+        self, g1: int, g2: int, dist: float, ignore: tuple[int, ...], carried: int, clearance
+    ):
         """Whether one contact (geoms, distance) of a planning check is a collision, and
         if so its diagnostics (``last_collision``, ``last_collision_boxes``,
         ``carried_collision``)."""
         near = clearance > 0 and (g1 in self._box_geom_set or g2 in self._box_geom_set)
-        if (dist > -0.002 and not near) or _ignored(ignore, g1, g2):
+        if (dist > -0.002 and not near) or g1 in ignore or g2 in ignore:
             return False
         b1, b2 = self.m.geom_bodyid[g1], self.m.geom_bodyid[g2]
         r1, r2 = b1 in self._robot_bodies, b2 in self._robot_bodies
@@ -179,14 +182,6 @@ class ArmCollision:
             )
             return True
         return False
-
-
-def _ignored(ignore: int | tuple[int, ...], g1: int, g2: int) -> bool:
-    """Whether a contact of geoms ``g1``, ``g2`` is with an ignored box geom (one id, -1
-    for none, or a tuple of ids)."""
-    if isinstance(ignore, tuple):
-        return g1 in ignore or g2 in ignore
-    return ignore in (g1, g2)
 
 
 class PlanningModel:

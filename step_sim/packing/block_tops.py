@@ -9,16 +9,14 @@ against 3 of 125 with a footprint 3 cells along y, and 183 of 11,463 top-face pl
 anywhere else (1.6 %). The refusals were arm collisions on the way down, with the front or a
 side wall (plate, cups, forearm) or with the box beside it. A refusal costs no box (the grid
 decides again) but counts as a decision; an env with ``block_top_min_y`` proposes such
-a footprint elsewhere, as it does an item kept off a spot the cell could not reach
-(:meth:`~step_sim.packing.env.PackingEnv.exclude_spot`). Numpy only.
+a footprint elsewhere, off the blocks and the item's excluded spots, in the same pass as
+it moves an item off a spot the cell could not reach
+(:meth:`~step_sim.packing.env.PackingEnv.exclude_spot`, ``ExecutionEdits._keep_off_spots``).
+Numpy only.
 """
 
 from __future__ import annotations
 
-import numpy as np
-
-from step_sim.packing.faces import N_FACES
-from step_sim.packing.placement import NO_PROPOSAL
 from step_sim.packing.placement_tool import on_spots
 
 
@@ -32,30 +30,3 @@ def on_block_top(tops, row) -> bool:
     of one of ``tops`` (:func:`block_tops`)."""
     pos, size = row[3:6], row[:2]
     return any(int(pos[2]) == z and on_spots((spot,), pos, size) for spot, z in tops)
-
-
-def keep_narrow_off_block_tops(env, rows: np.ndarray, keys: np.ndarray) -> None:
-    """Replace, in place, the proposals (``rows``, ``keys``: one per action of ``env``'s
-    buffer) that rest a footprint narrower than ``env.config.block_top_min_y`` cells along
-    y on a keep-out block's top: by the best one off the blocks' footprints and the
-    item's excluded spots (the module's ``propose_excluding``), or masked where the
-    module has none."""
-    cfg = env.config
-    if cfg.block_top_min_y <= 0 or not cfg.keep_out:
-        return
-    tops = block_tops(cfg.keep_out)
-    blocks = frozenset(spot for spot, _ in tops)
-    alt = getattr(env.placement, "propose_excluding", None)
-    for slot, item in enumerate(env._state.buffer):
-        # off the spots the cell could not reach for this item too (``exclude_spot``)
-        spots = blocks | env._excluded.get(item.id, frozenset())
-        for fi in range(N_FACES):
-            a = slot * N_FACES + fi
-            if keys[a] == NO_PROPOSAL or rows[a, 1] >= cfg.block_top_min_y:
-                continue
-            if not on_block_top(tops, rows[a]):
-                continue
-            if alt is None:
-                keys[a] = NO_PROPOSAL
-                continue
-            rows[a], keys[a] = alt(env._state.bin, env._info[item.dims][fi], spots)

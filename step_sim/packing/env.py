@@ -39,7 +39,7 @@ from gymnasium import spaces
 from step_sim.errors import InvalidActionError
 from step_sim.packing.actions import ActionCosts, MaskedDiscrete, propose_generic
 from step_sim.packing.bin import BinState
-from step_sim.packing.block_tops import keep_narrow_off_block_tops
+from step_sim.packing.block_tops import block_tops
 from step_sim.packing.candidate_features import observed_features
 from step_sim.packing.costs import make_cost_model
 from step_sim.packing.end_rules import closed_on_head, episode_over
@@ -74,6 +74,8 @@ class PackingEnv(ExecutionEdits, RejectLane, gymnasium.Env):
         self.config = cfg = checked_config(config or EnvConfig(), overrides)
         self.cost_model = make_cost_model(cfg.cost_model)
         self.placement = make_placement(cfg.placement)
+        # the keep-out blocks' tops, where config.block_top_min_y applies (none: no rule)
+        self._block_tops = block_tops(cfg.keep_out) if cfg.block_top_min_y else []
         ItemSampler(cfg.item_low, cfg.item_high, cfg.variable_share, bin_size=cfg.bin_size)
         self.max_steps = cfg.max_steps or int(np.prod(cfg.bin_size))
         self.k = int(cfg.buffer_size)
@@ -327,9 +329,8 @@ class PackingEnv(ExecutionEdits, RejectLane, gymnasium.Env):
         keys_u = np.append(keys_u, NO_PROPOSAL)
         rows = rows_u[uidx].astype(np.float32)
         keys = keys_u[uidx]
-        if self._excluded:
-            self._move_excluded(rows, keys)
-        keep_narrow_off_block_tops(self, rows, keys)
+        if self._excluded or self._block_tops:
+            self._keep_off_spots(rows, keys)
         present = uidx >= 0
         mask = present & self._allowed & (keys != NO_PROPOSAL)
         reach = self.config.slot_filter

@@ -15,9 +15,10 @@ from __future__ import annotations
 
 from step_sim.errors import ConfigError, InvalidActionError
 from step_sim.packing.bin import BinState
+from step_sim.packing.block_tops import on_block_top
 from step_sim.packing.faces import FACES, N_FACES
 from step_sim.packing.placement import NO_PROPOSAL
-from step_sim.packing.placement_tool import on_spots
+from step_sim.packing.placement_tool import footprint, on_spots
 
 
 class ExecutionEdits:
@@ -119,28 +120,39 @@ class ExecutionEdits:
             raise ConfigError(
                 f"position {position!r} and size {size!r} must give x and y in grid cells"
             )
-        x, y, sx, sy = int(position[0]), int(position[1]), int(size[0]), int(size[1])
-        self._excluded.setdefault(int(item_id), set()).add((x, y, x + sx, y + sy))
+        self._excluded.setdefault(int(item_id), set()).add(footprint(position, size))
         self._refresh()
         return self._obs(), self.ended()
 
-    def _move_excluded(self, rows, keys) -> None:
+    def _keep_off_spots(self, rows, keys) -> None:
         """Replace, in place, the proposals (``rows``, ``keys``: one per action) that put a
-        buffer item on a spot :meth:`exclude_spot` keeps it off."""
-        alt = getattr(self.placement, "propose_excluding", None)
+        buffer item on a spot :meth:`exclude_spot` keeps it off, and then those that rest
+        a footprint narrower than ``config.block_top_min_y`` cells along y on a keep-out
+        block's top (:mod:`step_sim.packing.block_tops`), which keep off the blocks too."""
+        min_y, tops = self.config.block_top_min_y, self._block_tops
+        blocks = frozenset(spot for spot, _ in tops)
         for slot, item in enumerate(self._state.buffer):
-            spots = self._excluded.get(item.id)
-            if not spots:
-                continue
+            spots = frozenset(self._excluded.get(item.id, ()))
             for fi in range(N_FACES):
                 a = slot * N_FACES + fi
-                if keys[a] == NO_PROPOSAL or not on_spots(spots, rows[a, 3:5], rows[a, :2]):
-                    continue
-                if alt is None:
-                    keys[a] = NO_PROPOSAL
-                    continue
-                row, key = alt(self._state.bin, self._info[item.dims][fi], frozenset(spots))
-                rows[a], keys[a] = row, key
+                if spots and keys[a] != NO_PROPOSAL and on_spots(spots, rows[a, 3:5], rows[a, :2]):
+                    self._propose_off(rows, keys, a, self._info[item.dims][fi], spots)
+                if (
+                    tops
+                    and keys[a] != NO_PROPOSAL
+                    and rows[a, 1] < min_y
+                    and on_block_top(tops, rows[a])
+                ):
+                    self._propose_off(rows, keys, a, self._info[item.dims][fi], spots | blocks)
+
+    def _propose_off(self, rows, keys, a: int, size, spots: frozenset) -> None:
+        """Action ``a``'s proposal: the module's best for ``size`` off ``spots``
+        (``propose_excluding``), or masked where the module has none."""
+        alt = getattr(self.placement, "propose_excluding", None)
+        if alt is None:
+            keys[a] = NO_PROPOSAL
+        else:
+            rows[a], keys[a] = alt(self._state.bin, size, spots)
 
     def divert(self, item_id: int, reason: str = ""):
         """Take item ``item_id`` out of the buffer unplaced (a reject lane: the cell cannot

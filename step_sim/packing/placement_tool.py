@@ -53,11 +53,18 @@ TOOL_AWARE = {"heuristic": "heuristic-tool", "contact": "contact-tool"}
 (``step_sim.packing.placements``)."""
 
 
+def footprint(position, size) -> tuple[int, int, int, int]:
+    """The footprint ``(x0, y0, x1, y1)`` in cells of ``size`` at ``position`` (x, y, ...:
+    a placement's front-left-bottom cell and placed size): a spot of
+    ``PackingEnv.exclude_spot``."""
+    x, y = int(position[0]), int(position[1])
+    return x, y, x + int(size[0]), y + int(size[1])
+
+
 def on_spots(spots, position, size) -> bool:
     """Whether the footprint of ``size`` at ``position`` (x, y, ...) overlaps one of
     ``spots``, footprints ``(x0, y0, x1, y1)`` in cells (``PackingEnv.exclude_spot``)."""
-    x, y = int(position[0]), int(position[1])
-    x1, y1 = x + int(size[0]), y + int(size[1])
+    x, y, x1, y1 = footprint(position, size)
     return any(x < b[2] and b[0] < x1 and y < b[3] and b[1] < y1 for b in spots)
 
 
