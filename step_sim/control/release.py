@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from step_sim.control.measure import tilt_angle
+from step_sim.control.outcome import Outcome
 from step_sim.control.paths import UP, PlaceTarget, line
 
 HOME_SIDESTEPS_M = (
@@ -95,7 +96,8 @@ class AfterRelease:
         """Bring the arm back to its reference posture (the ``home`` keyframe) from where a
         retreat left it: the tool straight up to ``HOME_LIFT_M`` above ``clear_z`` (the bin
         wall top), or first a step sideways (``HOME_SIDESTEPS_M``), then a checked free
-        joint move home (or its raised transit route).
+        joint move home (or its raised transit route); where none of those plans, the lift
+        that pushes the boxes in its way (:meth:`_lift_through`).
         Returns whether the arm moved. Used when no approach plans from where the arm
         stands: left low in the bin against a box by a retreat that found no path, every
         free move and its transit met the cell (measured: one whole-bin episode refused
@@ -122,6 +124,8 @@ class AfterRelease:
             if plan is not None:
                 break
         if plan is None:
+            plan = self._lift_through(p, top, R, q, resting or ())
+        if plan is None:
             return False
         q_top = plan[-1][-1] if plan else q
         checks = self.mover.checks
@@ -135,6 +139,29 @@ class AfterRelease:
         wps = [*plan, *joint]
         self.mover.run(self.mover.trajectory(q, wps, ["home"] * len(wps), None))
         return True
+
+    def _lift_through(self, p, top, R, q, against: tuple[int, ...]):
+        """The straight lift to ``top`` planned with the arm allowed to push the boxes in
+        its way (each found by the failed plan before, at most :data:`MAX_RESTING`), or
+        None where a wall or the arm itself is in the way. The last resort of
+        :meth:`go_home`: measured, after a placement the tool stood 0.42 m high near the
+        bin's right wall beside a box knocked off its cell (whole bin, seed 1, STEP-3
+        episode 5); every lift and step met that box or the wall, the arm stayed there,
+        and the 25 decisions that followed were refused (3 boxes diverted). Replayed with
+        this lift: 2 refusals in the episode, nothing diverted, no other box knocked off.
+        The push is physics like any other contact; a box it moves off its cell is
+        counted knocked off."""
+        wps = [line(p, top, R, self.cfg.via_step_m)]
+        while True:
+            plan = self.mover.plan(wps, q, against or None)
+            if plan is not None or len(against) >= MAX_RESTING:
+                return plan
+            if self.mover.last_failure_kind is not Outcome.COLLISION:
+                return None
+            found = [b for b in self.cell.collision.last_collision_boxes if b not in against]
+            if not found:
+                return None
+            against += (found[0],)
 
     def settle(self, box: int, dest: PlaceTarget) -> tuple[float, float]:
         """Wait for the released box to stop; displacement (mm) and tilt (deg) from plan."""
