@@ -35,6 +35,25 @@ SWEEP_DT_S = 0.02
 speed bound (control/speed.py) at most 50 mm between checks, under the 80 mm cell."""
 
 
+MAX_RESTING = 4
+"""Most boxes :func:`resting_against` collects."""
+
+
+def resting_against(cell: Cell, q) -> tuple[int, ...] | None:
+    """The boxes the arm at ``q`` touches (each found by ignoring those before it, at
+    most :data:`MAX_RESTING`), or None where it touches none (or something else, a wall).
+    The arm rests against boxes where a retreat found no path after a release: a free
+    move from there may touch them while it leaves (:meth:`FreeMoveChecks._leaves_contact`),
+    and the move home's short steps may too (``control.release``)."""
+    boxes: tuple[int, ...] = ()
+    while len(boxes) < MAX_RESTING and cell.arm_collides(q, boxes or None, None):
+        found = [b for b in cell.collision.last_collision_boxes if b not in boxes]
+        if not found:
+            break
+        boxes += (found[0],)
+    return boxes or None
+
+
 def _line(q0, q1) -> list[np.ndarray]:
     """The configurations strictly between q0 and q1 on their joint line, every
     ``FREE_CHECK_RAD`` of the largest joint (the points a free move is checked at)."""
@@ -78,15 +97,46 @@ class FreeMoveChecks:
     ) -> bool:
         """Whether the joint-interpolated move q0 -> q1 touches the cell between its ends
         (``box``: the carried box, with ``held``; ``clearance``: see
-        ``Cell.arm_collides``). A start that already touches something (the arm resting
-        against a box it just let go) is not held against the move, nor is a start inside
-        the clearance against what follows inside it."""
+        ``Cell.arm_collides``). A start inside the clearance is not held against what
+        follows inside it; a start that touches something is checked by
+        :meth:`_leaves_contact`."""
         c = self.cell
         n = int(np.ceil(np.abs(np.asarray(q1) - q0).max() / FREE_CHECK_RAD))
-        if n < 2 or c.arm_collides(q0, box, held):
+        if n < 2:
             return False
+        if c.arm_collides(q0, box, held):
+            return self._leaves_contact(q0, q1, box, held)
         clearance = self._clearance_from(q0, box, held, clearance)
         return any(c.arm_collides(q, box, held, clearance) for q in _line(q0, q1))
+
+    def _leaves_contact(self, q0, q1, box: int | None, held: Pose | None) -> bool:
+        """Whether a free move from a start that touches something (the arm resting against
+        a box it let go, left there by a retreat that found no path) touches the cell: the
+        move is not refused for where it starts, so until its first point clear of
+        everything each point may touch what the start touches (the boxes it rests
+        against, :func:`resting_against`; a start against a wall, or carrying a box, may
+        touch anything there); from that point on it is checked like any move. Measured:
+        with every point after such a start left unchecked, the approach from a plate
+        resting on a box just placed on the floor swept the arm through the bin: a placed
+        40 x 40 x 32 cm box flew 1.9 m out of it and four others were knocked off their
+        cells (whole bin, seed 1, STEP-3 episode 1)."""
+        c = self.cell
+        ignore = None
+        if held is None:
+            resting = resting_against(c, q0) or ()
+            ignore = (*(() if box is None else (box,)), *resting)
+            if c.arm_collides(q0, ignore or None, None):
+                ignore = None  # touching a wall or itself too: what is touched is unknown
+        leaving = True
+        for q in _line(q0, q1):
+            if leaving:
+                if not c.arm_collides(q, box, held):
+                    leaving = False
+                elif ignore is not None and c.arm_collides(q, ignore or None, None):
+                    return True
+            elif c.arm_collides(q, box, held):
+                return True
+        return False
 
     def _clearance_from(self, q0, box, held, clearance: float) -> float:
         """``clearance``, or 0 where the move starts inside it already (the arm just let

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from step_sim.control.free_moves import MAX_RESTING, resting_against
 from step_sim.control.measure import tilt_angle
 from step_sim.control.outcome import Outcome
 from step_sim.control.paths import UP, PlaceTarget, line
@@ -28,33 +29,15 @@ HOME_SHORT_STEPS_M = tuple(
     (dx, dy, 0.0) for dx, dy in ((0.02, 0), (-0.02, 0), (0, 0.02), (0, -0.02))
 )
 """Steps (m) tried where none of :data:`HOME_SIDESTEPS_M` plans, the arm allowed to touch
-every box it rests against: between two boxes, a 40 mm step meets the one across. Tried
+every box it rests against: between two boxes, a 40 mm step meets the one across.
+Measured: after a placement the plate stood 0.41 m high in the bin between two
+neighbours, one of them taller; the retreat found no path, every lift and 40 / 80 mm
+sidestep met one of them or the wall, and 15 boxes in a row were refused and sent down the
+reject lane (whole-bin round 9, top-face-space episode 5); a 20 mm step gets it out. Tried
 last, so a move home that planned before plans as it did."""
 HOME_LIFT_M = 0.30
 """How far above the bin wall top the tool rises before :meth:`AfterRelease.go_home`'s
 joint move (m): clear of the wall tops and of the tallest boxes on the belt."""
-
-
-MAX_RESTING = 4
-"""Most boxes :func:`resting_against` collects."""
-
-
-def resting_against(cell, q) -> tuple[int, ...] | None:
-    """The boxes the arm at ``q`` touches (each found by ignoring those before it, at
-    most :data:`MAX_RESTING`), or None where it touches none (or something else, a wall).
-    Measured: after a placement the plate stood 0.41 m high in the bin between two
-    neighbours, one of them taller; the retreat found no path, every lift and 40 / 80 mm
-    sidestep met one of them or the wall, and the arm stayed there: 15 boxes in a row were
-    refused and sent down the reject lane (whole-bin round 9, top-face-space episode 5).
-    A 20 mm step, the arm allowed to touch every box it rests against, gets it out
-    (:data:`HOME_SHORT_STEPS_M`)."""
-    boxes: tuple[int, ...] = ()
-    while len(boxes) < MAX_RESTING and cell.arm_collides(q, boxes or None, None):
-        found = [b for b in cell.collision.last_collision_boxes if b not in boxes]
-        if not found:
-            break
-        boxes += (found[0],)
-    return boxes or None
 
 
 class AfterRelease:

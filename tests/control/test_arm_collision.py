@@ -99,7 +99,7 @@ def test_the_physics_model_is_left_as_it_was(cell):
 def test_a_tuple_of_boxes_ignores_each_of_them(cell):
     # boxes 0-2 touch each other on the table: press the plate down onto box 1's top so
     # that it meets box 1 and perhaps its neighbours; ignoring all that it meets clears it
-    from step_sim.control.release import resting_against
+    from step_sim.control.free_moves import resting_against
 
     p1, _ = cell.box_pose(1)
     top = p1 + np.array([0.0, 0.0, cell.box_half_extents(1)[2] - 0.01])
