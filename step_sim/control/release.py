@@ -126,9 +126,9 @@ class AfterRelease:
     def _lift_through(self, p, top, R, q, against: tuple[int, ...]):
         """The straight lift to ``top`` planned with the arm allowed to push the boxes in
         its way (each found by the failed plan before, at most :data:`MAX_RESTING`), or
-        None where a wall or the arm itself is in the way. The last resort of
-        :meth:`go_home`: measured, after a placement the tool stood 0.42 m high near the
-        bin's right wall beside a box knocked off its cell (whole bin, seed 1, STEP-3
+        None where a wall, the arm itself or an IK failure stops it. The last resort of
+        :meth:`go_home`: measured, after a placement the tool stood 0.40 m above the bin
+        floor near its right wall, beside a box knocked off its cell (whole bin, seed 1, STEP-3
         episode 5); every lift and step met that box or the wall, the arm stayed there,
         and the 25 decisions that followed were refused (3 boxes diverted). Replayed with
         this lift: 2 refusals in the episode, nothing diverted, no other box knocked off.
